@@ -1,0 +1,216 @@
+"""The boundary value problem of the ballistic step (seed 000, section 3.3).
+
+Find the initial joint velocities such that the ballistic motion (11)-(18) started from
+x(0) reaches x(T) at time T: five unknowns for the biped alone, four with the braked knee
+(theta1_dot(0) = 0). Newton shooting with the exact Jacobian of the discrete flow
+(complex step through the fixed-step integrator); a collocation solution of the same BVP
+(``scipy.integrate.solve_bvp``) from a human-like guess (swing knee bent forward) seeds it
+when no warm start is given, which selects the human-like branch. The branch is then
+checked a posteriori (:func:`gait_checks`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.integrate import solve_bvp
+
+from exo_envs.model.chain import PlanarChain
+from exo_envs.model.coordinates import joint_variables
+from exo_envs.model.energy import single_support_work
+from exo_envs.model.gait import boundary_configurations, cop_abscissa
+from exo_envs.model.parameters import BipedModel
+
+from .integrate import MAX_STEP, hermite_resample, integrate, n_steps
+from .single_support import SingleSupport
+
+_COMPLEX_STEP = 1e-30
+GUESS_KNEE_BEND = 0.7
+"""Peak swing-knee flexion (rad) of the collocation guess: selects the human-like branch."""
+
+
+@dataclass(frozen=True)
+class Check:
+    """One a-posteriori check of the gait: its name, whether it holds, the measured value."""
+
+    name: str
+    ok: bool
+    value: float
+    unit: str
+    description: str
+
+    def as_dict(self) -> dict:
+        return {"ok": bool(self.ok), "value": float(self.value), "unit": self.unit, "description": self.description}
+
+
+@dataclass
+class BallisticMotion:
+    """A solved (or failed) single support: the trajectory on a fine grid and its energy."""
+
+    converged: bool
+    residual: float  # max |q(T) - q_target| (rad)
+    iterations: int
+    initial_velocity: np.ndarray  # xdot^a, paper coordinates (7)
+    final_velocity: np.ndarray  # xdot^b (7)
+    t: np.ndarray = field(repr=False)
+    x: np.ndarray = field(repr=False)  # (n, 7)
+    xdot: np.ndarray = field(repr=False)  # (n, 7)
+    reaction: np.ndarray = field(repr=False)  # r1 (n, 2), N
+    brake_torque: np.ndarray = field(repr=False)  # Gamma_1 (n,), N m
+    ankle_torque: np.ndarray = field(repr=False)  # Gamma_5 (n,), N m
+    W_ss: float = float("nan")
+    checks: dict[str, Check] = field(default_factory=dict)
+    message: str = ""
+
+
+class BallisticBVP:
+    """Shooting on the initial joint velocities for one model, step length and period."""
+
+    def __init__(self, model: BipedModel, step_length: float, step_period: float, max_step: float = MAX_STEP):
+        self.model = model
+        self.dynamics = SingleSupport(PlanarChain.from_model(model), step_period)
+        self.T = step_period
+        self.x0, self.xT = boundary_configurations(model, step_length)
+        self.steps = n_steps(step_period, max_step)
+        locked = self.dynamics.knee_locked
+        # initial rates w = S u; residual on the angles `free` at T
+        self.S = np.eye(5)
+        if locked:  # u = (dq1 = dq2, dq3, dq4, dq5)
+            self.S = np.eye(5)[:, [0, 2, 3, 4]]
+            self.S[1, 0] = 1.0
+        self.free = [0, 2, 3, 4] if locked else [0, 1, 2, 3, 4]
+
+    # --- shooting -------------------------------------------------------------------------
+    def initial_state(self, u: np.ndarray) -> np.ndarray:
+        return np.concatenate([self.x0[:5], self.S @ u])
+
+    def residual(self, u: np.ndarray, jacobian: bool = True):
+        """F(u) = q(T)[free] - x(T)[free] and, with ``jacobian``, dF/du (exact)."""
+        s0 = self.initial_state(u)
+        if jacobian:
+            batch = np.tile(s0.astype(complex), (len(u), 1))
+            batch[:, 5:] += 1j * _COMPLEX_STEP * self.S.T
+        else:
+            batch = s0
+        sT = integrate(self.dynamics.rate, batch, self.T, self.steps)
+        F = np.real(sT[..., self.free] if not jacobian else sT[0, self.free]) - self.xT[self.free]
+        if not jacobian:
+            return F
+        return F, np.imag(sT[:, self.free]).T / _COMPLEX_STEP
+
+    def newton(self, u0: np.ndarray, tol: float = 1e-10, max_iter: int = 30):
+        """Damped Newton iterations; returns (u, |F|_inf, iterations)."""
+        u = np.asarray(u0, dtype=float)
+        F, J = self.residual(u)
+        norm = np.abs(F).max()
+        it = 0
+        while norm > tol and it < max_iter:
+            it += 1
+            try:
+                du = np.linalg.solve(J, -F)
+            except np.linalg.LinAlgError:
+                break
+            lam = 1.0
+            while lam > 1e-4:
+                u_try = u + lam * du
+                F_try, J_try = self.residual(u_try)
+                if np.all(np.isfinite(F_try)) and np.abs(F_try).max() < (1 - 0.25 * lam) * norm:
+                    break
+                lam /= 2
+            else:
+                break
+            u, F, J, norm = u_try, F_try, J_try, np.abs(F_try).max()
+        return u, norm, it
+
+    # --- seeding --------------------------------------------------------------------------
+    def collocation_guess(self, knee_bend: float = GUESS_KNEE_BEND, nodes: int = 41) -> np.ndarray:
+        """Initial joint rates from ``solve_bvp`` started at a human-like guess: angles
+        linear in time, the swing knee flexed by ``knee_bend * sin(pi t / T)``."""
+        t = np.linspace(0.0, self.T, nodes)
+        s = t / self.T
+        dq = self.xT[:5] - self.x0[:5]
+        q = self.x0[:5, None] + dq[:, None] * s
+        w = np.repeat(dq[:, None] / self.T, nodes, axis=1)
+        q[3] -= knee_bend * np.sin(np.pi * s)
+        w[3] -= knee_bend * np.pi / self.T * np.cos(np.pi * s)
+        locked = self.dynamics.knee_locked
+
+        def bc(ya, yb):
+            start = ya[:5] - self.x0[:5]
+            end = yb[self.free] - self.xT[self.free]
+            return np.concatenate([start, [ya[5] - ya[6]] if locked else [], end])
+
+        sol = solve_bvp(
+            lambda tt, y: self.dynamics.rate(tt, y.T).T, bc, t, np.vstack([q, w]), tol=1e-6, max_nodes=2000
+        )
+        return np.linalg.lstsq(self.S, sol.sol(0.0)[5:], rcond=None)[0]
+
+    def solve(self, warm_start: np.ndarray | None = None, tol: float = 1e-10) -> BallisticMotion:
+        """Solve the BVP; ``warm_start`` is a previous solution's ``initial_velocity``."""
+        u0 = (
+            np.linalg.lstsq(self.S, warm_start[:5], rcond=None)[0]
+            if warm_start is not None
+            else self.collocation_guess()
+        )
+        u, norm, it = self.newton(u0, tol=tol)
+        if norm > tol and warm_start is not None:  # a poor warm start: fall back to seeding
+            u, norm, it2 = self.newton(self.collocation_guess(), tol=tol)
+            it += it2
+        converged = bool(norm <= 1e-9)
+        return self.trajectory(u, converged, norm, it)
+
+    # --- the solved motion ------------------------------------------------------------------
+    def trajectory(self, u: np.ndarray, converged: bool, residual: float, iterations: int, samples: int = 2001):
+        """Record the motion from the initial rates ``S u`` on a fine time grid."""
+        dyn = self.dynamics
+        t_steps, s_steps = integrate(dyn.rate, self.initial_state(u), self.T, self.steps, record=True)
+        rates = np.stack([dyn.rate(tt, ss) for tt, ss in zip(t_steps, s_steps)])
+        t = np.linspace(0.0, self.T, samples)
+        s = hermite_resample(t_steps, s_steps, rates, t)
+        s[-1] = s_steps[-1]
+        x, xdot = dyn.full_state(s)
+        _, reaction, brake, gamma5 = dyn.solve(t, s)
+        motion = BallisticMotion(
+            converged=converged,
+            residual=float(residual),
+            iterations=iterations,
+            initial_velocity=xdot[0],
+            final_velocity=xdot[-1],
+            t=t,
+            x=x,
+            xdot=xdot,
+            reaction=reaction,
+            brake_torque=brake,
+            ankle_torque=gamma5,
+            W_ss=single_support_work(t, gamma5, xdot[:, 0]),
+            message="" if converged else f"shooting did not converge: residual {residual:.3e} rad",
+        )
+        motion.checks = gait_checks(self.model, motion)
+        return motion
+
+
+def gait_checks(model: BipedModel, motion: BallisticMotion) -> dict[str, Check]:
+    """The a-posteriori checks of section 3.3 / 5.1 on a solved motion."""
+    theta = joint_variables(motion.x)
+    interior = slice(1, -1)
+    _, swing_ankle = PlanarChain.from_model(model).ankle_positions(motion.x)
+    sole = swing_ankle[interior, 1] - model.foot.ankle_height
+    trunk = np.rad2deg(motion.x[:, 4] - motion.x[0, 4])
+    trunk_rate = motion.xdot[:, 4]
+    reversals = int(np.sum(np.diff(np.sign(trunk_rate[np.abs(trunk_rate) > 1e-9])) != 0))
+    stance_knee = np.rad2deg(theta[:, 0])
+    swing_knee = np.rad2deg(theta[:, 3])
+    checks = [
+        Check("reaction_upward", motion.reaction[:, 1].min() > 0, motion.reaction[:, 1].min(), "N",
+              "vertical ground reaction r1y > 0 over the step (min shown)"),
+        Check("swing_sole_above_ground", sole.min() >= -1e-9, sole.min(), "m",
+              "swing sole (ankle height - l_y) >= 0 for 0 < t < T (min shown)"),
+        Check("swing_knee_bends_forward", swing_knee.min() >= -1e-6 and swing_knee.max() > 5, swing_knee.max(), "deg",
+              "swing knee flexion theta4 >= 0 and peaks above 5 deg (peak shown)"),
+        Check("stance_leg_nearly_straight", stance_knee.min() >= -1e-6 and stance_knee.max() < 15, stance_knee.max(), "deg",
+              "stance knee flexion theta1 in [0, 15] deg, no hyperextension (max shown)"),
+        Check("trunk_one_small_oscillation", np.abs(trunk).max() < 10 and reversals <= 2, np.abs(trunk).max(), "deg",
+              "trunk within 10 deg of its start with at most two reversals (amplitude shown)"),
+    ]
+    return {c.name: c for c in checks}

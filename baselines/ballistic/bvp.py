@@ -134,6 +134,21 @@ class BallisticBVP:
         w = np.repeat(dq[:, None] / self.T, nodes, axis=1)
         q[3] -= knee_bend * np.sin(np.pi * s)
         w[3] -= knee_bend * np.pi / self.T * np.cos(np.pi * s)
+        return self._collocate(t, np.vstack([q, w]))
+
+    def continuation_guess(self, previous: "BallisticMotion", nodes: int = 41) -> np.ndarray:
+        """Initial joint rates from ``solve_bvp`` started at a neighbouring solution, its time
+        rescaled to T and its boundary angles blended onto this problem's."""
+        s_prev = previous.t / previous.t[-1]
+        s = np.linspace(0.0, 1.0, nodes)
+        q_prev = np.array([np.interp(s, s_prev, previous.x[:, i]) for i in range(5)])
+        w_prev = np.array([np.interp(s, s_prev, previous.xdot[:, i]) for i in range(5)])
+        x0p, xTp = previous.x[0, :5], previous.x[-1, :5]
+        q = q_prev + np.outer(self.x0[:5] - x0p, 1 - s) + np.outer(self.xT[:5] - xTp, s)
+        w = w_prev * previous.t[-1] / self.T + np.outer(self.xT[:5] - xTp - self.x0[:5] + x0p, np.ones(nodes)) / self.T
+        return self._collocate(s * self.T, np.vstack([q, w]))
+
+    def _collocate(self, t: np.ndarray, y: np.ndarray) -> np.ndarray:
         locked = self.dynamics.knee_locked
 
         def bc(ya, yb):
@@ -141,20 +156,15 @@ class BallisticBVP:
             end = yb[self.free] - self.xT[self.free]
             return np.concatenate([start, [ya[5] - ya[6]] if locked else [], end])
 
-        sol = solve_bvp(
-            lambda tt, y: self.dynamics.rate(tt, y.T).T, bc, t, np.vstack([q, w]), tol=1e-6, max_nodes=2000
-        )
+        sol = solve_bvp(lambda tt, yy: self.dynamics.rate(tt, yy.T).T, bc, t, y, tol=1e-6, max_nodes=2000)
         return np.linalg.lstsq(self.S, sol.sol(0.0)[5:], rcond=None)[0]
 
-    def solve(self, warm_start: np.ndarray | None = None, tol: float = 1e-10) -> BallisticMotion:
-        """Solve the BVP; ``warm_start`` is a previous solution's ``initial_velocity``."""
-        u0 = (
-            np.linalg.lstsq(self.S, warm_start[:5], rcond=None)[0]
-            if warm_start is not None
-            else self.collocation_guess()
-        )
+    def solve(self, warm_start: "BallisticMotion | None" = None, tol: float = 1e-10) -> BallisticMotion:
+        """Solve the BVP, seeded by a neighbouring solution ``warm_start`` (continuation
+        along a sweep) or by the human-like guess."""
+        u0 = self.continuation_guess(warm_start) if warm_start is not None else self.collocation_guess()
         u, norm, it = self.newton(u0, tol=tol)
-        if norm > tol and warm_start is not None:  # a poor warm start: fall back to seeding
+        if norm > tol and warm_start is not None:  # continuation lost the branch: reseed
             u, norm, it2 = self.newton(self.collocation_guess(), tol=tol)
             it += it2
         converged = bool(norm <= 1e-9)

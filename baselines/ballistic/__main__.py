@@ -1,0 +1,108 @@
+"""Command line of the reference solver.
+
+    python -m baselines.ballistic solve --device passive --step-length 0.5 --step-period 0.5 [--json]
+    python -m baselines.ballistic sweep --out results/sweep
+
+Exit codes: 0 success, 1 a boundary value problem did not converge (reported, no
+traceback), 2 bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+from exo_envs.model.parameters import DEVICES, INERTIA_READINGS
+
+from .solver import solve_gait
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, exit code 2
+        sys.stderr.write(f"{self.prog}: error: {message}\n")
+        raise SystemExit(2)
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="python -m baselines.ballistic", description=__doc__.split("\n\n")[0])
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    s = sub.add_parser("solve", help="solve one periodic ballistic gait")
+    s.add_argument("--device", default="none", help=f"one of {', '.join(DEVICES[:2])}")
+    s.add_argument("--step-length", type=float, default=0.5, help="L (m)")
+    s.add_argument("--step-period", type=float, default=0.5, help="T (s)")
+    s.add_argument("--payload-mass", type=float, default=40.0, help="kg")
+    s.add_argument("--inertia-reading", default="text", help=f"one of {', '.join(INERTIA_READINGS)}")
+    s.add_argument("--json", action="store_true", help="print a JSON object")
+    w = sub.add_parser("sweep", help="reproduce section 5.2 (Figs. 10-12) and write tables and figures")
+    w.add_argument("--out", type=Path, required=True)
+    w.add_argument("--payload-mass", type=float, default=40.0, help="kg")
+    w.add_argument("--inertia-reading", default="text", help=f"one of {', '.join(INERTIA_READINGS)}")
+    return p
+
+
+def _solve(args) -> int:
+    if args.device not in DEVICES[:2]:
+        raise ValueError(f"unknown device {args.device!r}; valid: {', '.join(DEVICES[:2])}")
+    sol = solve_gait(args.step_length, args.step_period, device=args.device,
+                     payload_mass=args.payload_mass, inertia_reading=args.inertia_reading)
+    s = sol.summary()
+    if args.json:
+        print(json.dumps(s, indent=2))
+    else:
+        print(f"device {s['device']}, L = {s['step_length']} m, T = {s['step_period']} s, "
+              f"inertia reading {s['inertia_reading']}, payload {s['payload_mass']} kg")
+        if not s["converged"]:
+            print(f"BVP did not converge: residual {s['bvp_residual']:.3e} rad")
+        else:
+            print(f"W_ss = {s['W_ss']:.3f} J   W_ds = {s['W_ds']:.3f} J   W = {s['W']:.3f} J   "
+                  f"admissible: {s['admissible']}")
+            for name, c in {**s["gait_checks"], **s["double_support_checks"]}.items():
+                print(f"  [{'ok' if c['ok'] else 'FAIL'}] {name}: {c['value']:.4g} {c.get('unit', '')}")
+            print("  friction needed: " + ", ".join(f"{k} {v:.3g}" for k, v in s["friction_needed"].items()))
+    return 0 if s["converged"] else 1
+
+
+def _sweep(args) -> int:
+    from .plots import energy_figure, stick_figure
+    from .sweep import FIXED_LENGTH, FIXED_PERIOD, economy, qualitative_findings, run_sweep, write_tables
+
+    if args.inertia_reading not in INERTIA_READINGS:
+        raise ValueError(f"unknown inertia reading {args.inertia_reading!r}; valid: {', '.join(INERTIA_READINGS)}")
+    args.out.mkdir(parents=True, exist_ok=True)
+    start = time.perf_counter()
+
+    def progress(i, n, text):
+        print(f"[{i:2d}/{n}] {time.perf_counter() - start:6.1f} s  {text}", file=sys.stderr, flush=True)
+
+    points = run_sweep(args.inertia_reading, args.payload_mass, progress)
+    csv_path, md_path = write_tables(points, args.out)
+    fig = energy_figure(points, args.out / "energy.png",
+                        f"Energy per step, inertia reading '{args.inertia_reading}', payload {args.payload_mass} kg")
+    nominal = [p.solution for p in points if p.series == "L" and abs(p.solution.step_length - FIXED_LENGTH) < 1e-9
+               and abs(p.solution.step_period - FIXED_PERIOD) < 1e-9]
+    sticks = stick_figure(nominal, args.out / "gait.png")
+    print(f"wrote {csv_path}, {md_path}, {fig}, {sticks}")
+    for name, ok, where in qualitative_findings(points):
+        print(f"  [{'holds' if ok else 'FAILS'}] {name}: {where}")
+    print(f"energy economy 1 - W_passive / W_none at L = 0.5 m, T = 0.5 s: {100 * economy(points):.1f} % "
+          f"(paper: about 28 %; inertia reading '{args.inertia_reading}')")
+    failed = [p for p in points if not p.solution.converged]
+    for p in failed:
+        print(f"  BVP did not converge at {p.solution.model.device} L={p.solution.step_length} T={p.solution.step_period}")
+    return 1 if failed else 0
+
+
+def main(argv=None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        return _solve(args) if args.command == "solve" else _sweep(args)
+    except ValueError as exc:
+        print(f"python -m baselines.ballistic: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

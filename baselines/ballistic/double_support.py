@@ -1,0 +1,267 @@
+"""The instantaneous double support (seed 000, section 3.4) and its optimal impulses (sec. 4).
+
+Three sub-phases at the configuration x(T), with leg 1 the hind (old stance) leg and leg 2
+the front (landing) leg:
+
+1. impulses I^- (the stance ankle's from the COP rule, eq. 22), the stance foot stays
+   (eq. 23), braked stance knee (eq. 24): eq. (21), xdot^b -> xdot^-;
+2. the passive inelastic impact of leg 2, its knee braked (eqs. 25-27): xdot^- -> xdot^+;
+3. impulses I^+ (the front ankle's from eq. 29) bring xdot^+ to the next step's start
+   xdot^a (eq. 28).
+
+The unknowns of (21)-(29) form an affine set of dimension 2 with the exoskeleton and 3
+alone (the paper's 31 - 29 and 30 - 27). :func:`solve_double_support` parametrises it by
+an orthonormal null-space basis and minimises W_ds (eq. 33 alone, eq. 41 with the
+exoskeleton) under constraints (43), and (44) alone.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import minimize
+
+from exo_envs.model.coordinates import D
+from exo_envs.model.energy import impulse_work
+
+# layout of the unknown vector u
+XM, IM, RM = slice(0, 7), slice(7, 11), slice(11, 13)  # xdot^-, I^-_1..4, I_r1^-
+XP, IK, R2 = slice(13, 20), slice(20, 21), slice(21, 23)  # xdot^+, I_4 (impact brake), I_r2
+IP, RP = slice(23, 27), slice(27, 29)  # I^+_1..4, I_r2^+
+N_UNKNOWNS = 29
+
+JOINT_GROUPS = {"knee": (0, 3), "hip": (1, 2), "ankle": (4, 5)}
+"""Joint indices (0-based theta_1..theta_6) of each kind of joint."""
+
+
+def human_joints(device: str, assisted: tuple[str, ...] = ()) -> tuple[np.ndarray, np.ndarray]:
+    """Masks over theta_1..6 of the impulses the human pays for in sub-phases 1 and 3:
+    all but the unused ankle alone (eq. 33); without the brake impulses with the
+    exoskeleton (eq. 41); without the device's joints for the actuated device."""
+    sub1 = np.array([1, 1, 1, 1, 1, 0], bool)
+    sub3 = np.array([1, 1, 1, 1, 0, 1], bool)
+    if device != "none":
+        sub1[0] = sub3[3] = False  # brakes: stance knee before impact, new stance knee after
+    for group in assisted:
+        for j in JOINT_GROUPS[group]:
+            sub1[j] = sub3[j] = False
+    return sub1, sub3
+
+
+@dataclass
+class DoubleSupportProblem:
+    """Equations (21)-(29) at configuration x(T) between xdot^b and xdot^a."""
+
+    A: np.ndarray
+    J1: np.ndarray
+    J2: np.ndarray
+    xdot_before: np.ndarray  # xdot^b
+    xdot_after: np.ndarray  # xdot^a, in the same (pre-relabelling) labels
+    knee_locked: bool
+    foot_heel: float  # l_f
+    foot_toe: float  # L_f
+    ankle_height: float  # l_y
+
+    def equations(self) -> tuple[np.ndarray, np.ndarray]:
+        """E u = f: eqs. (21), (23), (24), (25), (26), (27), (28) with (22), (29) substituted."""
+        A, J1, J2 = self.A, self.J1, self.J2
+        lf, Lf, ly = self.foot_heel, self.foot_toe, self.ankle_height
+        rows, rhs = [], []
+
+        def eq(value, *blocks):
+            """Append rows sum_k C_k u[slice_k] = value, blocks given as (slice, C_k)."""
+            value = np.atleast_1d(value)
+            block = np.zeros((len(value), N_UNKNOWNS))
+            for sl, c in blocks:
+                block[:, sl] += np.asarray(c).reshape(len(value), -1)
+            rows.append(block)
+            rhs.append(value)
+
+        # (21) with (22): I5^- = L_f I_r1y^- + l_y I_r1x^-
+        eq(A @ self.xdot_before, (XM, A), (IM, -D[:, :4]), (RM, -(J1.T + np.outer(D[:, 4], [ly, Lf]))))
+        eq(np.zeros(2), (XM, J1))  # (23)
+        if self.knee_locked:
+            eq(0.0, (XM, D[:, 0]))  # (24)
+        eq(np.zeros(7), (XP, A), (XM, -A), (IK, -D[:, 3]), (R2, -J2.T))  # (25)
+        if self.knee_locked:
+            eq(0.0, (XP, D[:, 3]))  # (26)
+        else:
+            eq(0.0, (IK, 1.0))  # no brake alone
+        eq(np.zeros(2), (XP, J2))  # (27)
+        # (28) with (29): I6^+ = -l_f I_r2y^+ + l_y I_r2x^+
+        eq(-A @ self.xdot_after, (XP, -A), (IP, -D[:, :4]), (RP, -(J2.T + np.outer(D[:, 5], [ly, -lf]))))
+        return np.vstack(rows), np.concatenate(rhs)
+
+    def affine_solutions(self) -> tuple[np.ndarray, np.ndarray, float]:
+        """u = u0 + N p: particular solution, orthonormal null-space basis and the
+        consistency residual max|E u0 - f|."""
+        E, f = self.equations()
+        U, sv, Vt = np.linalg.svd(E)
+        rank = int(np.sum(sv > 1e-10 * sv[0]))
+        u0 = Vt[:rank].T @ ((U[:, :rank].T @ f) / sv[:rank])
+        return u0, Vt[rank:].T, float(np.abs(E @ u0 - f).max())
+
+    # --- quantities of a solution u (batched over leading axes) -----------------------------
+    def impulses(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """I^- = (I1..I5, 0) and I^+ = (I1..I4, 0, I6), eqs. (19), (20), (22), (29)."""
+        lf, Lf, ly = self.foot_heel, self.foot_toe, self.ankle_height
+        zero = np.zeros(u.shape[:-1] + (1,))
+        I5 = Lf * u[..., RM][..., 1:2] + ly * u[..., RM][..., 0:1]
+        I6 = -lf * u[..., RP][..., 1:2] + ly * u[..., RP][..., 0:1]
+        return (
+            np.concatenate([u[..., IM], I5, zero], axis=-1),
+            np.concatenate([u[..., IP], zero, I6], axis=-1),
+        )
+
+    def joint_works(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """W_i^- and W_i^+ of eqs. (34)-(38) for every joint (..., 6) each."""
+        Im, Ip = self.impulses(u)
+        th_b, th_m = self.xdot_before @ D, u[..., XM] @ D
+        th_p, th_a = u[..., XP] @ D, self.xdot_after @ D
+        return impulse_work(Im, th_b, th_m), impulse_work(Ip, th_p, th_a)
+
+    def constraints(self, u: np.ndarray) -> np.ndarray:
+        """Left-hand sides that must be >= 0: (43), then (44) for the biped alone."""
+        c = [
+            u[..., RM][..., 1],  # I_r1y^- >= 0
+            -(u[..., XM] @ self.J2[1]),  # V_2y^- <= 0
+            u[..., R2][..., 1],  # I_r2y >= 0
+            u[..., XP] @ self.J1[1],  # V_1y >= 0
+            u[..., RP][..., 1],  # I_r2y^+ >= 0
+        ]
+        if not self.knee_locked:
+            c += [u[..., XM] @ D[:, 0], u[..., XM] @ D[:, 3], u[..., XP] @ D[:, 0], u[..., XP] @ D[:, 3]]
+        return np.stack(c, axis=-1)
+
+
+CONSTRAINT_NAMES = (
+    "I_r1y^- >= 0", "V_2y^- <= 0", "I_r2y >= 0", "V_1y >= 0", "I_r2y^+ >= 0",
+    "dtheta1^- >= 0", "dtheta4^- >= 0", "dtheta1^+ >= 0", "dtheta4^+ >= 0",
+)
+
+
+@dataclass
+class DoubleSupportSolution:
+    """The optimal impulses and everything they imply."""
+
+    W_ds: float  # human's energy (J), eq. (33) / (41)
+    W_device: float  # actuated device's energy (J); 0 otherwise
+    u: np.ndarray = field(repr=False)
+    xdot_minus: np.ndarray = field(repr=False)
+    xdot_plus: np.ndarray = field(repr=False)
+    impulses_minus: np.ndarray = field(repr=False)  # I^- (6), N m s
+    impulses_plus: np.ndarray = field(repr=False)  # I^+ (6)
+    impact_brake: float = 0.0  # I_4 of eq. (25)
+    reaction_minus: np.ndarray = field(default=None, repr=False)  # I_r1^- (2), N s
+    reaction_impact: np.ndarray = field(default=None, repr=False)  # I_r2
+    reaction_plus: np.ndarray = field(default=None, repr=False)  # I_r2^+
+    works_minus: np.ndarray = field(default=None, repr=False)  # W_i^- (6)
+    works_plus: np.ndarray = field(default=None, repr=False)
+    constraint_values: np.ndarray = field(default=None, repr=False)
+    equation_residual: float = 0.0
+    free_dimension: int = 0
+    kinetic_energy: dict = field(default_factory=dict)  # before/after each sub-phase (J)
+
+    def friction_needed(self) -> dict[str, float]:
+        """|I_x| / I_y of each impulsive ground reaction: the friction coefficient it needs."""
+        out = {}
+        for name, r in (("I_r1^-", self.reaction_minus), ("I_r2", self.reaction_impact), ("I_r2^+", self.reaction_plus)):
+            out[name] = float(abs(r[0]) / r[1]) if r[1] > 0 else float("inf")
+        return out
+
+
+def solve_double_support(
+    problem: DoubleSupportProblem,
+    human_masks: tuple[np.ndarray, np.ndarray],
+    scan_points: int = 4000,
+    seed: int = 0,
+) -> DoubleSupportSolution:
+    """Minimise the human's W_ds over the affine solution set of (21)-(29) under (43)/(44).
+
+    The criterion is piecewise smooth (absolute values, two branches of eq. 55), so the
+    optimiser does not trust one local method: a quasi-random scan of the null-space box
+    picks starts, Nelder-Mead on an exact-penalty function moves across kinks, and SLSQP
+    (SQP) polishes each result on the constraints; the best point wins.
+    """
+    u0, N, residual = problem.affine_solutions()
+    sub1, sub3 = human_masks
+    k = N.shape[1]
+
+    def cost(p):
+        w1, w3 = problem.joint_works(u0 + p @ N.T)
+        return (w1 * sub1).sum(-1) + (w3 * sub3).sum(-1)
+
+    def violation(p):
+        return np.clip(-problem.constraints(u0 + p @ N.T), 0, None).sum(-1)
+
+    penalty = 1e4
+
+    def merit(p):
+        return cost(p) + penalty * violation(p)
+
+    # scan: Halton-like points in a box scaled to the particular solution
+    radius = 2.0 * max(1.0, float(np.abs(u0).max()))
+    rng = np.random.default_rng(seed)
+    P = rng.uniform(-radius, radius, size=(scan_points, k))
+    P = np.vstack([np.zeros((1, k)), P])
+    values = merit(P)
+    starts = P[np.argsort(values)[:3]]
+    best_p, best_val = starts[0], merit(starts[0])
+    for p_start in starts:
+        res = minimize(merit, p_start, method="Nelder-Mead",
+                       options={"xatol": 1e-10, "fatol": 1e-12, "maxiter": 2000, "adaptive": True})
+        p = res.x
+        sq = minimize(cost, p, method="SLSQP",
+                      constraints=[{"type": "ineq", "fun": lambda q: problem.constraints(u0 + N @ q)}],
+                      options={"ftol": 1e-12, "maxiter": 200})
+        for cand in (p, sq.x):
+            if violation(cand) <= 1e-9 and cost(cand) < best_val - 1e-12:
+                best_p, best_val = cand, cost(cand)
+            elif violation(best_p) > 1e-9 and merit(cand) < merit(best_p):
+                best_p, best_val = cand, merit(cand)
+    return _solution(problem, u0 + N @ best_p, human_masks, residual, k)
+
+
+def _solution(problem, u, masks, residual, k) -> DoubleSupportSolution:
+    sub1, sub3 = masks
+    Im, Ip = problem.impulses(u)
+    w1, w3 = problem.joint_works(u)
+    device1, device3 = _device_masks(problem, masks)
+    A = problem.A
+
+    def ke(v):
+        return float(0.5 * v @ A @ v)
+
+    return DoubleSupportSolution(
+        W_ds=float((w1 * sub1).sum() + (w3 * sub3).sum()),
+        W_device=float((w1 * device1).sum() + (w3 * device3).sum()),
+        u=u,
+        xdot_minus=u[XM],
+        xdot_plus=u[XP],
+        impulses_minus=Im,
+        impulses_plus=Ip,
+        impact_brake=float(u[IK][0]),
+        reaction_minus=u[RM],
+        reaction_impact=u[R2],
+        reaction_plus=u[RP],
+        works_minus=w1,
+        works_plus=w3,
+        constraint_values=problem.constraints(u),
+        equation_residual=residual,
+        free_dimension=k,
+        kinetic_energy={
+            "before": ke(problem.xdot_before), "after_sub1": ke(u[XM]),
+            "after_impact": ke(u[XP]), "after_sub3": ke(problem.xdot_after),
+        },
+    )
+
+
+def _device_masks(problem, masks):
+    """Joints the actuated device pays for: those acted on but not by the human or a brake."""
+    sub1, sub3 = masks
+    acted1 = np.array([1, 1, 1, 1, 1, 0], bool)
+    acted3 = np.array([1, 1, 1, 1, 0, 1], bool)
+    if problem.knee_locked:
+        acted1[0] = acted3[3] = False
+    return acted1 & ~sub1, acted3 & ~sub3

@@ -1,0 +1,145 @@
+"""One ballistic step of the periodic gait: BVP + optimal impulses, W = W_ss + W_ds (eq. 42)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from exo_envs.model.coordinates import relabel_legs
+from exo_envs.model.gait import check_step
+from exo_envs.model.parameters import BipedModel, build_model
+from exo_envs.model.pinocchio_model import PinocchioBiped
+
+from .bvp import BallisticBVP, BallisticMotion
+from .double_support import (
+    CONSTRAINT_NAMES,
+    DoubleSupportProblem,
+    DoubleSupportSolution,
+    human_joints,
+    solve_double_support,
+)
+
+
+@dataclass
+class GaitSolution:
+    """The periodic ballistic gait at one (L, T) and its energy."""
+
+    model: BipedModel
+    step_length: float
+    step_period: float
+    motion: BallisticMotion
+    impulses: DoubleSupportSolution | None
+
+    @property
+    def converged(self) -> bool:
+        return self.motion.converged
+
+    @property
+    def W_ss(self) -> float:
+        return self.motion.W_ss
+
+    @property
+    def W_ds(self) -> float:
+        return self.impulses.W_ds if self.impulses else float("nan")
+
+    @property
+    def W(self) -> float:
+        """Eq. (42)."""
+        return self.W_ss + self.W_ds
+
+    def double_support_checks(self) -> dict[str, dict]:
+        ds = self.impulses
+        names = CONSTRAINT_NAMES[: len(ds.constraint_values)]
+        return {n: {"ok": bool(v >= -1e-9), "value": float(v)} for n, v in zip(names, ds.constraint_values)}
+
+    @property
+    def admissible(self) -> bool:
+        """Every a-posteriori check of the motion and every constraint (43)/(44) holds."""
+        if not self.converged or self.impulses is None:
+            return False
+        return all(c.ok for c in self.motion.checks.values()) and all(
+            c["ok"] for c in self.double_support_checks().values()
+        )
+
+    def summary(self) -> dict:
+        """JSON-ready summary (SI units)."""
+        out = {
+            "device": self.model.device,
+            "inertia_reading": self.model.inertia_reading,
+            "payload_mass": self.model.payload.mass,
+            "step_length": self.step_length,
+            "step_period": self.step_period,
+            "converged": self.converged,
+            "bvp_residual": self.motion.residual,
+            "bvp_iterations": self.motion.iterations,
+            "W_ss": self.W_ss,
+            "W_ds": self.W_ds,
+            "W": self.W,
+            "admissible": self.admissible,
+            "gait_checks": {k: c.as_dict() for k, c in self.motion.checks.items()},
+            "initial_velocity": self.motion.initial_velocity.tolist(),
+            "final_velocity": self.motion.final_velocity.tolist(),
+        }
+        if not self.converged:
+            out["message"] = self.motion.message
+        ds = self.impulses
+        if ds is not None:
+            out.update(
+                W_device=ds.W_device,
+                double_support_checks=self.double_support_checks(),
+                impulses_minus=ds.impulses_minus.tolist(),
+                impulses_plus=ds.impulses_plus.tolist(),
+                impact_brake_impulse=ds.impact_brake,
+                reaction_impulse_minus=ds.reaction_minus.tolist(),
+                reaction_impulse_impact=ds.reaction_impact.tolist(),
+                reaction_impulse_plus=ds.reaction_plus.tolist(),
+                xdot_minus=ds.xdot_minus.tolist(),
+                xdot_plus=ds.xdot_plus.tolist(),
+                works_minus=ds.works_minus.tolist(),
+                works_plus=ds.works_plus.tolist(),
+                friction_needed=ds.friction_needed(),
+                kinetic_energy=ds.kinetic_energy,
+                impulse_equation_residual=ds.equation_residual,
+            )
+        return out
+
+
+def double_support_problem(model: BipedModel, motion: BallisticMotion, pin_model: PinocchioBiped | None = None):
+    """Eqs. (21)-(29) at the end of ``motion``, towards the start of the same motion on the
+    other leg (periodic gait); A, J_r1, J_r2 from Pinocchio."""
+    pin_model = pin_model or PinocchioBiped(model)
+    xT = motion.x[-1]
+    J1, J2 = pin_model.ankle_jacobians(xT)
+    return DoubleSupportProblem(
+        A=pin_model.mass_matrix(xT),
+        J1=J1,
+        J2=J2,
+        xdot_before=motion.final_velocity,
+        xdot_after=relabel_legs(motion.initial_velocity),
+        knee_locked=model.has_exoskeleton,
+        foot_heel=model.foot.heel,
+        foot_toe=model.foot.toe,
+        ankle_height=model.foot.ankle_height,
+    )
+
+
+def solve_gait(
+    step_length: float,
+    step_period: float,
+    device: str = "none",
+    payload_mass: float = 40.0,
+    inertia_reading: str = "text",
+    model: BipedModel | None = None,
+    warm_start: BallisticMotion | None = None,
+    assisted_joints: tuple[str, ...] = (),
+) -> GaitSolution:
+    """Solve the periodic ballistic gait at (L, T): BVP, then the optimal impulses."""
+    model = model or build_model(device, payload_mass=payload_mass, inertia_reading=inertia_reading)
+    check_step(model, step_length, step_period)
+    motion = BallisticBVP(model, step_length, step_period).solve(warm_start=warm_start)
+    impulses = None
+    if motion.converged:
+        problem = double_support_problem(model, motion)
+        impulses = solve_double_support(problem, human_joints(model.device, assisted_joints))
+    return GaitSolution(model, step_length, step_period, motion, impulses)

@@ -1,0 +1,116 @@
+"""The energy study of section 5.2: W_ss, W_ds and W against T and L, alone and with the
+passive exoskeleton, continued from point to point with warm starts."""
+
+from __future__ import annotations
+
+import csv
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from exo_envs.model.parameters import build_model
+
+from .solver import GaitSolution, solve_gait
+
+DEVICES = ("none", "passive")
+PERIODS = tuple(np.round(np.arange(0.40, 0.5201, 0.02), 2))  # at L = 0.5 m
+LENGTHS = tuple(np.round(np.arange(0.40, 0.5201, 0.02), 2))  # at T = 0.45 s
+FIXED_LENGTH, FIXED_PERIOD = 0.5, 0.45
+ECONOMY_POINT = (0.5, 0.5)
+
+
+@dataclass
+class SweepPoint:
+    series: str  # "T" (L fixed) or "L" (T fixed)
+    solution: GaitSolution
+
+
+def sweep_points() -> list[tuple[str, float, float]]:
+    """(series, L, T) of both series of section 5.2, in continuation order."""
+    return [("T", FIXED_LENGTH, T) for T in PERIODS] + [("L", L, FIXED_PERIOD) for L in LENGTHS]
+
+
+def run_sweep(inertia_reading: str = "text", payload_mass: float = 40.0, progress=None) -> list[SweepPoint]:
+    """Solve every point for both devices; ``progress(i, n, text)`` is called after each."""
+    plan = [(dev, *p) for dev in DEVICES for p in sweep_points()]
+    points, warm = [], {}
+    for i, (device, series, L, T) in enumerate(plan):
+        model = build_model(device, payload_mass=payload_mass, inertia_reading=inertia_reading)
+        key = (device, series)
+        sol = solve_gait(L, T, model=model, warm_start=warm.get(key))
+        if sol.converged:
+            warm[key] = sol.motion
+        points.append(SweepPoint(series, sol))
+        if progress:
+            progress(i + 1, len(plan), f"{device:8s} L={L:.2f} m T={T:.2f} s W={sol.W:8.2f} J")
+    return points
+
+
+def economy(points: list[SweepPoint], L: float = ECONOMY_POINT[0], T: float = ECONOMY_POINT[1]) -> float:
+    """1 - W_passive / W_none at (L, T)."""
+    W = {
+        p.solution.model.device: p.solution.W
+        for p in points
+        if np.isclose(p.solution.step_length, L) and np.isclose(p.solution.step_period, T)
+    }
+    return 1.0 - W["passive"] / W["none"]
+
+
+COLUMNS = ("series", "device", "L_m", "T_s", "W_ss_J", "W_ds_J", "W_J", "converged", "admissible", "failed_checks")
+
+
+def table_rows(points: list[SweepPoint]) -> list[dict]:
+    rows = []
+    for p in points:
+        s = p.solution
+        failed = [k for k, c in s.motion.checks.items() if not c.ok]
+        if s.impulses is not None:
+            failed += [k for k, c in s.double_support_checks().items() if not c["ok"]]
+        rows.append(
+            dict(
+                series=p.series, device=s.model.device, L_m=s.step_length, T_s=s.step_period,
+                W_ss_J=s.W_ss, W_ds_J=s.W_ds, W_J=s.W, converged=s.converged,
+                admissible=s.admissible, failed_checks=";".join(failed),
+            )
+        )
+    return rows
+
+
+def write_tables(points: list[SweepPoint], out: Path) -> tuple[Path, Path]:
+    rows = table_rows(points)
+    csv_path, md_path = out / "sweep.csv", out / "sweep.md"
+    with csv_path.open("w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=COLUMNS)
+        w.writeheader()
+        w.writerows(rows)
+    lines = [
+        "| series | device | L (m) | T (s) | W_ss (J) | W_ds (J) | W (J) | converged | admissible | failed checks |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        lines.append(
+            f"| {r['series']} | {r['device']} | {r['L_m']:.2f} | {r['T_s']:.2f} | {r['W_ss_J']:.2f} | "
+            f"{r['W_ds_J']:.2f} | {r['W_J']:.2f} | {r['converged']} | {r['admissible']} | {r['failed_checks']} |"
+        )
+    md_path.write_text("\n".join(lines) + "\n")
+    return csv_path, md_path
+
+
+def qualitative_findings(points: list[SweepPoint]) -> list[tuple[str, bool, str]]:
+    """The paper's three qualitative claims of section 5.2, checked point by point."""
+    by = {}
+    for p in points:
+        s = p.solution
+        by[(p.series, s.step_length, s.step_period, s.model.device)] = s
+    keys = sorted({k[:3] for k in by})
+    claims = {
+        "W_ds >> W_ss (W_ds > 5 W_ss)": lambda a, e: a.W_ds > 5 * a.W_ss and e.W_ds > 5 * e.W_ss,
+        "W_ss with exoskeleton > alone": lambda a, e: e.W_ss > a.W_ss,
+        "W with exoskeleton < alone": lambda a, e: e.W < a.W,
+    }
+    out = []
+    for name, test in claims.items():
+        failing = [f"{s}: L={L:.2f} T={T:.2f}" for (s, L, T) in keys if not test(by[(s, L, T, "none")], by[(s, L, T, "passive")])]
+        out.append((name, not failing, ", ".join(failing) if failing else "holds at every point"))
+    return out

@@ -1,0 +1,41 @@
+"""Joint positions of the planar biped (for drawing, logging and ground checks)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .coordinates import link_direction
+from .parameters import BipedModel
+
+
+def joint_positions(model: BipedModel, x: np.ndarray) -> dict[str, np.ndarray]:
+    """Positions (..., 2) of ankle_1, knee_1, hip, knee_2, ankle_2 and the trunk's top
+    (head) for paper coordinates ``x``; leg 1 is the stance leg."""
+    x = np.asarray(x)
+    e = link_direction(x[..., :5])  # (..., 5, 2)
+    ls, lt, lT = model.shin.length, model.thigh.length, model.trunk.length
+    hip = x[..., 5:7]
+    knee1, knee2 = hip - lt * e[..., 1, :], hip - lt * e[..., 2, :]
+    return {
+        "ankle_1": knee1 - ls * e[..., 0, :],
+        "knee_1": knee1,
+        "hip": hip,
+        "knee_2": knee2,
+        "ankle_2": knee2 - ls * e[..., 3, :],
+        "head": hip + lT * e[..., 4, :],
+    }
+
+
+def draw_stick_figure(ax, model: BipedModel, x: np.ndarray, offset: float = 0.0, alpha: float = 1.0, swing_style="--"):
+    """Draw one configuration on a matplotlib axis: stance leg solid, swing leg dashed
+    (as in Figs. 3, 7, 8 of seed 000), feet as short soles at ground level."""
+    p = {k: v + np.array([offset, 0.0]) for k, v in joint_positions(model, x).items()}
+    ly, lf, toe = model.foot.ankle_height, model.foot.heel, model.foot.toe
+    line = dict(alpha=alpha, lw=1.6)
+    ax.plot(*np.array([p["ankle_1"], p["knee_1"], p["hip"]]).T, "-", color="tab:blue", **line)
+    ax.plot(*np.array([p["ankle_2"], p["knee_2"], p["hip"]]).T, swing_style, color="tab:orange", **line)
+    ax.plot(*np.array([p["hip"], p["head"]]).T, "-", color="k", **line)
+    for ankle, style, color in ((p["ankle_1"], "-", "tab:blue"), (p["ankle_2"], swing_style, "tab:orange")):
+        sole = ankle[1] - ly
+        ax.plot([ankle[0] - lf, ankle[0] + toe + 0.03], [sole, sole], style, color=color, **line)
+        ax.plot([ankle[0], ankle[0]], [ankle[1], sole], style, color=color, **line)

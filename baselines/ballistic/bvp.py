@@ -28,6 +28,8 @@ from .single_support import SingleSupport
 _COMPLEX_STEP = 1e-30
 GUESS_KNEE_BEND = 0.7
 """Peak swing-knee flexion (rad) of the collocation guess: selects the human-like branch."""
+SEED_KNEE_BENDS = (GUESS_KNEE_BEND, 0.9, 0.5, 1.1, 0.35)
+"""Knee bends tried in turn until the solution's swing knee bends forward."""
 
 
 @dataclass(frozen=True)
@@ -93,26 +95,27 @@ class BallisticBVP:
             batch[:, 5:] += 1j * _COMPLEX_STEP * self.S.T
         else:
             batch = s0
-        sT = integrate(self.dynamics.rate, batch, self.T, self.steps)
+        with np.errstate(all="ignore"):  # a diverging guess shows as a non-finite residual
+            sT = integrate(self.dynamics.rate, batch, self.T, self.steps)
         F = np.real(sT[..., self.free] if not jacobian else sT[0, self.free]) - self.xT[self.free]
         if not jacobian:
             return F
         return F, np.imag(sT[:, self.free]).T / _COMPLEX_STEP
 
-    def newton(self, u0: np.ndarray, tol: float = 1e-10, max_iter: int = 30):
+    def newton(self, u0: np.ndarray, tol: float = 1e-10, max_iter: int = 12):
         """Damped Newton iterations; returns (u, |F|_inf, iterations)."""
         u = np.asarray(u0, dtype=float)
         F, J = self.residual(u)
-        norm = np.abs(F).max()
+        norm = np.abs(F).max() if np.all(np.isfinite(F)) else np.inf
         it = 0
         while norm > tol and it < max_iter:
             it += 1
             try:
                 du = np.linalg.solve(J, -F)
-            except np.linalg.LinAlgError:
+            except (np.linalg.LinAlgError, ValueError):
                 break
             lam = 1.0
-            while lam > 1e-4:
+            while lam > 1 / 64:
                 u_try = u + lam * du
                 F_try, J_try = self.residual(u_try)
                 if np.all(np.isfinite(F_try)) and np.abs(F_try).max() < (1 - 0.25 * lam) * norm:
@@ -156,31 +159,45 @@ class BallisticBVP:
             end = yb[self.free] - self.xT[self.free]
             return np.concatenate([start, [ya[5] - ya[6]] if locked else [], end])
 
-        sol = solve_bvp(lambda tt, yy: self.dynamics.rate(tt, yy.T).T, bc, t, y, tol=1e-6, max_nodes=2000)
+        with np.errstate(all="ignore"):
+            sol = solve_bvp(lambda tt, yy: self.dynamics.rate(tt, yy.T).T, bc, t, y, tol=1e-6, max_nodes=2000)
         return np.linalg.lstsq(self.S, sol.sol(0.0)[5:], rcond=None)[0]
 
     def solve(self, warm_start: "BallisticMotion | None" = None, tol: float = 1e-10) -> BallisticMotion:
-        """Solve the BVP, seeded by a neighbouring solution ``warm_start`` (continuation
-        along a sweep) or by the human-like guess."""
-        u0 = self.continuation_guess(warm_start) if warm_start is not None else self.collocation_guess()
-        u, norm, it = self.newton(u0, tol=tol)
-        if norm > tol and warm_start is not None:  # continuation lost the branch: reseed
-            u, norm, it2 = self.newton(self.collocation_guess(), tol=tol)
-            it += it2
-        converged = bool(norm <= 1e-9)
-        return self.trajectory(u, converged, norm, it)
+        """Solve the BVP on the human-like branch.
+
+        Seeds, in order: the continuation of a neighbouring solution ``warm_start`` (along a
+        sweep), then human-like guesses with several knee bends. The first converged
+        solution whose swing knee bends forward is kept; otherwise the last converged one
+        (its checks say what is wrong), otherwise the best failure."""
+        seeds = [lambda: self.continuation_guess(warm_start)] if warm_start is not None else []
+        seeds += [lambda kb=kb: self.collocation_guess(kb) for kb in SEED_KNEE_BENDS]
+        best, iterations = None, 0
+        for seed in seeds:
+            u, norm, it = self.newton(seed(), tol=tol)
+            iterations += it
+            converged = bool(norm <= 1e-9)
+            if converged or best is None or (not best.converged and norm < best.residual):
+                motion = self.trajectory(u, converged, norm, iterations)
+                if best is None or converged or not best.converged:
+                    best = motion
+                if converged and motion.checks["swing_knee_bends_forward"].ok:
+                    break
+        best.iterations = iterations
+        return best
 
     # --- the solved motion ------------------------------------------------------------------
     def trajectory(self, u: np.ndarray, converged: bool, residual: float, iterations: int, samples: int = 2001):
         """Record the motion from the initial rates ``S u`` on a fine time grid."""
         dyn = self.dynamics
-        t_steps, s_steps = integrate(dyn.rate, self.initial_state(u), self.T, self.steps, record=True)
-        rates = np.stack([dyn.rate(tt, ss) for tt, ss in zip(t_steps, s_steps)])
-        t = np.linspace(0.0, self.T, samples)
-        s = hermite_resample(t_steps, s_steps, rates, t)
-        s[-1] = s_steps[-1]
-        x, xdot = dyn.full_state(s)
-        _, reaction, brake, gamma5 = dyn.solve(t, s)
+        with np.errstate(all="ignore"):
+            t_steps, s_steps = integrate(dyn.rate, self.initial_state(u), self.T, self.steps, record=True)
+            rates = np.stack([dyn.rate(tt, ss) for tt, ss in zip(t_steps, s_steps)])
+            t = np.linspace(0.0, self.T, samples)
+            s = hermite_resample(t_steps, s_steps, rates, t)
+            s[-1] = s_steps[-1]
+            x, xdot = dyn.full_state(s)
+            _, reaction, brake, gamma5 = dyn.solve(t, s)
         motion = BallisticMotion(
             converged=converged,
             residual=float(residual),
@@ -196,7 +213,8 @@ class BallisticBVP:
             W_ss=single_support_work(t, gamma5, xdot[:, 0]),
             message="" if converged else f"shooting did not converge: residual {residual:.3e} rad",
         )
-        motion.checks = gait_checks(self.model, motion)
+        if converged:
+            motion.checks = gait_checks(self.model, motion)
         return motion
 
 

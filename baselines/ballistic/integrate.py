@@ -1,7 +1,9 @@
 """Fixed-step explicit Runge-Kutta integration (Dormand-Prince 8(5,3) stages, used at a
 fixed step). A fixed step keeps the discrete flow an analytic function of the initial
 state, so complex-step derivatives through it are the exact discrete variational
-equations; at 10 ms the global error of a step is about 1e-10 rad (``tests/baselines``)."""
+equations; at 5 ms the global error of a step is about 2e-9 rad for the biped alone (its free
+stance knee is an unstable mode that amplifies truncation errors) and 1e-12 rad with the
+braked knee (``tests/baselines``)."""
 
 from __future__ import annotations
 
@@ -13,7 +15,7 @@ _A = _dop.A[:_STAGES, :_STAGES]
 _B = _dop.B
 _C = _dop.C[:_STAGES]
 
-MAX_STEP = 0.01
+MAX_STEP = 0.005
 """Default largest step (s)."""
 
 

@@ -37,7 +37,7 @@ class GaitSolution:
 
     @property
     def W_ss(self) -> float:
-        return self.motion.W_ss
+        return self.motion.W_ss if self.converged else float("nan")
 
     @property
     def W_ds(self) -> float:
@@ -73,9 +73,9 @@ class GaitSolution:
             "converged": self.converged,
             "bvp_residual": self.motion.residual,
             "bvp_iterations": self.motion.iterations,
-            "W_ss": self.W_ss,
-            "W_ds": self.W_ds,
-            "W": self.W,
+            "W_ss": self.W_ss if self.converged else None,
+            "W_ds": self.W_ds if self.converged else None,
+            "W": self.W if self.converged else None,
             "admissible": self.admissible,
             "gait_checks": {k: c.as_dict() for k, c in self.motion.checks.items()},
             "initial_velocity": self.motion.initial_velocity.tolist(),

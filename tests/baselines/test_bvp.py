@@ -1,0 +1,48 @@
+"""The boundary value problem (section 3.3)."""
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from baselines.ballistic.bvp import BallisticBVP
+from exo_envs.model.parameters import build_model
+
+
+def test_bvp_reaches_the_final_configuration(gait):
+    """Re-integrating x(0), xdot^a with an independent adaptive integrator reaches x(T)."""
+    bvp = BallisticBVP(gait.model, gait.step_length, gait.step_period)
+    s0 = np.concatenate([gait.motion.x[0, :5], gait.motion.initial_velocity[:5]])
+    sol = solve_ivp(bvp.dynamics.rate, (0, gait.step_period), s0, method="DOP853", rtol=1e-12, atol=1e-12)
+    assert gait.converged and gait.motion.residual < 1e-9
+    assert np.abs(sol.y[:5, -1] - bvp.xT[:5]).max() < 1e-8
+    if gait.model.has_exoskeleton:  # theta1_dot(0) = 0 (sec. 3.3)
+        assert gait.motion.initial_velocity[0] == pytest.approx(gait.motion.initial_velocity[1], abs=1e-12)
+
+
+def test_complex_step_jacobian_matches_finite_differences():
+    bvp = BallisticBVP(build_model("passive"), 0.5, 0.45)
+    u = np.array([-1.4, 3.0, -4.5, 0.6])
+    F, J = bvp.residual(u)
+    eps = 1e-6
+    J_fd = np.stack([(bvp.residual(u + eps * e, jacobian=False) - bvp.residual(u - eps * e, jacobian=False)) / (2 * eps) for e in np.eye(4)], -1)
+    np.testing.assert_allclose(F, bvp.residual(u, jacobian=False), atol=1e-14)
+    np.testing.assert_allclose(J, J_fd, rtol=1e-6, atol=1e-7)
+
+
+def test_human_like_branch_checks(gait):
+    """The a-posteriori checks of sec. 3.3: the kept branch has the swing knee bent well
+    forward, upward reaction, small trunk oscillation; the sole dips by millimetres."""
+    c = gait.motion.checks
+    assert c["swing_knee_bends_forward"].ok and c["swing_knee_bends_forward"].value > 30
+    assert c["reaction_upward"].ok
+    assert c["trunk_one_small_oscillation"].ok
+    assert -0.005 < c["swing_sole_above_ground"].value < 0.0  # DESIGN.md: dips by millimetres
+    if gait.model.has_exoskeleton:
+        assert c["stance_leg_nearly_straight"].ok and c["stance_leg_nearly_straight"].value == pytest.approx(0, abs=1e-9)
+
+
+def test_warm_start_reproduces_cold_solution(gait):
+    bvp = BallisticBVP(gait.model, gait.step_length, gait.step_period + 0.02)
+    cold, warm = bvp.solve(), bvp.solve(warm_start=gait.motion)
+    assert warm.converged and cold.converged
+    np.testing.assert_allclose(warm.initial_velocity, cold.initial_velocity, atol=1e-7)

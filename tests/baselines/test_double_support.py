@@ -1,0 +1,90 @@
+"""The instantaneous double support (eqs. 21-29) and its optimal impulses."""
+
+import numpy as np
+import pytest
+
+from baselines.ballistic.double_support import human_joints
+from baselines.ballistic.solver import double_support_problem
+from exo_envs.model.coordinates import D, relabel_legs
+from exo_envs.model.pinocchio_model import PinocchioBiped
+
+
+@pytest.fixture
+def problem(gait):
+    return double_support_problem(gait.model, gait.motion)
+
+
+def test_each_sub_phase_satisfies_its_equations(gait):
+    """(21)-(29) with A, J from Pinocchio at x(T), each to 1e-9."""
+    ds, m = gait.impulses, gait.model
+    pin_model = PinocchioBiped(m)
+    xT = gait.motion.x[-1]
+    A = pin_model.mass_matrix(xT)
+    J1, J2 = pin_model.ankle_jacobians(xT)
+    xb, xm, xp = gait.motion.final_velocity, ds.xdot_minus, ds.xdot_plus
+    xa = relabel_legs(gait.motion.initial_velocity)
+    Im, Ip, f = ds.impulses_minus, ds.impulses_plus, m.foot
+    assert np.abs(A @ (xm - xb) - D @ Im - J1.T @ ds.reaction_minus).max() < 1e-9  # (21)
+    assert Im[4] == pytest.approx(ds.reaction_minus[1] * f.toe + ds.reaction_minus[0] * f.ankle_height)  # (22)
+    assert np.abs(J1 @ xm).max() < 1e-9  # (23)
+    assert np.abs(A @ (xp - xm) - D[:, 3] * ds.impact_brake - J2.T @ ds.reaction_impact).max() < 1e-9  # (25)
+    assert np.abs(J2 @ xp).max() < 1e-9  # (27)
+    assert np.abs(A @ (xa - xp) - D @ Ip - J2.T @ ds.reaction_plus).max() < 1e-9  # (28)
+    assert Ip[5] == pytest.approx(-ds.reaction_plus[1] * f.heel + ds.reaction_plus[0] * f.ankle_height)  # (29)
+    if m.has_exoskeleton:
+        assert abs(D[:, 0] @ xm) < 1e-9 and abs(D[:, 3] @ xp) < 1e-9  # (24), (26)
+    else:
+        assert abs(ds.impact_brake) < 1e-9
+
+
+def test_passive_impact_loses_energy_and_balances_momentum(gait, problem):
+    ds = gait.impulses
+    A = problem.A
+    ke = ds.kinetic_energy
+    assert ke["after_impact"] < ke["after_sub1"]
+    # inelastic impact: the loss is the kinetic energy of the velocity jump
+    jump = ds.xdot_plus - ds.xdot_minus
+    assert ke["after_sub1"] - ke["after_impact"] == pytest.approx(0.5 * jump @ A @ jump, rel=1e-7)
+    # linear momentum (rows x, y of A xdot) changes by the ground impulse alone
+    np.testing.assert_allclose((A @ jump)[5:], ds.reaction_impact, atol=1e-9)
+
+
+def test_impulse_energy_theorem(gait, problem):
+    """Across sub-phases 1 and 3 the kinetic energy changes by sum_i I_i (a_i + b_i) / 2."""
+    ds = gait.impulses
+    th = lambda v: v @ D  # noqa: E731
+    ke = ds.kinetic_energy
+    w1 = np.sum(ds.impulses_minus * (th(problem.xdot_before) + th(ds.xdot_minus)) / 2)
+    w3 = np.sum(ds.impulses_plus * (th(ds.xdot_plus) + th(problem.xdot_after)) / 2)
+    assert ke["after_sub1"] - ke["before"] == pytest.approx(w1, rel=1e-8, abs=1e-8)
+    assert ke["after_sub3"] - ke["after_impact"] == pytest.approx(w3, rel=1e-8, abs=1e-8)
+
+
+def test_dimension_of_the_solution_set(gait, problem):
+    _, N, residual = problem.affine_solutions()
+    assert N.shape[1] == (2 if gait.model.has_exoskeleton else 3)  # 31 - 29, 30 - 27
+    assert residual < 1e-9
+
+
+def test_optimum_beats_a_dense_scan(gait, problem):
+    """No feasible point of a dense scan around the optimum is cheaper."""
+    u0, N, _ = problem.affine_solutions()
+    sub1, sub3 = human_joints(gait.model.device)
+    p_opt = N.T @ (gait.impulses.u - u0)
+    k = N.shape[1]
+    rng = np.random.default_rng(7)
+    for radius in (0.5, 5.0, 50.0):
+        P = p_opt + rng.uniform(-radius, radius, size=(60000 if k == 3 else 20000, k))
+        U = u0 + P @ N.T
+        w1, w3 = problem.joint_works(U)
+        cost = (w1 * sub1).sum(-1) + (w3 * sub3).sum(-1)
+        feasible = np.all(problem.constraints(U) >= 0, axis=-1)
+        assert feasible.any()
+        assert cost[feasible].min() >= gait.W_ds - 1e-6 * gait.W_ds
+    assert np.all(gait.impulses.constraint_values >= -1e-9)
+
+
+def test_friction_and_reactions_reported(gait):
+    f = gait.impulses.friction_needed()
+    assert set(f) == {"I_r1^-", "I_r2", "I_r2^+"}
+    assert gait.impulses.reaction_minus[1] >= -1e-9 and gait.impulses.reaction_plus[1] >= -1e-9

@@ -14,6 +14,7 @@ venv: .venv/.installed
 
 reproduce: venv
 	$(PY) -m baselines.ballistic sweep --out $(OUT)/sweep
+	$(PY) -m baselines.ballistic sensitivity --out $(OUT)/sensitivity
 
 test: venv
 	$(PY) -m pytest -n 2 -q tests

@@ -2,6 +2,7 @@
 
     python -m baselines.ballistic solve --device passive --step-length 0.5 --step-period 0.5 [--json]
     python -m baselines.ballistic sweep --out results/sweep
+    python -m baselines.ballistic sensitivity --out results/sensitivity
 
 Exit codes: 0 success, 1 a boundary value problem did not converge (reported, no
 traceback), 2 bad input.
@@ -40,7 +41,22 @@ def _parser() -> argparse.ArgumentParser:
     w.add_argument("--out", type=Path, required=True)
     w.add_argument("--payload-mass", type=float, default=40.0, help="kg")
     w.add_argument("--inertia-reading", default="text", help=f"one of {', '.join(INERTIA_READINGS)}")
+    v = sub.add_parser("sensitivity", help="which reading of the text moves the headline economy")
+    v.add_argument("--out", type=Path, required=True)
     return p
+
+
+def _sensitivity(args) -> int:
+    from .sensitivity import markdown, run_study
+
+    args.out.mkdir(parents=True, exist_ok=True)
+    start = time.perf_counter()
+    results = run_study(lambda i, n, text: print(f"[{i:2d}/{n}] {time.perf_counter() - start:6.1f} s  {text}",
+                                                 file=sys.stderr, flush=True))
+    table = markdown(results)
+    (args.out / "sensitivity.md").write_text(table)
+    print(table)
+    return 0
 
 
 def _solve(args) -> int:
@@ -98,7 +114,7 @@ def _sweep(args) -> int:
 def main(argv=None) -> int:
     args = _parser().parse_args(argv)
     try:
-        return _solve(args) if args.command == "solve" else _sweep(args)
+        return {"solve": _solve, "sweep": _sweep, "sensitivity": _sensitivity}[args.command](args)
     except ValueError as exc:
         print(f"python -m baselines.ballistic: error: {exc}", file=sys.stderr)
         return 2

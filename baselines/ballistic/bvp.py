@@ -19,7 +19,7 @@ from scipy.integrate import solve_bvp
 from exo_envs.model.chain import PlanarChain
 from exo_envs.model.coordinates import joint_variables
 from exo_envs.model.energy import single_support_work
-from exo_envs.model.gait import boundary_configurations, cop_abscissa
+from exo_envs.model.gait import TRUNK_ANGLE, boundary_configurations
 from exo_envs.model.parameters import BipedModel
 
 from .integrate import MAX_STEP, hermite_resample, integrate, n_steps
@@ -69,11 +69,14 @@ class BallisticMotion:
 class BallisticBVP:
     """Shooting on the initial joint velocities for one model, step length and period."""
 
-    def __init__(self, model: BipedModel, step_length: float, step_period: float, max_step: float = MAX_STEP):
+    def __init__(
+        self, model: BipedModel, step_length: float, step_period: float,
+        max_step: float = MAX_STEP, trunk_angle: float = TRUNK_ANGLE,
+    ):
         self.model = model
         self.dynamics = SingleSupport(PlanarChain.from_model(model), step_period)
         self.T = step_period
-        self.x0, self.xT = boundary_configurations(model, step_length)
+        self.x0, self.xT = boundary_configurations(model, step_length, trunk_angle)
         self.steps = n_steps(step_period, max_step)
         locked = self.dynamics.knee_locked
         # initial rates w = S u; residual on the angles `free` at T

@@ -62,6 +62,7 @@ class DoubleSupportProblem:
     foot_heel: float  # l_f
     foot_toe: float  # L_f
     ankle_height: float  # l_y
+    knee_constraints: bool | None = None  # (44); None: as the paper, for the biped alone only
 
     def equations(self) -> tuple[np.ndarray, np.ndarray]:
         """E u = f: eqs. (21), (23), (24), (25), (26), (27), (28) with (22), (29) substituted."""
@@ -130,7 +131,7 @@ class DoubleSupportProblem:
             u[..., XP] @ self.J1[1],  # V_1y >= 0
             u[..., RP][..., 1],  # I_r2y^+ >= 0
         ]
-        if not self.knee_locked:
+        if self.knee_constraints or (self.knee_constraints is None and not self.knee_locked):
             c += [u[..., XM] @ D[:, 0], u[..., XM] @ D[:, 3], u[..., XP] @ D[:, 0], u[..., XP] @ D[:, 3]]
         return np.stack(c, axis=-1)
 

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from exo_envs.model.coordinates import relabel_legs
-from exo_envs.model.gait import check_step
+from exo_envs.model.gait import TRUNK_ANGLE, check_step
 from exo_envs.model.parameters import BipedModel, build_model
 from exo_envs.model.pinocchio_model import PinocchioBiped
 
@@ -133,13 +133,17 @@ def solve_gait(
     model: BipedModel | None = None,
     warm_start: BallisticMotion | None = None,
     assisted_joints: tuple[str, ...] = (),
+    trunk_angle: float = TRUNK_ANGLE,
+    knee_constraints: bool | None = None,
 ) -> GaitSolution:
-    """Solve the periodic ballistic gait at (L, T): BVP, then the optimal impulses."""
+    """Solve the periodic ballistic gait at (L, T): BVP, then the optimal impulses.
+    ``knee_constraints`` imposes (44) (None: as the paper, for the biped alone only)."""
     model = model or build_model(device, payload_mass=payload_mass, inertia_reading=inertia_reading)
     check_step(model, step_length, step_period)
-    motion = BallisticBVP(model, step_length, step_period).solve(warm_start=warm_start)
+    motion = BallisticBVP(model, step_length, step_period, trunk_angle=trunk_angle).solve(warm_start=warm_start)
     impulses = None
     if motion.converged:
         problem = double_support_problem(model, motion)
+        problem.knee_constraints = knee_constraints
         impulses = solve_double_support(problem, human_joints(model.device, assisted_joints))
     return GaitSolution(model, step_length, step_period, motion, impulses)

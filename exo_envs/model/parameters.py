@@ -151,14 +151,16 @@ def build_model(
     payload_offset: float = 0.1,
     inertia_reading: str = "text",
     foot: FootGeometry | None = None,
+    human: SegmentSet | None = None,
 ) -> BipedModel:
-    """The combined model for ``device`` (one of :data:`DEVICES`)."""
+    """The combined model for ``device`` (one of :data:`DEVICES`); ``human`` replaces the
+    human links of Table 1 (for sensitivity studies)."""
     if device not in DEVICES:
         raise ValueError(f"unknown device {device!r}; valid: {', '.join(DEVICES)}")
     _check_reading(inertia_reading)
     if payload_mass < 0:
         raise ValueError(f"payload_mass must be >= 0, got {payload_mass}")
-    human = human_parameters(inertia_reading)
+    human = human or human_parameters(inertia_reading)
     exo = exoskeleton_parameters() if device != "none" else None
 
     def link(role: str, extra: list[tuple[float, float, float]] = ()) -> RigidLink:

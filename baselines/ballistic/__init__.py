@@ -2,10 +2,10 @@
 of the instantaneous double support. ``python -m baselines.ballistic --help``."""
 
 from .bvp import BallisticBVP, BallisticMotion
-from .double_support import DoubleSupportProblem, DoubleSupportSolution, human_joints, solve_double_support
+from .double_support import DoubleSupportProblem, DoubleSupportSolution, solve_double_support
 from .solver import GaitSolution, double_support_problem, solve_gait
 
 __all__ = [
     "BallisticBVP", "BallisticMotion", "DoubleSupportProblem", "DoubleSupportSolution",
-    "GaitSolution", "double_support_problem", "human_joints", "solve_double_support", "solve_gait",
+    "GaitSolution", "double_support_problem", "solve_double_support", "solve_gait",
 ]

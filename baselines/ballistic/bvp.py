@@ -71,12 +71,15 @@ class BallisticBVP:
 
     def __init__(
         self, model: BipedModel, step_length: float, step_period: float,
-        max_step: float = MAX_STEP, trunk_angle: float = TRUNK_ANGLE,
+        max_step: float = MAX_STEP, trunk_angle: float = TRUNK_ANGLE, start: np.ndarray | None = None,
     ):
+        """``start`` replaces the angles of x(0) (an off-nominal start: the expert's replanning)."""
         self.model = model
         self.dynamics = SingleSupport(PlanarChain.from_model(model), step_period)
         self.T = step_period
         self.x0, self.xT = boundary_configurations(model, step_length, trunk_angle)
+        if start is not None:
+            self.x0 = np.concatenate([np.asarray(start, float)[:5], self.x0[5:]])
         self.steps = n_steps(step_period, max_step)
         locked = self.dynamics.knee_locked
         # initial rates w = S u; residual on the angles `free` at T

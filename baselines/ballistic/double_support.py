@@ -23,31 +23,13 @@ import numpy as np
 from scipy.optimize import minimize
 
 from exo_envs.model.coordinates import D
-from exo_envs.model.energy import impulse_work
+from exo_envs.model.energy import device_joint_masks, impulse_work
 
 # layout of the unknown vector u
 XM, IM, RM = slice(0, 7), slice(7, 11), slice(11, 13)  # xdot^-, I^-_1..4, I_r1^-
 XP, IK, R2 = slice(13, 20), slice(20, 21), slice(21, 23)  # xdot^+, I_4 (impact brake), I_r2
 IP, RP = slice(23, 27), slice(27, 29)  # I^+_1..4, I_r2^+
 N_UNKNOWNS = 29
-
-JOINT_GROUPS = {"knee": (0, 3), "hip": (1, 2), "ankle": (4, 5)}
-"""Joint indices (0-based theta_1..theta_6) of each kind of joint."""
-
-
-def human_joints(device: str, assisted: tuple[str, ...] = ()) -> tuple[np.ndarray, np.ndarray]:
-    """Masks over theta_1..6 of the impulses the human pays for in sub-phases 1 and 3:
-    all but the unused ankle alone (eq. 33); without the brake impulses with the
-    exoskeleton (eq. 41); without the device's joints for the actuated device."""
-    sub1 = np.array([1, 1, 1, 1, 1, 0], bool)
-    sub3 = np.array([1, 1, 1, 1, 0, 1], bool)
-    if device != "none":
-        sub1[0] = sub3[3] = False  # brakes: stance knee before impact, new stance knee after
-    for group in assisted:
-        for j in JOINT_GROUPS[group]:
-            sub1[j] = sub3[j] = False
-    return sub1, sub3
-
 
 @dataclass
 class DoubleSupportProblem:
@@ -228,7 +210,7 @@ def _solution(problem, u, masks, residual, k) -> DoubleSupportSolution:
     sub1, sub3 = masks
     Im, Ip = problem.impulses(u)
     w1, w3 = problem.joint_works(u)
-    device1, device3 = _device_masks(problem, masks)
+    device1, device3 = device_joint_masks(problem.knee_locked, masks)
     A = problem.A
 
     def ke(v):
@@ -256,13 +238,3 @@ def _solution(problem, u, masks, residual, k) -> DoubleSupportSolution:
             "after_impact": ke(u[XP]), "after_sub3": ke(problem.xdot_after),
         },
     )
-
-
-def _device_masks(problem, masks):
-    """Joints the actuated device pays for: those acted on but not by the human or a brake."""
-    sub1, sub3 = masks
-    acted1 = np.array([1, 1, 1, 1, 1, 0], bool)
-    acted3 = np.array([1, 1, 1, 1, 0, 1], bool)
-    if problem.knee_locked:
-        acted1[0] = acted3[3] = False
-    return acted1 & ~sub1, acted3 & ~sub3

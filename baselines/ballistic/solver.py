@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from exo_envs.model.coordinates import relabel_legs
+from exo_envs.model.energy import human_joint_masks
 from exo_envs.model.gait import TRUNK_ANGLE, check_step
 from exo_envs.model.parameters import BipedModel, build_model
 from exo_envs.model.pinocchio_model import PinocchioBiped
@@ -16,7 +17,6 @@ from .double_support import (
     CONSTRAINT_NAMES,
     DoubleSupportProblem,
     DoubleSupportSolution,
-    human_joints,
     solve_double_support,
 )
 
@@ -145,5 +145,5 @@ def solve_gait(
     if motion.converged:
         problem = double_support_problem(model, motion)
         problem.knee_constraints = knee_constraints
-        impulses = solve_double_support(problem, human_joints(model.device, assisted_joints))
+        impulses = solve_double_support(problem, human_joint_masks(model.device, assisted_joints))
     return GaitSolution(model, step_length, step_period, motion, impulses)

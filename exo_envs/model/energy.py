@@ -18,3 +18,37 @@ def impulse_work(impulse, before, after):
 def single_support_work(t, ankle_torque, ankle_velocity) -> float:
     """W_ss of eq. (31): integral of |Gamma_5 dtheta_5/dt| over the step (trapezoid rule)."""
     return float(np.trapezoid(np.abs(np.asarray(ankle_torque) * np.asarray(ankle_velocity)), t))
+
+
+JOINT_GROUPS = {"knee": (0, 3), "hip": (1, 2), "ankle": (4, 5)}
+"""Joint indices (0-based theta_1..theta_6) of each kind of joint."""
+
+_ACTED_SUB1 = np.array([1, 1, 1, 1, 1, 0], bool)  # I^- = (I1..I5, 0), eq. (19)
+_ACTED_SUB3 = np.array([1, 1, 1, 1, 0, 1], bool)  # I^+ = (I1..I4, 0, I6), eq. (20)
+
+
+def acted_joints(braked: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Joints with a non-brake impulse in sub-phases 1 and 3."""
+    sub1, sub3 = _ACTED_SUB1.copy(), _ACTED_SUB3.copy()
+    if braked:
+        sub1[0] = sub3[3] = False  # stance knee before impact, new stance knee after
+    return sub1, sub3
+
+
+def human_joint_masks(device: str, assisted: tuple[str, ...] = ()) -> tuple[np.ndarray, np.ndarray]:
+    """Masks over theta_1..6 of the impulses the human pays for in sub-phases 1 and 3:
+    all alone (eq. 33); without the brake impulses with the exoskeleton (eq. 41); without
+    the device's joints for the actuated device."""
+    sub1, sub3 = acted_joints(device != "none")
+    for group in assisted:
+        if group not in JOINT_GROUPS:
+            raise ValueError(f"unknown joint {group!r}; valid: {', '.join(JOINT_GROUPS)}")
+        for j in JOINT_GROUPS[group]:
+            sub1[j] = sub3[j] = False
+    return sub1, sub3
+
+
+def device_joint_masks(braked: bool, human_masks) -> tuple[np.ndarray, np.ndarray]:
+    """Joints the actuated device pays for: acted on, not by the human, not a brake."""
+    acted1, acted3 = acted_joints(braked)
+    return acted1 & ~human_masks[0], acted3 & ~human_masks[1]

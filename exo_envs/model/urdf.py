@@ -28,6 +28,9 @@ def _inertial(mass: float, com_z: float, inertia: float) -> str:
     )
 
 
+_MASSLESS = _inertial(0.0, 0.0, 0.0)  # explicit: PyBullet gives a link without <inertial> 1 kg
+
+
 def _link(name: str, inertial: str = "") -> str:
     return f'<link name="{name}">{inertial}</link>'
 
@@ -52,17 +55,17 @@ def _leg(i: int, thigh: RigidLink, shin: RigidLink) -> list[str]:
         _joint(f"hip_{i}", "revolute", "trunk", f"thigh_{i}"),
         _link(f"shin_{i}", _inertial(shin.mass, -shin.com, shin.inertia)),
         _joint(f"knee_{i}", "revolute", f"thigh_{i}", f"shin_{i}", z=-thigh.length),
-        _link(f"ankle_{i}"),
+        _link(f"ankle_{i}", _MASSLESS),
         _joint(f"ankle_{i}_fixed", "fixed", f"shin_{i}", f"ankle_{i}", z=-shin.length),
     ]
 
 
 def biped_urdf(model: BipedModel, carrier_mass: float = 0.0) -> str:
     """URDF text of the combined biped (hip at the origin of the ``trunk`` link)."""
-    carrier = _inertial(carrier_mass, 0.0, carrier_mass * 1e-3) if carrier_mass > 0 else ""
+    carrier = _inertial(carrier_mass, 0.0, carrier_mass * 1e-3) if carrier_mass > 0 else _MASSLESS
     parts = [
         f'<?xml version="1.0"?><robot name="exo_gym_biped_{model.device}">',
-        _link("base"),
+        _link("base", _MASSLESS),
         _link("carrier_x", carrier),
         _joint("base_x", "prismatic", "base", "carrier_x", axis="1 0 0"),
         _link("carrier_z", carrier),

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from baselines.ballistic.double_support import human_joints
+from exo_envs.model.energy import human_joint_masks
 from baselines.ballistic.solver import double_support_problem
 from exo_envs.model.coordinates import D, relabel_legs
 from exo_envs.model.pinocchio_model import PinocchioBiped
@@ -69,7 +69,7 @@ def test_dimension_of_the_solution_set(gait, problem):
 def test_optimum_beats_a_dense_scan(gait, problem):
     """No feasible point of a dense scan around the optimum is cheaper."""
     u0, N, _ = problem.affine_solutions()
-    sub1, sub3 = human_joints(gait.model.device)
+    sub1, sub3 = human_joint_masks(gait.model.device)
     p_opt = N.T @ (gait.impulses.u - u0)
     k = N.shape[1]
     rng = np.random.default_rng(7)

@@ -1,0 +1,49 @@
+"""The analytic expert: the reference solver's impulses as a policy for ImpulsiveWalk-v0.
+
+From the observed pre-impact state it replans the next ballistic step (the BVP of section
+3.3 from the actual configuration, relabelled, to the nominal x(T) in the nominal period)
+and returns the impulses of sub-phases 1 and 3 that minimise W_ds (eq. 33 or 41) under
+(43)/(44) between the actual pre-impact velocity and that step's initial velocity.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from exo_envs.model.coordinates import relabel_legs
+from exo_envs.model.energy import human_joint_masks
+
+from .ballistic.bvp import BallisticBVP
+from .ballistic.double_support import DoubleSupportProblem, solve_double_support
+
+
+class BallisticExpert:
+    """SB3-style policy: ``predict(obs, deterministic=True) -> (action, None)``."""
+
+    def __init__(self, env):
+        self.env = env.unwrapped
+        e = self.env
+        self.masks = human_joint_masks(e.device if e.device != "actuated" else "passive", e.assisted)
+        self.previous = None  # last BVP solution, the continuation seed
+        self.last_plan = None
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        e = self.env
+        x, xdot = e.x, e.xdot  # the observation holds the same state; the env gives it in full precision
+        start = relabel_legs(x)  # the next step starts from this configuration, legs swapped
+        bvp = BallisticBVP(e.model, e.step_length, e.step_period, start=start[:5])
+        motion = bvp.solve(warm_start=self.previous)
+        if not motion.converged:  # cannot replan: aim at the nominal start velocity
+            xdot_a = e.nominal_xdot_a
+        else:
+            self.previous = motion
+            xdot_a = motion.initial_velocity
+        A = e.pin.mass_matrix(x)
+        J1, J2 = e.pin.ankle_jacobians(x)
+        f = e.model.foot
+        problem = DoubleSupportProblem(A, J1, J2, xdot, relabel_legs(xdot_a), e.braked, f.heel, f.toe, f.ankle_height)
+        sol = solve_double_support(problem, self.masks)
+        impulses = np.concatenate([sol.impulses_minus[:4], sol.impulses_plus[:4]])
+        action = impulses[e.action_joints] / e.impulse_scale
+        self.last_plan = {"converged": motion.converged, "W_ds": sol.W_ds, "W_ss": motion.W_ss, "solution": sol}
+        return np.clip(action, -1.0, 1.0).astype(np.float32), None

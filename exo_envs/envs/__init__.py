@@ -1,0 +1,1 @@
+"""Gymnasium environments of exo-gym, one file per env version."""

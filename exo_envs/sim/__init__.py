@@ -1,0 +1,5 @@
+"""The PyBullet world of the biped (single support) built from the model's URDF."""
+
+from .world import BipedWorld, SingleSupportResult
+
+__all__ = ["BipedWorld", "SingleSupportResult"]

@@ -1,0 +1,101 @@
+"""ImpulsiveWalk-v0: the Gymnasium contract, bad input, the double support physics."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+import exo_envs  # noqa: F401
+from baselines.expert import BallisticExpert
+from tests.conftest import nominal_gait
+
+ID = "exo_envs/ImpulsiveWalk-v0"
+KWARGS = [dict(device="none"), dict(device="passive"), dict(device="actuated", assisted_joints=("hip",))]
+
+
+@pytest.fixture(scope="module", params=KWARGS, ids=lambda k: k["device"])
+def env(request):
+    e = gym.make(ID, max_steps=3, **request.param)
+    yield e
+    e.close()
+
+
+def test_gymnasium_and_sb3_check_env(env):
+    check_env(env.unwrapped, skip_render_check=True)
+    sb3_check_env(env.unwrapped, warn=False)
+
+
+def test_spaces(env):
+    n = 8 if env.unwrapped.device == "none" else 6
+    assert env.action_space.shape == (n,)
+    obs, info = env.reset(seed=1)
+    assert env.observation_space.contains(obs) and np.all(np.isfinite(obs))
+
+
+def test_same_seed_same_trajectory():
+    trajs = []
+    for _ in range(2):
+        e = gym.make(ID, device="passive", reset_noise_scale=0.01, max_steps=2)
+        obs, _ = e.reset(seed=3)
+        out = [obs]
+        for a in (np.full(6, 0.1, np.float32), np.full(6, -0.1, np.float32)):
+            obs, r, term, trunc, info = e.step(a)
+            out += [obs, np.array([r])]
+            if term or trunc:
+                break
+        trajs.append(np.concatenate(out))
+        e.close()
+    np.testing.assert_array_equal(trajs[0], trajs[1])
+
+
+def test_bad_actions(env):
+    env.reset(seed=0)
+    n = env.action_space.shape[0]
+    with pytest.raises(ValueError, match="NaN"):
+        env.step(np.full(n, np.nan, np.float32))
+    with pytest.raises(ValueError, match="shape"):
+        env.step(np.zeros(n + 1, np.float32))
+    _, r, _, _, info = env.step(np.full(n, 3.0, np.float32))
+    assert info["action_clipped"] and np.isfinite(r)
+
+
+@pytest.mark.parametrize(
+    "kwargs,match",
+    [(dict(device="robot"), "valid: none, passive, actuated"), (dict(device="actuated", assisted_joints=("elbow",)), "valid: knee, hip, ankle"),
+     (dict(step_length=-1.0), "step length"), (dict(not_a_kwarg=1), "not_a_kwarg")],
+)
+def test_bad_kwargs_fail_at_make(kwargs, match):
+    with pytest.raises((ValueError, TypeError), match=match):
+        gym.make(ID, **kwargs)
+
+
+@pytest.mark.parametrize("device", ["none", "passive"])
+def test_expert_first_step_reproduces_the_solver(device):
+    """The expert's impulses at the nominal pre-impact state are the solver's optimum: the
+    env's forward double support (eqs. 21-29) gives the solver's W_ds and xdot^a."""
+    gait = nominal_gait(device, 0.5, 0.5)
+    e = gym.make(ID, device=device, step_length=0.5, step_period=0.5)
+    obs, _ = e.reset(seed=0)
+    expert = BallisticExpert(e)
+    action, _ = expert.predict(obs, deterministic=True)
+    impulses = np.zeros(8)
+    impulses[e.unwrapped.action_joints] = action * e.unwrapped.impulse_scale
+    ds = e.unwrapped.double_support(impulses[:4], impulses[4:])
+    assert ds["W_ds"] == pytest.approx(gait.W_ds, rel=1e-6)
+    from exo_envs.model.coordinates import relabel_legs
+
+    np.testing.assert_allclose(relabel_legs(ds["xdot_a"]), gait.motion.initial_velocity, atol=1e-5)
+    obs, r, term, trunc, info = e.step(action)
+    if device == "passive":  # one step in PyBullet costs what the solver says
+        assert info["event"] == "touchdown"
+        assert info["W"] == pytest.approx(gait.W, rel=0.01)
+    e.close()
+
+
+def test_render_rgb_array():
+    e = gym.make(ID, device="passive", render_mode="rgb_array")
+    e.reset(seed=0)
+    img = e.render()
+    assert img.ndim == 3 and img.shape[2] == 3 and img.std() > 0
+    e.close()

@@ -21,6 +21,7 @@ test: venv
 
 bench: venv
 	$(PY) benchmarks/bench_ballistic.py
+	$(PY) benchmarks/bench_env.py
 
 clean:
 	rm -rf .venv $(OUT)

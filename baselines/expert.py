@@ -24,7 +24,8 @@ class BallisticExpert:
         self.env = env.unwrapped
         e = self.env
         self.masks = human_joint_masks(e.device if e.device != "actuated" else "passive", e.assisted)
-        self.previous = None  # last BVP solution, the continuation seed
+        self.nominal = BallisticBVP(e.model, e.step_length, e.step_period).solve()  # the continuation seed
+        self.friction = e.friction_coefficient
         self.last_plan = None
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
@@ -32,12 +33,10 @@ class BallisticExpert:
         x, xdot = e.x, e.xdot  # the observation holds the same state; the env gives it in full precision
         start = relabel_legs(x)  # the next step starts from this configuration, legs swapped
         bvp = BallisticBVP(e.model, e.step_length, e.step_period, start=start[:5])
-        motion = bvp.solve(warm_start=self.previous)
-        if not motion.converged:  # cannot replan: aim at the nominal start velocity
-            xdot_a = e.nominal_xdot_a
-        else:
-            self.previous = motion
-            xdot_a = motion.initial_velocity
+        motion = bvp.solve(warm_start=self.nominal)
+        # cannot replan onto the human-like branch: aim at the nominal start velocity
+        ok = motion.converged and motion.checks["swing_knee_bends_forward"].ok
+        xdot_a = motion.initial_velocity if ok else e.nominal_xdot_a
         A = e.pin.mass_matrix(x)
         J1, J2 = e.pin.ankle_jacobians(x)
         f = e.model.foot
@@ -45,5 +44,5 @@ class BallisticExpert:
         sol = solve_double_support(problem, self.masks)
         impulses = np.concatenate([sol.impulses_minus[:4], sol.impulses_plus[:4]])
         action = impulses[e.action_joints] / e.impulse_scale
-        self.last_plan = {"converged": motion.converged, "W_ds": sol.W_ds, "W_ss": motion.W_ss, "solution": sol}
+        self.last_plan = {"converged": ok, "motion": motion, "W_ds": sol.W_ds, "W_ss": motion.W_ss, "solution": sol}
         return np.clip(action, -1.0, 1.0).astype(np.float32), None

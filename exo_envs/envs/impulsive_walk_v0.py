@@ -25,9 +25,10 @@ Reward
     actuated device the device's is ``info["W_device"]``), minus ``penalty_weight`` times the
     sum of graded admissibility violations (each also in ``info["penalties"]``):
     negative vertical reaction impulses (N s) or reaction in single support (kN), swing
-    foot moving up before impact / rear foot moving down after it (eq. 43, m/s), knee
+   foot moving up before impact / rear foot moving down after it (eq. 43, m/s), knee
     hyperextension (eq. 44, rad/s and rad), friction cone exceeded (coefficient above
-    ``friction_coefficient``), scuffing (mm), step length (cm) and period (10 ms) off target.
+    ``friction_coefficient``), scuffing (mm), step length (cm) and period (10 ms) off target
+    beyond their tolerances.
 
 Starting state
     The nominal pre-impact state of the periodic ballistic gait at (step_length,
@@ -44,7 +45,9 @@ Arguments
     "ankle"; actuated only), ``payload_mass`` (kg), ``step_length`` (m), ``step_period`` (s),
     ``max_steps`` (20), ``reset_noise_scale`` (0), ``render_mode`` (None or "rgb_array"),
     ``time_step`` (PyBullet, 5e-4 s), ``impulse_scale`` (50 N m s), ``friction_coefficient``
-    (0.8), ``penalty_weight`` (100 J per unit), ``ground_tolerance`` (5e-3 m),
+    (0.8), ``penalty_weight`` (100 J per unit), ``ground_tolerance`` (1e-2 m: the swing sole's distance to the ground at which a fully
+    extended swing knee touches down), ``step_length_tolerance`` (0.01 m) and
+    ``step_period_tolerance`` (0.02 s) (dead bands of the step penalties),
     ``max_step_time_factor`` (2), ``inertia_reading`` ("text").
 
 Version history
@@ -102,7 +105,9 @@ class ImpulsiveWalkEnv(gym.Env):
         impulse_scale: float = 50.0,
         friction_coefficient: float = 0.8,
         penalty_weight: float = 100.0,
-        ground_tolerance: float = 5e-3,
+        ground_tolerance: float = 1e-2,
+        step_length_tolerance: float = 0.01,
+        step_period_tolerance: float = 0.02,
         max_step_time_factor: float = 2.0,
         inertia_reading: str = "text",
     ):
@@ -127,6 +132,7 @@ class ImpulsiveWalkEnv(gym.Env):
         self.render_mode, self.impulse_scale = render_mode, float(impulse_scale)
         self.friction_coefficient, self.penalty_weight = float(friction_coefficient), float(penalty_weight)
         self.max_step_time = max_step_time_factor * step_period
+        self.step_length_tolerance, self.step_period_tolerance = step_length_tolerance, step_period_tolerance
         self.braked = self.model.has_exoskeleton
         self.human_masks = human_joint_masks(device if device != "actuated" else "passive", assisted)
         self.device_masks = device_joint_masks(self.braked, self.human_masks)
@@ -263,8 +269,10 @@ class ImpulsiveWalkEnv(gym.Env):
             "friction_cone": (friction(ds["Ir1"]) + friction(ds["Ir2"]) + friction(ds["Ir2p"])) / 10.0
             + max(0.0, ss.max_friction_ratio - mu),
             "scuff": 1000.0 * ss.scuff_depth,
-            "step_length_off": 100.0 * abs(ss.step_length - self.step_length) if ss.event == "touchdown" else 0.0,
-            "step_period_off": 100.0 * abs(ss.duration - self.step_period) if ss.event == "touchdown" else 0.0,
+            "step_length_off": 100.0 * max(0.0, abs(ss.step_length - self.step_length) - self.step_length_tolerance)
+            if ss.event == "touchdown" else 0.0,
+            "step_period_off": 100.0 * max(0.0, abs(ss.duration - self.step_period) - self.step_period_tolerance)
+            if ss.event == "touchdown" else 0.0,
         }
         if not self.braked:  # eq. (44) for the free knees
             th_m, th_p = ds["xdot_minus"] @ D, ds["xdot_plus"] @ D

@@ -9,8 +9,8 @@ geometrically (its sole against y = 0).
 
 Touchdown: after mid-step (swing ankle ahead of the stance ankle), the swing knee reaching
 full extension (theta4 = 0, the end of the designed swing, as in x(T)) with the sole
-within ``ground_tolerance`` of the ground, or the sole's lowest point there with the knee
-within 0.5 deg of extension; or, for a foot that lands while its knee is
+within ``ground_tolerance`` of the ground (the landing foot is then placed on the ground:
+:meth:`BipedWorld.set_state` puts the stance sole at y = 0); or, for a foot that lands while its knee is
 still bent, the sole's first downward crossing once it is ``ground_tolerance`` deep. A sole
 below the ground before touchdown is a graded scuff (the nominal gaits skim the ground
 during the last 25 ms and dip 1.3-1.5 mm below it; DESIGN.md).
@@ -42,7 +42,6 @@ _MOVABLE = [0, 1, 2, 3, 4, 6, 7]  # base_x, base_z, trunk_pitch, hip_1, knee_1, 
 _SHIN = {1: 4, 2: 7}  # link index of each physical leg's shin
 _KNEE = {1: 4, 2: 7}  # joint index of each physical leg's knee
 _ANKLE = {1: 5, 2: 8}
-_NEARLY_STRAIGHT = np.deg2rad(0.5)  # a swing knee this close to extension may touch down
 
 
 @dataclass
@@ -67,7 +66,7 @@ class BipedWorld:
     """One PyBullet client (DIRECT by default) with the biped loaded."""
 
     def __init__(self, model: BipedModel, time_step: float = 5e-4, sensor_window: float = 2e-3,
-                 ground_tolerance: float = 2e-3, connection_mode: int = p.DIRECT):
+                 ground_tolerance: float = 1e-2, connection_mode: int = p.DIRECT):
         self.model = model
         self.time_step = time_step
         self.ground_tolerance = ground_tolerance
@@ -100,6 +99,8 @@ class BipedWorld:
         ground at its ankle, and lock that knee if the model has the exoskeleton."""
         c = self.client
         self.stance_leg = stance_leg
+        x = np.array(x, dtype=float)
+        x[6] += self.model.foot.ankle_height - joint_positions(self.model, x)["ankle_1"][1]  # sole on y = 0
         phys = (lambda v: v) if stance_leg == 1 else relabel_legs
         for j, q, v in zip(_MOVABLE, to_pinocchio(phys(x)), to_pinocchio(phys(xdot))):
             c.resetJointState(self.body, j, q, v)
@@ -140,7 +141,6 @@ class BipedWorld:
         trace = {k: [] for k in ("t", "x", "xdot", "reaction", "ankle_torque", "brake_torque")}
         x, xd = self.state()
         event, reason, k, t = "timeout", "", 0, 0.0
-        sole = np.inf
         while t < max_duration - 1e-12:
             lx = float(cop_abscissa(m, t / step_period))
             gamma5 = lx * r_now[1] + ly * r_now[0]  # eq. (17) with the last measured reaction
@@ -172,7 +172,7 @@ class BipedWorld:
                 for key, val in zip(trace, (t, x, xd, r_mean, gamma5, brake_hist.mean())):
                     trace[key].append(val)
             pos = joint_positions(m, x)
-            prev_sole, sole = sole, pos["ankle_2"][1] - ly
+            sole = pos["ankle_2"][1] - ly
             swing_ahead = pos["ankle_2"][0] > self.stance_ankle[0]
             if pos["hip"][1] < 0.55 * m.leg_length + ly or abs(x[4]) > np.deg2rad(60):
                 event, reason = "fall", "hip too low or trunk past 60 deg"
@@ -188,9 +188,8 @@ class BipedWorld:
                     t, x, xd = dip  # a real landing: touchdown at the crossing
                     event = "touchdown"
                     break
-                near_ground = sole < self.ground_tolerance
-                if near_ground and (theta[1] <= 0 or (sole > prev_sole and theta[1] < _NEARLY_STRAIGHT)):
-                    event = "touchdown"  # swing knee extended (or the sole's lowest point) at the ground
+                if theta[1] <= 0 and abs(sole) < self.ground_tolerance:
+                    event = "touchdown"  # swing knee fully extended with the sole at the ground
                     break
 
         W_ss = float(np.sum(power) * dt) if power else 0.0

@@ -1,0 +1,32 @@
+"""Shared helpers of the training layer: env construction and ``k=v`` parsing."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import yaml
+
+import exo_envs  # noqa: F401  (registers the ids)
+
+ENV_ID = "exo_envs/ImpulsiveWalk-v0"
+
+
+def parse_kv(pairs: list[str] | None) -> dict:
+    """``["device=passive", "max_steps=10"]`` -> ``{"device": "passive", "max_steps": 10}``."""
+    out = {}
+    for pair in pairs or []:
+        if "=" not in pair:
+            raise ValueError(f"expected key=value, got {pair!r}")
+        key, value = pair.split("=", 1)
+        out[key] = yaml.safe_load(value)
+    return out
+
+
+def make_env(env_id: str, env_kwargs: dict, seed: int | None = None):
+    """A monitored env (SB3's Monitor keeps episode returns and lengths)."""
+    from stable_baselines3.common.monitor import Monitor
+
+    env = Monitor(gym.make(env_id, **env_kwargs), info_keywords=("W", "admissible"))
+    if seed is not None:
+        env.reset(seed=seed)
+        env.action_space.seed(seed)
+    return env

@@ -1,0 +1,220 @@
+"""Evaluate a policy on ImpulsiveWalk-v0 and compare it with the analytic expert.
+
+    python -m train.evaluate (--run runs/<id> | --policy expert|zero|random) --episodes 20 \\
+        --out DIR [--record] [--env-kwargs device=passive] [--expert-episodes 3]
+
+Writes ``DIR/report.md`` and ``DIR/report.html`` (a table: mean W per step split W_ss /
+W_ds, gap to the expert in J and %, admissible-step rate, steps survived) and the plots
+``learning_curve.png`` (runs only), ``energy_per_step.png``, ``joint_angles.png``,
+``impulses.png``; with ``--record`` one MCAP log per policy (open them in Foxglove).
+"""
+
+from __future__ import annotations
+
+import argparse
+import html
+import sys
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import yaml  # noqa: E402
+
+from exo_envs.model.coordinates import JOINT_NAMES, joint_variables  # noqa: E402
+
+from .common import ENV_ID, make_env, parse_kv  # noqa: E402
+
+
+class RunPolicy:
+    """A saved PPO run: the model and its VecNormalize observation statistics."""
+
+    def __init__(self, run: Path):
+        from stable_baselines3 import PPO
+        from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+        self.config = yaml.safe_load((run / "config.yaml").read_text())
+        self.model = PPO.load(run / "model.zip", device="cpu")
+        dummy = DummyVecEnv([lambda: make_env(self.config["env_id"], self.config["env_kwargs"])])
+        self.norm = VecNormalize.load(str(run / "vecnormalize.pkl"), dummy)
+        self.norm.training = False
+
+    def predict(self, obs, deterministic=True):
+        return self.model.predict(self.norm.normalize_obs(obs), deterministic=deterministic)
+
+
+class ConstantPolicy:
+    def __init__(self, env, kind: str, seed: int = 0):
+        self.env, self.kind, self.rng = env, kind, np.random.default_rng(seed)
+
+    def predict(self, obs, deterministic=True):
+        shape = self.env.action_space.shape
+        if self.kind == "zero":
+            return np.zeros(shape, np.float32), None
+        return self.rng.uniform(-1, 1, shape).astype(np.float32), None
+
+
+def make_policy(name: str, env):
+    if name == "expert":
+        from baselines.expert import BallisticExpert
+
+        return BallisticExpert(env)
+    if name in ("zero", "random"):
+        return ConstantPolicy(env, name)
+    raise ValueError(f"unknown policy {name!r}; valid: expert, zero, random (or --run)")
+
+
+def run_episodes(env, policy, episodes: int, seed: int, label: str) -> dict:
+    """Roll out; per step W_ss, W_ds, W, admissible, impulses; the first episode's trace."""
+    steps, survived, trace = [], [], {"t": [], "theta": []}
+    for ep in range(episodes):
+        obs, _ = env.reset(seed=seed + ep)
+        t_offset, n = 0.0, 0
+        while True:
+            action, _ = policy.predict(obs, deterministic=True)
+            obs, reward, term, trunc, info = env.step(action)
+            n += 1
+            steps.append({"episode": ep, "W_ss": info["W_ss"], "W_ds": info["W_ds"], "W": info["W"],
+                          "admissible": info["admissible"], "reward": reward,
+                          "impulses": np.concatenate([info["impulses_minus"][:4], info["impulses_plus"][:4]])})
+            if ep == 0:
+                tr = env.unwrapped.last_trace
+                trace["t"] += list(t_offset + tr["t"])
+                trace["theta"] += list(joint_variables(tr["x"]))
+                t_offset += info["step_duration"]
+            if term or trunc:
+                survived.append(n if not term else n - 1)
+                break
+        print(f"  {label}: episode {ep + 1}/{episodes}: {n} steps", file=sys.stderr, flush=True)
+    return {"steps": steps, "survived": survived, "trace": trace}
+
+
+def summary(result: dict) -> dict:
+    s = result["steps"]
+    return {
+        "W": float(np.mean([x["W"] for x in s])), "W_ss": float(np.mean([x["W_ss"] for x in s])),
+        "W_ds": float(np.mean([x["W_ds"] for x in s])), "admissible": float(np.mean([x["admissible"] for x in s])),
+        "survived": float(np.mean(result["survived"])), "steps": len(s),
+    }
+
+
+def write_report(out: Path, device: str, results: dict[str, dict], run: Path | None) -> Path:
+    out.mkdir(parents=True, exist_ok=True)
+    rows = {k: summary(v) for k, v in results.items()}
+    expert = rows.get("expert")
+    lines = [f"# ImpulsiveWalk-v0 evaluation, device `{device}`", "",
+             "| policy | mean W per step (J) | W_ss (J) | W_ds (J) | gap to expert (J) | gap (%) | admissible steps | steps survived |",
+             "|---|---|---|---|---|---|---|---|"]
+    for name, r in rows.items():
+        gap = (r["W"] - expert["W"], 100 * (r["W"] / expert["W"] - 1)) if expert else (np.nan, np.nan)
+        lines.append(f"| {name} | {r['W']:.1f} | {r['W_ss']:.1f} | {r['W_ds']:.1f} | {gap[0]:.1f} | {gap[1]:.1f} | "
+                     f"{100 * r['admissible']:.0f} % | {r['survived']:.1f} |")
+    plots = _plots(out, results, run)
+    lines += ["", "W per step: mean over all steps of all episodes; a step that ends in a fall counts.", ""]
+    lines += [f"![{p.stem}]({p.name})" for p in plots]
+    md = "\n".join(lines) + "\n"
+    (out / "report.md").write_text(md)
+    body = "".join(f"<p>{html.escape(line)}</p>" if not line.startswith("![") else
+                   f'<img src="{line[line.index("(") + 1:-1]}" width="640">' for line in lines if line)
+    (out / "report.html").write_text(f"<html><body><pre>{html.escape(md)}</pre>{body}</body></html>")
+    return out / "report.md"
+
+
+def _plots(out: Path, results: dict, run: Path | None) -> list[Path]:
+    paths = []
+    expert_W = np.mean([x["W"] for x in results["expert"]["steps"]]) if "expert" in results else None
+    if run is not None and (run / "learning_curve.csv").exists():
+        data = np.atleast_2d(np.loadtxt(run / "learning_curve.csv", delimiter=",", skiprows=1))
+        fig, ax = plt.subplots(1, 2, figsize=(10, 3.5))
+        ax[0].plot(data[:, 0], data[:, 1], marker="o", label="PPO (training steps)")
+        if expert_W is not None:
+            ax[0].axhline(expert_W, color="k", ls="--", label="expert")
+        ax[0].set(xlabel="environment steps", ylabel="mean W per step (J)")
+        ax[0].legend()
+        ax[1].plot(data[:, 0], 100 * data[:, 2], marker="o")
+        ax[1].set(xlabel="environment steps", ylabel="admissible steps (%)", ylim=(-5, 105))
+        paths.append(_save(fig, out / "learning_curve.png"))
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    for name, r in results.items():
+        ep0 = [x["W"] for x in r["steps"] if x["episode"] == 0]
+        ax.plot(range(1, len(ep0) + 1), ep0, marker="o", label=name)
+    ax.set(xlabel="gait step (episode 1)", ylabel="W per step (J)", yscale="log")
+    ax.legend()
+    paths.append(_save(fig, out / "energy_per_step.png"))
+    fig, axes = plt.subplots(len(results), 1, figsize=(8, 2.8 * len(results)), squeeze=False)
+    for ax, (name, r) in zip(axes[:, 0], results.items()):
+        th = np.rad2deg(np.array(r["trace"]["theta"]))
+        for j in range(5):
+            ax.plot(r["trace"]["t"], th[:, j], label=JOINT_NAMES[j])
+        ax.set(title=name, xlabel="t (s)", ylabel="joint angle (deg)")
+    axes[0, 0].legend(fontsize=7, ncol=3)
+    paths.append(_save(fig, out / "joint_angles.png"))
+    fig, ax = plt.subplots(figsize=(8, 3.5))
+    labels = ["I1-", "I2-", "I3-", "I4-", "I1+", "I2+", "I3+", "I4+"]
+    width = 0.8 / max(1, len(results))
+    for k, (name, r) in enumerate(results.items()):
+        ep0 = np.array([x["impulses"] for x in r["steps"] if x["episode"] == 0])
+        ax.bar(np.arange(8) + k * width, ep0.mean(0), width, label=name)
+    ax.set_xticks(np.arange(8) + 0.4 - width / 2, labels)
+    ax.set(ylabel="mean impulse, episode 1 (N m s)")
+    ax.legend()
+    paths.append(_save(fig, out / "impulses.png"))
+    return paths
+
+
+def _save(fig, path: Path) -> Path:
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def evaluate(out: Path, run: Path | None, policy_name: str | None, episodes: int, env_kwargs: dict,
+             record: bool, expert_episodes: int, seed: int = 0) -> Path:
+    import gymnasium as gym
+
+    from exo_envs.wrappers import McapRecorder
+
+    policy_run = RunPolicy(run) if run is not None else None
+    kwargs = {**(policy_run.config["env_kwargs"] if policy_run else {}), **env_kwargs}
+    out.mkdir(parents=True, exist_ok=True)
+    plan = [("ppo" if run is not None else policy_name, episodes)]
+    if plan[0][0] != "expert" and expert_episodes > 0:
+        plan.append(("expert", expert_episodes))
+    results = {}
+    for name, n in plan:
+        env = gym.make(ENV_ID, **kwargs)
+        if record:
+            env = McapRecorder(env, out / f"{name}.mcap")
+        policy = policy_run if name == "ppo" else make_policy(name, env)
+        results[name] = run_episodes(env, policy, n, seed, name)
+        env.close()
+    return write_report(out, kwargs.get("device", "passive"), results, run)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m train.evaluate", description=__doc__.split("\n\n")[0])
+    who = ap.add_mutually_exclusive_group(required=True)
+    who.add_argument("--run", type=Path)
+    who.add_argument("--policy", choices=["expert", "zero", "random"])
+    ap.add_argument("--episodes", type=int, default=20)
+    ap.add_argument("--expert-episodes", type=int, default=3, help="episodes of the expert for the comparison")
+    ap.add_argument("--out", type=Path, required=True)
+    ap.add_argument("--record", action="store_true", help="write MCAP logs into --out")
+    ap.add_argument("--env-kwargs", nargs="*", default=[], metavar="K=V")
+    ap.add_argument("--seed", type=int, default=0)
+    args = ap.parse_args(argv)
+    try:
+        report = evaluate(args.out, args.run, args.policy, args.episodes, parse_kv(args.env_kwargs),
+                          args.record, args.expert_episodes, args.seed)
+    except (ValueError, OSError) as exc:
+        print(f"python -m train.evaluate: error: {exc}", file=sys.stderr)
+        return 2
+    print(report.read_text())
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,129 @@
+"""Train PPO (stable-baselines3) on an exo-gym environment.
+
+    python -m train.ppo --env exo_envs/ImpulsiveWalk-v0 --env-kwargs device=passive \\
+        --config train/configs/ppo.yaml --timesteps 20000 --seed 0 --out runs/
+
+Writes ``runs/<env>_<device>_s<seed>_<time>/`` with ``model.zip``, ``vecnormalize.pkl``
+(VecNormalize statistics), ``learning_curve.csv`` (mean W per step and admissible-step
+rate against environment steps), ``config.yaml`` (the hyper-parameters and kwargs actually used,
+with the seed), ``evaluations.npz`` (EvalCallback), ``checkpoints/`` and ``tb/``
+(TensorBoard).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from .common import ENV_ID, make_env, parse_kv
+
+
+def load_config(path: Path, env_id: str, overrides: dict) -> dict:
+    with open(path) as f:
+        table = yaml.safe_load(f)
+    if env_id not in table:
+        raise ValueError(f"{path} has no entry for {env_id!r}; it has: {', '.join(table)}")
+    config = dict(table[env_id])
+    unknown = [k for k in overrides if k not in config and k not in _PPO_KEYS]
+    if unknown:
+        raise ValueError(f"unknown hyper-parameter(s) {unknown}; valid: {', '.join(sorted(set(config) | _PPO_KEYS))}")
+    config.update(overrides)
+    return config
+
+
+_PPO_KEYS = {"n_steps", "batch_size", "n_epochs", "gamma", "gae_lambda", "learning_rate", "clip_range",
+             "ent_coef", "vf_coef", "max_grad_norm", "policy_kwargs", "normalize", "n_envs", "policy", "env_kwargs"}
+
+
+def train(env_id: str, env_kwargs: dict, config: dict, timesteps: int, seed: int, out: Path,
+          eval_freq: int = 1000, eval_episodes: int = 3, progress_bar: bool = True) -> Path:
+    """Train and save a run; returns the run folder."""
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback, EvalCallback
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+    kwargs = {**config.get("env_kwargs", {}), **env_kwargs}
+    device = kwargs.get("device", "passive")
+    run = out / f"{env_id.split('/')[-1]}_{device}_s{seed}_{time.strftime('%Y%m%d-%H%M%S')}"
+    run.mkdir(parents=True, exist_ok=False)
+    n_envs = int(config.get("n_envs", 1))
+    norm = dict(config.get("normalize", {}))
+    venv = VecNormalize(DummyVecEnv([lambda i=i: make_env(env_id, kwargs, seed + i) for i in range(n_envs)]), **norm)
+    eval_env = VecNormalize(DummyVecEnv([lambda: make_env(env_id, kwargs, seed + 1000)]), training=False,
+                            norm_reward=False, **{k: v for k, v in norm.items() if k not in ("norm_reward",)})
+    ppo_kwargs = {k: v for k, v in config.items() if k not in ("policy", "n_envs", "normalize", "env_kwargs")}
+    model = PPO(config.get("policy", "MlpPolicy"), venv, seed=seed, verbose=0, tensorboard_log=str(run / "tb"),
+                device="cpu", **ppo_kwargs)
+
+    class _SyncNorm(EvalCallback):  # evaluate with the training statistics
+        def _on_step(self) -> bool:
+            self.eval_env.obs_rms = venv.obs_rms
+            return super()._on_step()
+
+    class _EnergyLog(BaseCallback):
+        """Mean W per step and admissible-step rate of the training steps, every eval_freq steps."""
+
+        def _on_training_start(self):
+            self.rows, self.W, self.ok = [], [], []
+
+        def _on_step(self) -> bool:
+            for info in self.locals["infos"]:
+                self.W.append(info["W"])
+                self.ok.append(info["admissible"])
+            if len(self.W) >= eval_freq:
+                self.rows.append((self.num_timesteps, float(np.mean(self.W)), float(np.mean(self.ok))))
+                np.savetxt(run / "learning_curve.csv", np.array(self.rows), delimiter=",",
+                           header="timesteps,mean_W_per_step_J,admissible_rate", comments="")
+                self.W, self.ok = [], []
+            return True
+
+    callbacks = [
+        _EnergyLog(),
+        _SyncNorm(eval_env, n_eval_episodes=eval_episodes, eval_freq=max(1, eval_freq // n_envs),
+                  log_path=str(run), best_model_save_path=str(run / "best"), deterministic=True, verbose=0),
+        CheckpointCallback(save_freq=max(1, 5 * eval_freq // n_envs), save_path=str(run / "checkpoints"),
+                           save_vecnormalize=True),
+    ]
+    used = {"env_id": env_id, "env_kwargs": kwargs, "seed": seed, "timesteps": timesteps, "hyperparams": config}
+    (run / "config.yaml").write_text(yaml.safe_dump(used, sort_keys=False))
+    t0 = time.perf_counter()
+    model.learn(total_timesteps=timesteps, callback=callbacks, progress_bar=progress_bar)
+    model.save(run / "model.zip")
+    venv.save(str(run / "vecnormalize.pkl"))
+    used["wall_clock_s"] = round(time.perf_counter() - t0, 1)
+    (run / "config.yaml").write_text(yaml.safe_dump(used, sort_keys=False))
+    venv.close()
+    eval_env.close()
+    return run
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m train.ppo", description=__doc__.split("\n\n")[0])
+    ap.add_argument("--env", default=ENV_ID)
+    ap.add_argument("--env-kwargs", nargs="*", default=[], metavar="K=V")
+    ap.add_argument("--config", type=Path, default=Path(__file__).parent / "configs" / "ppo.yaml")
+    ap.add_argument("--hyperparams", nargs="*", default=[], metavar="K=V")
+    ap.add_argument("--timesteps", type=int, default=20000)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--out", type=Path, default=Path("runs"))
+    ap.add_argument("--eval-freq", type=int, default=1000)
+    ap.add_argument("--no-progress", action="store_true")
+    args = ap.parse_args(argv)
+    try:
+        config = load_config(args.config, args.env, parse_kv(args.hyperparams))
+        run = train(args.env, parse_kv(args.env_kwargs), config, args.timesteps, args.seed, args.out,
+                    args.eval_freq, progress_bar=not args.no_progress)
+    except (ValueError, TypeError) as exc:
+        print(f"python -m train.ppo: error: {exc}", file=sys.stderr)
+        return 2
+    print(run)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,6 +1,9 @@
 # Two commands: `make reproduce` (the main job) and `make test`. Both create .venv first.
 PY := .venv/bin/python
 OUT ?= results
+# PPO budget of `make reproduce` (gait steps); `make reproduce FULL=1` trains the full run
+TIMESTEPS ?= $(if $(FULL),200000,12000)
+EPISODES ?= $(if $(FULL),20,5)
 
 .PHONY: venv reproduce test bench clean
 
@@ -15,6 +18,8 @@ venv: .venv/.installed
 reproduce: venv
 	$(PY) -m baselines.ballistic sweep --out $(OUT)/sweep
 	$(PY) -m baselines.ballistic sensitivity --out $(OUT)/sensitivity
+	$(PY) -m train.ppo --env-kwargs device=passive --timesteps $(TIMESTEPS) --seed 0 --out $(OUT)/runs
+	$(PY) -m train.evaluate --run $$(ls -td $(OUT)/runs/*/ | head -n 1) --episodes $(EPISODES) --expert-episodes 2 --record --out $(OUT)/report
 
 test: venv
 	$(PY) -m pytest -n 2 -q tests

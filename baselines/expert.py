@@ -20,12 +20,15 @@ from .ballistic.double_support import DoubleSupportProblem, solve_double_support
 class BallisticExpert:
     """SB3-style policy: ``predict(obs, deterministic=True) -> (action, None)``."""
 
-    def __init__(self, env):
+    def __init__(self, env, respect_friction: bool = False):
+        """``respect_friction``: keep every impulsive reaction in the env's friction cone.
+        Off by default, as in the paper, whose optimum can need any coefficient: with the
+        exoskeleton at L = 0.5 m, T = 0.5 s no impulses satisfy (43) and mu = 0.8 at once."""
         self.env = env.unwrapped
         e = self.env
         self.masks = human_joint_masks(e.device if e.device != "actuated" else "passive", e.assisted)
         self.nominal = BallisticBVP(e.model, e.step_length, e.step_period).solve()  # the continuation seed
-        self.friction = e.friction_coefficient
+        self.friction = e.friction_coefficient if respect_friction else None
         self.last_plan = None
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
@@ -40,7 +43,8 @@ class BallisticExpert:
         A = e.pin.mass_matrix(x)
         J1, J2 = e.pin.ankle_jacobians(x)
         f = e.model.foot
-        problem = DoubleSupportProblem(A, J1, J2, xdot, relabel_legs(xdot_a), e.braked, f.heel, f.toe, f.ankle_height)
+        problem = DoubleSupportProblem(A, J1, J2, xdot, relabel_legs(xdot_a), e.braked, f.heel, f.toe, f.ankle_height,
+                                       friction_coefficient=self.friction)
         sol = solve_double_support(problem, self.masks)
         impulses = np.concatenate([sol.impulses_minus[:4], sol.impulses_plus[:4]])
         action = impulses[e.action_joints] / e.impulse_scale

@@ -45,6 +45,7 @@ class DoubleSupportProblem:
     foot_toe: float  # L_f
     ankle_height: float  # l_y
     knee_constraints: bool | None = None  # (44); None: as the paper, for the biped alone only
+    friction_coefficient: float | None = None  # |I_x| <= mu I_y for every impulsive reaction; None: unlimited
 
     def equations(self) -> tuple[np.ndarray, np.ndarray]:
         """E u = f: eqs. (21), (23), (24), (25), (26), (27), (28) with (22), (29) substituted."""
@@ -104,8 +105,17 @@ class DoubleSupportProblem:
         th_p, th_a = u[..., XP] @ D, self.xdot_after @ D
         return impulse_work(Im, th_b, th_m), impulse_work(Ip, th_p, th_a)
 
+    def constraint_names(self) -> tuple[str, ...]:
+        names = CONSTRAINT_NAMES
+        if self.knee_constraints or (self.knee_constraints is None and not self.knee_locked):
+            names += KNEE_CONSTRAINT_NAMES
+        if self.friction_coefficient is not None:
+            names += FRICTION_CONSTRAINT_NAMES
+        return names
+
     def constraints(self, u: np.ndarray) -> np.ndarray:
-        """Left-hand sides that must be >= 0: (43), then (44) for the biped alone."""
+        """Left-hand sides that must be >= 0: (43), (44) for the biped alone, friction cones
+        if ``friction_coefficient`` is set."""
         c = [
             u[..., RM][..., 1],  # I_r1y^- >= 0
             -(u[..., XM] @ self.J2[1]),  # V_2y^- <= 0
@@ -115,13 +125,19 @@ class DoubleSupportProblem:
         ]
         if self.knee_constraints or (self.knee_constraints is None and not self.knee_locked):
             c += [u[..., XM] @ D[:, 0], u[..., XM] @ D[:, 3], u[..., XP] @ D[:, 0], u[..., XP] @ D[:, 3]]
+        if self.friction_coefficient is not None:  # friction cones of section 3.4
+            mu = self.friction_coefficient
+            for sl in (RM, R2, RP):
+                r = u[..., sl]
+                c += [mu * r[..., 1] - r[..., 0], mu * r[..., 1] + r[..., 0]]
         return np.stack(c, axis=-1)
 
 
 CONSTRAINT_NAMES = (
     "I_r1y^- >= 0", "V_2y^- <= 0", "I_r2y >= 0", "V_1y >= 0", "I_r2y^+ >= 0",
-    "dtheta1^- >= 0", "dtheta4^- >= 0", "dtheta1^+ >= 0", "dtheta4^+ >= 0",
 )
+KNEE_CONSTRAINT_NAMES = ("dtheta1^- >= 0", "dtheta4^- >= 0", "dtheta1^+ >= 0", "dtheta4^+ >= 0")
+FRICTION_CONSTRAINT_NAMES = tuple(f"|{r}x| <= mu {r}y ({side})" for r in ("I_r1^-", "I_r2", "I_r2^+") for side in ("+", "-"))
 
 
 @dataclass

@@ -14,7 +14,6 @@ from exo_envs.model.pinocchio_model import PinocchioBiped
 
 from .bvp import BallisticBVP, BallisticMotion
 from .double_support import (
-    CONSTRAINT_NAMES,
     DoubleSupportProblem,
     DoubleSupportSolution,
     solve_double_support,
@@ -30,6 +29,7 @@ class GaitSolution:
     step_period: float
     motion: BallisticMotion
     impulses: DoubleSupportSolution | None
+    constraint_names: tuple[str, ...] = ()
 
     @property
     def converged(self) -> bool:
@@ -50,7 +50,7 @@ class GaitSolution:
 
     def double_support_checks(self) -> dict[str, dict]:
         ds = self.impulses
-        names = CONSTRAINT_NAMES[: len(ds.constraint_values)]
+        names = self.constraint_names
         return {n: {"ok": bool(v >= -1e-9), "value": float(v)} for n, v in zip(names, ds.constraint_values)}
 
     @property
@@ -135,15 +135,20 @@ def solve_gait(
     assisted_joints: tuple[str, ...] = (),
     trunk_angle: float = TRUNK_ANGLE,
     knee_constraints: bool | None = None,
+    friction_coefficient: float | None = None,
 ) -> GaitSolution:
     """Solve the periodic ballistic gait at (L, T): BVP, then the optimal impulses.
-    ``knee_constraints`` imposes (44) (None: as the paper, for the biped alone only)."""
+    ``knee_constraints`` imposes (44) (None: as the paper, for the biped alone only);
+    ``friction_coefficient`` bounds every impulsive reaction to its friction cone (None: as
+    the paper, unbounded, the friction each needs is reported)."""
     model = model or build_model(device, payload_mass=payload_mass, inertia_reading=inertia_reading)
     check_step(model, step_length, step_period)
     motion = BallisticBVP(model, step_length, step_period, trunk_angle=trunk_angle).solve(warm_start=warm_start)
-    impulses = None
+    impulses, names = None, ()
     if motion.converged:
         problem = double_support_problem(model, motion)
         problem.knee_constraints = knee_constraints
+        problem.friction_coefficient = friction_coefficient
         impulses = solve_double_support(problem, human_joint_masks(model.device, assisted_joints))
-    return GaitSolution(model, step_length, step_period, motion, impulses)
+        names = problem.constraint_names()
+    return GaitSolution(model, step_length, step_period, motion, impulses, names)

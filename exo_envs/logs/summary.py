@@ -20,7 +20,7 @@ def read_log(path: str) -> dict:
     with open(path, "rb") as f:
         reader = NonSeekingReader(f, validate_crcs=True)
         try:
-            for schema, channel, message in reader.iter_messages():
+            for schema, channel, message in reader.iter_messages(log_time_order=False):
                 messages.append((channel.topic, message.log_time, json.loads(message.data)))
         except Exception as exc:  # a writer killed mid-file: keep what was flushed
             truncated, error = True, f"{type(exc).__name__}: {exc}"

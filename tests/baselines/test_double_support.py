@@ -7,6 +7,7 @@ from exo_envs.model.energy import human_joint_masks
 from baselines.ballistic.solver import double_support_problem
 from exo_envs.model.coordinates import D, relabel_legs
 from exo_envs.model.pinocchio_model import PinocchioBiped
+from tests.conftest import nominal_gait
 
 
 @pytest.fixture
@@ -88,3 +89,18 @@ def test_friction_and_reactions_reported(gait):
     f = gait.impulses.friction_needed()
     assert set(f) == {"I_r1^-", "I_r2", "I_r2^+"}
     assert gait.impulses.reaction_minus[1] >= -1e-9 and gait.impulses.reaction_plus[1] >= -1e-9
+
+
+def test_friction_cones_as_constraints():
+    """With |I_x| <= 0.8 I_y imposed the biped alone still has a (costlier) optimum; with the
+    exoskeleton at L = 0.5, T = 0.5 the constrained problem has no feasible point."""
+    from baselines.ballistic.solver import solve_gait
+
+    alone = solve_gait(0.5, 0.5, "none", friction_coefficient=0.8)
+    free = nominal_gait("none")
+    assert all(c["ok"] for c in alone.double_support_checks().values())
+    assert max(alone.impulses.friction_needed().values()) <= 0.8 + 1e-6
+    assert alone.W_ds >= free.W_ds - 1e-6
+    exo = solve_gait(0.5, 0.5, "passive", friction_coefficient=0.8)
+    assert not exo.admissible and not all(c["ok"] for c in exo.double_support_checks().values())
+

@@ -1,0 +1,67 @@
+"""Training smoke run, reload reproducibility and the evaluation report."""
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from train.common import parse_kv
+from train.evaluate import RunPolicy, run_episodes, write_report
+from train.ppo import load_config, train
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("runs")
+    config = load_config(__import__("pathlib").Path("train/configs/ppo.yaml"), "exo_envs/ImpulsiveWalk-v0",
+                         {"n_steps": 64, "batch_size": 32, "n_epochs": 2})
+    return train("exo_envs/ImpulsiveWalk-v0", {"max_steps": 5}, config, 256, seed=0, out=out,
+                 eval_freq=128, eval_episodes=1, progress_bar=False)
+
+
+def test_smoke_training_writes_a_run(run):
+    for name in ("model.zip", "vecnormalize.pkl", "config.yaml", "evaluations.npz", "learning_curve.csv"):
+        assert (run / name).exists(), name
+    curve = np.atleast_2d(np.loadtxt(run / "learning_curve.csv", delimiter=",", skiprows=1))
+    assert curve.shape[1] == 3 and np.all(np.isfinite(curve))
+
+
+def test_reloaded_run_reproduces_its_evaluation(run):
+    import gymnasium as gym
+
+    results = []
+    for _ in range(2):
+        policy = RunPolicy(run)
+        env = gym.make("exo_envs/ImpulsiveWalk-v0", **policy.config["env_kwargs"])
+        results.append(run_episodes(env, policy, 2, seed=5, label="ppo"))
+        env.close()
+    a = [s["W"] for s in results[0]["steps"]]
+    b = [s["W"] for s in results[1]["steps"]]
+    assert a == b and len(a) > 0
+
+
+def test_report_and_plots(run, tmp_path):
+    import gymnasium as gym
+
+    from train.evaluate import make_policy
+
+    env = gym.make("exo_envs/ImpulsiveWalk-v0", max_steps=2)
+    results = {"ppo": run_episodes(env, RunPolicy(run), 1, 0, "ppo"),
+               "zero": run_episodes(env, make_policy("zero", env), 1, 0, "zero")}
+    env.close()
+    report = write_report(tmp_path, "passive", results, run)
+    text = report.read_text()
+    assert "| ppo |" in text and "mean W per step" in text
+    for name in ("learning_curve.png", "energy_per_step.png", "joint_angles.png", "impulses.png"):
+        img = np.asarray(Image.open(tmp_path / name).convert("L"), dtype=float)
+        assert img.std() > 5, name  # not a blank canvas
+    assert (tmp_path / "report.html").exists()
+
+
+def test_bad_hyperparameter_and_kv():
+    from pathlib import Path
+
+    with pytest.raises(ValueError, match="unknown hyper-parameter"):
+        load_config(Path("train/configs/ppo.yaml"), "exo_envs/ImpulsiveWalk-v0", {"learning_rat": 1.0})
+    with pytest.raises(ValueError, match="key=value"):
+        parse_kv(["device"])
+    assert parse_kv(["device=passive", "max_steps=3"]) == {"device": "passive", "max_steps": 3}

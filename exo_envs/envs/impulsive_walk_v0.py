@@ -57,6 +57,7 @@ Version history
 from __future__ import annotations
 
 import functools
+import inspect
 
 import gymnasium as gym
 import numpy as np
@@ -110,7 +111,11 @@ class ImpulsiveWalkEnv(gym.Env):
         step_period_tolerance: float = 0.02,
         max_step_time_factor: float = 2.0,
         inertia_reading: str = "text",
+        **unknown,
     ):
+        if unknown:
+            valid = [n for n in inspect.signature(type(self).__init__).parameters if n not in ("self", "unknown")]
+            raise TypeError(f"unknown kwarg(s) {sorted(unknown)} for ImpulsiveWalk-v0; valid: {', '.join(valid)}")
         if device not in DEVICES:
             raise ValueError(f"unknown device {device!r}; valid: {', '.join(DEVICES)}")
         assisted = tuple(assisted_joints)

@@ -63,7 +63,7 @@ def test_bad_actions(env):
 @pytest.mark.parametrize(
     "kwargs,match",
     [(dict(device="robot"), "valid: none, passive, actuated"), (dict(device="actuated", assisted_joints=("elbow",)), "valid: knee, hip, ankle"),
-     (dict(step_length=-1.0), "step length"), (dict(not_a_kwarg=1), "not_a_kwarg")],
+     (dict(step_length=-1.0), "step length"), (dict(not_a_kwarg=1), "not_a_kwarg.*valid: device, assisted_joints")],
 )
 def test_bad_kwargs_fail_at_make(kwargs, match):
     with pytest.raises((ValueError, TypeError), match=match):

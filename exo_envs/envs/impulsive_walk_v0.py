@@ -244,7 +244,7 @@ class ImpulsiveWalkEnv(gym.Env):
         x, f = self.x, self.model.foot
         A = self.pin.mass_matrix(x)
         J1, J2 = self.pin.ankle_jacobians(x)
-        xm, Im, Ir1 = sub_phase_1(A, J1, J2, self.xdot, I_minus_1to4, self.braked, f)
+        xm, Im, Ir1 = sub_phase_1(A, J1, self.xdot, I_minus_1to4, self.braked, f)
         xp, Ir2, I4 = passive_impact(A, J2, xm, self.braked)
         xa, Ip, Ir2p = sub_phase_3(A, J2, xp, I_plus_1to4, self.braked, f)
         w1 = impulse_work(Im, self.xdot @ D, xm @ D)

@@ -31,21 +31,28 @@ def cop_reaction_columns(J, ankle_column, cop_x, foot: FootGeometry):
     return J.T + np.outer(D[:, ankle_column], [foot.ankle_height, cop_x])
 
 
-def sub_phase_1(A, J1, J2, xdot_b, joint_impulses, braked: bool, foot: FootGeometry):
-    """Eqs. (21)-(24): impulses I^-_1..4 (I^-_1 unknown if ``braked``), stance ankle by (22).
-    Returns xdot^-, I^- (6), I_r1^- (2)."""
+def _actuated_sub_phase(A, J, xdot, joint_impulses, braked, brake_joint, ankle_column, cop_x, foot):
+    """A sub-phase with joint impulses I_1..4, the brake at ``brake_joint`` if ``braked``
+    and the stance foot's reaction with its ankle impulse by the COP rule at ``cop_x``."""
     I = np.asarray(joint_impulses, float).copy()
-    cols = [cop_reaction_columns(J1, 4, foot.toe, foot)]
-    rows = [J1]
+    cols, rows = [cop_reaction_columns(J, ankle_column, cop_x, foot)], [J]
     if braked:
-        I[0] = 0.0
-        cols.append(D[:, [0]])
-        rows.append(D[:, [0]].T)
-    xm, lam = impulsive_jump(A, xdot_b, D[:, :4] @ I, np.hstack(cols), np.vstack(rows))
+        I[brake_joint] = 0.0
+        cols.append(D[:, [brake_joint]])
+        rows.append(D[:, [brake_joint]].T)
+    x_after, lam = impulsive_jump(A, xdot, D[:, :4] @ I, np.hstack(cols), np.vstack(rows))
     r = lam[:2]
     if braked:
-        I[0] = lam[2]
-    return xm, np.concatenate([I, [foot.toe * r[1] + foot.ankle_height * r[0], 0.0]]), r
+        I[brake_joint] = lam[2]
+    ankle = np.zeros(2)
+    ankle[ankle_column - 4] = cop_x * r[1] + foot.ankle_height * r[0]
+    return x_after, np.concatenate([I, ankle]), r
+
+
+def sub_phase_1(A, J1, xdot_b, joint_impulses, braked: bool, foot: FootGeometry):
+    """Eqs. (21)-(24): impulses I^-_1..4 (I^-_1 is the brake's if ``braked``), stance ankle by
+    (22). Returns xdot^-, I^- (6), I_r1^- (2)."""
+    return _actuated_sub_phase(A, J1, xdot_b, joint_impulses, braked, 0, 4, foot.toe, foot)
 
 
 def passive_impact(A, J2, xdot_minus, braked: bool):
@@ -60,17 +67,6 @@ def passive_impact(A, J2, xdot_minus, braked: bool):
 
 
 def sub_phase_3(A, J2, xdot_plus, joint_impulses, braked: bool, foot: FootGeometry):
-    """Eqs. (28)-(29): impulses I^+_1..4 (I^+_4 unknown if ``braked``), front ankle by (29).
-    Returns xdot^a, I^+ (6), I_r2^+ (2)."""
-    I = np.asarray(joint_impulses, float).copy()
-    cols = [cop_reaction_columns(J2, 5, -foot.heel, foot)]
-    rows = [J2]
-    if braked:
-        I[3] = 0.0
-        cols.append(D[:, [3]])
-        rows.append(D[:, [3]].T)
-    xa, lam = impulsive_jump(A, xdot_plus, D[:, :4] @ I, np.hstack(cols), np.vstack(rows))
-    r = lam[:2]
-    if braked:
-        I[3] = lam[2]
-    return xa, np.concatenate([I, [0.0, -foot.heel * r[1] + foot.ankle_height * r[0]]]), r
+    """Eqs. (28)-(29): impulses I^+_1..4 (I^+_4 is the brake's if ``braked``), front ankle by
+    (29). Returns xdot^a, I^+ (6), I_r2^+ (2)."""
+    return _actuated_sub_phase(A, J2, xdot_plus, joint_impulses, braked, 3, 5, -foot.heel, foot)

@@ -99,3 +99,29 @@ def test_render_rgb_array():
     img = e.render()
     assert img.ndim == 3 and img.shape[2] == 3 and img.std() > 0
     e.close()
+
+
+def test_actuated_device_splits_the_same_energy():
+    """Same impulses, same physics: the actuated device's hip share plus the human's share
+    equals the passive exoskeleton's human energy."""
+    action = np.array([0.0, -0.4, 0.0, 0.0, 0.1, 0.6], np.float32)
+    infos = {}
+    for name, kwargs in (("passive", dict(device="passive")), ("hip", dict(device="actuated", assisted_joints=("hip",)))):
+        e = gym.make(ID, **kwargs)
+        e.reset(seed=0)
+        infos[name] = e.step(action)[4]
+        e.close()
+    assert infos["hip"]["W_device"] > 0 and infos["passive"]["W_device"] == 0
+    assert infos["hip"]["W_ds"] + infos["hip"]["W_device"] == pytest.approx(infos["passive"]["W_ds"], rel=1e-9)
+
+
+def test_expert_walks_twenty_steps_with_the_exoskeleton_under_noise():
+    e = gym.make(ID, device="passive", reset_noise_scale=0.01, max_steps=20)
+    obs, _ = e.reset(seed=0)
+    expert = BallisticExpert(e)
+    for k in range(20):
+        obs, r, term, trunc, info = e.step(expert.predict(obs)[0])
+        assert not term, info["reason"] or info["event"]
+        assert np.isfinite(r) and info["event"] == "touchdown"
+    assert trunc
+    e.close()

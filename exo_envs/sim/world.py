@@ -30,7 +30,7 @@ import numpy as np
 import pybullet as p
 from pybullet_utils import bullet_client
 
-from exo_envs.model.coordinates import from_pinocchio, relabel_legs, to_pinocchio
+from exo_envs.model.coordinates import from_pinocchio, joint_variables, relabel_legs, to_pinocchio
 from exo_envs.model.gait import cop_abscissa
 from exo_envs.model.geometry import joint_positions
 from exo_envs.model.parameters import BipedModel
@@ -155,7 +155,7 @@ class BipedWorld:
             r_mean = r_hist.mean(0) if k >= self.window else r_now
             brake = c.getJointState(self.body, knee_joint)[3] if braked else 0.0
             brake_hist[k % self.window] = brake
-            x_prev, xd_prev = x, xd
+            x_prev = x
             x, xd = self.state()
             if not (np.all(np.isfinite(x)) and np.all(np.isfinite(xd))) or np.abs(xd).max() > 200:
                 event, reason = "blowup", "simulator state not finite or |velocity| > 200"
@@ -166,8 +166,8 @@ class BipedWorld:
                 min_ry = min(min_ry, r_mean[1])
                 if r_mean[1] > 0:
                     max_fric = max(max_fric, abs(r_mean[0]) / r_mean[1])
-            theta = x @ np.array([[-1, 0], [1, 0], [0, 1], [0, -1], [0, 0], [0, 0], [0, 0]], float)
-            hyper = max(hyper, -theta[1], 0.0 if braked else -theta[0])  # swing knee, free stance knee
+            theta = joint_variables(x)
+            hyper = max(hyper, -theta[3], 0.0 if braked else -theta[0])  # swing knee, free stance knee
             if record_every and k % record_every == 0:
                 for key, val in zip(trace, (t, x, xd, r_mean, gamma5, brake_hist.mean())):
                     trace[key].append(val)
@@ -188,10 +188,9 @@ class BipedWorld:
                     t, x, xd = dip  # a real landing: touchdown at the crossing
                     event = "touchdown"
                     break
-                if theta[1] <= 0 and abs(sole) < self.ground_tolerance:
+                if theta[3] <= 0 and abs(sole) < self.ground_tolerance:
                     event = "touchdown"  # swing knee fully extended with the sole at the ground
                     break
-
         W_ss = float(np.sum(power) * dt) if power else 0.0
         pos = joint_positions(m, x)
         return SingleSupportResult(

@@ -3,7 +3,7 @@
     python -m train.evaluate (--run runs/<id> | --policy expert|zero|random) --episodes 20 \\
         --out DIR [--record] [--env-kwargs device=passive] [--expert-episodes 3]
 
-Writes ``DIR/report.md`` and ``DIR/report.html`` (a table: mean W per step split W_ss /
+Writes ``DIR/report.md`` and ``DIR/report.html`` (a table: mean W per walked step split W_ss /
 W_ds, gap to the expert in J and %, admissible-step rate, steps survived) and the plots
 ``learning_curve.png`` (runs only), ``energy_per_step.png``, ``joint_angles.png``,
 ``impulses.png``; with ``--record`` one MCAP log per policy (open them in Foxglove).
@@ -77,7 +77,7 @@ def run_episodes(env, policy, episodes: int, seed: int, label: str) -> dict:
             obs, reward, term, trunc, info = env.step(action)
             n += 1
             steps.append({"episode": ep, "W_ss": info["W_ss"], "W_ds": info["W_ds"], "W": info["W"],
-                          "admissible": info["admissible"], "reward": reward,
+                          "admissible": info["admissible"], "reward": reward, "walked": info["event"] == "touchdown",
                           "impulses": np.concatenate([info["impulses_minus"][:4], info["impulses_plus"][:4]])})
             if ep == 0:
                 tr = env.unwrapped.last_trace
@@ -92,11 +92,17 @@ def run_episodes(env, policy, episodes: int, seed: int, label: str) -> dict:
 
 
 def summary(result: dict) -> dict:
+    """Energies per walked step (a step that ends in a touchdown); rates over all steps."""
     s = result["steps"]
+    walked = [x for x in s if x["walked"]]
+
+    def mean(key):
+        return float(np.mean([x[key] for x in walked])) if walked else float("nan")
+
     return {
-        "W": float(np.mean([x["W"] for x in s])), "W_ss": float(np.mean([x["W_ss"] for x in s])),
-        "W_ds": float(np.mean([x["W_ds"] for x in s])), "admissible": float(np.mean([x["admissible"] for x in s])),
-        "survived": float(np.mean(result["survived"])), "steps": len(s),
+        "W": mean("W"), "W_ss": mean("W_ss"), "W_ds": mean("W_ds"),
+        "admissible": float(np.mean([x["admissible"] for x in s])), "walked": len(walked), "steps": len(s),
+        "survived": float(np.mean(result["survived"])),
     }
 
 
@@ -105,14 +111,15 @@ def write_report(out: Path, device: str, results: dict[str, dict], run: Path | N
     rows = {k: summary(v) for k, v in results.items()}
     expert = rows.get("expert")
     lines = [f"# ImpulsiveWalk-v0 evaluation, device `{device}`", "",
-             "| policy | mean W per step (J) | W_ss (J) | W_ds (J) | gap to expert (J) | gap (%) | admissible steps | steps survived |",
-             "|---|---|---|---|---|---|---|---|"]
+             "| policy | mean W per walked step (J) | W_ss (J) | W_ds (J) | gap to expert (J) | gap (%) | walked / all steps | admissible steps | steps survived per episode |",
+             "|---|---|---|---|---|---|---|---|---|"]
     for name, r in rows.items():
         gap = (r["W"] - expert["W"], 100 * (r["W"] / expert["W"] - 1)) if expert else (np.nan, np.nan)
         lines.append(f"| {name} | {r['W']:.1f} | {r['W_ss']:.1f} | {r['W_ds']:.1f} | {gap[0]:.1f} | {gap[1]:.1f} | "
-                     f"{100 * r['admissible']:.0f} % | {r['survived']:.1f} |")
+                     f"{r['walked']} / {r['steps']} | {100 * r['admissible']:.0f} % | {r['survived']:.1f} |")
     plots = _plots(out, results, run)
-    lines += ["", "W per step: mean over all steps of all episodes; a step that ends in a fall counts.", ""]
+    lines += ["", "W per walked step: mean over the steps that end in a touchdown (a fall's partial step is",
+              "not a step of walking); the admissible rate counts every step.", ""]
     lines += [f"![{p.stem}]({p.name})" for p in plots]
     md = "\n".join(lines) + "\n"
     (out / "report.md").write_text(md)
@@ -124,7 +131,7 @@ def write_report(out: Path, device: str, results: dict[str, dict], run: Path | N
 
 def _plots(out: Path, results: dict, run: Path | None) -> list[Path]:
     paths = []
-    expert_W = np.mean([x["W"] for x in results["expert"]["steps"]]) if "expert" in results else None
+    expert_W = summary(results["expert"])["W"] if "expert" in results else None
     if run is not None and (run / "learning_curve.csv").exists():
         data = np.atleast_2d(np.loadtxt(run / "learning_curve.csv", delimiter=",", skiprows=1))
         fig, ax = plt.subplots(1, 2, figsize=(10, 3.5))

@@ -50,7 +50,7 @@ def test_report_and_plots(run, tmp_path):
     env.close()
     report = write_report(tmp_path, "passive", results, run)
     text = report.read_text()
-    assert "| ppo |" in text and "mean W per step" in text
+    assert "| ppo |" in text and "mean W per walked step" in text
     for name in ("learning_curve.png", "energy_per_step.png", "joint_angles.png", "impulses.png"):
         img = np.asarray(Image.open(tmp_path / name).convert("L"), dtype=float)
         assert img.std() > 5, name  # not a blank canvas

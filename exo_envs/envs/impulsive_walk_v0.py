@@ -28,7 +28,10 @@ Reward
    foot moving up before impact / rear foot moving down after it (eq. 43, m/s), knee
     hyperextension (eq. 44, rad/s and rad), friction cone exceeded (coefficient above
     ``friction_coefficient``), scuffing (mm), step length (cm) and period (10 ms) off target
-    beyond their tolerances.
+    beyond their tolerances; and a step that ends the episode by a fall or a blow-up pays
+    ``fall_penalty`` J for each step it leaves unwalked (itself included), so that falling
+    early never pays. Terms: ``info["reward_energy"]``, ``["reward_penalty"]``,
+    ``["reward_fall"]``.
 
 Starting state
     The nominal pre-impact state of the periodic ballistic gait at (step_length,
@@ -48,7 +51,8 @@ Arguments
     (0.8), ``penalty_weight`` (100 J per unit), ``ground_tolerance`` (1e-2 m: the swing sole's distance to the ground at which a fully
     extended swing knee touches down), ``step_length_tolerance`` (0.01 m) and
     ``step_period_tolerance`` (0.02 s) (dead bands of the step penalties),
-    ``max_step_time_factor`` (2), ``inertia_reading`` ("text").
+    ``max_step_time_factor`` (2), ``fall_penalty`` (1000 J per unwalked step),
+    ``inertia_reading`` ("text").
 
 Version history
     v0: initial version.
@@ -110,6 +114,7 @@ class ImpulsiveWalkEnv(gym.Env):
         step_length_tolerance: float = 0.01,
         step_period_tolerance: float = 0.02,
         max_step_time_factor: float = 2.0,
+        fall_penalty: float = 1000.0,
         inertia_reading: str = "text",
         **unknown,
     ):
@@ -137,6 +142,7 @@ class ImpulsiveWalkEnv(gym.Env):
         self.render_mode, self.impulse_scale = render_mode, float(impulse_scale)
         self.friction_coefficient, self.penalty_weight = float(friction_coefficient), float(penalty_weight)
         self.max_step_time = max_step_time_factor * step_period
+        self.fall_penalty = float(fall_penalty)
         self.step_length_tolerance, self.step_period_tolerance = step_length_tolerance, step_period_tolerance
         self.braked = self.model.has_exoskeleton
         self.human_masks = human_joint_masks(device if device != "actuated" else "passive", assisted)
@@ -195,12 +201,15 @@ class ImpulsiveWalkEnv(gym.Env):
         reward = -W - self.penalty_weight * penalty
         terminated = ss.event != "touchdown"
         truncated = (not terminated) and self.k >= self.max_steps
+        # a fall is charged the steps it leaves unwalked, so that falling never pays
+        reward_fall = -self.fall_penalty * (self.max_steps - self.k + 1) if terminated else 0.0
+        reward += reward_fall
         obs, obs_clipped = self._observation()
         if not np.isfinite(reward):
             reward, terminated = -1e4, True
         info = {
             "W_ss": ss.W_ss, "W_ds": ds["W_ds"], "W": W, "W_device": ds["W_device"],
-            "reward_energy": -W, "reward_penalty": -self.penalty_weight * penalty,
+            "reward_energy": -W, "reward_penalty": -self.penalty_weight * penalty, "reward_fall": reward_fall,
             "penalties": penalties, "admissible": penalty == 0.0,
             "action_clipped": clipped, "obs_clipped": obs_clipped,
             "event": ss.event, "reason": ss.reason, "step_duration": ss.duration, "step_length": ss.step_length,

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
 
 from exo_envs.model.coordinates import relabel_legs
 from exo_envs.model.energy import human_joint_masks

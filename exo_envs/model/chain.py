@@ -131,8 +131,3 @@ class PlanarChain:
     def potential_energy(self, x: np.ndarray) -> np.ndarray:
         g = self.model.gravity
         return g * (self.total_mass * x[..., 6] + np.sum(self.b * np.cos(x[..., :5]), axis=-1))
-
-    def centre_of_mass(self, x: np.ndarray) -> np.ndarray:
-        q = x[..., :5]
-        e = np.stack([-np.sin(q), np.cos(q)], axis=-1)
-        return x[..., 5:7] + np.einsum("j,...jk->...k", self.b, e) / self.total_mass

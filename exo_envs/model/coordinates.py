@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import numpy as np
 
-N_COORDINATES = 7
 Q1, Q2, Q3, Q4, Q5, X_HIP, Y_HIP = range(7)
 
 # eq. (7): columns D_i give the generalised force of the joint torque Gamma_i,

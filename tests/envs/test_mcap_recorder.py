@@ -37,7 +37,7 @@ def test_recorder_file_reads_back(tmp_path):
         assert "foxglove.SceneUpdate" in schemas
         per_topic, times = {}, {}
         for schema, channel, message in reader.iter_messages(log_time_order=False):
-            data = json.loads(message.data)
+            assert isinstance(json.loads(message.data), dict)  # every payload is JSON
             per_topic[channel.topic] = per_topic.get(channel.topic, 0) + 1
             times.setdefault(channel.topic, []).append(message.log_time)
     assert per_topic["/exo/energy"] == per_topic["/exo/impulses"] == n_steps

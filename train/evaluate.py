@@ -165,7 +165,7 @@ def _plots(out: Path, results: dict, run: Path | None) -> list[Path]:
         ep0 = np.array([x["impulses"] for x in r["steps"] if x["episode"] == 0])
         ax.bar(np.arange(8) + k * width, ep0.mean(0), width, label=name)
     ax.set_xticks(np.arange(8) + 0.4 - width / 2, labels)
-    ax.set(ylabel="mean impulse, episode 1 (N m s)")
+    ax.set(ylabel="mean impulse, episode 1 (N m s)", title="impulses by joint (with the exoskeleton I1- and I4+ are the brakes)")
     ax.legend()
     paths.append(_save(fig, out / "impulses.png"))
     return paths

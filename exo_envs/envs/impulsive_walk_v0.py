@@ -210,7 +210,7 @@ class ImpulsiveWalkEnv(gym.Env):
         info = {
             "W_ss": ss.W_ss, "W_ds": ds["W_ds"], "W": W, "W_device": ds["W_device"],
             "reward_energy": -W, "reward_penalty": -self.penalty_weight * penalty, "reward_fall": reward_fall,
-            "penalties": penalties, "admissible": penalty == 0.0,
+            "penalties": penalties, "admissible": penalty == 0.0 and ss.event == "touchdown",
             "action_clipped": clipped, "obs_clipped": obs_clipped,
             "event": ss.event, "reason": ss.reason, "step_duration": ss.duration, "step_length": ss.step_length,
             "impulses_minus": ds["I_minus"], "impulses_plus": ds["I_plus"],

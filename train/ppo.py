@@ -37,7 +37,8 @@ def load_config(path: Path, env_id: str, overrides: dict) -> dict:
 
 
 _PPO_KEYS = {"n_steps", "batch_size", "n_epochs", "gamma", "gae_lambda", "learning_rate", "clip_range",
-             "ent_coef", "vf_coef", "max_grad_norm", "policy_kwargs", "normalize", "n_envs", "policy", "env_kwargs"}
+             "ent_coef", "vf_coef", "max_grad_norm", "policy_kwargs", "normalize", "n_envs", "policy", "env_kwargs",
+             "vec_env"}
 
 
 def train(env_id: str, env_kwargs: dict, config: dict, timesteps: int, seed: int, out: Path,
@@ -45,7 +46,7 @@ def train(env_id: str, env_kwargs: dict, config: dict, timesteps: int, seed: int
     """Train and save a run; returns the run folder."""
     from stable_baselines3 import PPO
     from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback, EvalCallback
-    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
 
     kwargs = {**config.get("env_kwargs", {}), **env_kwargs}
     device = kwargs.get("device", "passive")
@@ -53,10 +54,11 @@ def train(env_id: str, env_kwargs: dict, config: dict, timesteps: int, seed: int
     run.mkdir(parents=True, exist_ok=False)
     n_envs = int(config.get("n_envs", 1))
     norm = dict(config.get("normalize", {}))
-    venv = VecNormalize(DummyVecEnv([lambda i=i: make_env(env_id, kwargs, seed + i) for i in range(n_envs)]), **norm)
+    vec_cls = SubprocVecEnv if config.get("vec_env", "dummy") == "subproc" and n_envs > 1 else DummyVecEnv
+    venv = VecNormalize(vec_cls([lambda i=i: make_env(env_id, kwargs, seed + i) for i in range(n_envs)]), **norm)
     eval_env = VecNormalize(DummyVecEnv([lambda: make_env(env_id, kwargs, seed + 1000)]), training=False,
                             norm_reward=False, **{k: v for k, v in norm.items() if k not in ("norm_reward",)})
-    ppo_kwargs = {k: v for k, v in config.items() if k not in ("policy", "n_envs", "normalize", "env_kwargs")}
+    ppo_kwargs = {k: v for k, v in config.items() if k not in ("policy", "n_envs", "normalize", "env_kwargs", "vec_env")}
     model = PPO(config.get("policy", "MlpPolicy"), venv, seed=seed, verbose=0, tensorboard_log=str(run / "tb"),
                 device="cpu", **ppo_kwargs)
 

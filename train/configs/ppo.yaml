@@ -2,6 +2,7 @@
 exo_envs/ImpulsiveWalk-v0:
   policy: MlpPolicy
   n_envs: 2
+  vec_env: dummy        # 'subproc' runs the envs in processes (one per core)
   n_steps: 128          # gait steps per env per rollout (an episode is at most 20)
   batch_size: 64
   n_epochs: 10

@@ -2,7 +2,7 @@
 PY := .venv/bin/python
 OUT ?= results
 # PPO budget of `make reproduce` (gait steps); `make reproduce FULL=1` trains the full run
-TIMESTEPS ?= $(if $(FULL),200000,12000)
+TIMESTEPS ?= $(if $(FULL),200000,8000)
 EPISODES ?= $(if $(FULL),20,5)
 
 .PHONY: venv reproduce test bench clean

@@ -20,6 +20,7 @@ from exo_envs.model.chain import PlanarChain
 from exo_envs.model.coordinates import joint_variables
 from exo_envs.model.energy import single_support_work
 from exo_envs.model.gait import TRUNK_ANGLE, boundary_configurations
+from exo_envs.model.geometry import joint_positions
 from exo_envs.model.parameters import BipedModel
 
 from .integrate import MAX_STEP, hermite_resample, integrate, n_steps
@@ -228,7 +229,7 @@ def gait_checks(model: BipedModel, motion: BallisticMotion) -> dict[str, Check]:
     """The a-posteriori checks of section 3.3 / 5.1 on a solved motion."""
     theta = joint_variables(motion.x)
     interior = slice(1, -1)
-    _, swing_ankle = PlanarChain.from_model(model).ankle_positions(motion.x)
+    swing_ankle = joint_positions(model, motion.x)["ankle_2"]
     sole = swing_ankle[interior, 1] - model.foot.ankle_height
     trunk = np.rad2deg(motion.x[:, 4] - motion.x[0, 4])
     trunk_rate = motion.xdot[:, 4]

@@ -22,6 +22,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .geometry import joint_positions
 from .parameters import BipedModel
 
 
@@ -119,10 +120,8 @@ class PlanarChain:
 
     def ankle_positions(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Ankle of leg 1 (q1, q2) and of leg 2 (q3, q4), each (..., 2)."""
-        ls, lt = self.model.shin.length, self.model.thigh.length
-        hip, q = x[..., 5:7], x[..., :5]
-        e = np.stack([-np.sin(q), np.cos(q)], axis=-1)
-        return (hip - lt * e[..., 1, :] - ls * e[..., 0, :], hip - lt * e[..., 2, :] - ls * e[..., 3, :])
+        p = joint_positions(self.model, x)
+        return p["ankle_1"], p["ankle_2"]
 
     # --- energy ----------------------------------------------------------------------------
     def kinetic_energy(self, x: np.ndarray, xdot: np.ndarray) -> np.ndarray:

@@ -22,6 +22,7 @@ over ``sensor_window`` seconds (the impulse over the window is right).
 
 from __future__ import annotations
 
+import math
 import os
 import tempfile
 from dataclasses import dataclass, field
@@ -115,6 +116,7 @@ class BipedWorld:
             c.setJointMotorControl2(self.body, _KNEE[leg], p.VELOCITY_CONTROL, targetVelocity=0.0,
                                     force=1e6 if braked else 0.0)
         self.stance_ankle = ankle
+        self.start = (x, np.asarray(xdot, dtype=float))
 
     def state(self) -> tuple[np.ndarray, np.ndarray]:
         js = self.client.getJointStates(self.body, _MOVABLE)
@@ -128,75 +130,99 @@ class BipedWorld:
     def single_support(self, step_period: float, max_duration: float, record_every: int = 0,
                        detect_touchdown: bool = True) -> SingleSupportResult:
         """Simulate from the current state until touchdown, a fall, a blow-up or
-        ``max_duration``; ``record_every`` > 0 records every n-th physics step."""
-        c, m, dt = self.client, self.model, self.time_step
+        ``max_duration``; ``record_every`` > 0 records every n-th physics step.
+
+        The loop does only what must be decided at each physics step (COP torque, blow-up,
+        fall, scuff, touchdown) on PyBullet's own coordinates; the rest (paper coordinates,
+        sensor means, W_ss, knee hyperextension, trace) is computed on the whole history."""
+        cid, body, m, dt = self.client._client, self.body, self.model, self.time_step
         ly = m.foot.ankle_height
-        shin, knee_joint = _SHIN[self.stance_leg], _KNEE[self.stance_leg]
+        stance, swing = self.stance_leg, 3 - self.stance_leg
+        shin, swing_ankle = _SHIN[stance], _ANKLE[swing]
+        swing_knee = _MOVABLE.index(_KNEE[swing])
+        stance_knee = _MOVABLE.index(_KNEE[stance])
         braked = m.has_exoskeleton
-        r_hist = np.zeros((self.window, 2))
-        brake_hist = np.zeros(self.window)
-        r_now = np.zeros(2)
-        power = []
-        min_ry, max_fric, hyper, scuff, dip = np.inf, 0.0, 0.0, 0.0, None
-        trace = {k: [] for k in ("t", "x", "xdot", "reaction", "ankle_torque", "brake_torque")}
-        x, xd = self.state()
-        event, reason, k, t = "timeout", "", 0, 0.0
-        while t < max_duration - 1e-12:
-            lx = float(cop_abscissa(m, t / step_period))
-            gamma5 = lx * r_now[1] + ly * r_now[0]  # eq. (17) with the last measured reaction
+        hip_min, trunk_max = 0.55 * m.leg_length + ly, np.deg2rad(60)
+        ahead_of = self.stance_ankle[0]
+        n_max = int(np.ceil(max_duration / dt - 1e-9))
+        q_hist, v_hist = np.empty((n_max, 7)), np.empty((n_max, 7))
+        r_hist, brake_hist, gamma_hist = np.empty((n_max, 2)), np.empty(n_max), np.empty(n_max)
+        cop = cop_abscissa(m, np.arange(n_max) * dt / step_period)
+        rx = ry = 0.0
+        scuff, dip = 0.0, None
+        event, reason, k = "timeout", "", n_max
+        for i in range(n_max):
+            gamma5 = cop[i] * ry + ly * rx  # eq. (17) with the last measured reaction
             # Gamma_5 counter-clockwise in the sagittal plane is about -y in the URDF frame
-            c.applyExternalTorque(self.body, shin, [0.0, -gamma5, 0.0], p.WORLD_FRAME)
-            c.stepSimulation()
-            k += 1
-            t = k * dt
-            f = c.getConstraintState(self.constraint)
-            r_now = -np.array([f[0], f[2]])
-            r_hist[k % self.window] = r_now
-            r_mean = r_hist.mean(0) if k >= self.window else r_now
-            brake = c.getJointState(self.body, knee_joint)[3] if braked else 0.0
-            brake_hist[k % self.window] = brake
-            x_prev = x
-            x, xd = self.state()
-            if not (np.all(np.isfinite(x)) and np.all(np.isfinite(xd))) or np.abs(xd).max() > 200:
-                event, reason = "blowup", "simulator state not finite or |velocity| > 200"
-                x, xd = x_prev, np.zeros(7)
+            p.applyExternalTorque(body, shin, (0.0, -gamma5, 0.0), p.WORLD_FRAME, physicsClientId=cid)
+            p.stepSimulation(physicsClientId=cid)
+            f = p.getConstraintState(self.constraint, physicsClientId=cid)
+            rx, ry = -f[0], -f[2]
+            js = p.getJointStates(body, _MOVABLE, physicsClientId=cid)
+            q, v = [s[0] for s in js], [s[1] for s in js]
+            q_hist[i], v_hist[i], r_hist[i], gamma_hist[i] = q, v, (rx, ry), gamma5
+            brake_hist[i] = js[stance_knee][3] if braked else 0.0
+            if not math.isfinite(sum(q) + sum(v)) or max(map(abs, v)) > 200:
+                event, reason, k = "blowup", "simulator state not finite or |velocity| > 200", i
                 break
-            power.append(abs(gamma5 * xd[0]))
-            if k >= self.window:
-                min_ry = min(min_ry, r_mean[1])
-                if r_mean[1] > 0:
-                    max_fric = max(max_fric, abs(r_mean[0]) / r_mean[1])
-            theta = joint_variables(x)
-            hyper = max(hyper, -theta[3], 0.0 if braked else -theta[0])  # swing knee, free stance knee
-            if record_every and k % record_every == 0:
-                for key, val in zip(trace, (t, x, xd, r_mean, gamma5, brake_hist.mean())):
-                    trace[key].append(val)
-            pos = joint_positions(m, x)
-            sole = pos["ankle_2"][1] - ly
-            swing_ahead = pos["ankle_2"][0] > self.stance_ankle[0]
-            if pos["hip"][1] < 0.55 * m.leg_length + ly or abs(x[4]) > np.deg2rad(60):
-                event, reason = "fall", "hip too low or trunk past 60 deg"
+            if q[1] < hip_min or abs(q[2]) > trunk_max:  # hip height, trunk pitch = q5
+                event, reason, k = "fall", "hip too low or trunk past 60 deg", i + 1
                 break
+            ankle = p.getLinkState(body, swing_ankle, computeForwardKinematics=1, physicsClientId=cid)[4]
+            sole, swing_ahead, t = ankle[2] - ly, ankle[0] > ahead_of, (i + 1) * dt
             if sole < 0 and not swing_ahead:
                 scuff = max(scuff, -sole)
             elif detect_touchdown and swing_ahead and t > 0.3 * step_period:
                 if sole < 0:
                     scuff = max(scuff, -sole)
                     if dip is None:
-                        dip = (t, x.copy(), xd.copy())  # first downward crossing
+                        dip = i + 1  # first downward crossing
                 if sole < -self.ground_tolerance:
-                    t, x, xd = dip  # a real landing: touchdown at the crossing
-                    event = "touchdown"
+                    event, k = "touchdown", dip  # a real landing: touchdown at the crossing
                     break
-                if theta[3] <= 0 and abs(sole) < self.ground_tolerance:
-                    event = "touchdown"  # swing knee fully extended with the sole at the ground
+                if q[swing_knee] <= 0 and abs(sole) < self.ground_tolerance:
+                    event, k = "touchdown", i + 1  # swing knee fully extended, sole at the ground
                     break
-        W_ss = float(np.sum(power) * dt) if power else 0.0
+        return self._result(event, reason, k, q_hist, v_hist, r_hist, brake_hist, gamma_hist, scuff, record_every)
+
+    def _result(self, event, reason, k, q_hist, v_hist, r_hist, brake_hist, gamma_hist, scuff, record_every):
+        """The single support's outcome from its first ``k`` physics steps (``k`` = 0: the
+        blow-up came at once and the state before it is the start state)."""
+        m, dt, braked = self.model, self.time_step, self.model.has_exoskeleton
+        to_paper = (lambda a: from_pinocchio(a)) if self.stance_leg == 1 else (lambda a: relabel_legs(from_pinocchio(a)))
+        x0, xd0 = self.start
+        x_hist = np.vstack([x0, to_paper(q_hist[:k])])
+        xd_hist = np.vstack([xd0, to_paper(v_hist[:k])])
+        x, xd = x_hist[-1], (xd_hist[-1] if event != "blowup" else np.zeros(7))
+        r, brake, gamma5 = r_hist[:k], brake_hist[:k], gamma_hist[:k]
+        r_mean, brake_mean = _window_mean(r, self.window), _window_mean(brake, self.window)
+        settled = r_mean[self.window - 1:]
+        min_ry = settled[:, 1].min() if len(settled) else np.inf
+        pushing = settled[settled[:, 1] > 0]
+        max_fric = (np.abs(pushing[:, 0]) / pushing[:, 1]).max() if len(pushing) else 0.0
+        theta = joint_variables(x_hist[1:])
+        hyper = max(0.0, float((-theta[:, 3]).max(initial=0.0)),
+                    0.0 if braked else float((-theta[:, 0]).max(initial=0.0)))  # swing knee, free stance knee
+        W_ss = float(np.abs(gamma5 * xd_hist[1:, 0]).sum() * dt)  # eq. (31)
+        trace = {}
+        if record_every:
+            rows = slice(record_every - 1, k, record_every)
+            t = np.arange(1, k + 1) * dt
+            trace = {"t": t[rows], "x": x_hist[1:][rows], "xdot": xd_hist[1:][rows], "reaction": r_mean[rows],
+                     "ankle_torque": gamma5[rows], "brake_torque": brake_mean[rows]}
         pos = joint_positions(m, x)
         return SingleSupportResult(
-            event=event, duration=t, x=x, xdot=xd, W_ss=W_ss,
+            event=event, duration=k * dt, x=x, xdot=xd, W_ss=W_ss,
             step_length=float(pos["ankle_2"][0] - self.stance_ankle[0]),
             scuff_depth=float(scuff), min_vertical_reaction=float(min_ry), max_friction_ratio=float(max_fric),
-            knee_hyperextension=float(hyper), reason=reason,
-            trace={key: np.array(v) for key, v in trace.items()} if record_every else {},
+            knee_hyperextension=float(hyper), reason=reason, trace=trace,
         )
+
+
+def _window_mean(a: np.ndarray, window: int) -> np.ndarray:
+    """Mean of each sample with the ``window - 1`` before it (the sample itself before that)."""
+    c = np.concatenate([np.zeros((1,) + a.shape[1:]), np.cumsum(a, axis=0)])
+    out = a.astype(float).copy()
+    if len(a) >= window:
+        out[window - 1:] = (c[window:] - c[:-window]) / window
+    return out

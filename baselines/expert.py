@@ -26,7 +26,6 @@ class BallisticExpert:
         exoskeleton at L = 0.5 m, T = 0.5 s no impulses satisfy (43) and mu = 0.8 at once."""
         self.env = env.unwrapped
         e = self.env
-        self.masks = human_joint_masks(e.device if e.device != "actuated" else "passive", e.assisted)
         self.nominal = BallisticBVP(e.model, e.step_length, e.step_period).solve()  # the continuation seed
         self.friction = e.friction_coefficient if respect_friction else None
         self.last_plan = None
@@ -40,13 +39,26 @@ class BallisticExpert:
         # cannot replan onto the human-like branch: aim at the nominal start velocity
         ok = motion.converged and motion.checks["swing_knee_bends_forward"].ok
         xdot_a = motion.initial_velocity if ok else e.nominal_xdot_a
-        A = e.pin.mass_matrix(x)
-        J1, J2 = e.pin.ankle_jacobians(x)
-        f = e.model.foot
-        problem = DoubleSupportProblem(A, J1, J2, xdot, relabel_legs(xdot_a), e.braked, f.heel, f.toe, f.ankle_height,
-                                       friction_coefficient=self.friction)
-        sol = solve_double_support(problem, self.masks)
-        impulses = np.concatenate([sol.impulses_minus[:4], sol.impulses_plus[:4]])
-        action = impulses[e.action_joints] / e.impulse_scale
+        action, sol = optimal_action(e, x, xdot, xdot_a, self.friction)
         self.last_plan = {"converged": ok, "motion": motion, "W_ds": sol.W_ds, "W_ss": motion.W_ss, "solution": sol}
-        return np.clip(action, -1.0, 1.0).astype(np.float32), None
+        return action, None
+
+
+def optimal_action(env, x, xdot, xdot_a, friction_coefficient=None):
+    """The env action of the impulses that take the pre-impact state (x, xdot) to the next
+    step's initial velocity ``xdot_a`` at least cost (eqs. 21-29, 33/41 under 43/44)."""
+    e = env.unwrapped
+    A = e.pin.mass_matrix(x)
+    J1, J2 = e.pin.ankle_jacobians(x)
+    f = e.model.foot
+    problem = DoubleSupportProblem(A, J1, J2, xdot, relabel_legs(xdot_a), e.braked, f.heel, f.toe, f.ankle_height,
+                                   friction_coefficient=friction_coefficient)
+    sol = solve_double_support(problem, human_joint_masks(e.device if e.device != "actuated" else "passive", e.assisted))
+    impulses = np.concatenate([sol.impulses_minus[:4], sol.impulses_plus[:4]])
+    return np.clip(impulses[e.action_joints] / e.impulse_scale, -1.0, 1.0).astype(np.float32), sol
+
+
+def nominal_action(env) -> np.ndarray:
+    """The action of the periodic gait: its optimal impulses at its own pre-impact state."""
+    e = env.unwrapped
+    return optimal_action(e, e.nominal_x, e.nominal_xdot_b, e.nominal_xdot_a)[0]

@@ -21,11 +21,18 @@ def parse_kv(pairs: list[str] | None) -> dict:
     return out
 
 
-def make_env(env_id: str, env_kwargs: dict, seed: int | None = None):
-    """A monitored env (SB3's Monitor keeps episode returns and lengths)."""
+def make_env(env_id: str, env_kwargs: dict, seed: int | None = None, residual_scale: float | None = None):
+    """A monitored env (SB3's Monitor keeps episode returns and lengths); with
+    ``residual_scale`` (N m s) its actions are residuals around the periodic gait's impulses
+    (:class:`train.residual.NominalResidual`)."""
     from stable_baselines3.common.monitor import Monitor
 
-    env = Monitor(gym.make(env_id, **env_kwargs), info_keywords=("W", "admissible"))
+    env = gym.make(env_id, **env_kwargs)
+    if residual_scale is not None:
+        from .residual import NominalResidual
+
+        env = NominalResidual(env, residual_scale)
+    env = Monitor(env, info_keywords=("W", "admissible"))
     if seed is not None:
         env.reset(seed=seed)
         env.action_space.seed(seed)

@@ -26,10 +26,12 @@ import yaml  # noqa: E402
 from exo_envs.model.coordinates import JOINT_NAMES, joint_variables  # noqa: E402
 
 from .common import ENV_ID, make_env, parse_kv  # noqa: E402
+from .residual import NominalResidual  # noqa: E402
 
 
 class RunPolicy:
-    """A saved PPO run: the model and its VecNormalize observation statistics."""
+    """A saved PPO run: the model, its VecNormalize observation statistics and, for a
+    residual run, the map of its actions to the env's (so it drives a plain env)."""
 
     def __init__(self, run: Path):
         from stable_baselines3 import PPO
@@ -37,12 +39,15 @@ class RunPolicy:
 
         self.config = yaml.safe_load((run / "config.yaml").read_text())
         self.model = PPO.load(run / "model.zip", device="cpu")
-        dummy = DummyVecEnv([lambda: make_env(self.config["env_id"], self.config["env_kwargs"])])
-        self.norm = VecNormalize.load(str(run / "vecnormalize.pkl"), dummy)
+        env = make_env(self.config["env_id"], self.config["env_kwargs"],
+                       residual_scale=self.config["hyperparams"].get("residual_scale"))
+        self.to_env_action = env.env.action if isinstance(env.env, NominalResidual) else (lambda a: a)
+        self.norm = VecNormalize.load(str(run / "vecnormalize.pkl"), DummyVecEnv([lambda: env]))
         self.norm.training = False
 
     def predict(self, obs, deterministic=True):
-        return self.model.predict(self.norm.normalize_obs(obs), deterministic=deterministic)
+        action, state = self.model.predict(self.norm.normalize_obs(obs), deterministic=deterministic)
+        return self.to_env_action(action), state
 
 
 class ConstantPolicy:

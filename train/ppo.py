@@ -38,7 +38,7 @@ def load_config(path: Path, env_id: str, overrides: dict) -> dict:
 
 _PPO_KEYS = {"n_steps", "batch_size", "n_epochs", "gamma", "gae_lambda", "learning_rate", "clip_range",
              "ent_coef", "vf_coef", "max_grad_norm", "policy_kwargs", "normalize", "n_envs", "policy", "env_kwargs",
-             "vec_env"}
+             "vec_env", "residual_scale"}
 
 
 def train(env_id: str, env_kwargs: dict, config: dict, timesteps: int, seed: int, out: Path,
@@ -55,10 +55,13 @@ def train(env_id: str, env_kwargs: dict, config: dict, timesteps: int, seed: int
     n_envs = int(config.get("n_envs", 1))
     norm = dict(config.get("normalize", {}))
     vec_cls = SubprocVecEnv if config.get("vec_env", "dummy") == "subproc" and n_envs > 1 else DummyVecEnv
-    venv = VecNormalize(vec_cls([lambda i=i: make_env(env_id, kwargs, seed + i) for i in range(n_envs)]), **norm)
-    eval_env = VecNormalize(DummyVecEnv([lambda: make_env(env_id, kwargs, seed + 1000)]), training=False,
+    residual = config.get("residual_scale")
+    venv = VecNormalize(vec_cls([lambda i=i: make_env(env_id, kwargs, seed + i, residual) for i in range(n_envs)]),
+                        **norm)
+    eval_env = VecNormalize(DummyVecEnv([lambda: make_env(env_id, kwargs, seed + 1000, residual)]), training=False,
                             norm_reward=False, **{k: v for k, v in norm.items() if k not in ("norm_reward",)})
-    ppo_kwargs = {k: v for k, v in config.items() if k not in ("policy", "n_envs", "normalize", "env_kwargs", "vec_env")}
+    ppo_kwargs = {k: v for k, v in config.items()
+                  if k not in ("policy", "n_envs", "normalize", "env_kwargs", "vec_env", "residual_scale")}
     model = PPO(config.get("policy", "MlpPolicy"), venv, seed=seed, verbose=0, tensorboard_log=str(run / "tb"),
                 device="cpu", **ppo_kwargs)
 

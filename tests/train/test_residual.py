@@ -1,0 +1,39 @@
+"""NominalResidual: PPO's zero action is the periodic gait's optimal impulses."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import exo_envs  # noqa: F401
+from tests.conftest import nominal_gait
+from train.residual import NominalResidual
+
+
+@pytest.fixture(scope="module")
+def env():
+    e = NominalResidual(gym.make("exo_envs/ImpulsiveWalk-v0", device="passive", max_steps=3), residual_scale=4.0)
+    yield e
+    e.close()
+
+
+def test_zero_residual_walks_the_nominal_step_at_the_solver_cost(env):
+    env.reset(seed=0)
+    _, _, terminated, _, info = env.step(np.zeros(env.action_space.shape, np.float32))
+    assert not terminated and info["event"] == "touchdown"
+    g = nominal_gait("passive")
+    assert info["W_ds"] == pytest.approx(g.W_ds, rel=1e-6)  # same impulses, same state as the solver
+    assert info["W"] == pytest.approx(g.W, rel=0.01)  # W_ss from PyBullet
+
+
+def test_residual_range_is_residual_scale(env):
+    u = env.unwrapped
+    full = env.action(np.ones(env.action_space.shape))
+    np.testing.assert_allclose((full - env.nominal) * u.impulse_scale, 4.0, rtol=1e-6)
+    np.testing.assert_allclose(env.action(5 * np.ones(env.action_space.shape)), full)  # clipped to [-1, 1]
+
+
+def test_bad_residual_input_fails_clearly(env):
+    with pytest.raises(ValueError, match="NaN"):
+        env.action(np.full(env.action_space.shape, np.nan))
+    with pytest.raises(ValueError, match="residual_scale"):
+        NominalResidual(env.env, residual_scale=0.0)

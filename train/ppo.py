@@ -37,8 +37,8 @@ def load_config(path: Path, env_id: str, overrides: dict) -> dict:
 
 
 _PPO_KEYS = {"n_steps", "batch_size", "n_epochs", "gamma", "gae_lambda", "learning_rate", "clip_range",
-             "ent_coef", "vf_coef", "max_grad_norm", "policy_kwargs", "normalize", "n_envs", "policy", "env_kwargs",
-             "vec_env", "residual_scale"}
+             "ent_coef", "vf_coef", "max_grad_norm", "target_kl", "policy_kwargs", "normalize", "n_envs", "policy",
+             "env_kwargs", "vec_env", "residual_scale"}
 
 
 def train(env_id: str, env_kwargs: dict, config: dict, timesteps: int, seed: int, out: Path,

@@ -8,7 +8,8 @@ damping, no motors, no collision shapes. Ground contact of the swing foot is det
 geometrically (its sole against y = 0).
 
 Touchdown: after mid-step (swing ankle ahead of the stance ankle), the swing knee reaching
-full extension (theta4 = 0, the end of the designed swing, as in x(T)) with the sole
+full extension (theta4 = 0, the end of the designed swing, as in x(T); the state is
+interpolated to that instant within the last physics step) with the sole
 within ``ground_tolerance`` of the ground (the landing foot is then placed on the ground:
 :meth:`BipedWorld.set_state` puts the stance sole at y = 0); or, for a foot that lands while its knee is
 still bent, the sole's first downward crossing once it is ``ground_tolerance`` deep. A sole
@@ -149,7 +150,8 @@ class BipedWorld:
         r_hist, brake_hist, gamma_hist = np.empty((n_max, 2)), np.empty(n_max), np.empty(n_max)
         cop = cop_abscissa(m, np.arange(n_max) * dt / step_period)
         rx = ry = 0.0
-        scuff, dip = 0.0, None
+        scuff, dip, fraction = 0.0, None, 1.0
+        knee_before = joint_variables(self.start[0])[3]  # swing knee, theta4
         event, reason, k = "timeout", "", n_max
         for i in range(n_max):
             gamma5 = cop[i] * ry + ly * rx  # eq. (17) with the last measured reaction
@@ -182,28 +184,38 @@ class BipedWorld:
                     break
                 if q[swing_knee] <= 0 and abs(sole) < self.ground_tolerance:
                     event, k = "touchdown", i + 1  # swing knee fully extended, sole at the ground
+                    if knee_before > 0:  # the instant of full extension within the last physics step
+                        fraction = knee_before / (knee_before - q[swing_knee])
                     break
-        return self._result(event, reason, k, q_hist, v_hist, r_hist, brake_hist, gamma_hist, scuff, record_every)
+            knee_before = q[swing_knee]
+        return self._result(event, reason, k, fraction, q_hist, v_hist, r_hist, brake_hist, gamma_hist, scuff,
+                            record_every)
 
-    def _result(self, event, reason, k, q_hist, v_hist, r_hist, brake_hist, gamma_hist, scuff, record_every):
+    def _result(self, event, reason, k, fraction, q_hist, v_hist, r_hist, brake_hist, gamma_hist, scuff,
+                record_every):
         """The single support's outcome from its first ``k`` physics steps (``k`` = 0: the
-        blow-up came at once and the state before it is the start state)."""
+        blow-up came at once and the state before it is the start state), the event at
+        ``fraction`` of the last one (the state interpolated linearly)."""
         m, dt, braked = self.model, self.time_step, self.model.has_exoskeleton
         to_paper = (lambda a: from_pinocchio(a)) if self.stance_leg == 1 else (lambda a: relabel_legs(from_pinocchio(a)))
         x0, xd0 = self.start
         x_hist = np.vstack([x0, to_paper(q_hist[:k])])
         xd_hist = np.vstack([xd0, to_paper(v_hist[:k])])
-        x, xd = x_hist[-1], (xd_hist[-1] if event != "blowup" else np.zeros(7))
+        before = max(k - 1, 0)
+        x = x_hist[before] + fraction * (x_hist[k] - x_hist[before])
+        xd = xd_hist[before] + fraction * (xd_hist[k] - xd_hist[before]) if event != "blowup" else np.zeros(7)
         r, brake, gamma5 = r_hist[:k], brake_hist[:k], gamma_hist[:k]
         r_mean, brake_mean = _window_mean(r, self.window), _window_mean(brake, self.window)
         settled = r_mean[self.window - 1:]
         min_ry = settled[:, 1].min() if len(settled) else np.inf
         pushing = settled[settled[:, 1] > 0]
         max_fric = (np.abs(pushing[:, 0]) / pushing[:, 1]).max() if len(pushing) else 0.0
-        theta = joint_variables(x_hist[1:])
+        theta = joint_variables(np.vstack([x_hist[1:k], x]))  # up to the event
         hyper = max(0.0, float((-theta[:, 3]).max(initial=0.0)),
                     0.0 if braked else float((-theta[:, 0]).max(initial=0.0)))  # swing knee, free stance knee
-        W_ss = float(np.abs(gamma5 * xd_hist[1:, 0]).sum() * dt)  # eq. (31)
+        step = np.full(k, dt)
+        step[k - 1:] *= fraction  # the event's share of the last physics step
+        W_ss = float(np.abs(gamma5 * xd_hist[1:, 0]) @ step)  # eq. (31)
         trace = {}
         if record_every:
             rows = slice(record_every - 1, k, record_every)
@@ -212,7 +224,7 @@ class BipedWorld:
                      "ankle_torque": gamma5[rows], "brake_torque": brake_mean[rows]}
         pos = joint_positions(m, x)
         return SingleSupportResult(
-            event=event, duration=k * dt, x=x, xdot=xd, W_ss=W_ss,
+            event=event, duration=(k - 1 + fraction) * dt if k else 0.0, x=x, xdot=xd, W_ss=W_ss,
             step_length=float(pos["ankle_2"][0] - self.stance_ankle[0]),
             scuff_depth=float(scuff), min_vertical_reaction=float(min_ry), max_friction_ratio=float(max_fric),
             knee_hyperextension=float(hyper), reason=reason, trace=trace,

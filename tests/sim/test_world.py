@@ -50,3 +50,17 @@ def test_same_state_same_trajectory():
         world.close()
     np.testing.assert_array_equal(runs[0].x, runs[1].x)
     assert runs[0].event == "touchdown" and runs[0].duration == pytest.approx(0.45, abs=0.01)
+
+
+def test_touchdown_is_the_instant_of_full_swing_knee_extension():
+    """The event state is interpolated to theta4 = 0 within the last physics step, so the
+    nominal step ends at x(T)'s full extension without a spurious hyperextension."""
+    g = nominal_gait("passive", 0.5, 0.45)
+    world = BipedWorld(g.model, time_step=5e-4)
+    world.set_state(g.motion.x[0], g.motion.initial_velocity, stance_leg=1)
+    run = world.single_support(0.45, 0.9)
+    world.close()
+    assert run.event == "touchdown"
+    assert abs(joint_variables(run.x)[3]) < 1e-9
+    assert run.knee_hyperextension < 1e-9
+    assert run.duration == pytest.approx(0.45, abs=2e-3)

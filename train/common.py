@@ -21,10 +21,12 @@ def parse_kv(pairs: list[str] | None) -> dict:
     return out
 
 
-def make_env(env_id: str, env_kwargs: dict, seed: int | None = None, residual_scale: float | None = None):
+def make_env(env_id: str, env_kwargs: dict, seed: int | None = None, residual_scale: float | None = None,
+             shaping: dict | None = None):
     """A monitored env (SB3's Monitor keeps episode returns and lengths); with
     ``residual_scale`` (N m s) its actions are residuals around the periodic gait's impulses
-    (:class:`train.residual.NominalResidual`)."""
+    (:class:`train.residual.NominalResidual`); with ``shaping`` (kwargs of
+    :class:`train.shaping.GaitPotentialShaping`) its reward is shaped towards the gait."""
     from stable_baselines3.common.monitor import Monitor
 
     env = gym.make(env_id, **env_kwargs)
@@ -32,6 +34,10 @@ def make_env(env_id: str, env_kwargs: dict, seed: int | None = None, residual_sc
         from .residual import NominalResidual
 
         env = NominalResidual(env, residual_scale)
+    if shaping:
+        from .shaping import GaitPotentialShaping
+
+        env = GaitPotentialShaping(env, **shaping)
     env = Monitor(env, info_keywords=("W", "admissible"))
     if seed is not None:
         env.reset(seed=seed)

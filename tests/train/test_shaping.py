@@ -1,0 +1,32 @@
+"""GaitPotentialShaping: potential-based, so it telescopes over an episode."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import exo_envs  # noqa: F401
+from train.shaping import GaitPotentialShaping
+
+
+def test_shaping_telescopes_to_minus_the_start_potential():
+    env = GaitPotentialShaping(gym.make("exo_envs/ImpulsiveWalk-v0", device="passive", max_steps=3,
+                                        reset_noise_scale=0.05), weight=2.0, gamma=1.0)
+    obs, _ = env.reset(seed=3)
+    phi0 = env.potential(obs)
+    assert phi0 < 0  # the noisy start is off the gait
+    total, done = 0.0, False
+    rng = np.random.default_rng(0)
+    while not done:
+        obs, reward, term, trunc, info = env.step(rng.uniform(-0.2, 0.2, env.action_space.shape).astype(np.float32))
+        total += info["reward_shaping"]
+        done = term or trunc
+    final = 0.0 if term else env.potential(obs)
+    assert total == pytest.approx(final - phi0, rel=1e-9, abs=1e-9)
+    env.close()
+
+
+def test_nominal_state_has_zero_potential():
+    env = GaitPotentialShaping(gym.make("exo_envs/ImpulsiveWalk-v0", device="passive"), weight=2.0, gamma=0.95)
+    obs, _ = env.reset(seed=0)
+    assert env.potential(obs) == pytest.approx(0.0, abs=1e-3)  # float32 observation
+    env.close()

@@ -1,0 +1,45 @@
+"""Potential-based reward shaping towards the periodic gait (a learning aid, not the task).
+
+The fall penalty is all-or-nothing, and a policy must hit the corrective impulses within
+about 0.05 N m s to survive a step: random exploration almost never does, so PPO gets no
+gradient. Shaping with a potential of the pre-impact state (Ng, Harada & Russell 1999),
+
+    r' = r + gamma * Phi(s') - Phi(s),   Phi(s) = -weight * min(|(s - s*) / scale|, cap),
+
+(Phi = 0 at a terminal state) rewards every step that ends nearer the nominal pre-impact
+state s* and leaves the optimal policy unchanged. ``s`` is the observation's q1..q5 (rad)
+and dq1..dq5 (rad/s), scaled by ``angle_scale`` and ``rate_scale``.
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+
+
+class GaitPotentialShaping(gym.Wrapper):
+    def __init__(self, env: gym.Env, weight: float, gamma: float, angle_scale: float = 0.01,
+                 rate_scale: float = 0.1, cap: float = 100.0):
+        super().__init__(env)
+        u = env.unwrapped
+        self.nominal = np.concatenate([u.nominal_x[:5], u.nominal_xdot_b[:5]])
+        self.scale = np.array([angle_scale] * 5 + [rate_scale] * 5)
+        self.weight, self.gamma, self.cap = float(weight), float(gamma), float(cap)
+        self._phi = 0.0
+
+    def potential(self, obs) -> float:
+        d = np.linalg.norm((np.asarray(obs[:10], dtype=float) - self.nominal) / self.scale)
+        return -self.weight * min(d, self.cap)
+
+    def reset(self, **kwargs):
+        obs, info = self.env.reset(**kwargs)
+        self._phi = self.potential(obs)
+        return obs, info
+
+    def step(self, action):
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        phi = 0.0 if terminated else self.potential(obs)
+        shaping = self.gamma * phi - self._phi
+        self._phi = phi
+        info = {**info, "reward_shaping": shaping}
+        return obs, reward + shaping, terminated, truncated, info

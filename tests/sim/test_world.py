@@ -64,3 +64,18 @@ def test_touchdown_is_the_instant_of_full_swing_knee_extension():
     assert abs(joint_variables(run.x)[3]) < 1e-9
     assert run.knee_hyperextension < 1e-9
     assert run.duration == pytest.approx(0.45, abs=2e-3)
+
+
+def test_either_leg_as_stance_gives_the_same_step():
+    """Symmetry: the same paper-coordinate state with physical leg 1 or leg 2 on the ground
+    ends the step alike (1.7e-4 rad apart at 0.5 ms: PyBullet's constraint solver)."""
+    g = nominal_gait("passive", 0.5, 0.45)
+    runs = []
+    for leg in (1, 2):
+        world = BipedWorld(g.model, time_step=5e-4)
+        world.set_state(g.motion.x[0], g.motion.initial_velocity, stance_leg=leg)
+        runs.append(world.single_support(0.45, 0.9))
+        world.close()
+    assert np.abs(runs[0].x[:5] - runs[1].x[:5]).max() < 1e-3
+    assert runs[0].duration == pytest.approx(runs[1].duration, abs=1e-4)
+    assert runs[0].W_ss == pytest.approx(runs[1].W_ss, rel=1e-3)

@@ -1,16 +1,28 @@
 # PPO hyper-parameters keyed by env id (RL Zoo convention); override any with --hyperparams k=v.
+#
+# Why these values (measured, README "Training and evaluation"): the ballistic gait is a knife
+# edge. The expert plus 0.03 N m s of action noise walks, plus 0.1 N m s falls within a step
+# (benchmarks/impulse_precision.py), and the feedback that keeps it walking has gains up to
+# 3600 N m s per rad (benchmarks/linear_feedback.py). So actions are residuals of at most
+# residual_scale N m s around the periodic gait's impulses (train/residual.py), explored with
+# a standard deviation of exp(log_std_init) * residual_scale = 0.09 N m s, updates are held
+# to target_kl, and a potential-based shaping towards the nominal pre-impact state
+# (train/shaping.py) gives a gradient before the first success.
 exo_envs/ImpulsiveWalk-v0:
   policy: MlpPolicy
   n_envs: 2
-  vec_env: dummy        # 'subproc' runs the envs in processes (one per core)
-  n_steps: 128          # gait steps per env per rollout (an episode is at most 20)
-  batch_size: 64
+  vec_env: subproc      # one env process per core ('dummy': all in this process)
+  n_steps: 256          # gait steps per env per rollout (an episode is at most 20)
+  batch_size: 128
   n_epochs: 10
   gamma: 0.95           # about a 20-step horizon, the episode length
   gae_lambda: 0.9
-  learning_rate: 3.0e-4
+  learning_rate: 1.0e-4
+  target_kl: 0.02
   clip_range: 0.2
   ent_coef: 0.0
-  policy_kwargs: {net_arch: [64, 64], log_std_init: -1.0}
+  residual_scale: 5.0   # N m s around the nominal impulses; null: the env's full action range
+  shaping: {weight: 50.0}   # J per unit of scaled distance to the nominal state; null: none
+  policy_kwargs: {net_arch: [64, 64], log_std_init: -4.0}
   normalize: {norm_obs: true, norm_reward: true, clip_reward: 10.0, gamma: 0.95}
   env_kwargs: {device: passive}

@@ -53,7 +53,8 @@ def optimal_action(env, x, xdot, xdot_a, friction_coefficient=None):
     f = e.model.foot
     problem = DoubleSupportProblem(A, J1, J2, xdot, relabel_legs(xdot_a), e.braked, f.heel, f.toe, f.ankle_height,
                                    friction_coefficient=friction_coefficient)
-    sol = solve_double_support(problem, human_joint_masks(e.device if e.device != "actuated" else "passive", e.assisted))
+    masks = human_joint_masks(e.device if e.device != "actuated" else "passive", e.assisted)
+    sol = solve_double_support(problem, masks)
     impulses = np.concatenate([sol.impulses_minus[:4], sol.impulses_plus[:4]])
     return np.clip(impulses[e.action_joints] / e.impulse_scale, -1.0, 1.0).astype(np.float32), sol
 

@@ -81,7 +81,7 @@ def run_episodes(env, policy, episodes: int, seed: int, label: str) -> dict:
             action, _ = policy.predict(obs, deterministic=True)
             obs, reward, term, trunc, info = env.step(action)
             n += 1
-            steps.append({"episode": ep, "W_ss": info["W_ss"], "W_ds": info["W_ds"], "W": info["W"],
+            steps.append({"episode": ep, "index": n, "W_ss": info["W_ss"], "W_ds": info["W_ds"], "W": info["W"],
                           "admissible": info["admissible"], "reward": reward, "walked": info["event"] == "touchdown",
                           "impulses": np.concatenate([info["impulses_minus"][:4], info["impulses_plus"][:4]])})
             if ep == 0:
@@ -104,8 +104,10 @@ def summary(result: dict) -> dict:
     def mean(key):
         return float(np.mean([x[key] for x in walked])) if walked else float("nan")
 
+    first = [x["W"] for x in walked if x["index"] == 1]
     return {
         "W": mean("W"), "W_ss": mean("W_ss"), "W_ds": mean("W_ds"),
+        "W_first": float(np.mean(first)) if first else float("nan"),
         "admissible": float(np.mean([x["admissible"] for x in s])), "walked": len(walked), "steps": len(s),
         "survived": float(np.mean(result["survived"])),
     }
@@ -116,15 +118,18 @@ def write_report(out: Path, device: str, results: dict[str, dict], run: Path | N
     rows = {k: summary(v) for k, v in results.items()}
     expert = rows.get("expert")
     lines = [f"# ImpulsiveWalk-v0 evaluation, device `{device}`", "",
-             "| policy | mean W per walked step (J) | W_ss (J) | W_ds (J) | gap to expert (J) | gap (%) | walked / all steps | admissible steps | steps survived per episode |",
-             "|---|---|---|---|---|---|---|---|---|"]
+             "| policy | mean W per walked step (J) | W_ss (J) | W_ds (J) | gap to expert (J) | gap (%) | W of step 1 (J) | walked / all steps | admissible steps | steps survived per episode |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for name, r in rows.items():
         gap = (r["W"] - expert["W"], 100 * (r["W"] / expert["W"] - 1)) if expert else (np.nan, np.nan)
         lines.append(f"| {name} | {r['W']:.1f} | {r['W_ss']:.1f} | {r['W_ds']:.1f} | {gap[0]:.1f} | {gap[1]:.1f} | "
+                     f"{r['W_first']:.1f} | "
                      f"{r['walked']} / {r['steps']} | {100 * r['admissible']:.0f} % | {r['survived']:.1f} |")
     plots = _plots(out, results, run)
     lines += ["", "W per walked step: mean over the steps that end in a touchdown (a fall's partial step is",
-              "not a step of walking); the admissible rate counts every step.", ""]
+              "not a step of walking); the admissible rate counts every step. A policy that falls early is",
+              "averaged over its first steps only, and the first step starts from the exact nominal state",
+              "(the cheapest): compare it with the expert on 'W of step 1'.", ""]
     lines += [f"![{p.stem}]({p.name})" for p in plots]
     md = "\n".join(lines) + "\n"
     (out / "report.md").write_text(md)

@@ -197,7 +197,7 @@ class BipedWorld:
         blow-up came at once and the state before it is the start state), the event at
         ``fraction`` of the last one (the state interpolated linearly)."""
         m, dt, braked = self.model, self.time_step, self.model.has_exoskeleton
-        to_paper = (lambda a: from_pinocchio(a)) if self.stance_leg == 1 else (lambda a: relabel_legs(from_pinocchio(a)))
+        to_paper = from_pinocchio if self.stance_leg == 1 else (lambda a: relabel_legs(from_pinocchio(a)))
         x0, xd0 = self.start
         x_hist = np.vstack([x0, to_paper(q_hist[:k])])
         xd_hist = np.vstack([xd0, to_paper(v_hist[:k])])

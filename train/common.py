@@ -22,18 +22,18 @@ def parse_kv(pairs: list[str] | None) -> dict:
 
 
 def make_env(env_id: str, env_kwargs: dict, seed: int | None = None, residual_scale: float | None = None,
-             shaping: dict | None = None):
+             shaping: dict | None = None, residual_base: str = "nominal"):
     """A monitored env (SB3's Monitor keeps episode returns and lengths); with
-    ``residual_scale`` (N m s) its actions are residuals around the periodic gait's impulses
-    (:class:`train.residual.NominalResidual`); with ``shaping`` (kwargs of
+    ``residual_scale`` (N m s) its actions are residuals around ``residual_base``
+    (:class:`train.residual.ResidualAction`); with ``shaping`` (kwargs of
     :class:`train.shaping.GaitPotentialShaping`) its reward is shaped towards the gait."""
     from stable_baselines3.common.monitor import Monitor
 
     env = gym.make(env_id, **env_kwargs)
     if residual_scale is not None:
-        from .residual import NominalResidual
+        from .residual import ResidualAction
 
-        env = NominalResidual(env, residual_scale)
+        env = ResidualAction(env, residual_scale, residual_base)
     if shaping:
         from .shaping import GaitPotentialShaping
 

@@ -26,12 +26,12 @@ import yaml  # noqa: E402
 from exo_envs.model.coordinates import JOINT_NAMES, joint_variables  # noqa: E402
 
 from .common import ENV_ID, make_env, parse_kv  # noqa: E402
-from .residual import NominalResidual  # noqa: E402
+from .residual import ResidualAction  # noqa: E402
 
 
 class RunPolicy:
-    """A saved PPO run: the model, its VecNormalize observation statistics and, for a
-    residual run, the map of its actions to the env's (so it drives a plain env)."""
+    """A saved PPO run: the model, its VecNormalize observation statistics, and
+    :meth:`wrap`, which gives an env the run's action wrapper (residual runs)."""
 
     def __init__(self, run: Path):
         from stable_baselines3 import PPO
@@ -39,15 +39,18 @@ class RunPolicy:
 
         self.config = yaml.safe_load((run / "config.yaml").read_text())
         self.model = PPO.load(run / "model.zip", device="cpu")
-        env = make_env(self.config["env_id"], self.config["env_kwargs"],
-                       residual_scale=self.config["hyperparams"].get("residual_scale"))
-        self.to_env_action = env.env.action if isinstance(env.env, NominalResidual) else (lambda a: a)
-        self.norm = VecNormalize.load(str(run / "vecnormalize.pkl"), DummyVecEnv([lambda: env]))
+        dummy = DummyVecEnv([lambda: make_env(self.config["env_id"], self.config["env_kwargs"])])
+        self.norm = VecNormalize.load(str(run / "vecnormalize.pkl"), dummy)
         self.norm.training = False
 
+    def wrap(self, env):
+        hyper = self.config["hyperparams"]
+        if hyper.get("residual_scale") is None:
+            return env
+        return ResidualAction(env, hyper["residual_scale"], hyper.get("residual_base", "nominal"))
+
     def predict(self, obs, deterministic=True):
-        action, state = self.model.predict(self.norm.normalize_obs(obs), deterministic=deterministic)
-        return self.to_env_action(action), state
+        return self.model.predict(self.norm.normalize_obs(obs), deterministic=deterministic)
 
 
 class ConstantPolicy:
@@ -203,6 +206,8 @@ def evaluate(out: Path, run: Path | None, policy_name: str | None, episodes: int
     results = {}
     for name, n in plan:
         env = gym.make(ENV_ID, **kwargs)
+        if name == "ppo":
+            env = policy_run.wrap(env)
         if record:
             env = McapRecorder(env, out / f"{name}.mcap")
         policy = policy_run if name == "ppo" else make_policy(name, env)

@@ -38,7 +38,7 @@ def load_config(path: Path, env_id: str, overrides: dict) -> dict:
 
 _PPO_KEYS = {"n_steps", "batch_size", "n_epochs", "gamma", "gae_lambda", "learning_rate", "clip_range",
              "ent_coef", "vf_coef", "max_grad_norm", "target_kl", "policy_kwargs", "normalize", "n_envs", "policy",
-             "env_kwargs", "vec_env", "residual_scale", "shaping"}
+             "env_kwargs", "vec_env", "residual_scale", "residual_base", "shaping"}
 
 
 def train(env_id: str, env_kwargs: dict, config: dict, timesteps: int, seed: int, out: Path,
@@ -55,14 +55,15 @@ def train(env_id: str, env_kwargs: dict, config: dict, timesteps: int, seed: int
     n_envs = int(config.get("n_envs", 1))
     norm = dict(config.get("normalize", {}))
     vec_cls = SubprocVecEnv if config.get("vec_env", "dummy") == "subproc" and n_envs > 1 else DummyVecEnv
-    residual = config.get("residual_scale")
+    residual, base = config.get("residual_scale"), config.get("residual_base", "nominal")
     shaping = {"gamma": config.get("gamma", 0.99), **config["shaping"]} if config.get("shaping") else None
-    venv = VecNormalize(vec_cls([lambda i=i: make_env(env_id, kwargs, seed + i, residual, shaping)
+    venv = VecNormalize(vec_cls([lambda i=i: make_env(env_id, kwargs, seed + i, residual, shaping, base)
                                  for i in range(n_envs)]), **norm)
-    eval_env = VecNormalize(DummyVecEnv([lambda: make_env(env_id, kwargs, seed + 1000, residual)]), training=False,
+    eval_env = VecNormalize(DummyVecEnv([lambda: make_env(env_id, kwargs, seed + 1000, residual, None, base)]), training=False,
                             norm_reward=False, **{k: v for k, v in norm.items() if k not in ("norm_reward",)})
     ppo_kwargs = {k: v for k, v in config.items()
-                  if k not in ("policy", "n_envs", "normalize", "env_kwargs", "vec_env", "residual_scale", "shaping")}
+                  if k not in ("policy", "n_envs", "normalize", "env_kwargs", "vec_env", "residual_scale", "residual_base",
+                              "shaping")}
     model = PPO(config.get("policy", "MlpPolicy"), venv, seed=seed, verbose=0, tensorboard_log=str(run / "tb"),
                 device="cpu", **ppo_kwargs)
 

@@ -1,4 +1,4 @@
-"""NominalResidual: PPO's zero action is the periodic gait's optimal impulses."""
+"""ResidualAction: PPO's zero action is the base controller's."""
 
 import gymnasium as gym
 import numpy as np
@@ -6,12 +6,12 @@ import pytest
 
 import exo_envs  # noqa: F401
 from tests.conftest import nominal_gait
-from train.residual import NominalResidual
+from train.residual import ResidualAction
 
 
 @pytest.fixture(scope="module")
 def env():
-    e = NominalResidual(gym.make("exo_envs/ImpulsiveWalk-v0", device="passive", max_steps=3), residual_scale=4.0)
+    e = ResidualAction(gym.make("exo_envs/ImpulsiveWalk-v0", device="passive", max_steps=3), residual_scale=4.0)
     yield e
     e.close()
 
@@ -28,7 +28,7 @@ def test_zero_residual_walks_the_nominal_step_at_the_solver_cost(env):
 def test_residual_range_is_residual_scale(env):
     u = env.unwrapped
     full = env.action(np.ones(env.action_space.shape))
-    np.testing.assert_allclose((full - env.nominal) * u.impulse_scale, 4.0, rtol=1e-6)
+    np.testing.assert_allclose((full - env.base()) * u.impulse_scale, 4.0, rtol=1e-6)
     np.testing.assert_allclose(env.action(5 * np.ones(env.action_space.shape)), full)  # clipped to [-1, 1]
 
 
@@ -36,4 +36,16 @@ def test_bad_residual_input_fails_clearly(env):
     with pytest.raises(ValueError, match="NaN"):
         env.action(np.full(env.action_space.shape, np.nan))
     with pytest.raises(ValueError, match="residual_scale"):
-        NominalResidual(env.env, residual_scale=0.0)
+        ResidualAction(env.env, residual_scale=0.0)
+
+
+def test_linear_expert_base_walks_with_zero_residual():
+    """The linearised expert as the base: zero residual keeps the gait (the expert's
+    feedback is smooth near the periodic state)."""
+    env = ResidualAction(gym.make("exo_envs/ImpulsiveWalk-v0", device="passive", max_steps=4), 4.0, "linear_expert")
+    env.reset(seed=0)
+    for _ in range(4):
+        _, _, terminated, truncated, info = env.step(np.zeros(env.action_space.shape, np.float32))
+        assert not terminated and info["event"] == "touchdown"
+    assert truncated
+    env.close()

@@ -31,7 +31,7 @@ def test_reloaded_run_reproduces_its_evaluation(run):
     results = []
     for _ in range(2):
         policy = RunPolicy(run)
-        env = gym.make("exo_envs/ImpulsiveWalk-v0", **policy.config["env_kwargs"])
+        env = policy.wrap(gym.make("exo_envs/ImpulsiveWalk-v0", **policy.config["env_kwargs"]))
         results.append(run_episodes(env, policy, 2, seed=5, label="ppo"))
         env.close()
     a = [s["W"] for s in results[0]["steps"]]
@@ -44,9 +44,12 @@ def test_report_and_plots(run, tmp_path):
 
     from train.evaluate import make_policy
 
+    policy = RunPolicy(run)
+    env = policy.wrap(gym.make("exo_envs/ImpulsiveWalk-v0", max_steps=2))
+    results = {"ppo": run_episodes(env, policy, 1, 0, "ppo")}
+    env.close()
     env = gym.make("exo_envs/ImpulsiveWalk-v0", max_steps=2)
-    results = {"ppo": run_episodes(env, RunPolicy(run), 1, 0, "ppo"),
-               "zero": run_episodes(env, make_policy("zero", env), 1, 0, "zero")}
+    results["zero"] = run_episodes(env, make_policy("zero", env), 1, 0, "zero")
     env.close()
     report = write_report(tmp_path, "passive", results, run)
     text = report.read_text()

@@ -1,7 +1,7 @@
 """Evaluate a policy on ImpulsiveWalk-v0 and compare it with the analytic expert.
 
-    python -m train.evaluate (--run runs/<id> | --policy expert|zero|random) --episodes 20 \\
-        --out DIR [--record] [--env-kwargs device=passive] [--expert-episodes 3]
+    python -m train.evaluate (--run runs/<id> | --policy expert|linear_expert|zero|random) --episodes 20 \\
+        --out DIR [--record] [--env-kwargs device=passive] [--expert-episodes 3] [--compare expert linear_expert]
 
 Writes ``DIR/report.md`` and ``DIR/report.html`` (a table: mean W per walked step split W_ss /
 W_ds, gap to the expert in J and %, admissible-step rate, steps survived) and the plots
@@ -53,6 +53,9 @@ class RunPolicy:
         return self.model.predict(self.norm.normalize_obs(obs), deterministic=deterministic)
 
 
+POLICIES = ("expert", "linear_expert", "zero", "random")
+
+
 class ConstantPolicy:
     def __init__(self, env, kind: str, seed: int = 0):
         self.env, self.kind, self.rng = env, kind, np.random.default_rng(seed)
@@ -69,9 +72,13 @@ def make_policy(name: str, env):
         from baselines.expert import BallisticExpert
 
         return BallisticExpert(env)
+    if name == "linear_expert":
+        from baselines.linear_expert import LinearizedExpert
+
+        return LinearizedExpert(env)
     if name in ("zero", "random"):
         return ConstantPolicy(env, name)
-    raise ValueError(f"unknown policy {name!r}; valid: expert, zero, random (or --run)")
+    raise ValueError(f"unknown policy {name!r}; valid: {', '.join(POLICIES)} (or --run)")
 
 
 def run_episodes(env, policy, episodes: int, seed: int, label: str) -> dict:
@@ -192,7 +199,9 @@ def _save(fig, path: Path) -> Path:
 
 
 def evaluate(out: Path, run: Path | None, policy_name: str | None, episodes: int, env_kwargs: dict,
-             record: bool, expert_episodes: int, seed: int = 0) -> Path:
+             record: bool, expert_episodes: int, seed: int = 0, compare: tuple[str, ...] = ("expert",)) -> Path:
+    """Roll out the policy (and the ``compare`` policies, ``expert_episodes`` episodes each)
+    and write the report; its gap columns are to the expert when it is among them."""
     import gymnasium as gym
 
     from exo_envs.wrappers import McapRecorder
@@ -201,16 +210,16 @@ def evaluate(out: Path, run: Path | None, policy_name: str | None, episodes: int
     kwargs = {**(policy_run.config["env_kwargs"] if policy_run else {}), **env_kwargs}
     out.mkdir(parents=True, exist_ok=True)
     plan = [("ppo" if run is not None else policy_name, episodes)]
-    if plan[0][0] != "expert" and expert_episodes > 0:
-        plan.append(("expert", expert_episodes))
+    if expert_episodes > 0:
+        plan += [(name, expert_episodes) for name in compare if name != plan[0][0]]
     results = {}
     for name, n in plan:
         env = gym.make(ENV_ID, **kwargs)
         if name == "ppo":
             env = policy_run.wrap(env)
+        policy = policy_run if name == "ppo" else make_policy(name, env)  # before the recorder: may step env
         if record:
             env = McapRecorder(env, out / f"{name}.mcap")
-        policy = policy_run if name == "ppo" else make_policy(name, env)
         results[name] = run_episodes(env, policy, n, seed, name)
         env.close()
     return write_report(out, kwargs.get("device", "passive"), results, run)
@@ -220,9 +229,11 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m train.evaluate", description=__doc__.split("\n\n")[0])
     who = ap.add_mutually_exclusive_group(required=True)
     who.add_argument("--run", type=Path)
-    who.add_argument("--policy", choices=["expert", "zero", "random"])
+    who.add_argument("--policy", choices=POLICIES)
     ap.add_argument("--episodes", type=int, default=20)
-    ap.add_argument("--expert-episodes", type=int, default=3, help="episodes of the expert for the comparison")
+    ap.add_argument("--expert-episodes", type=int, default=3, help="episodes of each compared policy")
+    ap.add_argument("--compare", nargs="*", default=["expert"], choices=POLICIES,
+                    help="policies to compare with (default: the expert)")
     ap.add_argument("--out", type=Path, required=True)
     ap.add_argument("--record", action="store_true", help="write MCAP logs into --out")
     ap.add_argument("--env-kwargs", nargs="*", default=[], metavar="K=V")
@@ -230,7 +241,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     try:
         report = evaluate(args.out, args.run, args.policy, args.episodes, parse_kv(args.env_kwargs),
-                          args.record, args.expert_episodes, args.seed)
+                          args.record, args.expert_episodes, args.seed, tuple(args.compare))
     except (ValueError, OSError) as exc:
         print(f"python -m train.evaluate: error: {exc}", file=sys.stderr)
         return 2

@@ -36,9 +36,10 @@ def load_config(path: Path, env_id: str, overrides: dict) -> dict:
     return config
 
 
-_PPO_KEYS = {"n_steps", "batch_size", "n_epochs", "gamma", "gae_lambda", "learning_rate", "clip_range",
-             "ent_coef", "vf_coef", "max_grad_norm", "target_kl", "policy_kwargs", "normalize", "n_envs", "policy",
-             "env_kwargs", "vec_env", "residual_scale", "residual_base", "shaping"}
+_TRAINING_LAYER_KEYS = {"policy", "n_envs", "normalize", "env_kwargs", "vec_env", "residual_scale", "residual_base",
+                        "shaping"}  # ours, not PPO's constructor's
+_PPO_KEYS = {"n_steps", "batch_size", "n_epochs", "gamma", "gae_lambda", "learning_rate", "clip_range", "ent_coef",
+             "vf_coef", "max_grad_norm", "target_kl", "policy_kwargs"} | _TRAINING_LAYER_KEYS
 
 
 def train(env_id: str, env_kwargs: dict, config: dict, timesteps: int, seed: int, out: Path,
@@ -59,11 +60,10 @@ def train(env_id: str, env_kwargs: dict, config: dict, timesteps: int, seed: int
     shaping = {"gamma": config.get("gamma", 0.99), **config["shaping"]} if config.get("shaping") else None
     venv = VecNormalize(vec_cls([lambda i=i: make_env(env_id, kwargs, seed + i, residual, shaping, base)
                                  for i in range(n_envs)]), **norm)
-    eval_env = VecNormalize(DummyVecEnv([lambda: make_env(env_id, kwargs, seed + 1000, residual, None, base)]), training=False,
-                            norm_reward=False, **{k: v for k, v in norm.items() if k not in ("norm_reward",)})
-    ppo_kwargs = {k: v for k, v in config.items()
-                  if k not in ("policy", "n_envs", "normalize", "env_kwargs", "vec_env", "residual_scale", "residual_base",
-                              "shaping")}
+    eval_env = VecNormalize(DummyVecEnv([lambda: make_env(env_id, kwargs, seed + 1000, residual, None, base)]),
+                            training=False, norm_reward=False,
+                            **{k: v for k, v in norm.items() if k not in ("norm_reward",)})
+    ppo_kwargs = {k: v for k, v in config.items() if k not in _TRAINING_LAYER_KEYS}
     model = PPO(config.get("policy", "MlpPolicy"), venv, seed=seed, verbose=0, tensorboard_log=str(run / "tb"),
                 device="cpu", **ppo_kwargs)
 

@@ -2,7 +2,7 @@
 PY := .venv/bin/python
 OUT ?= results
 # PPO budget of `make reproduce` (gait steps); `make reproduce FULL=1` trains the full run
-TIMESTEPS ?= $(if $(FULL),200000,8000)
+TIMESTEPS ?= $(if $(FULL),200000,10000)
 EPISODES ?= $(if $(FULL),20,5)
 
 .PHONY: venv reproduce test bench clean
@@ -19,7 +19,7 @@ reproduce: venv
 	$(PY) -m baselines.ballistic sweep --out $(OUT)/sweep
 	$(PY) -m baselines.ballistic sensitivity --out $(OUT)/sensitivity
 	$(PY) -m train.ppo --env-kwargs device=passive --timesteps $(TIMESTEPS) --seed 0 --out $(OUT)/runs
-	$(PY) -m train.evaluate --run $$(ls -td $(OUT)/runs/*/ | head -n 1) --episodes $(EPISODES) --expert-episodes 2 --record --out $(OUT)/report
+	$(PY) -m train.evaluate --run $$(ls -td $(OUT)/runs/*/ | head -n 1) --episodes $(EPISODES) --expert-episodes 2 --compare expert linear_expert --record --out $(OUT)/report
 
 test: venv
 	$(PY) -m pytest -n 2 -q tests

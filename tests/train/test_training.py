@@ -13,7 +13,8 @@ from train.ppo import load_config, train
 def run(tmp_path_factory):
     out = tmp_path_factory.mktemp("runs")
     config = load_config(__import__("pathlib").Path("train/configs/ppo.yaml"), "exo_envs/ImpulsiveWalk-v0",
-                         {"n_steps": 64, "batch_size": 32, "n_epochs": 2, "vec_env": "dummy"})
+                         {"n_steps": 64, "batch_size": 32, "n_epochs": 2, "vec_env": "dummy",
+                          "residual_base": "nominal"})  # the linear base costs 20 s per env: tested apart
     return train("exo_envs/ImpulsiveWalk-v0", {"max_steps": 5}, config, 256, seed=0, out=out,
                  eval_freq=128, eval_episodes=1, progress_bar=False)
 

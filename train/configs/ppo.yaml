@@ -3,11 +3,14 @@
 # Why these values (measured, README "Training and evaluation"): the ballistic gait is a knife
 # edge. The expert plus 0.03 N m s of action noise walks, plus 0.1 N m s falls within a step
 # (benchmarks/impulse_precision.py), and the feedback that keeps it walking has gains up to
-# 3600 N m s per rad (benchmarks/linear_feedback.py). So actions are residuals of at most
-# residual_scale N m s around the periodic gait's impulses (train/residual.py), explored with
-# a standard deviation of exp(log_std_init) * residual_scale = 0.09 N m s, updates are held
-# to target_kl, and a potential-based shaping towards the nominal pre-impact state
-# (train/shaping.py) gives a gradient before the first success.
+# 3600 N m s per rad (benchmarks/linear_feedback.py). PPO does not find that feedback by
+# Gaussian exploration (README: what was tried). So actions are residuals of at most
+# residual_scale N m s around a base controller (train/residual.py): 'linear_expert', the
+# expert's feedback linearised at the simulated periodic state (it walks on its own), or
+# 'nominal', the periodic gait's constant impulses (PPO must then learn all the feedback;
+# it does not). Exploration exp(log_std_init) * residual_scale = 0.03 N m s, updates held to
+# target_kl, and a potential-based shaping towards the nominal pre-impact state
+# (train/shaping.py; it leaves the optimal policy unchanged).
 exo_envs/ImpulsiveWalk-v0:
   policy: MlpPolicy
   n_envs: 2
@@ -21,8 +24,9 @@ exo_envs/ImpulsiveWalk-v0:
   target_kl: 0.02
   clip_range: 0.2
   ent_coef: 0.0
-  residual_scale: 5.0   # N m s around the nominal impulses; null: the env's full action range
+  residual_scale: 1.0   # N m s around the base; null: the env's full action range, no base
+  residual_base: linear_expert   # or 'nominal'
   shaping: {weight: 50.0}   # J per unit of scaled distance to the nominal state; null: none
-  policy_kwargs: {net_arch: [64, 64], log_std_init: -4.0}
+  policy_kwargs: {net_arch: [64, 64], log_std_init: -3.5}
   normalize: {norm_obs: true, norm_reward: true, clip_reward: 10.0, gamma: 0.95}
   env_kwargs: {device: passive}

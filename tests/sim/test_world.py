@@ -79,3 +79,14 @@ def test_either_leg_as_stance_gives_the_same_step():
     assert np.abs(runs[0].x[:5] - runs[1].x[:5]).max() < 1e-3
     assert runs[0].duration == pytest.approx(runs[1].duration, abs=1e-4)
     assert runs[0].W_ss == pytest.approx(runs[1].W_ss, rel=1e-3)
+
+
+@pytest.mark.parametrize("leg", [1, 2])
+def test_state_reads_back_what_set_state_placed(leg):
+    g = nominal_gait("passive", 0.5, 0.45)
+    world = BipedWorld(g.model)
+    world.set_state(g.motion.x[0], g.motion.initial_velocity, stance_leg=leg)
+    x, xdot = world.state()
+    world.close()
+    np.testing.assert_allclose(x[:6], g.motion.x[0][:6], atol=1e-12)  # y_hip: the sole is put on y = 0
+    np.testing.assert_allclose(xdot, g.motion.initial_velocity, atol=1e-12)

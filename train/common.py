@@ -17,7 +17,13 @@ def parse_kv(pairs: list[str] | None) -> dict:
         if "=" not in pair:
             raise ValueError(f"expected key=value, got {pair!r}")
         key, value = pair.split("=", 1)
-        out[key] = yaml.safe_load(value)
+        parsed = yaml.safe_load(value)
+        if isinstance(parsed, str):  # YAML 1.1 reads '1e-4' as a string
+            try:
+                parsed = float(parsed)
+            except ValueError:
+                pass
+        out[key] = parsed
     return out
 
 

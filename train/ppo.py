@@ -52,17 +52,18 @@ def train(env_id: str, env_kwargs: dict, config: dict, timesteps: int, seed: int
     kwargs = {**config.get("env_kwargs", {}), **env_kwargs}
     device = kwargs.get("device", "passive")
     run = out / f"{env_id.split('/')[-1]}_{device}_s{seed}_{time.strftime('%Y%m%d-%H%M%S')}"
-    run.mkdir(parents=True, exist_ok=False)
     n_envs = int(config.get("n_envs", 1))
     norm = dict(config.get("normalize", {}))
     vec_cls = SubprocVecEnv if config.get("vec_env", "dummy") == "subproc" and n_envs > 1 else DummyVecEnv
     residual, base = config.get("residual_scale"), config.get("residual_base", "nominal")
     shaping = {"gamma": config.get("gamma", 0.99), **config["shaping"]} if config.get("shaping") else None
-    venv = VecNormalize(vec_cls([lambda i=i: make_env(env_id, kwargs, seed + i, residual, shaping, base)
-                                 for i in range(n_envs)]), **norm)
+    # the eval env first, in this process: a bad kwarg fails here with a clear message
     eval_env = VecNormalize(DummyVecEnv([lambda: make_env(env_id, kwargs, seed + 1000, residual, None, base)]),
                             training=False, norm_reward=False,
                             **{k: v for k, v in norm.items() if k not in ("norm_reward",)})
+    run.mkdir(parents=True, exist_ok=False)
+    venv = VecNormalize(vec_cls([lambda i=i: make_env(env_id, kwargs, seed + i, residual, shaping, base)
+                                 for i in range(n_envs)]), **norm)
     ppo_kwargs = {k: v for k, v in config.items() if k not in _TRAINING_LAYER_KEYS}
     model = PPO(config.get("policy", "MlpPolicy"), venv, seed=seed, verbose=0, tensorboard_log=str(run / "tb"),
                 device="cpu", **ppo_kwargs)

@@ -62,6 +62,8 @@ from __future__ import annotations
 
 import functools
 import inspect
+import math
+import numbers
 
 import gymnasium as gym
 import numpy as np
@@ -89,6 +91,14 @@ def nominal_pre_impact_state(device: str, payload_mass: float, step_length: floa
     if not motion.converged:
         raise ValueError(f"no periodic ballistic gait at L={step_length} m, T={step_period} s: {motion.message}")
     return tuple(motion.x[-1]), tuple(motion.final_velocity), tuple(motion.initial_velocity)
+
+
+def _check_numbers(**values):
+    """Every numeric kwarg must be a finite real number (a string such as '1e-4' is refused
+    here rather than failing obscurely later)."""
+    for name, value in values.items():
+        if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
+            raise ValueError(f"{name} must be a finite number, got {value!r}")
 
 
 class ImpulsiveWalkEnv(gym.Env):
@@ -131,6 +141,12 @@ class ImpulsiveWalkEnv(gym.Env):
             raise ValueError("assisted_joints needs device='actuated'")
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"unknown render_mode {render_mode!r}; valid: None, 'rgb_array'")
+        _check_numbers(payload_mass=payload_mass, step_length=step_length, step_period=step_period,
+                       max_steps=max_steps, reset_noise_scale=reset_noise_scale, time_step=time_step,
+                       impulse_scale=impulse_scale, friction_coefficient=friction_coefficient,
+                       penalty_weight=penalty_weight, ground_tolerance=ground_tolerance,
+                       step_length_tolerance=step_length_tolerance, step_period_tolerance=step_period_tolerance,
+                       max_step_time_factor=max_step_time_factor, fall_penalty=fall_penalty)
         self.model = build_model(device, payload_mass=payload_mass, inertia_reading=inertia_reading)
         check_step(self.model, step_length, step_period)
         for name, value in (("max_steps", max_steps), ("time_step", time_step), ("impulse_scale", impulse_scale)):

@@ -63,7 +63,9 @@ def test_bad_actions(env):
 @pytest.mark.parametrize(
     "kwargs,match",
     [(dict(device="robot"), "valid: none, passive, actuated"), (dict(device="actuated", assisted_joints=("elbow",)), "valid: knee, hip, ankle"),
-     (dict(step_length=-1.0), "step length"), (dict(not_a_kwarg=1), "not_a_kwarg.*valid: device, assisted_joints")],
+     (dict(step_length=-1.0), "step length"), (dict(not_a_kwarg=1), "not_a_kwarg.*valid: device, assisted_joints"),
+     (dict(time_step="1e-4"), "time_step must be a finite number, got '1e-4'"),
+     (dict(payload_mass=float("nan")), "payload_mass must be a finite number")],
 )
 def test_bad_kwargs_fail_at_make(kwargs, match):
     with pytest.raises((ValueError, TypeError), match=match):

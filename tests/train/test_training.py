@@ -69,3 +69,11 @@ def test_bad_hyperparameter_and_kv():
     with pytest.raises(ValueError, match="key=value"):
         parse_kv(["device"])
     assert parse_kv(["device=passive", "max_steps=3"]) == {"device": "passive", "max_steps": 3}
+    assert parse_kv(["time_step=1e-4", "inertia_reading=text"]) == {"time_step": 1e-4, "inertia_reading": "text"}
+
+
+def test_bad_env_kwarg_fails_before_training(tmp_path):
+    from train.ppo import main
+
+    assert main(["--env-kwargs", "time_step=fast", "--timesteps", "64", "--out", str(tmp_path), "--no-progress"]) == 2
+    assert list(tmp_path.iterdir()) == []  # no run folder left behind

@@ -11,7 +11,6 @@ from __future__ import annotations
 import numpy as np
 
 from exo_envs.model.coordinates import relabel_legs
-from exo_envs.model.energy import human_joint_masks
 
 from .ballistic.bvp import BallisticBVP
 from .ballistic.double_support import DoubleSupportProblem, solve_double_support
@@ -53,8 +52,7 @@ def optimal_action(env, x, xdot, xdot_a, friction_coefficient=None):
     f = e.model.foot
     problem = DoubleSupportProblem(A, J1, J2, xdot, relabel_legs(xdot_a), e.braked, f.heel, f.toe, f.ankle_height,
                                    friction_coefficient=friction_coefficient)
-    masks = human_joint_masks(e.device if e.device != "actuated" else "passive", e.assisted)
-    sol = solve_double_support(problem, masks)
+    sol = solve_double_support(problem, e.human_masks)
     impulses = np.concatenate([sol.impulses_minus[:4], sol.impulses_plus[:4]])
     return np.clip(impulses[e.action_joints] / e.impulse_scale, -1.0, 1.0).astype(np.float32), sol
 

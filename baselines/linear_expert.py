@@ -46,9 +46,7 @@ class LinearizedExpert:
         e = self.env
         x, xdot = self.x_star.copy(), np.zeros(7)
         x[:5], xdot[:5] = s[:5], s[5:]
-        J1 = e.pin.ankle_jacobians(x)[0]
-        xdot[5:] = -np.linalg.solve(J1[:, 5:], J1[:, :5] @ xdot[:5])
-        e.x, e.xdot = x, xdot
+        e.x, e.xdot = x, e.pin.with_stance_foot_at_rest(x, xdot)
 
     def _expert_at(self, expert, s):
         self._place(s)

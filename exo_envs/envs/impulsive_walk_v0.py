@@ -183,9 +183,7 @@ class ImpulsiveWalkEnv(gym.Env):
         xd = self.nominal_xdot_b.copy()
         if self.reset_noise_scale > 0:
             xd[:5] *= 1 + self.reset_noise_scale * self.np_random.standard_normal(5)
-        J1 = self.pin.ankle_jacobians(self.x)[0]
-        xd[5:] = -np.linalg.solve(J1[:, 5:], J1[:, :5] @ xd[:5])  # stance foot at rest
-        self.xdot = xd
+        self.xdot = self.pin.with_stance_foot_at_rest(self.x, xd)
         self.stance_leg, self.k, self.last_duration = 1, 0, self.step_period
         obs, clipped = self._observation()
         return obs, {"obs_clipped": clipped}

@@ -57,6 +57,14 @@ class PinocchioBiped:
             pin.getFrameJacobian(self.model, self.data, f, _WORLD)[_XZ] @ P for f in self.ankle_frames
         ]
 
+    def with_stance_foot_at_rest(self, x: np.ndarray, xdot: np.ndarray) -> np.ndarray:
+        """``xdot`` with its hip velocity set so that the stance ankle does not move,
+        J_r1 xdot = 0 (single support, eq. 12 in velocity form)."""
+        J1 = self.ankle_jacobians(x)[0]
+        out = np.array(xdot, dtype=float)
+        out[5:] = -np.linalg.solve(J1[:, 5:], J1[:, :5] @ out[:5])
+        return out
+
     def ankle_drifts(self, x: np.ndarray, xdot: np.ndarray) -> list[np.ndarray]:
         """[Jdot_r1 xdot, Jdot_r2 xdot] of eq. (3): ankle accelerations at zero xddot."""
         v = P @ xdot

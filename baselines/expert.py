@@ -12,7 +12,7 @@ import numpy as np
 
 from exo_envs.model.coordinates import relabel_legs
 
-from .ballistic.bvp import BallisticBVP
+from exo_envs.gait.bvp import BallisticBVP
 from .ballistic.double_support import DoubleSupportProblem, solve_double_support
 
 
@@ -54,7 +54,7 @@ def optimal_action(env, x, xdot, xdot_a, friction_coefficient=None):
                                    friction_coefficient=friction_coefficient)
     sol = solve_double_support(problem, e.human_masks)
     impulses = np.concatenate([sol.impulses_minus[:4], sol.impulses_plus[:4]])
-    return np.clip(impulses[e.action_joints] / e.impulse_scale, -1.0, 1.0).astype(np.float32), sol
+    return np.clip(impulses[e.action_joints] / e.impulse_scale, -1.0, 1.0), sol
 
 
 def nominal_action(env) -> np.ndarray:

@@ -54,4 +54,4 @@ class LinearizedExpert:
 
     def predict(self, observation=None, state=None, episode_start=None, deterministic=True):
         a = self.a_star + self.K @ (pre_impact_state(self.env) - self.s_star)
-        return np.clip(a, -1.0, 1.0).astype(np.float32), None
+        return np.clip(a, -1.0, 1.0), None

@@ -15,7 +15,7 @@ import time
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from baselines.ballistic.bvp import BallisticBVP
+from exo_envs.gait.bvp import BallisticBVP
 from baselines.ballistic.solver import solve_gait
 from baselines.ballistic.sweep import run_sweep
 from exo_envs.model.parameters import build_model

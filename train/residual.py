@@ -46,4 +46,4 @@ class ResidualAction(gym.ActionWrapper):
         a = np.asarray(action, dtype=np.float64)
         if not np.all(np.isfinite(a)):
             raise ValueError(f"action contains NaN or inf: {a}")
-        return (self.base() + self.gain * np.clip(a, -1.0, 1.0)).astype(np.float32)
+        return self.base() + self.gain * np.clip(a, -1.0, 1.0)

@@ -1,7 +1,7 @@
 """Reference solver of seed 000: the ballistic single-support BVP and the optimal impulses
 of the instantaneous double support. ``python -m baselines.ballistic --help``."""
 
-from .bvp import BallisticBVP, BallisticMotion
+from exo_envs.gait.bvp import BallisticBVP, BallisticMotion
 from .double_support import DoubleSupportProblem, DoubleSupportSolution, solve_double_support
 from .solver import GaitSolution, double_support_problem, solve_gait
 

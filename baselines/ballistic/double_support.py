@@ -23,7 +23,8 @@ import numpy as np
 from scipy.optimize import minimize
 
 from exo_envs.model.coordinates import D
-from exo_envs.model.energy import device_joint_masks, impulse_work
+from exo_envs.model.energy import device_joint_masks, impulse_work, split_work
+from exo_envs.model.impulses import KNEE_MARGIN_NAMES, MARGIN_NAMES, friction_required, impulse_margins
 
 # layout of the unknown vector u
 XM, IM, RM = slice(0, 7), slice(7, 11), slice(11, 13)  # xdot^-, I^-_1..4, I_r1^-
@@ -105,10 +106,15 @@ class DoubleSupportProblem:
         th_p, th_a = u[..., XP] @ D, self.xdot_after @ D
         return impulse_work(Im, th_b, th_m), impulse_work(Ip, th_p, th_a)
 
+    @property
+    def knee_constraints_apply(self) -> bool:
+        """(44) is imposed: as asked, or by default (the paper) for the biped alone."""
+        return bool(self.knee_constraints or (self.knee_constraints is None and not self.knee_locked))
+
     def constraint_names(self) -> tuple[str, ...]:
-        names = CONSTRAINT_NAMES
-        if self.knee_constraints or (self.knee_constraints is None and not self.knee_locked):
-            names += KNEE_CONSTRAINT_NAMES
+        names = MARGIN_NAMES
+        if self.knee_constraints_apply:
+            names += KNEE_MARGIN_NAMES
         if self.friction_coefficient is not None:
             names += FRICTION_CONSTRAINT_NAMES
         return names
@@ -116,27 +122,16 @@ class DoubleSupportProblem:
     def constraints(self, u: np.ndarray) -> np.ndarray:
         """Left-hand sides that must be >= 0: (43), (44) for the biped alone, friction cones
         if ``friction_coefficient`` is set."""
-        c = [
-            u[..., RM][..., 1],  # I_r1y^- >= 0
-            -(u[..., XM] @ self.J2[1]),  # V_2y^- <= 0
-            u[..., R2][..., 1],  # I_r2y >= 0
-            u[..., XP] @ self.J1[1],  # V_1y >= 0
-            u[..., RP][..., 1],  # I_r2y^+ >= 0
-        ]
-        if self.knee_constraints or (self.knee_constraints is None and not self.knee_locked):
-            c += [u[..., XM] @ D[:, 0], u[..., XM] @ D[:, 3], u[..., XP] @ D[:, 0], u[..., XP] @ D[:, 3]]
+        c = [impulse_margins(self.J1, self.J2, u[..., XM], u[..., XP], u[..., RM], u[..., R2], u[..., RP],
+                             self.knee_constraints_apply)]
         if self.friction_coefficient is not None:  # friction cones of section 3.4
             mu = self.friction_coefficient
             for sl in (RM, R2, RP):
                 r = u[..., sl]
-                c += [mu * r[..., 1] - r[..., 0], mu * r[..., 1] + r[..., 0]]
-        return np.stack(c, axis=-1)
+                c.append(np.stack([mu * r[..., 1] - r[..., 0], mu * r[..., 1] + r[..., 0]], axis=-1))
+        return np.concatenate(c, axis=-1)
 
 
-CONSTRAINT_NAMES = (
-    "I_r1y^- >= 0", "V_2y^- <= 0", "I_r2y >= 0", "V_1y >= 0", "I_r2y^+ >= 0",
-)
-KNEE_CONSTRAINT_NAMES = ("dtheta1^- >= 0", "dtheta4^- >= 0", "dtheta1^+ >= 0", "dtheta4^+ >= 0")
 FRICTION_CONSTRAINT_NAMES = tuple(f"|{r}x| <= mu {r}y ({side})" for r in ("I_r1^-", "I_r2", "I_r2^+") for side in ("+", "-"))
 
 
@@ -163,10 +158,10 @@ class DoubleSupportSolution:
     kinetic_energy: dict = field(default_factory=dict)  # before/after each sub-phase (J)
 
     def friction_needed(self) -> dict[str, float]:
-        """|I_x| / I_y of each impulsive ground reaction: the friction coefficient it needs."""
-        out = {}
-        for name, r in (("I_r1^-", self.reaction_minus), ("I_r2", self.reaction_impact), ("I_r2^+", self.reaction_plus)):
-            out[name] = float(abs(r[0]) / r[1]) if r[1] > 0 else float("inf")
+        """|I_x| / I_y of each impulsive ground reaction: the friction coefficient it needs
+        (:func:`exo_envs.model.impulses.friction_required`)."""
+        reactions = {"I_r1^-": self.reaction_minus, "I_r2": self.reaction_impact, "I_r2^+": self.reaction_plus}
+        out = {name: friction_required(r) for name, r in reactions.items()}
         return out
 
 
@@ -184,12 +179,10 @@ def solve_double_support(
     (SQP) polishes each result on the constraints; the best point wins.
     """
     u0, N, residual = problem.affine_solutions()
-    sub1, sub3 = human_masks
     k = N.shape[1]
 
     def cost(p):
-        w1, w3 = problem.joint_works(u0 + p @ N.T)
-        return (w1 * sub1).sum(-1) + (w3 * sub3).sum(-1)
+        return split_work(*problem.joint_works(u0 + p @ N.T), human_masks)
 
     def violation(p):
         return np.clip(-problem.constraints(u0 + p @ N.T), 0, None).sum(-1)
@@ -223,18 +216,16 @@ def solve_double_support(
 
 
 def _solution(problem, u, masks, residual, k) -> DoubleSupportSolution:
-    sub1, sub3 = masks
     Im, Ip = problem.impulses(u)
     w1, w3 = problem.joint_works(u)
-    device1, device3 = device_joint_masks(problem.knee_locked, masks)
     A = problem.A
 
     def ke(v):
         return float(0.5 * v @ A @ v)
 
     return DoubleSupportSolution(
-        W_ds=float((w1 * sub1).sum() + (w3 * sub3).sum()),
-        W_device=float((w1 * device1).sum() + (w3 * device3).sum()),
+        W_ds=float(split_work(w1, w3, masks)),
+        W_device=float(split_work(w1, w3, device_joint_masks(problem.knee_locked, masks))),
         u=u,
         xdot_minus=u[XM],
         xdot_plus=u[XP],

@@ -8,10 +8,11 @@ from dataclasses import dataclass
 from exo_envs.model.coordinates import relabel_legs
 from exo_envs.model.energy import human_joint_masks
 from exo_envs.model.gait import TRUNK_ANGLE, check_step
+from exo_envs.model.impulses import MARGIN_TOLERANCE
 from exo_envs.model.parameters import BipedModel, build_model
 from exo_envs.model.pinocchio_model import PinocchioBiped
 
-from .bvp import BallisticBVP, BallisticMotion
+from exo_envs.gait.bvp import BallisticBVP, BallisticMotion
 from .double_support import (
     DoubleSupportProblem,
     DoubleSupportSolution,
@@ -50,7 +51,7 @@ class GaitSolution:
     def double_support_checks(self) -> dict[str, dict]:
         ds = self.impulses
         names = self.constraint_names
-        return {n: {"ok": bool(v >= -1e-9), "value": float(v)} for n, v in zip(names, ds.constraint_values)}
+        return {n: {"ok": bool(v >= -MARGIN_TOLERANCE), "value": float(v)} for n, v in zip(names, ds.constraint_values)}
 
     @property
     def admissible(self) -> bool:

@@ -2,8 +2,14 @@
 
 One env step is one gait step: the instantaneous double support (impulses I^-, passive
 inelastic impact, impulses I^+; seed 000 eqs. 21-29, computed with the Pinocchio model at
-the touchdown configuration) followed by one ballistic single support simulated in
-PyBullet (:class:`exo_envs.sim.BipedWorld`) until touchdown, a fall or a time limit.
+the touchdown configuration) followed by one ballistic single support until touchdown, a
+fall or a time limit, simulated by one of two engines:
+
+- ``engine="exact"`` (default, :class:`exo_envs.sim.ExactEngine`): the BVP's own equations
+  (11)-(18) and integrator, compiled; its flow is the reference solver's to round-off, so
+  the solver's optimum is this env's optimum;
+- ``engine="pybullet"`` (:class:`exo_envs.sim.BipedWorld`): the same URDF in PyBullet, a
+  physics engine with its own contact and constraint solver, for realism checks.
 
 Action space
     ``Box(-1, 1, (n,))``, the impulse magnitudes of sub-phases 1 and 3 in units of
@@ -20,17 +26,29 @@ Observation space
     ``(dx, dy)`` (m/s), step progress ``k / max_steps``, and the last step's duration over
     ``step_period``. Values are clipped to the finite bounds (flag in ``info``).
 
+Admissibility
+    ``info["admissible"]`` is the paper's a-posteriori checks (sections 3.3-3.4), nothing
+    else: the step ends in a touchdown; vertical ground reaction r1y > 0 all through the
+    single support; the swing sole over the ground (down to ``clearance_tolerance``); (43):
+    I_r1y^-, I_r2y, I_r2y^+ >= 0, V_2y^- <= 0, V_1y >= 0; and, for the biped alone, (44):
+    no knee velocity hyperextends through the double support. Each margin is in
+    ``info["checks"]`` (>= 0 holds). The paper assumes no slip: the friction coefficient
+    each impulsive reaction and the single support need is ``info["friction_required"]``;
+    it is a constraint only if ``friction_coefficient`` is set. Knee hyperextension during
+    the single support is reported (``info["knee_hyperextension"]``, rad), not judged.
+
 Reward
     ``-(W_ds + W_ss)`` of the step in joules, the human's energy (eqs. 31, 33, 41; for the
     actuated device the device's is ``info["W_device"]``), minus ``penalty_weight`` times the
-    sum of graded admissibility violations (each also in ``info["penalties"]``):
-    negative vertical reaction impulses (N s) or reaction in single support (kN), swing
-   foot moving up before impact / rear foot moving down after it (eq. 43, m/s), knee
-    hyperextension (eq. 44, rad/s and rad), friction cone exceeded (coefficient above
-    ``friction_coefficient``), scuffing (mm), step length (cm) and period (10 ms) off target
-    beyond their tolerances; and a step that ends the episode by a fall or a blow-up pays
-    ``fall_penalty`` J for each step it leaves unwalked (itself included), so that falling
-    early never pays. Terms: ``info["reward_energy"]``, ``["reward_penalty"]``,
+    sum of the graded violations of exactly the checks above (each in ``info["penalties"]``):
+    negative vertical reaction impulses (N s) or reaction in single support (kN), the feet's
+    velocities of (43) (m/s), the knee velocities of (44) (rad/s), the sole below the
+    tolerance (mm); the friction cone's excess if ``friction_coefficient`` is set; minus
+    ``penalty_weight`` times the step length (cm) and period (10 ms) off target beyond their
+    dead bands (the task: walk at (L, T); ``info["reward_target"]``); and a step that ends
+    the episode by a fall or a blow-up pays ``fall_penalty`` J for each step it leaves
+    unwalked (itself included), so that falling early never pays. Terms:
+    ``info["reward_energy"]``, ``["reward_penalty"]``, ``["reward_target"]``,
     ``["reward_fall"]``.
 
 Starting state
@@ -47,9 +65,14 @@ Arguments
     ``device`` ("none", "passive", "actuated"), ``assisted_joints`` (subset of "hip", "knee",
     "ankle"; actuated only), ``payload_mass`` (kg), ``step_length`` (m), ``step_period`` (s),
     ``max_steps`` (20), ``reset_noise_scale`` (0), ``render_mode`` (None or "rgb_array"),
-    ``time_step`` (PyBullet, 5e-4 s), ``impulse_scale`` (50 N m s), ``friction_coefficient``
-    (0.8), ``penalty_weight`` (100 J per unit), ``ground_tolerance`` (1e-2 m: the swing sole's distance to the ground at which a fully
-    extended swing knee touches down), ``step_length_tolerance`` (0.01 m) and
+    ``engine`` ("exact" or "pybullet"), ``time_step`` (PyBullet only, 5e-4 s),
+    ``impulse_scale`` (50 N m s), ``friction_coefficient`` (None: no slip, the paper's
+    model; a number imposes the cone), ``penalty_weight`` (100 J per unit),
+    ``ground_tolerance`` (1e-2 m: the swing sole's distance to the ground at which a fully
+    extended swing knee touches down), ``clearance_tolerance`` (2e-3 m: how far the swing
+    sole may dip below the ground before touchdown and still pass; the nominal gaits of
+    this geometric reading, straight legs and flat massless feet, dip 1.3-1.5 mm in their
+    last 25 ms), ``step_length_tolerance`` (0.01 m) and
     ``step_period_tolerance`` (0.02 s) (dead bands of the step penalties),
     ``max_step_time_factor`` (2), ``fall_penalty`` (1000 J per unwalked step),
     ``inertia_reading`` ("text").
@@ -60,7 +83,6 @@ Version history
 
 from __future__ import annotations
 
-import functools
 import inspect
 import math
 import numbers
@@ -68,29 +90,20 @@ import numbers
 import gymnasium as gym
 import numpy as np
 
+from exo_envs.gait import periodic_gait
 from exo_envs.model.coordinates import D, relabel_legs
-from exo_envs.model.energy import JOINT_GROUPS, device_joint_masks, human_joint_masks, impulse_work
+from exo_envs.model.energy import JOINT_GROUPS, device_joint_masks, human_joint_masks, impulse_work, split_work
 from exo_envs.model.gait import check_step
-from exo_envs.model.impulses import passive_impact, sub_phase_1, sub_phase_3
+from exo_envs.model.impulses import (KNEE_MARGIN_NAMES, MARGIN_NAMES, MARGIN_TOLERANCE, DoubleSupport, double_support,
+                                    friction_required, impulse_margins)
 from exo_envs.model.parameters import DEVICES, build_model
 from exo_envs.model.pinocchio_model import PinocchioBiped
-from exo_envs.sim import BipedWorld
+from exo_envs.sim import BipedWorld, ExactEngine
+
+ENGINES = ("exact", "pybullet")
 
 OBS_LOW = np.array([-np.pi] * 5 + [-50.0] * 5 + [-10.0, -10.0, 0.0, 0.0], np.float32)
 OBS_HIGH = np.array([np.pi] * 5 + [50.0] * 5 + [10.0, 10.0, 1.0, 5.0], np.float32)
-
-
-@functools.lru_cache(maxsize=32)
-def nominal_pre_impact_state(device: str, payload_mass: float, step_length: float, step_period: float,
-                             inertia_reading: str) -> tuple[tuple, tuple, tuple]:
-    """x(T), xdot^b and xdot^a of the periodic ballistic gait (reference BVP)."""
-    from baselines.ballistic.bvp import BallisticBVP  # the BVP is the gait's definition (DESIGN.md)
-
-    model = build_model(device, payload_mass=payload_mass, inertia_reading=inertia_reading)
-    motion = BallisticBVP(model, step_length, step_period).solve()
-    if not motion.converged:
-        raise ValueError(f"no periodic ballistic gait at L={step_length} m, T={step_period} s: {motion.message}")
-    return tuple(motion.x[-1]), tuple(motion.final_velocity), tuple(motion.initial_velocity)
 
 
 def _check_numbers(**values):
@@ -99,6 +112,18 @@ def _check_numbers(**values):
     for name, value in values.items():
         if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
             raise ValueError(f"{name} must be a finite number, got {value!r}")
+
+
+def _check_ranges(**checks):
+    """``name=(value, ok, what it must be)``: a clear error for a nonsensical number."""
+    for name, (value, ok, expected) in checks.items():
+        if not ok:
+            raise ValueError(f"{name} must be {expected}, got {value!r}")
+
+
+def _violation(margin: float, scale: float) -> float:
+    """Graded violation of a check whose margin must be >= 0."""
+    return scale * max(0.0, -margin) if np.isfinite(margin) else 0.0
 
 
 class ImpulsiveWalkEnv(gym.Env):
@@ -116,11 +141,13 @@ class ImpulsiveWalkEnv(gym.Env):
         max_steps: int = 20,
         reset_noise_scale: float = 0.0,
         render_mode: str | None = None,
+        engine: str = "exact",
         time_step: float = 5e-4,
         impulse_scale: float = 50.0,
-        friction_coefficient: float = 0.8,
+        friction_coefficient: float | None = None,
         penalty_weight: float = 100.0,
         ground_tolerance: float = 1e-2,
+        clearance_tolerance: float = 2e-3,
         step_length_tolerance: float = 0.01,
         step_period_tolerance: float = 0.02,
         max_step_time_factor: float = 2.0,
@@ -133,6 +160,8 @@ class ImpulsiveWalkEnv(gym.Env):
             raise TypeError(f"unknown kwarg(s) {sorted(unknown)} for ImpulsiveWalk-v0; valid: {', '.join(valid)}")
         if device not in DEVICES:
             raise ValueError(f"unknown device {device!r}; valid: {', '.join(DEVICES)}")
+        if engine not in ENGINES:
+            raise ValueError(f"unknown engine {engine!r}; valid: {', '.join(ENGINES)}")
         assisted = tuple(assisted_joints)
         bad = [j for j in assisted if j not in JOINT_GROUPS]
         if bad:
@@ -143,20 +172,36 @@ class ImpulsiveWalkEnv(gym.Env):
             raise ValueError(f"unknown render_mode {render_mode!r}; valid: None, 'rgb_array'")
         _check_numbers(payload_mass=payload_mass, step_length=step_length, step_period=step_period,
                        max_steps=max_steps, reset_noise_scale=reset_noise_scale, time_step=time_step,
-                       impulse_scale=impulse_scale, friction_coefficient=friction_coefficient,
-                       penalty_weight=penalty_weight, ground_tolerance=ground_tolerance,
-                       step_length_tolerance=step_length_tolerance, step_period_tolerance=step_period_tolerance,
-                       max_step_time_factor=max_step_time_factor, fall_penalty=fall_penalty)
+                       impulse_scale=impulse_scale, penalty_weight=penalty_weight, ground_tolerance=ground_tolerance,
+                       clearance_tolerance=clearance_tolerance, step_length_tolerance=step_length_tolerance,
+                       step_period_tolerance=step_period_tolerance, max_step_time_factor=max_step_time_factor,
+                       fall_penalty=fall_penalty)
+        if friction_coefficient is not None:
+            _check_numbers(friction_coefficient=friction_coefficient)
         self.model = build_model(device, payload_mass=payload_mass, inertia_reading=inertia_reading)
         check_step(self.model, step_length, step_period)
-        for name, value in (("max_steps", max_steps), ("time_step", time_step), ("impulse_scale", impulse_scale)):
-            if not value > 0:
-                raise ValueError(f"{name} must be > 0, got {value}")
-        self.device, self.assisted = device, assisted
+        _check_ranges(
+            max_steps=(max_steps, max_steps >= 1 and float(max_steps).is_integer(), "a whole number >= 1"),
+            time_step=(time_step, 0 < time_step <= step_period / 50, f"in (0, step_period / 50 = {step_period / 50:g}] s"),
+            impulse_scale=(impulse_scale, impulse_scale > 0, "> 0 N m s"),
+            reset_noise_scale=(reset_noise_scale, 0 <= reset_noise_scale <= 1, "in [0, 1]"),
+            friction_coefficient=(friction_coefficient, friction_coefficient is None or friction_coefficient > 0,
+                                  "None or > 0"),
+            penalty_weight=(penalty_weight, penalty_weight >= 0, ">= 0"),
+            fall_penalty=(fall_penalty, fall_penalty >= 0, ">= 0 J"),
+            ground_tolerance=(ground_tolerance, 0 < ground_tolerance < 0.1, "in (0, 0.1) m"),
+            clearance_tolerance=(clearance_tolerance, 0 <= clearance_tolerance < 0.1, "in [0, 0.1) m"),
+            step_length_tolerance=(step_length_tolerance, step_length_tolerance >= 0, ">= 0 m"),
+            step_period_tolerance=(step_period_tolerance, step_period_tolerance >= 0, ">= 0 s"),
+            max_step_time_factor=(max_step_time_factor, 1 < max_step_time_factor <= 10, "in (1, 10]"),
+        )
+        self.device, self.assisted, self.engine_name = device, assisted, engine
         self.step_length, self.step_period = float(step_length), float(step_period)
         self.max_steps, self.reset_noise_scale = int(max_steps), float(reset_noise_scale)
         self.render_mode, self.impulse_scale = render_mode, float(impulse_scale)
-        self.friction_coefficient, self.penalty_weight = float(friction_coefficient), float(penalty_weight)
+        self.friction_coefficient = None if friction_coefficient is None else float(friction_coefficient)
+        self.penalty_weight = float(penalty_weight)
+        self.clearance_tolerance = float(clearance_tolerance)
         self.max_step_time = max_step_time_factor * step_period
         self.fall_penalty = float(fall_penalty)
         self.step_length_tolerance, self.step_period_tolerance = step_length_tolerance, step_period_tolerance
@@ -167,11 +212,15 @@ class ImpulsiveWalkEnv(gym.Env):
         self.action_joints = [i for i in range(8) if not (self.braked and i in (0, 7))]
         self.action_space = gym.spaces.Box(-1.0, 1.0, (len(self.action_joints),), np.float32)
         self.observation_space = gym.spaces.Box(OBS_LOW, OBS_HIGH, dtype=np.float32)
-        xT, xdb, xda = nominal_pre_impact_state(device, float(payload_mass), self.step_length, self.step_period,
-                                                inertia_reading)
-        self.nominal_x, self.nominal_xdot_b, self.nominal_xdot_a = map(np.array, (xT, xdb, xda))
+        nominal = periodic_gait(self.model, self.step_length, self.step_period)
+        self.nominal_x, self.nominal_xdot_b = nominal.x[-1].copy(), nominal.final_velocity.copy()
+        self.nominal_xdot_a = nominal.initial_velocity.copy()
         self.pin = PinocchioBiped(self.model)
-        self.world = BipedWorld(self.model, time_step=time_step, ground_tolerance=ground_tolerance)
+        if engine == "exact":
+            self.sim = ExactEngine(self.model, self.step_period, self.max_step_time, ground_tolerance)
+            self.world = None
+        else:
+            self.world = BipedWorld(self.model, time_step=time_step, ground_tolerance=ground_tolerance)
         self.x = self.xdot = None
         self.stance_leg, self.k, self.last_duration = 1, 0, step_period
         self.last_trace = None
@@ -202,36 +251,55 @@ class ImpulsiveWalkEnv(gym.Env):
         impulses[self.action_joints] = a * self.impulse_scale
         ds = self.double_support(impulses[:4], impulses[4:])
         # the front leg becomes the stance leg: relabel, move the stance foot
-        x_next, xdot_next = relabel_legs(self.x), relabel_legs(ds["xdot_a"])
+        x_next, xdot_next = relabel_legs(self.x), relabel_legs(ds.xdot_a)
         self.stance_leg = 3 - self.stance_leg
-        self.world.set_state(x_next, xdot_next, self.stance_leg)
-        ss = self.world.single_support(self.step_period, self.max_step_time, record_every=4)
+        ss = self._single_support(x_next, xdot_next)
         self.last_trace = ss.trace
         self.x, self.xdot, self.last_duration = ss.x, ss.xdot, ss.duration
         self.k += 1
-        penalties = self._penalties(ds, ss)
-        W = ds["W_ds"] + ss.W_ss
+        W_ds, W_device = self.energy(ds)
+        W = W_ds + ss.W_ss
+        checks = self.checks(ds, ss)
+        penalties = {name: _violation(v, scale) for name, (v, scale) in checks.items()}
+        touchdown = ss.event == "touchdown"
+        friction = self._friction_required(ds, ss)
+        if self.friction_coefficient is not None:
+            penalties["friction_cone"] = max(0.0, max(friction.values()) - self.friction_coefficient)
+        target = {
+            "step_length_off": 100.0 * max(0.0, abs(ss.step_length - self.step_length) - self.step_length_tolerance),
+            "step_period_off": 100.0 * max(0.0, abs(ss.duration - self.step_period) - self.step_period_tolerance),
+        } if touchdown else {"step_length_off": 0.0, "step_period_off": 0.0}
         penalty = float(sum(penalties.values()))
-        reward = -W - self.penalty_weight * penalty
-        terminated = ss.event != "touchdown"
+        reward_penalty = -self.penalty_weight * penalty
+        reward_target = -self.penalty_weight * float(sum(target.values()))
+        terminated = not touchdown
         truncated = (not terminated) and self.k >= self.max_steps
         # a fall is charged the steps it leaves unwalked, so that falling never pays
         reward_fall = -self.fall_penalty * (self.max_steps - self.k + 1) if terminated else 0.0
-        reward += reward_fall
+        reward = -W + reward_penalty + reward_target + reward_fall
         obs, obs_clipped = self._observation()
         if not np.isfinite(reward):
-            reward, terminated = -1e4, True
+            reward, terminated = -self.fall_penalty * (self.max_steps + 1), True
         info = {
-            "W_ss": ss.W_ss, "W_ds": ds["W_ds"], "W": W, "W_device": ds["W_device"],
-            "reward_energy": -W, "reward_penalty": -self.penalty_weight * penalty, "reward_fall": reward_fall,
-            "penalties": penalties, "admissible": penalty == 0.0 and ss.event == "touchdown",
+            "W_ss": ss.W_ss, "W_ds": W_ds, "W": W, "W_device": W_device,
+            "reward_energy": -W, "reward_penalty": reward_penalty, "reward_target": reward_target,
+            "reward_fall": reward_fall, "penalties": {**penalties, **target},
+            "checks": {name: v for name, (v, _) in checks.items()},
+            "admissible": touchdown and all(v >= -MARGIN_TOLERANCE for v, _ in checks.values()),
+            "friction_required": friction, "knee_hyperextension": ss.knee_hyperextension,
             "action_clipped": clipped, "obs_clipped": obs_clipped,
             "event": ss.event, "reason": ss.reason, "step_duration": ss.duration, "step_length": ss.step_length,
-            "impulses_minus": ds["I_minus"], "impulses_plus": ds["I_plus"],
-            "reaction_impulses": {"I_r1^-": ds["Ir1"], "I_r2": ds["Ir2"], "I_r2^+": ds["Ir2p"]},
+            "impulses_minus": ds.impulses_minus, "impulses_plus": ds.impulses_plus,
+            "reaction_impulses": {"I_r1^-": ds.reaction_minus, "I_r2": ds.reaction_impact, "I_r2^+": ds.reaction_plus},
             "stance_leg": self.stance_leg,
         }
         return obs, float(reward), terminated, truncated, info
+
+    def _single_support(self, x, xdot):
+        if self.world is None:
+            return self.sim.single_support(x, xdot)
+        self.world.set_state(x, xdot, self.stance_leg)
+        return self.world.single_support(self.step_period, self.max_step_time, record_every=4)
 
     def render(self):
         if self.render_mode != "rgb_array":
@@ -262,50 +330,39 @@ class ImpulsiveWalkEnv(gym.Env):
             self.world = None
 
     # --- physics of the double support and admissibility ------------------------------------
-    def double_support(self, I_minus_1to4, I_plus_1to4) -> dict:
-        """Sub-phases 1-3 at the current configuration with the given joint impulses."""
-        x, f = self.x, self.model.foot
-        A = self.pin.mass_matrix(x)
+    def double_support(self, I_minus_1to4, I_plus_1to4) -> DoubleSupport:
+        """Sub-phases 1-3 (eqs. 21-29) at the current pre-impact state with the given joint
+        impulses."""
+        x = self.x
         J1, J2 = self.pin.ankle_jacobians(x)
-        xm, Im, Ir1 = sub_phase_1(A, J1, self.xdot, I_minus_1to4, self.braked, f)
-        xp, Ir2, I4 = passive_impact(A, J2, xm, self.braked)
-        xa, Ip, Ir2p = sub_phase_3(A, J2, xp, I_plus_1to4, self.braked, f)
-        w1 = impulse_work(Im, self.xdot @ D, xm @ D)
-        w3 = impulse_work(Ip, xp @ D, xa @ D)
-        h1, h3 = self.human_masks
-        d1, d3 = self.device_masks
-        return dict(
-            xdot_minus=xm, xdot_plus=xp, xdot_a=xa, I_minus=Im, I_plus=Ip, I4=I4,
-            Ir1=Ir1, Ir2=Ir2, Ir2p=Ir2p, J1=J1, J2=J2,
-            W_ds=float((w1 * h1).sum() + (w3 * h3).sum()), W_device=float((w1 * d1).sum() + (w3 * d3).sum()),
-        )
+        return double_support(self.pin.mass_matrix(x), J1, J2, self.xdot, I_minus_1to4, I_plus_1to4, self.braked,
+                              self.model.foot)
 
-    def _penalties(self, ds, ss) -> dict[str, float]:
-        """Graded violations (0 when admissible) of the step's admissibility conditions."""
-        neg = lambda v: float(max(0.0, -v))  # noqa: E731
-        mu = self.friction_coefficient
+    def energy(self, ds: DoubleSupport) -> tuple[float, float]:
+        """W_ds of the human (eq. 33 alone, 41 with the exoskeleton) and of the actuated
+        device, for the double support ``ds`` from the current pre-impact velocity."""
+        w1 = impulse_work(ds.impulses_minus, self.xdot @ D, ds.xdot_minus @ D)
+        w3 = impulse_work(ds.impulses_plus, ds.xdot_plus @ D, ds.xdot_a @ D)
+        return float(split_work(w1, w3, self.human_masks)), float(split_work(w1, w3, self.device_masks))
 
-        def friction(r):
-            return float(max(0.0, abs(r[0]) - mu * r[1])) if r[1] > 0 else float(abs(r[0]))
+    def checks(self, ds: DoubleSupport, ss) -> dict[str, tuple[float, float]]:
+        """The paper's a-posteriori checks of one gait step as (margin, unit scale): the
+        check holds when the margin is >= 0; margin x scale is the graded violation."""
+        margins = impulse_margins(ds.J1, ds.J2, ds.xdot_minus, ds.xdot_plus, ds.reaction_minus,
+                                  ds.reaction_impact, ds.reaction_plus, knee_constraints=not self.braked)
+        names = MARGIN_NAMES + (KNEE_MARGIN_NAMES if not self.braked else ())
+        out = {name: (float(v), 1.0) for name, v in zip(names, margins)}  # N s, m/s, rad/s
+        out["r1y > 0 (single support)"] = (float(ss.min_vertical_reaction), 1e-3)  # kN
+        out["swing sole over the ground"] = (self.clearance_tolerance - ss.scuff_depth, 1e3)  # mm
+        return out
 
-        p = {
-            "reaction_impulse_negative": neg(ds["Ir1"][1]) + neg(ds["Ir2"][1]) + neg(ds["Ir2p"][1]),
-            "lift_off": neg(ss.min_vertical_reaction) / 1000.0 if np.isfinite(ss.min_vertical_reaction) else 0.0,
-            "swing_foot_up_before_impact": neg(-(ds["J2"][1] @ ds["xdot_minus"])),
-            "rear_foot_down_after_impact": neg(ds["J1"][1] @ ds["xdot_plus"]),
-            "knee_hyperextension": ss.knee_hyperextension,
-            "friction_cone": (friction(ds["Ir1"]) + friction(ds["Ir2"]) + friction(ds["Ir2p"])) / 10.0
-            + max(0.0, ss.max_friction_ratio - mu),
-            "scuff": 1000.0 * ss.scuff_depth,
-            "step_length_off": 100.0 * max(0.0, abs(ss.step_length - self.step_length) - self.step_length_tolerance)
-            if ss.event == "touchdown" else 0.0,
-            "step_period_off": 100.0 * max(0.0, abs(ss.duration - self.step_period) - self.step_period_tolerance)
-            if ss.event == "touchdown" else 0.0,
-        }
-        if not self.braked:  # eq. (44) for the free knees
-            th_m, th_p = ds["xdot_minus"] @ D, ds["xdot_plus"] @ D
-            p["knee_hyperextension"] += neg(th_m[0]) + neg(th_m[3]) + neg(th_p[0]) + neg(th_p[3])
-        return p
+    @staticmethod
+    def _friction_required(ds: DoubleSupport, ss) -> dict[str, float]:
+        """|I_x| / I_y of each impulsive reaction and max |r_x| / r_y of the single support."""
+        reactions = {"I_r1^-": ds.reaction_minus, "I_r2": ds.reaction_impact, "I_r2^+": ds.reaction_plus}
+        out = {name: friction_required(r) for name, r in reactions.items()}
+        out["single support"] = float(ss.max_friction_ratio)
+        return out
 
     def _observation(self):
         obs = np.concatenate([self.x[:5], self.xdot[:5], self.xdot[5:7],

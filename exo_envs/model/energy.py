@@ -20,6 +20,12 @@ def single_support_work(t, ankle_torque, ankle_velocity) -> float:
     return float(np.trapezoid(np.abs(np.asarray(ankle_torque) * np.asarray(ankle_velocity)), t))
 
 
+def split_work(works_minus, works_plus, masks):
+    """W_ds of eqs. (33)/(41): the works W_i^-, W_i^+ (..., 6) of the joints in ``masks``
+    (sub-phase 1, sub-phase 3), e.g. :func:`human_joint_masks` or :func:`device_joint_masks`."""
+    return (works_minus * masks[0]).sum(-1) + (works_plus * masks[1]).sum(-1)
+
+
 JOINT_GROUPS = {"knee": (0, 3), "hip": (1, 2), "ankle": (4, 5)}
 """Joint indices (0-based theta_1..theta_6) of each kind of joint."""
 

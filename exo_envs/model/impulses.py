@@ -10,6 +10,8 @@ solves the same equations as an affine set; ``tests`` check that both agree.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from .coordinates import D
@@ -70,3 +72,65 @@ def sub_phase_3(A, J2, xdot_plus, joint_impulses, braked: bool, foot: FootGeomet
     """Eqs. (28)-(29): impulses I^+_1..4 (I^+_4 is the brake's if ``braked``), front ankle by
     (29). Returns xdot^a, I^+ (6), I_r2^+ (2)."""
     return _actuated_sub_phase(A, J2, xdot_plus, joint_impulses, braked, 3, 5, -foot.heel, foot)
+
+
+@dataclass(frozen=True)
+class DoubleSupport:
+    """The three sub-phases of one instantaneous double support (eqs. 21-29)."""
+
+    xdot_minus: np.ndarray  # after sub-phase 1
+    xdot_plus: np.ndarray  # after the impact
+    xdot_a: np.ndarray  # after sub-phase 3: the next single support starts here
+    impulses_minus: np.ndarray  # I^- (6), N m s
+    impulses_plus: np.ndarray  # I^+ (6)
+    impact_brake: float  # I_4 of eq. (25)
+    reaction_minus: np.ndarray  # I_r1^- (2), N s
+    reaction_impact: np.ndarray  # I_r2
+    reaction_plus: np.ndarray  # I_r2^+
+    J1: np.ndarray
+    J2: np.ndarray
+
+
+def double_support(A, J1, J2, xdot_b, I_minus_1to4, I_plus_1to4, braked: bool, foot: FootGeometry) -> DoubleSupport:
+    """Sub-phase 1 (eqs. 21-24), the impact (25-27) and sub-phase 3 (28-29) in turn, from
+    the pre-impact velocity ``xdot_b`` with the joint impulses I_1..4 of each sub-phase."""
+    xm, Im, Ir1 = sub_phase_1(A, J1, xdot_b, I_minus_1to4, braked, foot)
+    xp, Ir2, I4 = passive_impact(A, J2, xm, braked)
+    xa, Ip, Ir2p = sub_phase_3(A, J2, xp, I_plus_1to4, braked, foot)
+    return DoubleSupport(xm, xp, xa, Im, Ip, float(I4), Ir1, Ir2, Ir2p, J1, J2)
+
+
+NEGLIGIBLE_IMPULSE = 1e-8
+"""N s: a reaction impulse below this is zero (its direction is round-off)."""
+
+def friction_required(reaction) -> float:
+    """|I_x| / I_y of an impulsive ground reaction: the friction coefficient it needs (0 if
+    it vanishes, infinite if it pulls)."""
+    if np.hypot(reaction[0], reaction[1]) < NEGLIGIBLE_IMPULSE:
+        return 0.0
+    return float(abs(reaction[0]) / reaction[1]) if reaction[1] > 0 else float("inf")
+
+
+MARGIN_TOLERANCE = 1e-9
+"""A margin of (43)/(44) holds when >= -MARGIN_TOLERANCE: optima sit on these boundaries."""
+MARGIN_NAMES = ("I_r1y^- >= 0", "V_2y^- <= 0", "I_r2y >= 0", "V_1y >= 0", "I_r2y^+ >= 0")
+"""The conditions (43), in the order of :func:`impulse_margins`."""
+KNEE_MARGIN_NAMES = ("dtheta1^- >= 0", "dtheta4^- >= 0", "dtheta1^+ >= 0", "dtheta4^+ >= 0")
+"""The conditions (44) (the biped alone: no knee hyperextends through the double support)."""
+
+
+def impulse_margins(J1, J2, xdot_minus, xdot_plus, reaction_minus, reaction_impact, reaction_plus,
+                    knee_constraints: bool) -> np.ndarray:
+    """Left-hand sides of (43), and of (44) with ``knee_constraints``, that hold when >= 0
+    (batched over leading axes): positive vertical reaction impulses, the landing foot
+    moving down before the impact and the rear foot up after it, knees not hyperextending."""
+    c = [
+        reaction_minus[..., 1],
+        -(xdot_minus @ J2[1]),
+        reaction_impact[..., 1],
+        xdot_plus @ J1[1],
+        reaction_plus[..., 1],
+    ]
+    if knee_constraints:
+        c += [xdot_minus @ D[:, 0], xdot_minus @ D[:, 3], xdot_plus @ D[:, 0], xdot_plus @ D[:, 3]]
+    return np.stack(c, axis=-1)

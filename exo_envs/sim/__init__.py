@@ -1,5 +1,8 @@
-"""The PyBullet world of the biped (single support) built from the model's URDF."""
+"""Engines of the single support: ``exact`` (the BVP's dynamics, compiled) and ``pybullet``
+(the same URDF in PyBullet). Both return a :class:`SingleSupportResult`."""
 
-from .world import BipedWorld, SingleSupportResult
+from .exact import ExactEngine
+from .result import SingleSupportResult
+from .world import BipedWorld
 
-__all__ = ["BipedWorld", "SingleSupportResult"]
+__all__ = ["BipedWorld", "ExactEngine", "SingleSupportResult"]

@@ -26,7 +26,6 @@ from __future__ import annotations
 import math
 import os
 import tempfile
-from dataclasses import dataclass, field
 
 import numpy as np
 import pybullet as p
@@ -38,30 +37,14 @@ from exo_envs.model.geometry import joint_positions
 from exo_envs.model.parameters import BipedModel
 from exo_envs.model.urdf import biped_urdf
 
+from .result import BLOWUP_RATE, FALL_HIP_HEIGHT, FALL_TRUNK_ANGLE, TOUCHDOWN_AFTER, SingleSupportResult
+
 CARRIER_MASS = 1e-4
 """kg on each of the two massless links of the planar base (PyBullet needs mass)."""
 _MOVABLE = [0, 1, 2, 3, 4, 6, 7]  # base_x, base_z, trunk_pitch, hip_1, knee_1, hip_2, knee_2
 _SHIN = {1: 4, 2: 7}  # link index of each physical leg's shin
 _KNEE = {1: 4, 2: 7}  # joint index of each physical leg's knee
 _ANKLE = {1: 5, 2: 8}
-
-
-@dataclass
-class SingleSupportResult:
-    """What one simulated single support produced (paper coordinates, stance = leg 1)."""
-
-    event: str  # "touchdown", "fall", "timeout" or "blowup"
-    duration: float
-    x: np.ndarray  # state at the event
-    xdot: np.ndarray
-    W_ss: float  # eq. (31), J
-    step_length: float  # swing ankle ahead of the stance ankle at the event, m
-    scuff_depth: float  # deepest swing sole below ground before touchdown, m (>= 0)
-    min_vertical_reaction: float  # N
-    max_friction_ratio: float  # max |r_x| / r_y
-    knee_hyperextension: float  # max hyperextension of a free knee, rad (>= 0)
-    reason: str = ""
-    trace: dict = field(default_factory=dict, repr=False)  # recorded samples if asked
 
 
 class BipedWorld:
@@ -143,7 +126,7 @@ class BipedWorld:
         swing_knee = _MOVABLE.index(_KNEE[swing])
         stance_knee = _MOVABLE.index(_KNEE[stance])
         braked = m.has_exoskeleton
-        hip_min, trunk_max = 0.55 * m.leg_length + ly, np.deg2rad(60)
+        hip_min, trunk_max = FALL_HIP_HEIGHT * m.leg_length + ly, FALL_TRUNK_ANGLE
         ahead_of = self.stance_ankle[0]
         n_max = int(np.ceil(max_duration / dt - 1e-9))
         q_hist, v_hist = np.empty((n_max, 7)), np.empty((n_max, 7))
@@ -164,17 +147,17 @@ class BipedWorld:
             q, v = [s[0] for s in js], [s[1] for s in js]
             q_hist[i], v_hist[i], r_hist[i], gamma_hist[i] = q, v, (rx, ry), gamma5
             brake_hist[i] = js[stance_knee][3] if braked else 0.0
-            if not math.isfinite(sum(q) + sum(v)) or max(map(abs, v)) > 200:
-                event, reason, k = "blowup", "simulator state not finite or |velocity| > 200", i
+            if not math.isfinite(sum(q) + sum(v)) or max(map(abs, v)) > BLOWUP_RATE:
+                event, reason, k = "blowup", "simulator state not finite or |velocity| too high", i
                 break
             if q[1] < hip_min or abs(q[2]) > trunk_max:  # hip height, trunk pitch = q5
-                event, reason, k = "fall", "hip too low or trunk past 60 deg", i + 1
+                event, reason, k = "fall", "hip too low or trunk past the fall angle", i + 1
                 break
             ankle = p.getLinkState(body, swing_ankle, computeForwardKinematics=1, physicsClientId=cid)[4]
             sole, swing_ahead, t = ankle[2] - ly, ankle[0] > ahead_of, (i + 1) * dt
             if sole < 0 and not swing_ahead:
                 scuff = max(scuff, -sole)
-            elif detect_touchdown and swing_ahead and t > 0.3 * step_period:
+            elif detect_touchdown and swing_ahead and t > TOUCHDOWN_AFTER * step_period:
                 if sole < 0:
                     scuff = max(scuff, -sole)
                     if dip is None:

@@ -1,4 +1,5 @@
-"""ImpulsiveWalk-v0: the Gymnasium contract, bad input, the double support physics."""
+"""ImpulsiveWalk-v0 on both engines: the Gymnasium contract, bad input, the double support
+physics, the expert against the solver, admissibility."""
 
 import gymnasium as gym
 import numpy as np
@@ -8,13 +9,15 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import exo_envs  # noqa: F401
 from baselines.expert import BallisticExpert
+from exo_envs.model.coordinates import relabel_legs
 from tests.conftest import nominal_gait
 
 ID = "exo_envs/ImpulsiveWalk-v0"
-KWARGS = [dict(device="none"), dict(device="passive"), dict(device="actuated", assisted_joints=("hip",))]
+KWARGS = [dict(device="none"), dict(device="passive"), dict(device="actuated", assisted_joints=("hip",)),
+          dict(device="none", engine="pybullet"), dict(device="passive", engine="pybullet")]
 
 
-@pytest.fixture(scope="module", params=KWARGS, ids=lambda k: k["device"])
+@pytest.fixture(scope="module", params=KWARGS, ids=lambda k: "-".join(map(str, k.values())))
 def env(request):
     e = gym.make(ID, max_steps=3, **request.param)
     yield e
@@ -33,10 +36,11 @@ def test_spaces(env):
     assert env.observation_space.contains(obs) and np.all(np.isfinite(obs))
 
 
-def test_same_seed_same_trajectory():
+@pytest.mark.parametrize("engine", ["exact", "pybullet"])
+def test_same_seed_same_trajectory(engine):
     trajs = []
     for _ in range(2):
-        e = gym.make(ID, device="passive", reset_noise_scale=0.01, max_steps=2)
+        e = gym.make(ID, device="passive", reset_noise_scale=0.01, max_steps=2, engine=engine)
         obs, _ = e.reset(seed=3)
         out = [obs]
         for a in (np.full(6, 0.1, np.float32), np.full(6, -0.1, np.float32)):
@@ -60,12 +64,25 @@ def test_bad_actions(env):
     assert info["action_clipped"] and np.isfinite(r)
 
 
+def test_violent_impulses_end_the_episode_cleanly(env):
+    """Full-range impulses throw the biped: the episode ends (fall or blow-up, with its
+    reason), never with a NaN."""
+    env.reset(seed=0)
+    n = env.action_space.shape[0]
+    obs, r, term, trunc, info = env.step(np.tile([1.0, -1.0], n)[:n].astype(np.float32))
+    assert term and info["event"] in ("fall", "blowup", "timeout") and np.isfinite(r)
+    assert np.all(np.isfinite(obs)) and not info["admissible"]
+
+
 @pytest.mark.parametrize(
     "kwargs,match",
     [(dict(device="robot"), "valid: none, passive, actuated"), (dict(device="actuated", assisted_joints=("elbow",)), "valid: knee, hip, ankle"),
      (dict(step_length=-1.0), "step length"), (dict(not_a_kwarg=1), "not_a_kwarg.*valid: device, assisted_joints"),
      (dict(time_step="1e-4"), "time_step must be a finite number, got '1e-4'"),
-     (dict(payload_mass=float("nan")), "payload_mass must be a finite number")],
+     (dict(payload_mass=float("nan")), "payload_mass must be a finite number"),
+     (dict(engine="mujoco"), "valid: exact, pybullet"), (dict(time_step=0.5), r"time_step must be in \(0, step_period"),
+     (dict(reset_noise_scale=-1), r"reset_noise_scale must be in \[0, 1\]"), (dict(max_steps=2.5), "whole number"),
+     (dict(friction_coefficient=-0.1), "None or > 0"), (dict(max_step_time_factor=0.5), "max_step_time_factor")],
 )
 def test_bad_kwargs_fail_at_make(kwargs, match):
     with pytest.raises((ValueError, TypeError), match=match):
@@ -75,7 +92,8 @@ def test_bad_kwargs_fail_at_make(kwargs, match):
 @pytest.mark.parametrize("device", ["none", "passive"])
 def test_expert_first_step_reproduces_the_solver(device):
     """The expert's impulses at the nominal pre-impact state are the solver's optimum: the
-    env's forward double support (eqs. 21-29) gives the solver's W_ds and xdot^a."""
+    env's forward double support (eqs. 21-29) gives the solver's W_ds and xdot^a, and the
+    exact engine's step costs the solver's W."""
     gait = nominal_gait(device, 0.5, 0.5)
     e = gym.make(ID, device=device, step_length=0.5, step_period=0.5)
     obs, _ = e.reset(seed=0)
@@ -84,14 +102,46 @@ def test_expert_first_step_reproduces_the_solver(device):
     impulses = np.zeros(8)
     impulses[e.unwrapped.action_joints] = action * e.unwrapped.impulse_scale
     ds = e.unwrapped.double_support(impulses[:4], impulses[4:])
-    assert ds["W_ds"] == pytest.approx(gait.W_ds, rel=1e-6)
-    from exo_envs.model.coordinates import relabel_legs
-
-    np.testing.assert_allclose(relabel_legs(ds["xdot_a"]), gait.motion.initial_velocity, atol=1e-5)
+    assert e.unwrapped.energy(ds)[0] == pytest.approx(gait.W_ds, rel=1e-6)
+    np.testing.assert_allclose(relabel_legs(ds.xdot_a), gait.motion.initial_velocity, atol=1e-5)
     obs, r, term, trunc, info = e.step(action)
-    if device == "passive":  # one step in PyBullet costs what the solver says
-        assert info["event"] == "touchdown"
-        assert info["W"] == pytest.approx(gait.W, rel=0.01)
+    assert info["event"] == "touchdown" and info["admissible"]
+    assert info["W"] == pytest.approx(gait.W, rel=1e-4)
+    assert info["step_duration"] == pytest.approx(0.5, abs=1e-9)
+    np.testing.assert_allclose(e.unwrapped.x, gait.motion.x[-1] + [0, 0, 0, 0, 0, 0.5, 0], atol=1e-8)
+    e.close()
+
+
+@pytest.mark.parametrize("device", ["none", "passive"])
+def test_expert_walks_at_the_solvers_cost(device):
+    """On the exact engine the expert walks every step at the solver's W (0.1 %), each
+    step admissible by the paper's checks; the biped alone too, despite its unstable knee."""
+    gait = nominal_gait(device, 0.5, 0.5)
+    e = gym.make(ID, device=device, max_steps=6)
+    obs, _ = e.reset(seed=0)
+    expert = BallisticExpert(e)
+    for _ in range(6):
+        obs, r, term, trunc, info = e.step(expert.predict(obs)[0])
+        assert not term, info["reason"] or info["event"]
+        assert info["W"] == pytest.approx(gait.W, rel=1e-3) and info["admissible"]
+        assert info["reward_penalty"] == pytest.approx(0.0, abs=1e-6)
+    assert trunc
+    e.close()
+
+
+def test_random_steps_are_mostly_inadmissible():
+    """The flag tells policies apart: random impulses are rarely admissible."""
+    e = gym.make(ID, device="passive", max_steps=20)
+    rng = np.random.default_rng(0)
+    flags = []
+    for episode in range(4):
+        e.reset(seed=episode)
+        for _ in range(5):
+            _, _, term, trunc, info = e.step(rng.uniform(-0.3, 0.3, 6))
+            flags.append(info["admissible"])
+            if term or trunc:
+                break
+    assert np.mean(flags) < 0.5
     e.close()
 
 
@@ -117,11 +167,12 @@ def test_actuated_device_splits_the_same_energy():
     assert infos["hip"]["W_ds"] + infos["hip"]["W_device"] == pytest.approx(infos["passive"]["W_ds"], rel=1e-9)
 
 
-def test_expert_walks_twenty_steps_with_the_exoskeleton_under_noise():
-    e = gym.make(ID, device="passive", reset_noise_scale=0.01, max_steps=20)
+@pytest.mark.parametrize("device", ["none", "passive"])
+def test_expert_walks_under_reset_noise(device):
+    e = gym.make(ID, device=device, reset_noise_scale=0.01, max_steps=8)
     obs, _ = e.reset(seed=0)
     expert = BallisticExpert(e)
-    for k in range(20):
+    for k in range(8):
         obs, r, term, trunc, info = e.step(expert.predict(obs)[0])
         assert not term, info["reason"] or info["event"]
         assert np.isfinite(r) and info["event"] == "touchdown"

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from baselines.ballistic.bvp import BallisticBVP
+from exo_envs.gait.bvp import BallisticBVP
 from exo_envs.model.parameters import build_model
 
 

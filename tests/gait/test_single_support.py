@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from baselines.ballistic.integrate import integrate
-from baselines.ballistic.single_support import SingleSupport
+from exo_envs.gait.integrate import integrate
+from exo_envs.gait.single_support import SingleSupport
 from exo_envs.model.chain import PlanarChain
 from exo_envs.model.coordinates import D
 from exo_envs.model.parameters import FootGeometry, build_model

@@ -14,6 +14,8 @@ _STAGES = _dop.N_STAGES
 _A = _dop.A[:_STAGES, :_STAGES]
 _B = _dop.B
 _C = _dop.C[:_STAGES]
+TABLEAU = (_A, _B, _C)
+"""Butcher tableau (A, b, c) of the 12 stages."""
 
 MAX_STEP = 0.005
 """Default largest step (s)."""

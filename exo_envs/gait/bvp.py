@@ -11,6 +11,7 @@ checked a posteriori (:func:`gait_checks`).
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -103,7 +104,10 @@ class BallisticBVP:
         else:
             batch = s0
         with np.errstate(all="ignore"):  # a diverging guess shows as a non-finite residual
-            sT = integrate(self.dynamics.rate, batch, self.T, self.steps)
+            try:
+                sT = integrate(self.dynamics.rate, batch, self.T, self.steps)
+            except np.linalg.LinAlgError:  # a singular configuration on the way: not a solution
+                sT = np.full(np.shape(batch), np.nan + 0j if jacobian else np.nan)
         F = np.real(sT[..., self.free] if not jacobian else sT[0, self.free]) - self.xT[self.free]
         if not jacobian:
             return F
@@ -167,17 +171,23 @@ class BallisticBVP:
             return np.concatenate([start, [ya[5] - ya[6]] if locked else [], end])
 
         with np.errstate(all="ignore"):
-            sol = solve_bvp(lambda tt, yy: self.dynamics.rate(tt, yy.T).T, bc, t, y, tol=1e-6, max_nodes=2000)
+            try:
+                sol = solve_bvp(lambda tt, yy: self.dynamics.rate(tt, yy.T).T, bc, t, y, tol=1e-6, max_nodes=2000)
+            except np.linalg.LinAlgError:  # the guess crosses a singular configuration
+                return np.linalg.lstsq(self.S, y[5:, 0], rcond=None)[0]
         return np.linalg.lstsq(self.S, sol.sol(0.0)[5:], rcond=None)[0]
 
     def solve(self, warm_start: "BallisticMotion | None" = None, tol: float = 1e-10) -> BallisticMotion:
         """Solve the BVP on the human-like branch.
 
-        Seeds, in order: the continuation of a neighbouring solution ``warm_start`` (along a
-        sweep), then human-like guesses with several knee bends. The first converged
+        Seeds, in order: the initial rates of a neighbouring solution ``warm_start`` and
+        their continuation (along a sweep, or the expert's replanning), then human-like guesses with several knee bends. The first converged
         solution whose swing knee bends forward is kept; otherwise the last converged one
         (its checks say what is wrong), otherwise the best failure."""
-        seeds = [lambda: self.continuation_guess(warm_start)] if warm_start is not None else []
+        seeds = []
+        if warm_start is not None:  # its own initial rates (cheap, enough near it), then its continuation
+            seeds += [lambda: np.linalg.lstsq(self.S, warm_start.initial_velocity[:5], rcond=None)[0],
+                      lambda: self.continuation_guess(warm_start)]
         seeds += [lambda kb=kb: self.collocation_guess(kb) for kb in SEED_KNEE_BENDS]
         best, iterations = None, 0
         for seed in seeds:
@@ -252,3 +262,13 @@ def gait_checks(model: BipedModel, motion: BallisticMotion) -> dict[str, Check]:
               "trunk within 10 deg of its start with at most two reversals (amplitude shown)"),
     ]
     return {c.name: c for c in checks}
+
+
+@functools.lru_cache(maxsize=32)
+def periodic_gait(model: BipedModel, step_length: float, step_period: float) -> BallisticMotion:
+    """The periodic ballistic step at (L, T) on the human-like branch (cached: it defines
+    every env's start state). Raises ``ValueError`` if the BVP does not converge."""
+    motion = BallisticBVP(model, step_length, step_period).solve()
+    if not motion.converged:
+        raise ValueError(f"no periodic ballistic gait at L={step_length} m, T={step_period} s: {motion.message}")
+    return motion

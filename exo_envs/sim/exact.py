@@ -102,54 +102,88 @@ def _solve(K, r, n):
 @nb.njit(cache=True)
 def _rate(t, s, P, K, rhs, ds, aux):
     """ds/dt of (q, dq, W_ss) and aux = (r1x, r1y, Gamma_1, Gamma_5): eqs. (12), (13)/(14),
-    (15)-(18), (31). Returns False if the KKT matrix is singular."""
+    (15)-(18), (31). Returns False if the dynamics are singular.
+
+    The KKT system of :meth:`exo_envs.gait.SingleSupport.solve` reduced by hand: the hip
+    acceleration follows from (12), the reaction r1 from the hip rows of (18), and with the
+    brake (14) the stance-knee rows are summed (Gamma_1 drops out, qdd1 = qdd2), leaving a
+    5x5 (4x4 braked) system in the angular accelerations."""
     locked = P[_P_LOCKED] > 0.5
-    n = 10 if locked else 9
     ls, lt, ly, M, g = P[_P_LS], P[_P_LT], P[_P_LY], P[_P_M], P[_P_G]
-    c = np.empty(5)
-    sn = np.empty(5)
-    w2 = np.empty(5)
+    # K is the (10, 10) workspace: the reduced matrix in K[:5, :5] (K[5:9, 5:9] braked), the
+    # trigonometric terms and lever arms in its other blocks (no allocation per call)
+    c, sn, w2, Tx, Ty = K[5, :5], K[6, :5], K[7, :5], K[8, :5], K[9, :5]
+    Rx, Ry = K[:5, 5], K[:5, 6]
     for i in range(5):
         c[i], sn[i], w2[i] = np.cos(s[i]), np.sin(s[i]), s[5 + i] * s[5 + i]
-    for i in range(n):
-        rhs[i] = 0.0
-        for j in range(n):
-            K[i, j] = 0.0
+    u = min(max(t / P[_P_T], 0.0), 1.0)
+    lx = -P[_P_HEEL] + (3 * u * u - 2 * u * u * u) * (P[_P_TOE] + P[_P_HEEL])  # eqs. (15), (16)
+    # hip acceleration a = d + T qdd (12); reaction r = r0 + R qdd (hip rows of 18)
+    dx = ls * sn[0] * w2[0] + lt * sn[1] * w2[1]
+    dy = -(ls * c[0] * w2[0] + lt * c[1] * w2[1])
     hx, hy = 0.0, M * g
+    for i in range(5):
+        hx += P[_P_B + i] * sn[i] * w2[i]
+        hy -= P[_P_B + i] * c[i] * w2[i]
+    for j in range(5):
+        Tx[j] = Ty[j] = 0.0
+    Tx[0], Tx[1], Ty[0], Ty[1] = -ls * c[0], -lt * c[1], -ls * sn[0], -lt * sn[1]
+    for j in range(5):
+        Rx[j] = M * Tx[j] - P[_P_B + j] * c[j]
+        Ry[j] = M * Ty[j] - P[_P_B + j] * sn[j]
+    rx0, ry0 = M * dx + hx, M * dy + hy
+    # generalised forces of r1 with the COP ankle torque (17) on the rows q1 and q2
+    gx0, gx1 = ls * c[0] + ly, lt * c[1]
+    gy0, gy1 = ls * sn[0] + lx, lt * sn[1]
+    f = rhs
     for i in range(5):
         b = P[_P_B + i]
         hi = -g * b * sn[i]
         for j in range(5):
             Cij = P[_P_C + 5 * i + j]
-            K[i, j] = Cij * (c[i] * c[j] + sn[i] * sn[j])
+            K[i, j] = Cij * (c[i] * c[j] + sn[i] * sn[j]) - b * c[i] * Tx[j] - b * sn[i] * Ty[j]
             hi += Cij * (sn[i] * c[j] - c[i] * sn[j]) * w2[j]
         K[i, i] += P[_P_J + i]
-        K[i, 5] = K[5, i] = -b * c[i]
-        K[i, 6] = K[6, i] = -b * sn[i]
-        rhs[i] = -hi
-        hx += b * sn[i] * w2[i]
-        hy -= b * c[i] * w2[i]
-    K[5, 5] = K[6, 6] = M
-    rhs[5], rhs[6] = -hx, -hy
-    u = min(max(t / P[_P_T], 0.0), 1.0)
-    lx = -P[_P_HEEL] + (3 * u * u - 2 * u * u * u) * (P[_P_TOE] + P[_P_HEEL])  # eqs. (15), (16)
-    # reaction r1 with the ankle torque of the COP rule (17); stance-foot constraint (12)
-    K[0, 7], K[1, 7], K[5, 7] = -(ls * c[0] + ly), -lt * c[1], -1.0
-    K[0, 8], K[1, 8], K[6, 8] = -(ls * sn[0] + lx), -lt * sn[1], -1.0
-    K[7, 0], K[7, 1], K[7, 5] = ls * c[0], lt * c[1], 1.0
-    K[8, 0], K[8, 1], K[8, 6] = ls * sn[0], lt * sn[1], 1.0
-    rhs[7] = ls * sn[0] * w2[0] + lt * sn[1] * w2[1]
-    rhs[8] = -(ls * c[0] * w2[0] + lt * c[1] * w2[1])
-    if locked:  # (14): brake torque Gamma_1 on theta1 = q2 - q1
-        K[0, 9], K[1, 9], K[9, 0], K[9, 1] = 1.0, -1.0, -1.0, 1.0
-    if not _solve(K, rhs, n):
-        return False
+        f[i] = -hi + b * c[i] * dx + b * sn[i] * dy
+    for j in range(5):
+        K[0, j] -= gx0 * Rx[j] + gy0 * Ry[j]
+        K[1, j] -= gx1 * Rx[j] + gy1 * Ry[j]
+    f[0] += gx0 * rx0 + gy0 * ry0
+    f[1] += gx1 * rx0 + gy1 * ry0
+    qdd = ds[5:10]
+    brake = 0.0
+    if locked:  # unknowns (qdd1 = qdd2, qdd3, qdd4, qdd5); rows q1 + q2, q3, q4, q5
+        L = K[5:9, 5:9]
+        y = f[5:9]
+        y[0] = f[0] + f[1]
+        L[0, 0] = K[0, 0] + K[0, 1] + K[1, 0] + K[1, 1]
+        for j in range(2, 5):
+            L[0, j - 1] = K[0, j] + K[1, j]
+        for i in range(2, 5):
+            y[i - 1] = f[i]
+            L[i - 1, 0] = K[i, 0] + K[i, 1]
+            for j in range(2, 5):
+                L[i - 1, j - 1] = K[i, j]
+        if not _solve(L, y, 4):
+            return False
+        qdd[0] = qdd[1] = y[0]
+        qdd[2], qdd[3], qdd[4] = y[1], y[2], y[3]
+        brake = f[0]  # row q1 of (18): K0 qdd + Gamma_1 = f0 (D_1 = (-1, 1, 0, ...))
+        for j in range(5):
+            brake -= K[0, j] * qdd[j]
+    else:
+        if not _solve(K, f, 5):
+            return False
+        for j in range(5):
+            qdd[j] = f[j]
+    rx, ry = rx0, ry0
+    for j in range(5):
+        rx += Rx[j] * qdd[j]
+        ry += Ry[j] * qdd[j]
     for i in range(5):
         ds[i] = s[5 + i]
-        ds[5 + i] = rhs[i]
-    aux[0], aux[1] = rhs[7], rhs[8]
-    aux[2] = rhs[9] if locked else 0.0
-    aux[3] = lx * rhs[8] + ly * rhs[7]
+    aux[0], aux[1], aux[2] = rx, ry, brake
+    aux[3] = lx * ry + ly * rx
     ds[10] = abs(aux[3] * s[5])  # eq. (31): |Gamma_5 dtheta5/dt|, theta5 = q1
     return True
 

@@ -1,6 +1,8 @@
 """exo-gym: ballistic walking of a planar biped with an exoskeleton.
 
-``import exo_envs`` registers the environments: ``gymnasium.make("exo_envs/ImpulsiveWalk-v0")``.
+``import exo_envs`` registers the environments: ``gymnasium.make("exo_envs/ImpulsiveWalk-v0")``, and
+its batched twin ``gymnasium.make_vec("exo_envs/ImpulsiveWalk-v0", num_envs=64,
+vectorization_mode="vector_entry_point")``.
 """
 
 import gymnasium
@@ -8,5 +10,6 @@ import gymnasium
 gymnasium.register(
     id="exo_envs/ImpulsiveWalk-v0",
     entry_point="exo_envs.envs.impulsive_walk_v0:ImpulsiveWalkEnv",
+    vector_entry_point="exo_envs.envs.impulsive_walk_vector_v0:ImpulsiveWalkVectorEnv",
     max_episode_steps=None,
 )

@@ -238,6 +238,13 @@ class ImpulsiveWalkEnv(gym.Env):
         return obs, {"obs_clipped": clipped}
 
     def step(self, action):
+        ds, x_next, xdot_next, clipped = self.begin_step(action)
+        return self.end_step(ds, self._single_support(x_next, xdot_next), clipped)
+
+    def begin_step(self, action):
+        """The double support of :meth:`step`: the checked action's impulses (eqs. 21-29) and
+        the next single support's start (legs relabelled). A vector env runs the single
+        supports of many envs in one batch between this and :meth:`end_step`."""
         if self.x is None:
             raise RuntimeError("call reset() before step()")
         a = np.asarray(action, dtype=np.float64).reshape(-1)
@@ -251,9 +258,12 @@ class ImpulsiveWalkEnv(gym.Env):
         impulses[self.action_joints] = a * self.impulse_scale
         ds = self.double_support(impulses[:4], impulses[4:])
         # the front leg becomes the stance leg: relabel, move the stance foot
-        x_next, xdot_next = relabel_legs(self.x), relabel_legs(ds.xdot_a)
         self.stance_leg = 3 - self.stance_leg
-        ss = self._single_support(x_next, xdot_next)
+        return ds, relabel_legs(self.x), relabel_legs(ds.xdot_a), clipped
+
+    def end_step(self, ds: DoubleSupport, ss, clipped: bool):
+        """The rest of :meth:`step` once the single support ``ss`` is simulated: the new
+        state, the energy, the checks, the reward and ``info``."""
         self.last_trace = ss.trace
         self.x, self.xdot, self.last_duration = ss.x, ss.xdot, ss.duration
         self.k += 1

@@ -1,0 +1,87 @@
+"""ImpulsiveWalk-v0 as a native vector env: N envs whose single supports run in one
+parallel batch of the exact engine (:meth:`exo_envs.sim.ExactEngine.single_support_batch`).
+
+``gymnasium.make_vec("exo_envs/ImpulsiveWalk-v0", num_envs=N, vectorization_mode="vector_entry_point",
+**kwargs)`` takes every kwarg of :class:`exo_envs.envs.impulsive_walk_v0.ImpulsiveWalkEnv`
+(``engine`` must be ``"exact"``). Each sub-env is an ``ImpulsiveWalkEnv``: the double
+support, the checks and the reward are its own code, only the integration is batched, so
+the vector env equals N single envs (``tests/envs``). Autoreset: next step (Gymnasium's
+default): the step after a sub-env's episode ends resets it and ignores its action.
+``reset(seed=s)`` seeds sub-env i with s + i.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from .impulsive_walk_v0 import ImpulsiveWalkEnv
+
+class ImpulsiveWalkVectorEnv(VectorEnv):
+    """See the module docstring."""
+
+    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
+
+    def __init__(self, num_envs: int = 1, **kwargs):
+        if not (isinstance(num_envs, (int, np.integer)) and num_envs >= 1):
+            raise ValueError(f"num_envs must be a whole number >= 1, got {num_envs!r}")
+        if kwargs.get("engine", "exact") != "exact":
+            raise ValueError("the vector env batches the exact engine: engine must be 'exact' "
+                             "(use gymnasium.make_vec(..., vectorization_mode='sync') for PyBullet)")
+        if kwargs.get("render_mode") is not None:
+            raise ValueError("the vector env does not render; use a single env")
+        kwargs.pop("max_episode_steps", None)  # the env truncates itself at max_steps
+        self.envs = [ImpulsiveWalkEnv(**kwargs) for _ in range(num_envs)]
+        self.num_envs = int(num_envs)
+        first = self.envs[0]
+        self.engine = first.sim
+        self.single_observation_space, self.single_action_space = first.observation_space, first.action_space
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self._autoreset = np.zeros(self.num_envs, bool)
+
+    def reset(self, *, seed=None, options=None):
+        seeds = [None] * self.num_envs if seed is None else (
+            [seed + i for i in range(self.num_envs)] if isinstance(seed, int) else list(seed))
+        if len(seeds) != self.num_envs:
+            raise ValueError(f"expected {self.num_envs} seeds, got {len(seeds)}")
+        super().reset(seed=seed)
+        obs, infos = [], {}
+        for i, (env, s) in enumerate(zip(self.envs, seeds)):
+            o, info = env.reset(seed=s, options=options)
+            obs.append(o)
+            infos = self._add_info(infos, info, i)
+        self._autoreset[:] = False
+        return np.stack(obs), infos
+
+    def step(self, actions):
+        actions = np.asarray(actions, dtype=np.float64)
+        if actions.shape != self.action_space.shape:
+            raise ValueError(f"actions must have shape {self.action_space.shape}, got {actions.shape}")
+        if not np.all(np.isfinite(actions)):  # before any sub-env moves
+            raise ValueError(f"actions contain NaN or inf in sub-env(s) {np.where(~np.isfinite(actions).all(1))[0].tolist()}")
+        n = self.num_envs
+        obs = np.zeros((n,) + self.single_observation_space.shape, np.float32)
+        rewards, terminated, truncated = np.zeros(n), np.zeros(n, bool), np.zeros(n, bool)
+        infos, started = {}, {}
+        for i, env in enumerate(self.envs):
+            if self._autoreset[i]:
+                obs[i], info = env.reset()
+                infos = self._add_info(infos, info, i)
+            else:
+                started[i] = env.begin_step(actions[i])
+        if started:
+            idx = list(started)
+            runs = self.engine.single_support_batch(np.stack([started[i][1] for i in idx]),
+                                                    np.stack([started[i][2] for i in idx]))
+            for i, run in zip(idx, runs):
+                ds, _, _, clipped = started[i]
+                obs[i], rewards[i], terminated[i], truncated[i], info = self.envs[i].end_step(ds, run, clipped)
+                infos = self._add_info(infos, info, i)
+        self._autoreset = terminated | truncated
+        return obs, rewards, terminated, truncated, infos
+
+    def close_extras(self, **kwargs):
+        for env in self.envs:
+            env.close()

@@ -33,7 +33,7 @@ class BallisticExpert:
         e = self.env
         x, xdot = e.x, e.xdot  # the observation holds the same state; the env gives it in full precision
         start = relabel_legs(x)  # the next step starts from this configuration, legs swapped
-        bvp = BallisticBVP(e.model, e.step_length, e.step_period, start=start[:5])
+        bvp = BallisticBVP(e.model, e.step_length, e.step_period, start=start[:5], shooting="compiled")
         motion = bvp.solve(warm_start=self.nominal)
         # cannot replan onto the human-like branch: aim at the nominal start velocity
         ok = motion.converged and motion.checks["swing_knee_bends_forward"].ok

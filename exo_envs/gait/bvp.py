@@ -24,10 +24,12 @@ from exo_envs.model.gait import TRUNK_ANGLE, boundary_configurations
 from exo_envs.model.geometry import joint_positions
 from exo_envs.model.parameters import BipedModel
 
+from .compiled import flow_batch, parameters
 from .integrate import MAX_STEP, hermite_resample, integrate, n_steps
 from .single_support import SingleSupport
 
 _COMPLEX_STEP = 1e-30
+SHOOTING = ("complex_step", "compiled")
 GUESS_KNEE_BEND = 0.7
 """Peak swing-knee flexion (rad) of the collocation guess: selects the human-like branch."""
 SEED_KNEE_BENDS = (GUESS_KNEE_BEND, 0.9, 0.5, 1.1, 0.35)
@@ -74,8 +76,15 @@ class BallisticBVP:
     def __init__(
         self, model: BipedModel, step_length: float, step_period: float,
         max_step: float = MAX_STEP, trunk_angle: float = TRUNK_ANGLE, start: np.ndarray | None = None,
+        shooting: str = "complex_step",
     ):
-        """``start`` replaces the angles of x(0) (an off-nominal start: the expert's replanning)."""
+        """``start`` replaces the angles of x(0) (an off-nominal start: the expert's replanning).
+        ``shooting``: the flow of the Newton iterations, ``"complex_step"`` (the reference,
+        numpy) or ``"compiled"`` (:func:`exo_envs.gait.compiled.flow_batch`, the expert's);
+        both differentiate the discrete flow exactly by complex steps."""
+        if shooting not in SHOOTING:
+            raise ValueError(f"unknown shooting {shooting!r}; valid: {', '.join(SHOOTING)}")
+        self.shooting = shooting
         self.model = model
         self.dynamics = SingleSupport(PlanarChain.from_model(model), step_period)
         self.T = step_period
@@ -90,13 +99,16 @@ class BallisticBVP:
             self.S = np.eye(5)[:, [0, 2, 3, 4]]
             self.S[1, 0] = 1.0
         self.free = [0, 2, 3, 4] if locked else [0, 1, 2, 3, 4]
+        self._P = parameters(model, step_period) if shooting == "compiled" else None
 
     # --- shooting -------------------------------------------------------------------------
     def initial_state(self, u: np.ndarray) -> np.ndarray:
         return np.concatenate([self.x0[:5], self.S @ u])
 
     def residual(self, u: np.ndarray, jacobian: bool = True):
-        """F(u) = q(T)[free] - x(T)[free] and, with ``jacobian``, dF/du (exact)."""
+        """F(u) = q(T)[free] - x(T)[free] and, with ``jacobian``, dF/du."""
+        if self.shooting == "compiled":
+            return self._compiled_residual(u, jacobian)
         s0 = self.initial_state(u)
         if jacobian:
             batch = np.tile(s0.astype(complex), (len(u), 1))
@@ -109,6 +121,20 @@ class BallisticBVP:
             except np.linalg.LinAlgError:  # a singular configuration on the way: not a solution
                 sT = np.full(np.shape(batch), np.nan + 0j if jacobian else np.nan)
         F = np.real(sT[..., self.free] if not jacobian else sT[0, self.free]) - self.xT[self.free]
+        if not jacobian:
+            return F
+        return F, np.imag(sT[:, self.free]).T / _COMPLEX_STEP
+
+    def _compiled_residual(self, u: np.ndarray, jacobian: bool):
+        """:meth:`residual` by the compiled flow: the same complex steps in one parallel batch."""
+        s0 = np.append(self.initial_state(u), 0.0)
+        if jacobian:
+            batch = np.tile(s0.astype(complex), (len(u), 1))
+            batch[:, 5:10] += 1j * _COMPLEX_STEP * self.S.T
+        else:
+            batch = s0[None]
+        sT = flow_batch(batch, self._P, self.T / self.steps, self.steps)
+        F = np.real(sT[0, self.free]) - self.xT[self.free]
         if not jacobian:
             return F
         return F, np.imag(sT[:, self.free]).T / _COMPLEX_STEP

@@ -46,3 +46,21 @@ def test_warm_start_reproduces_cold_solution(gait):
     cold, warm = bvp.solve(), bvp.solve(warm_start=gait.motion)
     assert warm.converged and cold.converged
     np.testing.assert_allclose(warm.initial_velocity, cold.initial_velocity, atol=1e-7)
+
+
+@pytest.mark.parametrize("device", ["none", "passive"])
+def test_compiled_shooting_equals_the_reference(device):
+    """The compiled flow's complex-step residual and Jacobian equal the numpy reference's,
+    and Newton finds the same initial rates from an off-nominal start (the expert's case)."""
+    from tests.conftest import nominal_gait
+
+    g = nominal_gait(device)
+    start = g.motion.x[0, :5] + 1e-4 * np.array([1.0, 1.0, -0.5, 0.5, 0.2])
+    bvps = [BallisticBVP(g.model, 0.5, 0.5, start=start, shooting=s) for s in ("complex_step", "compiled")]
+    u0 = np.linalg.lstsq(bvps[0].S, g.motion.initial_velocity[:5], rcond=None)[0]
+    (F0, J0), (F1, J1) = (b.residual(u0) for b in bvps)
+    np.testing.assert_allclose(F1, F0, atol=1e-9)
+    np.testing.assert_allclose(J1, J0, rtol=1e-7, atol=1e-7 * np.abs(J0).max())
+    (u_ref, n_ref, _), (u_fast, n_fast, _) = (b.newton(u0) for b in bvps)
+    assert n_ref < 1e-9 and n_fast < 1e-9
+    np.testing.assert_allclose(u_fast, u_ref, atol=1e-9)

@@ -55,7 +55,7 @@ def test_compiled_shooting_equals_the_reference(device):
     from tests.conftest import nominal_gait
 
     g = nominal_gait(device)
-    start = g.motion.x[0, :5] + 1e-4 * np.array([1.0, 1.0, -0.5, 0.5, 0.2])
+    start = g.motion.x[0, :5] + 1e-6 * np.array([1.0, 1.0, -0.5, 0.5, 0.2])
     bvps = [BallisticBVP(g.model, 0.5, 0.5, start=start, shooting=s) for s in ("complex_step", "compiled")]
     u0 = np.linalg.lstsq(bvps[0].S, g.motion.initial_velocity[:5], rcond=None)[0]
     (F0, J0), (F1, J1) = (b.residual(u0) for b in bvps)

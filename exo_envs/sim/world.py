@@ -23,13 +23,13 @@ over ``sensor_window`` seconds (the impulse over the window is right).
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
+import sys
 import tempfile
 
 import numpy as np
-import pybullet as p
-from pybullet_utils import bullet_client
 
 from exo_envs.model.coordinates import from_pinocchio, joint_variables, relabel_legs, to_pinocchio
 from exo_envs.model.gait import cop_abscissa
@@ -47,6 +47,28 @@ _KNEE = {1: 4, 2: 7}  # joint index of each physical leg's knee
 _ANKLE = {1: 5, 2: 8}
 
 
+@contextlib.contextmanager
+def _quiet(fd: int):
+    """Send what C code writes to file descriptor ``fd`` in the block to /dev/null
+    (PyBullet's "pybullet build time" on stderr at import, "argv[0]=" on stdout at every
+    connection)."""
+    for stream in (sys.stdout, sys.stderr):
+        stream.flush()
+    saved, devnull = os.dup(fd), os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, fd)
+        yield
+    finally:
+        os.dup2(saved, fd)
+        os.close(saved)
+        os.close(devnull)
+
+
+with _quiet(2):
+    import pybullet as p
+    from pybullet_utils import bullet_client
+
+
 class BipedWorld:
     """One PyBullet client (DIRECT by default) with the biped loaded."""
 
@@ -56,7 +78,8 @@ class BipedWorld:
         self.time_step = time_step
         self.ground_tolerance = ground_tolerance
         self.window = max(1, int(round(sensor_window / time_step)))
-        self.client = bullet_client.BulletClient(connection_mode=connection_mode)
+        with _quiet(1):
+            self.client = bullet_client.BulletClient(connection_mode=connection_mode)
         with tempfile.TemporaryDirectory() as tmp:
             path = os.path.join(tmp, "biped.urdf")
             with open(path, "w") as f:

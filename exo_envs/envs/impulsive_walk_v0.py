@@ -122,8 +122,8 @@ def _check_ranges(**checks):
 
 
 def _violation(margin: float, scale: float) -> float:
-    """Graded violation of a check whose margin must be >= 0."""
-    return scale * max(0.0, -margin) if np.isfinite(margin) else 0.0
+    """Graded violation of a check whose margin must be >= 0 (round-off forgiven)."""
+    return scale * max(0.0, -margin - MARGIN_TOLERANCE) if np.isfinite(margin) else 0.0
 
 
 class ImpulsiveWalkEnv(gym.Env):

@@ -178,3 +178,19 @@ def test_expert_walks_under_reset_noise(device):
         assert np.isfinite(r) and info["event"] == "touchdown"
     assert trunc
     e.close()
+
+
+@pytest.mark.parametrize("device,L,T", [("passive", 0.45, 0.45), ("passive", 0.55, 0.55), ("none", 0.4, 0.5)])
+def test_expert_walks_off_nominal_gaits(device, L, T):
+    """Other (L, T) of the sweeps: the expert's steps cost the solver's W there too."""
+    from baselines.ballistic.solver import solve_gait
+
+    W = solve_gait(L, T, device).W
+    e = gym.make(ID, device=device, step_length=L, step_period=T, max_steps=3)
+    obs, _ = e.reset(seed=0)
+    expert = BallisticExpert(e)
+    for _ in range(3):
+        obs, r, term, trunc, info = e.step(expert.predict(obs)[0])
+        assert not term and info["W"] == pytest.approx(W, rel=1e-3)
+        assert info["step_length"] == pytest.approx(L, abs=1e-6) and info["step_duration"] == pytest.approx(T, abs=1e-6)
+    e.close()

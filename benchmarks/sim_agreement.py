@@ -1,10 +1,12 @@
-"""Agreement of the two engines: PyBullet's single support against the reference solver.
+"""Agreement of the two engines: the exact engine and PyBullet against the reference solver.
 
     python benchmarks/sim_agreement.py [--time-steps 1e-3 5e-4 2.5e-4]
 
-From the solver's x(0), xdot^a (L = 0.5 m, T = 0.45 s) PyBullet runs for T; printed: the
-largest joint error at T (deg), ground reaction error (max, % of its peak), brake torque
-error (max and RMS, % of its peak), W_ss error (%), and the wall time of the step.
+From the solver's x(0), xdot^a (L = 0.5 m, T = 0.45 s) each engine runs for T (the exact
+engine to its touchdown); printed: the largest joint error at T (deg), ground reaction
+error (max, % of its peak), brake torque error (max and RMS, % of its peak), W_ss error
+(%), and the wall time of the step. The exact engine integrates the solver's equations, so
+it is the reference PyBullet is measured against.
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ import numpy as np
 
 from baselines.ballistic.solver import solve_gait
 from exo_envs.model.coordinates import joint_variables
-from exo_envs.sim import BipedWorld
+from exo_envs.sim import BipedWorld, ExactEngine
 
 
 def main():
@@ -25,6 +27,14 @@ def main():
     args = ap.parse_args()
     for device in ("passive", "none"):
         g = solve_gait(0.5, 0.45, device)
+        engine = ExactEngine(g.model, 0.45, 0.9)
+        engine.single_support(g.motion.x[0], g.motion.initial_velocity)  # compile
+        t0 = time.perf_counter()
+        run = engine.single_support(g.motion.x[0], g.motion.initial_velocity)
+        wall = time.perf_counter() - t0
+        joint = np.rad2deg(np.abs(joint_variables(run.x)[:5] - joint_variables(g.motion.x[-1])[:5])).max()
+        print(f"{device:8s} exact engine:     joints {joint:.1e} deg, touchdown at {run.duration:.12f} s, "
+              f"W_ss {100 * (run.W_ss / g.W_ss - 1):+.4f} %, wall {wall * 1e3:6.2f} ms", flush=True)
         for dt in args.time_steps:
             world = BipedWorld(g.model, time_step=dt)
             world.set_state(g.motion.x[0], g.motion.initial_velocity, stance_leg=1)

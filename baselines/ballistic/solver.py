@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 
 from exo_envs.model.coordinates import relabel_legs
 from exo_envs.model.energy import human_joint_masks
 from exo_envs.model.gait import TRUNK_ANGLE, check_step
-from exo_envs.model.impulses import MARGIN_TOLERANCE
+from exo_envs.model.impulses import ANKLE_IMPULSES, MARGIN_TOLERANCE
 from exo_envs.model.parameters import BipedModel, build_model
 from exo_envs.model.pinocchio_model import PinocchioBiped
 
@@ -30,6 +31,7 @@ class GaitSolution:
     motion: BallisticMotion
     impulses: DoubleSupportSolution | None
     constraint_names: tuple[str, ...] = ()
+    ankle_impulses: str = "cop"
 
     @property
     def converged(self) -> bool:
@@ -67,6 +69,7 @@ class GaitSolution:
         out = {
             "device": self.model.device,
             "inertia_reading": self.model.inertia_reading,
+            "ankle_impulses": self.ankle_impulses,
             "payload_mass": self.model.payload.mass,
             "step_length": self.step_length,
             "step_period": self.step_period,
@@ -105,9 +108,11 @@ class GaitSolution:
         return out
 
 
-def double_support_problem(model: BipedModel, motion: BallisticMotion, pin_model: PinocchioBiped | None = None):
+def double_support_problem(model: BipedModel, motion: BallisticMotion, pin_model: PinocchioBiped | None = None,
+                           **options) -> DoubleSupportProblem:
     """Eqs. (21)-(29) at the end of ``motion``, towards the start of the same motion on the
-    other leg (periodic gait); A, J_r1, J_r2 from Pinocchio."""
+    other leg (periodic gait); A, J_r1, J_r2 from Pinocchio. ``options``: the problem's
+    ``knee_constraints``, ``friction_coefficient``, ``ankle_impulses``."""
     pin_model = pin_model or PinocchioBiped(model)
     xT = motion.x[-1]
     J1, J2 = pin_model.ankle_jacobians(xT)
@@ -121,7 +126,19 @@ def double_support_problem(model: BipedModel, motion: BallisticMotion, pin_model
         foot_heel=model.foot.heel,
         foot_toe=model.foot.toe,
         ankle_height=model.foot.ankle_height,
+        **options,
     )
+
+
+def with_double_support(gait: GaitSolution, assisted_joints: tuple[str, ...] = (), **options) -> GaitSolution:
+    """The same ballistic step with the optimal impulses of its double support under
+    ``options`` (see :func:`double_support_problem`); the BVP is not solved again."""
+    if not gait.converged:
+        return dataclasses.replace(gait, ankle_impulses=options.get("ankle_impulses", "cop"))
+    problem = double_support_problem(gait.model, gait.motion, **options)
+    impulses = solve_double_support(problem, human_joint_masks(gait.model.device, assisted_joints))
+    return dataclasses.replace(gait, impulses=impulses, constraint_names=problem.constraint_names(),
+                               ankle_impulses=problem.ankle_impulses)
 
 
 def solve_gait(
@@ -136,19 +153,19 @@ def solve_gait(
     trunk_angle: float = TRUNK_ANGLE,
     knee_constraints: bool | None = None,
     friction_coefficient: float | None = None,
+    ankle_impulses: str = "cop",
 ) -> GaitSolution:
     """Solve the periodic ballistic gait at (L, T): BVP, then the optimal impulses.
     ``knee_constraints`` imposes (44) (None: as the paper, for the biped alone only);
     ``friction_coefficient`` bounds every impulsive reaction to its friction cone (None: as
-    the paper, unbounded, the friction each needs is reported)."""
+    the paper, unbounded, the friction each needs is reported); ``ankle_impulses`` reads
+    the ankle impulses by (22)/(29) (``"cop"``, the paper's), with the centre of pressure
+    anywhere under the sole (``"sole"``) or free (``"free"``)."""
     model = model or build_model(device, payload_mass=payload_mass, inertia_reading=inertia_reading)
     check_step(model, step_length, step_period)
+    if ankle_impulses not in ANKLE_IMPULSES:  # before the BVP's seconds
+        raise ValueError(f"unknown ankle_impulses {ankle_impulses!r}; valid: {', '.join(ANKLE_IMPULSES)}")
     motion = BallisticBVP(model, step_length, step_period, trunk_angle=trunk_angle).solve(warm_start=warm_start)
-    impulses, names = None, ()
-    if motion.converged:
-        problem = double_support_problem(model, motion)
-        problem.knee_constraints = knee_constraints
-        problem.friction_coefficient = friction_coefficient
-        impulses = solve_double_support(problem, human_joint_masks(model.device, assisted_joints))
-        names = problem.constraint_names()
-    return GaitSolution(model, step_length, step_period, motion, impulses, names)
+    return with_double_support(GaitSolution(model, step_length, step_period, motion, None), assisted_joints,
+                               knee_constraints=knee_constraints, friction_coefficient=friction_coefficient,
+                               ankle_impulses=ankle_impulses)

@@ -108,7 +108,7 @@ def friction_required(reaction) -> float:
     it vanishes, infinite if it pulls)."""
     if np.hypot(reaction[0], reaction[1]) < NEGLIGIBLE_IMPULSE:
         return 0.0
-    return float(abs(reaction[0]) / reaction[1]) if reaction[1] > 0 else float("inf")
+    return float(abs(reaction[0]) / reaction[1]) if reaction[1] > NEGLIGIBLE_IMPULSE else float("inf")
 
 
 MARGIN_TOLERANCE = 1e-9
@@ -117,6 +117,26 @@ MARGIN_NAMES = ("I_r1y^- >= 0", "V_2y^- <= 0", "I_r2y >= 0", "V_1y >= 0", "I_r2y
 """The conditions (43), in the order of :func:`impulse_margins`."""
 KNEE_MARGIN_NAMES = ("dtheta1^- >= 0", "dtheta4^- >= 0", "dtheta1^+ >= 0", "dtheta4^+ >= 0")
 """The conditions (44) (the biped alone: no knee hyperextends through the double support)."""
+
+
+ANKLE_IMPULSES = ("cop", "sole", "free")
+"""Readings of the ankle impulses I5^-, I6^+: ``"cop"`` fixes each by the centre of pressure
+at one point, eqs. (22) (toe, hind foot) and (29) (heel, front foot), the paper's; ``"sole"``
+lets each reaction's centre of pressure lie anywhere under the sole; ``"free"``: no
+foot-moment condition (a flat foot with a free reaction moment, as in seed 001)."""
+COP_MARGIN_NAMES = ("COP of I_r1^- >= -l_f", "COP of I_r1^- <= L_f", "COP of I_r2^+ >= -l_f", "COP of I_r2^+ <= L_f")
+"""The conditions of ``"sole"``, in the order of :func:`cop_margins`."""
+
+
+def cop_margins(ankle_minus, reaction_minus, ankle_plus, reaction_plus, foot: FootGeometry) -> np.ndarray:
+    """The centre of pressure of an impulsive reaction with ankle impulse I lies at
+    (I - l_y I_x) / I_y (eq. 22/29 solved for it); inside the sole [-l_f, L_f] iff these are
+    >= 0 (I_y >= 0 by (43)). Batched over leading axes."""
+    out = []
+    for I, r in ((ankle_minus, reaction_minus), (ankle_plus, reaction_plus)):
+        moment = I - foot.ankle_height * r[..., 0]
+        out += [moment + foot.heel * r[..., 1], foot.toe * r[..., 1] - moment]
+    return np.stack(out, axis=-1)
 
 
 def impulse_margins(J1, J2, xdot_minus, xdot_plus, reaction_minus, reaction_impact, reaction_plus,

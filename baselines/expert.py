@@ -51,10 +51,9 @@ def optimal_action(env, x, xdot, xdot_a, friction_coefficient=None):
     J1, J2 = e.pin.ankle_jacobians(x)
     f = e.model.foot
     problem = DoubleSupportProblem(A, J1, J2, xdot, relabel_legs(xdot_a), e.braked, f.heel, f.toe, f.ankle_height,
-                                   friction_coefficient=friction_coefficient)
+                                   friction_coefficient=friction_coefficient, ankle_impulses=e.ankle_impulses)
     sol = solve_double_support(problem, e.human_masks)
-    impulses = np.concatenate([sol.impulses_minus[:4], sol.impulses_plus[:4]])
-    return np.clip(impulses[e.action_joints] / e.impulse_scale, -1.0, 1.0), sol
+    return e.action_from_impulses(sol.impulses_minus, sol.impulses_plus), sol
 
 
 def nominal_action(env) -> np.ndarray:

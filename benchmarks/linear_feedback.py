@@ -28,7 +28,7 @@ def main():
     env = gym.make("exo_envs/ImpulsiveWalk-v0", device=args.device, max_steps=args.steps + args.warmup)
     policy = LinearizedExpert(env, warmup=args.warmup)
     np.set_printoptions(precision=1, suppress=True, linewidth=140)
-    print("K (N m s per rad for q1..q5, per rad/s for dq1..dq5); rows: actions", env.unwrapped.action_joints)
+    print("K (N m s per rad for q1..q5, per rad/s for dq1..dq5); rows: actions", env.unwrapped.action_labels)
     print(policy.K * env.unwrapped.impulse_scale)
     obs = None
     for k in range(args.steps):

@@ -1,7 +1,8 @@
 """Command line of the reference solver.
 
     python -m baselines.ballistic solve --device passive --step-length 0.5 --step-period 0.5 [--json]
-    python -m baselines.ballistic sweep --out results/sweep
+                                        [--ankle-impulses cop|sole|free]
+    python -m baselines.ballistic sweep --out results/sweep [--ankle-impulses cop sole free]
     python -m baselines.ballistic sensitivity --out results/sensitivity
 
 Exit codes: 0 success, 1 a boundary value problem did not converge (reported, no
@@ -16,6 +17,7 @@ import sys
 import time
 from pathlib import Path
 
+from exo_envs.model.impulses import ANKLE_IMPULSES
 from exo_envs.model.parameters import DEVICES, INERTIA_READINGS
 
 from .solver import solve_gait
@@ -36,11 +38,15 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--step-period", type=float, default=0.5, help="T (s)")
     s.add_argument("--payload-mass", type=float, default=40.0, help="kg")
     s.add_argument("--inertia-reading", default="text", help=f"one of {', '.join(INERTIA_READINGS)}")
+    s.add_argument("--ankle-impulses", default="cop", choices=ANKLE_IMPULSES,
+                   help="ankle impulses of the double support: the COP rule (22)/(29), COP under the sole, free")
     s.add_argument("--json", action="store_true", help="print a JSON object")
     w = sub.add_parser("sweep", help="reproduce section 5.2 (Figs. 10-12) and write tables and figures")
     w.add_argument("--out", type=Path, required=True)
     w.add_argument("--payload-mass", type=float, default=40.0, help="kg")
     w.add_argument("--inertia-reading", default="text", help=f"one of {', '.join(INERTIA_READINGS)}")
+    w.add_argument("--ankle-impulses", nargs="+", default=list(ANKLE_IMPULSES), choices=ANKLE_IMPULSES,
+                   help="readings of the ankle impulses to report beside the paper's (ankle_impulses.md)")
     v = sub.add_parser("sensitivity", help="which reading of the text moves the headline economy")
     v.add_argument("--out", type=Path, required=True)
     return p
@@ -63,13 +69,15 @@ def _solve(args) -> int:
     if args.device not in DEVICES[:2]:
         raise ValueError(f"unknown device {args.device!r}; valid: {', '.join(DEVICES[:2])}")
     sol = solve_gait(args.step_length, args.step_period, device=args.device,
-                     payload_mass=args.payload_mass, inertia_reading=args.inertia_reading)
+                     payload_mass=args.payload_mass, inertia_reading=args.inertia_reading,
+                     ankle_impulses=args.ankle_impulses)
     s = sol.summary()
     if args.json:
         print(json.dumps(s, indent=2))
     else:
         print(f"device {s['device']}, L = {s['step_length']} m, T = {s['step_period']} s, "
-              f"inertia reading {s['inertia_reading']}, payload {s['payload_mass']} kg")
+              f"inertia reading {s['inertia_reading']}, payload {s['payload_mass']} kg, "
+              f"ankle impulses {s['ankle_impulses']}")
         if not s["converged"]:
             print(f"BVP did not converge: residual {s['bvp_residual']:.3e} rad")
         else:
@@ -105,6 +113,17 @@ def _sweep(args) -> int:
         print(f"  [{'holds' if ok else 'FAILS'}] {name}: {where}")
     print(f"energy economy 1 - W_passive / W_none at L = 0.5 m, T = 0.5 s: {100 * economy(points):.1f} % "
           f"(paper: about 28 %; inertia reading '{args.inertia_reading}')")
+    readings = list(dict.fromkeys(["cop", *args.ankle_impulses]))
+    if len(readings) > 1:
+        from . import ankle
+
+        by_reading = ankle.reread(points, readings, progress)
+        written = ankle.write(by_reading, args.out)
+        print(f"wrote {', '.join(map(str, written))}")
+        for r in ankle.headline_rows(by_reading):
+            if r["device"] == "passive":
+                print(f"  ankle impulses {r['ankle_impulses']:4s}: economy {r['economy_pct']:5.1f} % at L = 0.5 m, "
+                      f"T = 0.5 s")
     failed = [p for p in points if not p.solution.converged]
     for p in failed:
         print(f"  BVP did not converge at {p.solution.model.device} L={p.solution.step_length} T={p.solution.step_period}")

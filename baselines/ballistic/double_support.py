@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.optimize import minimize
+from scipy.stats import qmc
 
 from exo_envs.model.coordinates import D
 from exo_envs.model.energy import device_joint_masks, impulse_work, split_work
@@ -153,6 +154,12 @@ class DoubleSupportProblem:
 FRICTION_CONSTRAINT_NAMES = tuple(f"|{r}x| <= mu {r}y ({side})" for r in ("I_r1^-", "I_r2", "I_r2^+") for side in ("+", "-"))
 
 
+SLSQP_STARTS_PER_DIMENSION = 8
+"""With more than 3 free parameters (ankle impulses "sole", "free") SLSQP runs from this many
+scan points per dimension before the polish: the criterion has several local minima there
+(at L = 0.5 m, T = 0.46 s alone, "sole": 289 J and 341 J)."""
+
+
 @dataclass
 class DoubleSupportSolution:
     """The optimal impulses and everything they imply."""
@@ -186,15 +193,22 @@ class DoubleSupportSolution:
 def solve_double_support(
     problem: DoubleSupportProblem,
     human_masks: tuple[np.ndarray, np.ndarray],
-    scan_points: int = 4000,
+    scan_points: int = 4096,
     seed: int = 0,
+    starts: list[np.ndarray] = (),
+    n_local_starts: int = 3,
 ) -> DoubleSupportSolution:
     """Minimise the human's W_ds over the affine solution set of (21)-(29) under (43)/(44).
 
     The criterion is piecewise smooth (absolute values, two branches of eq. 55), so the
-    optimiser does not trust one local method: a quasi-random scan of the null-space box
-    picks starts, Nelder-Mead on an exact-penalty function moves across kinks, and SLSQP
-    (SQP) polishes each result on the constraints; the best point wins.
+    optimiser does not trust one local method: a quasi-random (Halton) scan of the
+    null-space box picks ``n_local_starts`` starts, Nelder-Mead on an exact-penalty function
+    moves across kinks, and SLSQP (SQP) polishes each result on the constraints; the best
+    point wins. With more than 3 free parameters SLSQP first runs from
+    ``SLSQP_STARTS_PER_DIMENSION`` scan points per dimension, its two best results joining
+    the starts. ``starts``: more
+    starting points u (e.g. the optimum of a more constrained reading, which is feasible
+    here), projected onto the solution set.
     """
     u0, N, residual = problem.affine_solutions()
     k = N.shape[1]
@@ -210,27 +224,43 @@ def solve_double_support(
     def merit(p):
         return cost(p) + penalty * violation(p)
 
-    # scan: Halton-like points in a box scaled to the particular solution
+    # scan: Halton points in a box scaled to the particular solution
     radius = 2.0 * max(1.0, float(np.abs(u0).max()))
-    rng = np.random.default_rng(seed)
-    P = rng.uniform(-radius, radius, size=(scan_points, k))
+    P = radius * (2 * qmc.Halton(d=k, seed=seed).random(scan_points) - 1)
     P = np.vstack([np.zeros((1, k)), P])
-    values = merit(P)
-    starts = P[np.argsort(values)[:3]]
-    best_p, best_val = starts[0], merit(starts[0])
+    ranked = P[np.argsort(merit(P))]
+    extra = [N.T @ (np.asarray(u) - u0) for u in starts]
+    if k > 3:  # the relaxed ankle readings: many local minima, so SLSQP from many scan points first
+        found = []
+        for p in ranked[:SLSQP_STARTS_PER_DIMENSION * k]:
+            q = _slsqp(problem, cost, u0, N, p)
+            if violation(q) <= 1e-9:
+                found.append((cost(q), q))
+        extra += [q for _, q in sorted(found, key=lambda f: f[0])[:2]]
+    best_p, best_val = _polish(problem, cost, merit, violation, u0, N, np.vstack([ranked[:n_local_starts]] + extra),
+                               np.zeros(k), merit(np.zeros(k)))
+    return _solution(problem, u0 + N @ best_p, human_masks, residual, k)
+
+
+def _slsqp(problem, cost, u0, N, p):
+    """SQP from p on the constraints of ``problem`` (in null-space coordinates)."""
+    return minimize(cost, p, method="SLSQP", constraints=[{"type": "ineq", "fun": lambda q: problem.constraints(u0 + N @ q)}],
+                    options={"ftol": 1e-12, "maxiter": 200}).x
+
+
+def _polish(problem, cost, merit, violation, u0, N, starts, best_p, best_val):
+    """Nelder-Mead on the exact-penalty merit, then SLSQP on the constraints, from each
+    start; the best feasible point (or the least infeasible) wins."""
     for p_start in starts:
         res = minimize(merit, p_start, method="Nelder-Mead",
                        options={"xatol": 1e-10, "fatol": 1e-12, "maxiter": 2000, "adaptive": True})
         p = res.x
-        sq = minimize(cost, p, method="SLSQP",
-                      constraints=[{"type": "ineq", "fun": lambda q: problem.constraints(u0 + N @ q)}],
-                      options={"ftol": 1e-12, "maxiter": 200})
-        for cand in (p, sq.x):
+        for cand in (p, _slsqp(problem, cost, u0, N, p)):
             if violation(cand) <= 1e-9 and cost(cand) < best_val - 1e-12:
                 best_p, best_val = cand, cost(cand)
             elif violation(best_p) > 1e-9 and merit(cand) < merit(best_p):
                 best_p, best_val = cand, merit(cand)
-    return _solution(problem, u0 + N @ best_p, human_masks, residual, k)
+    return best_p, best_val
 
 
 def _solution(problem, u, masks, residual, k) -> DoubleSupportSolution:

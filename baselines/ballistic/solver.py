@@ -130,13 +130,16 @@ def double_support_problem(model: BipedModel, motion: BallisticMotion, pin_model
     )
 
 
-def with_double_support(gait: GaitSolution, assisted_joints: tuple[str, ...] = (), **options) -> GaitSolution:
+def with_double_support(gait: GaitSolution, assisted_joints: tuple[str, ...] = (), starts=(), **options) -> GaitSolution:
     """The same ballistic step with the optimal impulses of its double support under
-    ``options`` (see :func:`double_support_problem`); the BVP is not solved again."""
+    ``options`` (see :func:`double_support_problem`); the BVP is not solved again. The
+    step's current optimum and ``starts`` (unknown vectors u) seed the optimiser: a
+    relaxed reading's optimum is then never above the stricter one's."""
     if not gait.converged:
         return dataclasses.replace(gait, ankle_impulses=options.get("ankle_impulses", "cop"))
     problem = double_support_problem(gait.model, gait.motion, **options)
-    impulses = solve_double_support(problem, human_joint_masks(gait.model.device, assisted_joints))
+    starts = list(starts) + ([gait.impulses.u] if gait.impulses is not None else [])
+    impulses = solve_double_support(problem, human_joint_masks(gait.model.device, assisted_joints), starts=starts)
     return dataclasses.replace(gait, impulses=impulses, constraint_names=problem.constraint_names(),
                                ankle_impulses=problem.ankle_impulses)
 

@@ -16,8 +16,12 @@ Action space
     ``impulse_scale`` N m s. Biped alone (n = 8): ``[I1-, I2-, I3-, I4-, I1+, I2+, I3+, I4+]``
     (knee 1, hip 1, hip 2, knee 2; leg 1 is the hind leg that takes off). With the
     exoskeleton (n = 6): ``[I2-, I3-, I4-, I1+, I2+, I3+]``: the brakes (I1- before, I4+ after
-    the impact) follow the lock constraints. The ankle impulses follow the COP rule (eqs. 22,
-    29) and are not actions. For ``device="actuated"`` the impulses at ``assisted_joints`` are
+    the impact) follow the lock constraints. With ``ankle_impulses="cop"`` (the paper's) the
+    ankle impulses follow the COP rule (eqs. 22, 29) and are not actions; with ``"sole"`` or
+    ``"free"`` they are two more actions, ``[..., I5-, I6+]`` (the hind ankle before, the front
+    ankle after the impact), and under ``"sole"`` their centres of pressure must lie under
+    the soles (checks). ``env.action_labels`` names them; ``env.impulses_from_action`` and
+    ``env.action_from_impulses`` convert. For ``device="actuated"`` the impulses at ``assisted_joints`` are
     the device's, the rest the human's.
 
 Observation space
@@ -75,7 +79,8 @@ Arguments
     last 25 ms), ``step_length_tolerance`` (0.01 m) and
     ``step_period_tolerance`` (0.02 s) (dead bands of the step penalties),
     ``max_step_time_factor`` (2), ``fall_penalty`` (1000 J per unwalked step),
-    ``inertia_reading`` ("text").
+    ``inertia_reading`` ("text"), ``ankle_impulses`` ("cop", "sole" or "free": the reading of
+    the ankle impulses of the double support, see the action space).
 
 Version history
     v0: initial version.
@@ -94,7 +99,8 @@ from exo_envs.gait import periodic_gait
 from exo_envs.model.coordinates import D, relabel_legs
 from exo_envs.model.energy import JOINT_GROUPS, device_joint_masks, human_joint_masks, impulse_work, split_work
 from exo_envs.model.gait import check_step
-from exo_envs.model.impulses import (KNEE_MARGIN_NAMES, MARGIN_NAMES, MARGIN_TOLERANCE, DoubleSupport, double_support,
+from exo_envs.model.impulses import (ANKLE_IMPULSES, COP_MARGIN_NAMES, KNEE_MARGIN_NAMES, MARGIN_NAMES,
+                                    MARGIN_TOLERANCE, cop_margins, DoubleSupport, double_support,
                                     friction_required, impulse_margins)
 from exo_envs.model.parameters import DEVICES, build_model
 from exo_envs.model.pinocchio_model import PinocchioBiped
@@ -153,6 +159,7 @@ class ImpulsiveWalkEnv(gym.Env):
         max_step_time_factor: float = 2.0,
         fall_penalty: float = 1000.0,
         inertia_reading: str = "text",
+        ankle_impulses: str = "cop",
         **unknown,
     ):
         if unknown:
@@ -160,6 +167,8 @@ class ImpulsiveWalkEnv(gym.Env):
             raise TypeError(f"unknown kwarg(s) {sorted(unknown)} for ImpulsiveWalk-v0; valid: {', '.join(valid)}")
         if device not in DEVICES:
             raise ValueError(f"unknown device {device!r}; valid: {', '.join(DEVICES)}")
+        if ankle_impulses not in ANKLE_IMPULSES:
+            raise ValueError(f"unknown ankle_impulses {ankle_impulses!r}; valid: {', '.join(ANKLE_IMPULSES)}")
         if engine not in ENGINES:
             raise ValueError(f"unknown engine {engine!r}; valid: {', '.join(ENGINES)}")
         assisted = tuple(assisted_joints)
@@ -209,8 +218,10 @@ class ImpulsiveWalkEnv(gym.Env):
         self.human_masks = human_joint_masks(device if device != "actuated" else "passive", assisted)
         self.device_masks = device_joint_masks(self.braked, self.human_masks)
         # actions: indices into (I^-_1..4, I^+_1..4) that are not brakes
+        self.ankle_impulses = ankle_impulses
         self.action_joints = [i for i in range(8) if not (self.braked and i in (0, 7))]
-        self.action_space = gym.spaces.Box(-1.0, 1.0, (len(self.action_joints),), np.float32)
+        n_actions = len(self.action_joints) + (2 if ankle_impulses != "cop" else 0)
+        self.action_space = gym.spaces.Box(-1.0, 1.0, (n_actions,), np.float32)
         self.observation_space = gym.spaces.Box(OBS_LOW, OBS_HIGH, dtype=np.float32)
         nominal = periodic_gait(self.model, self.step_length, self.step_period)
         self.nominal_x, self.nominal_xdot_b = nominal.x[-1].copy(), nominal.final_velocity.copy()
@@ -254,9 +265,7 @@ class ImpulsiveWalkEnv(gym.Env):
             raise ValueError(f"action contains NaN or inf: {a}")
         clipped = bool(np.any(np.abs(a) > 1.0))
         a = np.clip(a, -1.0, 1.0)
-        impulses = np.zeros(8)
-        impulses[self.action_joints] = a * self.impulse_scale
-        ds = self.double_support(impulses[:4], impulses[4:])
+        ds = self.double_support(*self.impulses_from_action(a))
         # the front leg becomes the stance leg: relabel, move the stance foot
         self.stance_leg = 3 - self.stance_leg
         return ds, relabel_legs(self.x), relabel_legs(ds.xdot_a), clipped
@@ -339,14 +348,39 @@ class ImpulsiveWalkEnv(gym.Env):
             self.world.close()
             self.world = None
 
+    # --- the action layout ------------------------------------------------------------------
+    def impulses_from_action(self, action):
+        """(I^-_1..4, I^+_1..4, ankle impulses (I5^-, I6^+) or None) in N m s of an action in
+        [-1, 1]^n (brakes and, under ``ankle_impulses="cop"``, the ankles are not actions)."""
+        a = np.asarray(action, dtype=np.float64) * self.impulse_scale
+        impulses = np.zeros(8)
+        impulses[self.action_joints] = a[:len(self.action_joints)]
+        ankle = tuple(a[len(self.action_joints):]) if self.ankle_impulses != "cop" else None
+        return impulses[:4], impulses[4:], ankle
+
+    def action_from_impulses(self, impulses_minus, impulses_plus) -> np.ndarray:
+        """The action (float64, clipped to [-1, 1]) of the impulses I^- and I^+ (6 each, N m s)."""
+        both = np.concatenate([np.asarray(impulses_minus)[:4], np.asarray(impulses_plus)[:4]])
+        a = both[self.action_joints]
+        if self.ankle_impulses != "cop":
+            a = np.concatenate([a, [impulses_minus[4], impulses_plus[5]]])
+        return np.clip(a / self.impulse_scale, -1.0, 1.0)
+
+    @property
+    def action_labels(self) -> list[str]:
+        """A name for each action entry, e.g. ``"I2- (hip 1)"``."""
+        names = ["knee 1", "hip 1", "hip 2", "knee 2"]
+        labels = [f"I{i % 4 + 1}{'-' if i < 4 else '+'} ({names[i % 4]})" for i in self.action_joints]
+        return labels + (["I5- (ankle 1)", "I6+ (ankle 2)"] if self.ankle_impulses != "cop" else [])
+
     # --- physics of the double support and admissibility ------------------------------------
-    def double_support(self, I_minus_1to4, I_plus_1to4) -> DoubleSupport:
+    def double_support(self, I_minus_1to4, I_plus_1to4, ankle_impulses=None) -> DoubleSupport:
         """Sub-phases 1-3 (eqs. 21-29) at the current pre-impact state with the given joint
-        impulses."""
+        impulses (and ankle impulses I5^-, I6^+ unless the COP rule gives them)."""
         x = self.x
         J1, J2 = self.pin.ankle_jacobians(x)
         return double_support(self.pin.mass_matrix(x), J1, J2, self.xdot, I_minus_1to4, I_plus_1to4, self.braked,
-                              self.model.foot)
+                              self.model.foot, ankle_impulses)
 
     def energy(self, ds: DoubleSupport) -> tuple[float, float]:
         """W_ds of the human (eq. 33 alone, 41 with the exoskeleton) and of the actuated
@@ -362,6 +396,10 @@ class ImpulsiveWalkEnv(gym.Env):
                                   ds.reaction_impact, ds.reaction_plus, knee_constraints=not self.braked)
         names = MARGIN_NAMES + (KNEE_MARGIN_NAMES if not self.braked else ())
         out = {name: (float(v), 1.0) for name, v in zip(names, margins)}  # N s, m/s, rad/s
+        if self.ankle_impulses == "sole":  # the centres of pressure under the soles
+            cop = cop_margins(ds.impulses_minus[4], ds.reaction_minus, ds.impulses_plus[5], ds.reaction_plus,
+                              self.model.foot)
+            out.update({name: (float(v), 1.0) for name, v in zip(COP_MARGIN_NAMES, cop)})  # N m s
         out["r1y > 0 (single support)"] = (float(ss.min_vertical_reaction), 1e-3)  # kN
         out["swing sole over the ground"] = (self.clearance_tolerance - ss.scuff_depth, 1e3)  # mm
         return out

@@ -5,9 +5,13 @@ parallel batch of the exact engine (:meth:`exo_envs.sim.ExactEngine.single_suppo
 **kwargs)`` takes every kwarg of :class:`exo_envs.envs.impulsive_walk_v0.ImpulsiveWalkEnv`
 (``engine`` must be ``"exact"``). Each sub-env is an ``ImpulsiveWalkEnv``: the double
 support, the checks and the reward are its own code, only the integration is batched, so
-the vector env equals N single envs (``tests/envs``). Autoreset: next step (Gymnasium's
-default): the step after a sub-env's episode ends resets it and ignores its action.
-``reset(seed=s)`` seeds sub-env i with s + i.
+the vector env equals N single envs (``tests/envs``). Autoreset (kwarg ``autoreset_mode``):
+``AutoresetMode.NEXT_STEP`` (Gymnasium's default: the step after a sub-env's episode ends
+resets it and ignores its action) or ``SAME_STEP`` (it is reset in the step that ends its
+episode; ``info["final_obs"]``, ``info["final_info"]``, as ``SyncVectorEnv`` does; what
+:class:`train.vec_env.SB3VecEnv` needs). ``reset(seed=s)`` seeds sub-env i with s + i.
+``last_infos`` holds the sub-envs' own info dicts of the last step (the ending step's for
+an episode that ended), without Gymnasium's batching.
 """
 
 from __future__ import annotations
@@ -23,7 +27,11 @@ class ImpulsiveWalkVectorEnv(VectorEnv):
 
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
 
-    def __init__(self, num_envs: int = 1, **kwargs):
+    def __init__(self, num_envs: int = 1, autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP, **kwargs):
+        mode = AutoresetMode(autoreset_mode)
+        if mode not in (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP):
+            raise ValueError(f"autoreset_mode must be NEXT_STEP or SAME_STEP, got {mode}")
+        self.metadata = {**self.metadata, "autoreset_mode": mode}
         if not (isinstance(num_envs, (int, np.integer)) and num_envs >= 1):
             raise ValueError(f"num_envs must be a whole number >= 1, got {num_envs!r}")
         if kwargs.get("engine", "exact") != "exact":
@@ -40,13 +48,14 @@ class ImpulsiveWalkVectorEnv(VectorEnv):
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self._autoreset = np.zeros(self.num_envs, bool)
+        self.last_infos: list[dict] = [{} for _ in range(self.num_envs)]
 
     def reset(self, *, seed=None, options=None):
         seeds = [None] * self.num_envs if seed is None else (
             [seed + i for i in range(self.num_envs)] if isinstance(seed, int) else list(seed))
         if len(seeds) != self.num_envs:
             raise ValueError(f"expected {self.num_envs} seeds, got {len(seeds)}")
-        super().reset(seed=seed)
+        super().reset(seed=seeds[0])  # the vector env's own generator (unused by the physics)
         obs, infos = [], {}
         for i, (env, s) in enumerate(zip(self.envs, seeds)):
             o, info = env.reset(seed=s, options=options)
@@ -75,10 +84,17 @@ class ImpulsiveWalkVectorEnv(VectorEnv):
             idx = list(started)
             runs = self.engine.single_support_batch(np.stack([started[i][1] for i in idx]),
                                                     np.stack([started[i][2] for i in idx]))
+            same_step = self.metadata["autoreset_mode"] == AutoresetMode.SAME_STEP
             for i, run in zip(idx, runs):
                 ds, _, _, clipped = started[i]
                 obs[i], rewards[i], terminated[i], truncated[i], info = self.envs[i].end_step(ds, run, clipped)
+                self.last_infos[i] = info
+                if same_step and (terminated[i] or truncated[i]):
+                    infos = self._add_info(infos, {"final_obs": obs[i].copy(), "final_info": info}, i)
+                    obs[i], info = self.envs[i].reset()
                 infos = self._add_info(infos, info, i)
+            if same_step:
+                return obs, rewards, terminated, truncated, infos
         self._autoreset = terminated | truncated
         return obs, rewards, terminated, truncated, infos
 

@@ -33,28 +33,35 @@ def cop_reaction_columns(J, ankle_column, cop_x, foot: FootGeometry):
     return J.T + np.outer(D[:, ankle_column], [foot.ankle_height, cop_x])
 
 
-def _actuated_sub_phase(A, J, xdot, joint_impulses, braked, brake_joint, ankle_column, cop_x, foot):
+def _actuated_sub_phase(A, J, xdot, joint_impulses, braked, brake_joint, ankle_column, cop_x, foot,
+                        ankle_impulse=None):
     """A sub-phase with joint impulses I_1..4, the brake at ``brake_joint`` if ``braked``
-    and the stance foot's reaction with its ankle impulse by the COP rule at ``cop_x``."""
+    and the stance foot's reaction with its ankle impulse by the COP rule at ``cop_x``, or
+    the given ``ankle_impulse`` (ankle readings "sole", "free")."""
     I = np.asarray(joint_impulses, float).copy()
-    cols, rows = [cop_reaction_columns(J, ankle_column, cop_x, foot)], [J]
+    g = np.zeros(A.shape[0])
+    if ankle_impulse is None:
+        cols = [cop_reaction_columns(J, ankle_column, cop_x, foot)]
+    else:
+        cols, g = [J.T], D[:, ankle_column] * float(ankle_impulse)
+    rows = [J]
     if braked:
         I[brake_joint] = 0.0
         cols.append(D[:, [brake_joint]])
         rows.append(D[:, [brake_joint]].T)
-    x_after, lam = impulsive_jump(A, xdot, D[:, :4] @ I, np.hstack(cols), np.vstack(rows))
+    x_after, lam = impulsive_jump(A, xdot, D[:, :4] @ I + g, np.hstack(cols), np.vstack(rows))
     r = lam[:2]
     if braked:
         I[brake_joint] = lam[2]
     ankle = np.zeros(2)
-    ankle[ankle_column - 4] = cop_x * r[1] + foot.ankle_height * r[0]
+    ankle[ankle_column - 4] = cop_x * r[1] + foot.ankle_height * r[0] if ankle_impulse is None else ankle_impulse
     return x_after, np.concatenate([I, ankle]), r
 
 
-def sub_phase_1(A, J1, xdot_b, joint_impulses, braked: bool, foot: FootGeometry):
+def sub_phase_1(A, J1, xdot_b, joint_impulses, braked: bool, foot: FootGeometry, ankle_impulse=None):
     """Eqs. (21)-(24): impulses I^-_1..4 (I^-_1 is the brake's if ``braked``), stance ankle by
-    (22). Returns xdot^-, I^- (6), I_r1^- (2)."""
-    return _actuated_sub_phase(A, J1, xdot_b, joint_impulses, braked, 0, 4, foot.toe, foot)
+    (22) or ``ankle_impulse`` I5^-. Returns xdot^-, I^- (6), I_r1^- (2)."""
+    return _actuated_sub_phase(A, J1, xdot_b, joint_impulses, braked, 0, 4, foot.toe, foot, ankle_impulse)
 
 
 def passive_impact(A, J2, xdot_minus, braked: bool):
@@ -68,10 +75,10 @@ def passive_impact(A, J2, xdot_minus, braked: bool):
     return xp, lam[:2], (lam[2] if braked else 0.0)
 
 
-def sub_phase_3(A, J2, xdot_plus, joint_impulses, braked: bool, foot: FootGeometry):
+def sub_phase_3(A, J2, xdot_plus, joint_impulses, braked: bool, foot: FootGeometry, ankle_impulse=None):
     """Eqs. (28)-(29): impulses I^+_1..4 (I^+_4 is the brake's if ``braked``), front ankle by
-    (29). Returns xdot^a, I^+ (6), I_r2^+ (2)."""
-    return _actuated_sub_phase(A, J2, xdot_plus, joint_impulses, braked, 3, 5, -foot.heel, foot)
+    (29) or ``ankle_impulse`` I6^+. Returns xdot^a, I^+ (6), I_r2^+ (2)."""
+    return _actuated_sub_phase(A, J2, xdot_plus, joint_impulses, braked, 3, 5, -foot.heel, foot, ankle_impulse)
 
 
 @dataclass(frozen=True)
@@ -91,12 +98,15 @@ class DoubleSupport:
     J2: np.ndarray
 
 
-def double_support(A, J1, J2, xdot_b, I_minus_1to4, I_plus_1to4, braked: bool, foot: FootGeometry) -> DoubleSupport:
+def double_support(A, J1, J2, xdot_b, I_minus_1to4, I_plus_1to4, braked: bool, foot: FootGeometry,
+                   ankle_impulses=None) -> DoubleSupport:
     """Sub-phase 1 (eqs. 21-24), the impact (25-27) and sub-phase 3 (28-29) in turn, from
-    the pre-impact velocity ``xdot_b`` with the joint impulses I_1..4 of each sub-phase."""
-    xm, Im, Ir1 = sub_phase_1(A, J1, xdot_b, I_minus_1to4, braked, foot)
+    the pre-impact velocity ``xdot_b`` with the joint impulses I_1..4 of each sub-phase;
+    the ankle impulses by the COP rule (22)/(29), or given as ``ankle_impulses`` (I5^-, I6^+)."""
+    I5, I6 = (None, None) if ankle_impulses is None else ankle_impulses
+    xm, Im, Ir1 = sub_phase_1(A, J1, xdot_b, I_minus_1to4, braked, foot, I5)
     xp, Ir2, I4 = passive_impact(A, J2, xm, braked)
-    xa, Ip, Ir2p = sub_phase_3(A, J2, xp, I_plus_1to4, braked, foot)
+    xa, Ip, Ir2p = sub_phase_3(A, J2, xp, I_plus_1to4, braked, foot, I6)
     return DoubleSupport(xm, xp, xa, Im, Ip, float(I4), Ir1, Ir2, Ir2p, J1, J2)
 
 

@@ -104,3 +104,59 @@ def test_friction_cones_as_constraints():
     exo = solve_gait(0.5, 0.5, "passive", friction_coefficient=0.8)
     assert not exo.admissible and not all(c["ok"] for c in exo.double_support_checks().values())
 
+
+
+@pytest.fixture(scope="module")
+def readings():
+    """The nominal gaits' double supports under the three ankle readings, each seeded by
+    the stricter one (as the sweep does)."""
+    from baselines.ballistic.solver import with_double_support
+
+    out = {}
+    for device in ("none", "passive"):
+        cop = nominal_gait(device)
+        sole = with_double_support(cop, ankle_impulses="sole")
+        free = with_double_support(sole, ankle_impulses="free")
+        out[device] = {"cop": cop, "sole": sole, "free": free}
+    return out
+
+
+@pytest.mark.parametrize("device", ["none", "passive"])
+def test_relaxed_ankle_readings_contain_the_stricter(readings, device):
+    """"sole" contains "cop"'s solution set and "free" contains "sole"'s: the optima never rise,
+    and each is feasible to 1e-9 with its centres of pressure under the soles."""
+    from exo_envs.model.impulses import cop_margins
+
+    r = readings[device]
+    assert r["sole"].W_ds <= r["cop"].W_ds + 1e-9 and r["free"].W_ds <= r["sole"].W_ds + 1e-9
+    assert r["sole"].W_ds < 0.9 * r["cop"].W_ds  # and the relaxation matters (README: 45-48 % less)
+    for name in ("cop", "sole"):
+        ds, foot = r[name].impulses, r[name].model.foot
+        assert np.all(ds.constraint_values >= -1e-9) and ds.equation_residual < 1e-9
+        margins = cop_margins(ds.impulses_minus[4], ds.reaction_minus, ds.impulses_plus[5], ds.reaction_plus, foot)
+        assert np.all(margins >= -1e-9)
+    cop = r["cop"].impulses  # (22), (29) put the COPs at the toe and at the heel
+    m = cop_margins(cop.impulses_minus[4], cop.reaction_minus, cop.impulses_plus[5], cop.reaction_plus,
+                    r["cop"].model.foot)
+    assert abs(m[1]) < 1e-9 and abs(m[2]) < 1e-9
+
+
+@pytest.mark.parametrize("device", ["none", "passive"])
+def test_sole_optimum_beats_a_dense_scan(readings, device):
+    """No feasible point of a dense scan around the "sole" optimum is cheaper."""
+    from baselines.ballistic.solver import double_support_problem as dsp
+
+    g = readings[device]["sole"]
+    problem = dsp(g.model, g.motion, ankle_impulses="sole")
+    u0, N, _ = problem.affine_solutions()
+    masks = human_joint_masks(g.model.device)
+    p_opt = N.T @ (g.impulses.u - u0)
+    rng = np.random.default_rng(11)
+    for radius in (0.5, 5.0, 50.0):
+        P = p_opt + rng.uniform(-radius, radius, size=(60000, N.shape[1]))
+        U = u0 + P @ N.T
+        w1, w3 = problem.joint_works(U)
+        cost = (w1 * masks[0]).sum(-1) + (w3 * masks[1]).sum(-1)
+        feasible = np.all(problem.constraints(U) >= 0, axis=-1)
+        assert feasible.any()
+        assert cost[feasible].min() >= g.W_ds - 1e-6 * g.W_ds

@@ -99,9 +99,7 @@ def test_expert_first_step_reproduces_the_solver(device):
     obs, _ = e.reset(seed=0)
     expert = BallisticExpert(e)
     action, _ = expert.predict(obs, deterministic=True)
-    impulses = np.zeros(8)
-    impulses[e.unwrapped.action_joints] = action * e.unwrapped.impulse_scale
-    ds = e.unwrapped.double_support(impulses[:4], impulses[4:])
+    ds = e.unwrapped.double_support(*e.unwrapped.impulses_from_action(action))
     assert e.unwrapped.energy(ds)[0] == pytest.approx(gait.W_ds, rel=1e-6)
     np.testing.assert_allclose(relabel_legs(ds.xdot_a), gait.motion.initial_velocity, atol=1e-5)
     obs, r, term, trunc, info = e.step(action)
@@ -194,3 +192,31 @@ def test_expert_walks_off_nominal_gaits(device, L, T):
         assert not term and info["W"] == pytest.approx(W, rel=1e-3)
         assert info["step_length"] == pytest.approx(L, abs=1e-6) and info["step_duration"] == pytest.approx(T, abs=1e-6)
     e.close()
+
+
+@pytest.mark.parametrize("device", ["none", "passive"])
+def test_expert_under_relaxed_ankle_readings(device):
+    """With ``ankle_impulses="sole"`` the ankle impulses are actions; the expert's steps cost
+    the solver's "sole" optimum, their centres of pressure under the soles."""
+    from baselines.ballistic.solver import with_double_support
+
+    sole = with_double_support(nominal_gait(device), ankle_impulses="sole")
+    e = gym.make(ID, device=device, ankle_impulses="sole", max_steps=2)
+    assert e.action_space.shape == ((10,) if device == "none" else (8,)) and e.unwrapped.action_labels[-1] == "I6+ (ankle 2)"
+    obs, _ = e.reset(seed=0)
+    expert = BallisticExpert(e)
+    for _ in range(2):
+        obs, r, term, trunc, info = e.step(expert.predict(obs)[0])
+        assert not term and info["admissible"]
+        assert info["W"] == pytest.approx(sole.W, rel=1e-3)
+        assert "COP of I_r1^- <= L_f" in info["checks"]
+    e.close()
+
+
+def test_action_layout_round_trip():
+    e = gym.make(ID, device="none", ankle_impulses="free").unwrapped
+    a = np.linspace(-0.9, 0.9, e.action_space.shape[0])
+    Im, Ip, ankle = e.impulses_from_action(a)
+    full_m, full_p = np.r_[Im, ankle[0], 0.0], np.r_[Ip, 0.0, ankle[1]]
+    np.testing.assert_allclose(e.action_from_impulses(full_m, full_p), a)
+    assert len(e.action_labels) == 10

@@ -1,0 +1,82 @@
+"""SB3 on the native vector env: :class:`SB3VecEnv` adapts a Gymnasium ``VectorEnv`` with
+``AutoresetMode.SAME_STEP`` (``exo_envs/ImpulsiveWalk-v0``'s vector entry point) to
+Stable-Baselines3's ``VecEnv``, which does not consume Gymnasium's vector API.
+
+SB3's conventions: ``reset()`` returns observations only; ``step_wait`` returns the reset
+observation of a sub-env whose episode ended, with the last one in
+``info["terminal_observation"]`` and ``info["TimeLimit.truncated"]``; infos are a list of
+dicts (the sub-envs' own, from ``last_infos``). ``VecNormalize`` and ``VecMonitor`` stack
+on top as on any ``VecEnv``.
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.vector import AutoresetMode
+from stable_baselines3.common.vec_env import VecEnv
+
+import exo_envs  # noqa: F401  (registers the ids)
+
+
+def make_vector(env_id: str, num_envs: int, env_kwargs: dict) -> "SB3VecEnv":
+    """``num_envs`` envs of ``env_id`` in one native vector env, as an SB3 ``VecEnv``."""
+    vec = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point",
+                       autoreset_mode=AutoresetMode.SAME_STEP, **env_kwargs)
+    return SB3VecEnv(vec)
+
+
+class SB3VecEnv(VecEnv):
+    """See the module docstring."""
+
+    def __init__(self, vec):
+        if vec.metadata.get("autoreset_mode") != AutoresetMode.SAME_STEP:
+            raise ValueError("SB3VecEnv needs a vector env with autoreset_mode=SAME_STEP")
+        self.vec = vec.unwrapped
+        super().__init__(self.vec.num_envs, self.vec.single_observation_space, self.vec.single_action_space)
+        self._seeds: list[int | None] = [None] * self.num_envs
+        self._actions = None
+
+    def reset(self):
+        seeds = None if self._seeds[0] is None else [int(s) for s in self._seeds]
+        obs, _ = self.vec.reset(seed=seeds)
+        self._seeds = [None] * self.num_envs
+        return obs
+
+    def step_async(self, actions):
+        self._actions = np.asarray(actions)
+
+    def step_wait(self):
+        obs, rewards, terminated, truncated, infos = self.vec.step(self._actions)
+        dones = terminated | truncated
+        out = []
+        for i in range(self.num_envs):
+            info = dict(self.vec.last_infos[i])
+            if dones[i]:
+                info["terminal_observation"] = infos["final_obs"][i]
+                info["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])
+            out.append(info)
+        return obs, rewards.astype(np.float32), dones, out
+
+    def seed(self, seed: int | None = None):
+        self._seeds = [None if seed is None else seed + i for i in range(self.num_envs)]
+        return self._seeds
+
+    def close(self):
+        self.vec.close()
+
+    def _targets(self, indices):
+        return [self.vec.envs[i] for i in self._get_indices(indices)]
+
+    def get_attr(self, attr_name, indices=None):
+        return [getattr(e, attr_name) for e in self._targets(indices)]
+
+    def set_attr(self, attr_name, value, indices=None):
+        for e in self._targets(indices):
+            setattr(e, attr_name, value)
+
+    def env_method(self, method_name, *method_args, indices=None, **method_kwargs):
+        return [getattr(e, method_name)(*method_args, **method_kwargs) for e in self._targets(indices)]
+
+    def env_is_wrapped(self, wrapper_class, indices=None):
+        return [False for _ in self._targets(indices)]

@@ -10,10 +10,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from exo_envs.model.coordinates import relabel_legs
-
 from exo_envs.gait.bvp import BallisticBVP
-from .ballistic.double_support import DoubleSupportProblem, solve_double_support
+from exo_envs.model.coordinates import relabel_legs
+from exo_envs.model.double_support import DoubleSupportProblem
+
+from .ballistic.double_support import solve_double_support
 
 
 class BallisticExpert:

@@ -23,12 +23,13 @@ import yaml
 from .common import ENV_ID, make_env, parse_kv
 
 
-def load_config(path: Path, env_id: str, overrides: dict) -> dict:
+def load_config(path: Path, key: str, overrides: dict) -> dict:
+    """The hyper-parameters of entry ``key`` (an env id, or a preset naming its ``env_id``)."""
     with open(path) as f:
         table = yaml.safe_load(f)
-    if env_id not in table:
-        raise ValueError(f"{path} has no entry for {env_id!r}; it has: {', '.join(table)}")
-    config = dict(table[env_id])
+    if key not in table:
+        raise ValueError(f"{path} has no entry for {key!r}; it has: {', '.join(table)}")
+    config = dict(table[key])
     unknown = [k for k in overrides if k not in config and k not in _PPO_KEYS]
     if unknown:
         raise ValueError(f"unknown hyper-parameter(s) {unknown}; valid: {', '.join(sorted(set(config) | _PPO_KEYS))}")
@@ -36,7 +37,8 @@ def load_config(path: Path, env_id: str, overrides: dict) -> dict:
     return config
 
 
-_TRAINING_LAYER_KEYS = {"policy", "n_envs", "normalize", "env_kwargs", "vec_env", "residual_scale", "residual_base",
+VEC_ENVS = ("dummy", "subproc", "native")
+_TRAINING_LAYER_KEYS = {"policy", "n_envs", "normalize", "env_kwargs", "vec_env", "residual_scale", "residual_base", "env_id",
                         "shaping"}  # ours, not PPO's constructor's
 _PPO_KEYS = {"n_steps", "batch_size", "n_epochs", "gamma", "gae_lambda", "learning_rate", "clip_range", "ent_coef",
              "vf_coef", "max_grad_norm", "target_kl", "policy_kwargs"} | _TRAINING_LAYER_KEYS
@@ -54,16 +56,33 @@ def train(env_id: str, env_kwargs: dict, config: dict, timesteps: int, seed: int
     run = out / f"{env_id.split('/')[-1]}_{device}_s{seed}_{time.strftime('%Y%m%d-%H%M%S')}"
     n_envs = int(config.get("n_envs", 1))
     norm = dict(config.get("normalize", {}))
-    vec_cls = SubprocVecEnv if config.get("vec_env", "dummy") == "subproc" and n_envs > 1 else DummyVecEnv
+    vec_kind = config.get("vec_env", "dummy")
+    if vec_kind not in VEC_ENVS:
+        raise ValueError(f"unknown vec_env {vec_kind!r}; valid: {', '.join(VEC_ENVS)}")
+    vec_cls = SubprocVecEnv if vec_kind == "subproc" and n_envs > 1 else DummyVecEnv
     residual, base = config.get("residual_scale"), config.get("residual_base", "nominal")
     shaping = {"gamma": config.get("gamma", 0.99), **config["shaping"]} if config.get("shaping") else None
+    if vec_kind == "native" and (residual is not None or shaping):
+        raise ValueError("vec_env 'native' batches the env itself: residual actions and shaping (gym wrappers) "
+                         "need vec_env 'dummy' or 'subproc'")
     # the eval env first, in this process: a bad kwarg fails here with a clear message
-    eval_env = VecNormalize(DummyVecEnv([lambda: make_env(env_id, kwargs, seed + 1000, residual, None, base)]),
-                            training=False, norm_reward=False,
+    eval_inner = DummyVecEnv([lambda: make_env(env_id, kwargs, seed + 1000, residual, None, base)])
+    if vec_kind == "native":  # the same wrapper depth as the training env, for the statistics' sync
+        from stable_baselines3.common.vec_env import VecMonitor
+
+        eval_inner = VecMonitor(eval_inner)
+    eval_env = VecNormalize(eval_inner, training=False, norm_reward=False,
                             **{k: v for k, v in norm.items() if k not in ("norm_reward",)})
     run.mkdir(parents=True, exist_ok=False)
-    venv = VecNormalize(vec_cls([lambda i=i: make_env(env_id, kwargs, seed + i, residual, shaping, base)
-                                 for i in range(n_envs)]), **norm)
+    if vec_kind == "native":  # one process, the single supports of all envs in one compiled batch
+        from .vec_env import make_vector
+
+        inner = VecMonitor(make_vector(env_id, n_envs, kwargs), info_keywords=("W", "admissible"))
+        inner.seed(seed)
+        venv = VecNormalize(inner, **norm)
+    else:
+        venv = VecNormalize(vec_cls([lambda i=i: make_env(env_id, kwargs, seed + i, residual, shaping, base)
+                                     for i in range(n_envs)]), **norm)
     ppo_kwargs = {k: v for k, v in config.items() if k not in _TRAINING_LAYER_KEYS}
     model = PPO(config.get("policy", "MlpPolicy"), venv, seed=seed, verbose=0, tensorboard_log=str(run / "tb"),
                 device="cpu", **ppo_kwargs)
@@ -115,6 +134,7 @@ def main(argv=None) -> int:
     ap.add_argument("--env", default=ENV_ID)
     ap.add_argument("--env-kwargs", nargs="*", default=[], metavar="K=V")
     ap.add_argument("--config", type=Path, default=Path(__file__).parent / "configs" / "ppo.yaml")
+    ap.add_argument("--preset", default=None, help="entry of --config (default: the env id), e.g. 'scratch'")
     ap.add_argument("--hyperparams", nargs="*", default=[], metavar="K=V")
     ap.add_argument("--timesteps", type=int, default=20000)
     ap.add_argument("--seed", type=int, default=0)
@@ -123,8 +143,9 @@ def main(argv=None) -> int:
     ap.add_argument("--no-progress", action="store_true")
     args = ap.parse_args(argv)
     try:
-        config = load_config(args.config, args.env, parse_kv(args.hyperparams))
-        run = train(args.env, parse_kv(args.env_kwargs), config, args.timesteps, args.seed, args.out,
+        config = load_config(args.config, args.preset or args.env, parse_kv(args.hyperparams))
+        env_id = config.pop("env_id", args.env)
+        run = train(env_id, parse_kv(args.env_kwargs), config, args.timesteps, args.seed, args.out,
                     args.eval_freq, progress_bar=not args.no_progress)
     except (ValueError, TypeError) as exc:
         print(f"python -m train.ppo: error: {exc}", file=sys.stderr)

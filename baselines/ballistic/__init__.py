@@ -2,7 +2,9 @@
 of the instantaneous double support. ``python -m baselines.ballistic --help``."""
 
 from exo_envs.gait.bvp import BallisticBVP, BallisticMotion
-from .double_support import DoubleSupportProblem, DoubleSupportSolution, solve_double_support
+from exo_envs.model.double_support import DoubleSupportProblem
+
+from .double_support import DoubleSupportSolution, solve_double_support
 from .solver import GaitSolution, double_support_problem, solve_gait
 
 __all__ = [

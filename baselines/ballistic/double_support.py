@@ -9,11 +9,10 @@ the front (landing) leg:
 3. impulses I^+ (the front ankle's from eq. 29) bring xdot^+ to the next step's start
    xdot^a (eq. 28).
 
-The unknowns of (21)-(29) form an affine set of dimension 2 with the exoskeleton and 3
-alone (the paper's 31 - 29 and 30 - 27); without (22) and (29) (``ankle_impulses`` "sole"
-or "free") two more. :func:`solve_double_support` parametrises it by
-an orthonormal null-space basis and minimises W_ds (eq. 33 alone, eq. 41 with the
-exoskeleton) under constraints (43), and (44) alone.
+The unknowns of (21)-(29) form an affine set (:class:`exo_envs.model.double_support.DoubleSupportProblem`);
+:func:`solve_double_support` parametrises it by an orthonormal null-space basis and
+minimises W_ds (eq. 33 alone, eq. 41 with the exoskeleton) under constraints (43), and
+(44) alone.
 """
 
 from __future__ import annotations
@@ -24,135 +23,9 @@ import numpy as np
 from scipy.optimize import minimize
 from scipy.stats import qmc
 
-from exo_envs.model.coordinates import D
-from exo_envs.model.energy import device_joint_masks, impulse_work, split_work
-from exo_envs.model.impulses import (ANKLE_IMPULSES, COP_MARGIN_NAMES, KNEE_MARGIN_NAMES, MARGIN_NAMES, cop_margins,
-                                    friction_required, impulse_margins)
-from exo_envs.model.parameters import FootGeometry
-
-# layout of the unknown vector u
-XM, IM, RM = slice(0, 7), slice(7, 11), slice(11, 13)  # xdot^-, I^-_1..4, I_r1^-
-XP, IK, R2 = slice(13, 20), slice(20, 21), slice(21, 23)  # xdot^+, I_4 (impact brake), I_r2
-IP, RP = slice(23, 27), slice(27, 29)  # I^+_1..4, I_r2^+
-I5, I6 = slice(29, 30), slice(30, 31)  # the ankle impulses I5^-, I6^+
-N_UNKNOWNS = 31
-
-
-@dataclass
-class DoubleSupportProblem:
-    """Equations (21)-(29) at configuration x(T) between xdot^b and xdot^a."""
-
-    A: np.ndarray
-    J1: np.ndarray
-    J2: np.ndarray
-    xdot_before: np.ndarray  # xdot^b
-    xdot_after: np.ndarray  # xdot^a, in the same (pre-relabelling) labels
-    knee_locked: bool
-    foot_heel: float  # l_f
-    foot_toe: float  # L_f
-    ankle_height: float  # l_y
-    knee_constraints: bool | None = None  # (44); None: as the paper, for the biped alone only
-    friction_coefficient: float | None = None  # |I_x| <= mu I_y for every impulsive reaction; None: unlimited
-    ankle_impulses: str = "cop"  # (22)/(29) as equations, "sole" as inequalities, "free" (ANKLE_IMPULSES)
-
-    def __post_init__(self):
-        if self.ankle_impulses not in ANKLE_IMPULSES:
-            raise ValueError(f"unknown ankle_impulses {self.ankle_impulses!r}; valid: {', '.join(ANKLE_IMPULSES)}")
-
-    @property
-    def foot(self) -> FootGeometry:
-        return FootGeometry(heel=self.foot_heel, toe=self.foot_toe, ankle_height=self.ankle_height)
-
-    def equations(self) -> tuple[np.ndarray, np.ndarray]:
-        """E u = f: eqs. (21), (23), (24), (25), (26), (27), (28), and (22), (29) if
-        ``ankle_impulses == "cop"``."""
-        A, J1, J2 = self.A, self.J1, self.J2
-        lf, Lf, ly = self.foot_heel, self.foot_toe, self.ankle_height
-        rows, rhs = [], []
-
-        def eq(value, *blocks):
-            """Append rows sum_k C_k u[slice_k] = value, blocks given as (slice, C_k)."""
-            value = np.atleast_1d(value)
-            block = np.zeros((len(value), N_UNKNOWNS))
-            for sl, c in blocks:
-                block[:, sl] += np.asarray(c).reshape(len(value), -1)
-            rows.append(block)
-            rhs.append(value)
-
-        eq(A @ self.xdot_before, (XM, A), (IM, -D[:, :4]), (I5, -D[:, 4]), (RM, -J1.T))  # (21)
-        if self.ankle_impulses == "cop":
-            eq(0.0, (I5, 1.0), (RM, -np.array([ly, Lf])))  # (22): I5^- = L_f I_r1y^- + l_y I_r1x^-
-            eq(0.0, (I6, 1.0), (RP, -np.array([ly, -lf])))  # (29): I6^+ = -l_f I_r2y^+ + l_y I_r2x^+
-        eq(np.zeros(2), (XM, J1))  # (23)
-        if self.knee_locked:
-            eq(0.0, (XM, D[:, 0]))  # (24)
-        eq(np.zeros(7), (XP, A), (XM, -A), (IK, -D[:, 3]), (R2, -J2.T))  # (25)
-        if self.knee_locked:
-            eq(0.0, (XP, D[:, 3]))  # (26)
-        else:
-            eq(0.0, (IK, 1.0))  # no brake alone
-        eq(np.zeros(2), (XP, J2))  # (27)
-        eq(-A @ self.xdot_after, (XP, -A), (IP, -D[:, :4]), (I6, -D[:, 5]), (RP, -J2.T))  # (28)
-        return np.vstack(rows), np.concatenate(rhs)
-
-    def affine_solutions(self) -> tuple[np.ndarray, np.ndarray, float]:
-        """u = u0 + N p: particular solution, orthonormal null-space basis and the
-        consistency residual max|E u0 - f|."""
-        E, f = self.equations()
-        U, sv, Vt = np.linalg.svd(E)
-        rank = int(np.sum(sv > 1e-10 * sv[0]))
-        u0 = Vt[:rank].T @ ((U[:, :rank].T @ f) / sv[:rank])
-        return u0, Vt[rank:].T, float(np.abs(E @ u0 - f).max())
-
-    # --- quantities of a solution u (batched over leading axes) -----------------------------
-    def impulses(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """I^- = (I1..I5, 0) and I^+ = (I1..I4, 0, I6), eqs. (19), (20)."""
-        zero = np.zeros(u.shape[:-1] + (1,))
-        return (
-            np.concatenate([u[..., IM], u[..., I5], zero], axis=-1),
-            np.concatenate([u[..., IP], zero, u[..., I6]], axis=-1),
-        )
-
-    def joint_works(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """W_i^- and W_i^+ of eqs. (34)-(38) for every joint (..., 6) each."""
-        Im, Ip = self.impulses(u)
-        th_b, th_m = self.xdot_before @ D, u[..., XM] @ D
-        th_p, th_a = u[..., XP] @ D, self.xdot_after @ D
-        return impulse_work(Im, th_b, th_m), impulse_work(Ip, th_p, th_a)
-
-    @property
-    def knee_constraints_apply(self) -> bool:
-        """(44) is imposed: as asked, or by default (the paper) for the biped alone."""
-        return bool(self.knee_constraints or (self.knee_constraints is None and not self.knee_locked))
-
-    def constraint_names(self) -> tuple[str, ...]:
-        names = MARGIN_NAMES
-        if self.knee_constraints_apply:
-            names += KNEE_MARGIN_NAMES
-        if self.ankle_impulses == "sole":
-            names += COP_MARGIN_NAMES
-        if self.friction_coefficient is not None:
-            names += FRICTION_CONSTRAINT_NAMES
-        return names
-
-    def constraints(self, u: np.ndarray) -> np.ndarray:
-        """Left-hand sides that must be >= 0: (43), (44) for the biped alone, the centres of
-        pressure under the soles for ``"sole"``, friction cones if ``friction_coefficient``
-        is set."""
-        c = [impulse_margins(self.J1, self.J2, u[..., XM], u[..., XP], u[..., RM], u[..., R2], u[..., RP],
-                             self.knee_constraints_apply)]
-        if self.ankle_impulses == "sole":
-            c.append(cop_margins(u[..., 29], u[..., RM], u[..., 30], u[..., RP], self.foot))
-        if self.friction_coefficient is not None:  # friction cones of section 3.4
-            mu = self.friction_coefficient
-            for sl in (RM, R2, RP):
-                r = u[..., sl]
-                c.append(np.stack([mu * r[..., 1] - r[..., 0], mu * r[..., 1] + r[..., 0]], axis=-1))
-        return np.concatenate(c, axis=-1)
-
-
-FRICTION_CONSTRAINT_NAMES = tuple(f"|{r}x| <= mu {r}y ({side})" for r in ("I_r1^-", "I_r2", "I_r2^+") for side in ("+", "-"))
-
+from exo_envs.model.double_support import IK, R2, RM, RP, XM, XP, DoubleSupportProblem
+from exo_envs.model.energy import device_joint_masks, split_work
+from exo_envs.model.impulses import friction_required
 
 SLSQP_STARTS_PER_DIMENSION = 8
 """With more than 3 free parameters (ankle impulses "sole", "free") SLSQP runs from this many

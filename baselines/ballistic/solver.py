@@ -14,11 +14,9 @@ from exo_envs.model.parameters import BipedModel, build_model
 from exo_envs.model.pinocchio_model import PinocchioBiped
 
 from exo_envs.gait.bvp import BallisticBVP, BallisticMotion
-from .double_support import (
-    DoubleSupportProblem,
-    DoubleSupportSolution,
-    solve_double_support,
-)
+from exo_envs.model.double_support import DoubleSupportProblem
+
+from .double_support import DoubleSupportSolution, solve_double_support
 
 
 @dataclass

@@ -21,7 +21,15 @@ Action space
     ``"free"`` they are two more actions, ``[..., I5-, I6+]`` (the hind ankle before, the front
     ankle after the impact), and under ``"sole"`` their centres of pressure must lie under
     the soles (checks). ``env.action_labels`` names them; ``env.impulses_from_action`` and
-    ``env.action_from_impulses`` convert. For ``device="actuated"`` the impulses at ``assisted_joints`` are
+    ``env.action_from_impulses`` convert.
+
+    ``action_mode="velocity"``: the action is ``[a_u, a_I]``. ``a_u`` (4 with the
+    exoskeleton: dq1 = dq2, dq3, dq4, dq5; 5 alone) offsets the next single support's start
+    joint rates from the periodic gait's by ``velocity_scale`` rad/s per unit; the env finds
+    impulses of (21)-(29) that start it so, the point of that solution set whose impulses
+    are nearest ``a_I * impulse_scale`` (the impulse layout above; zero action: the
+    periodic gait's start with the least-norm impulses). The policy then chooses where the
+    next step starts and how to pay for it, not the impulses' exact values. For ``device="actuated"`` the impulses at ``assisted_joints`` are
     the device's, the rest the human's.
 
 Observation space
@@ -80,7 +88,8 @@ Arguments
     ``step_period_tolerance`` (0.02 s) (dead bands of the step penalties),
     ``max_step_time_factor`` (2), ``fall_penalty`` (1000 J per unwalked step),
     ``inertia_reading`` ("text"), ``ankle_impulses`` ("cop", "sole" or "free": the reading of
-    the ankle impulses of the double support, see the action space).
+    the ankle impulses of the double support, see the action space), ``action_mode``
+    ("impulses" or "velocity") and ``velocity_scale`` (0.5 rad/s per action unit).
 
 Version history
     v0: initial version.
@@ -96,7 +105,9 @@ import gymnasium as gym
 import numpy as np
 
 from exo_envs.gait import periodic_gait
+from exo_envs.gait.bvp import start_rate_basis
 from exo_envs.model.coordinates import D, relabel_legs
+from exo_envs.model.double_support import I5, I6, IM, IP, DoubleSupportProblem
 from exo_envs.model.energy import JOINT_GROUPS, device_joint_masks, human_joint_masks, impulse_work, split_work
 from exo_envs.model.gait import check_step
 from exo_envs.model.impulses import (ANKLE_IMPULSES, COP_MARGIN_NAMES, KNEE_MARGIN_NAMES, MARGIN_NAMES,
@@ -107,6 +118,7 @@ from exo_envs.model.pinocchio_model import PinocchioBiped
 from exo_envs.sim import BipedWorld, ExactEngine
 
 ENGINES = ("exact", "pybullet")
+ACTION_MODES = ("impulses", "velocity")
 
 OBS_LOW = np.array([-np.pi] * 5 + [-50.0] * 5 + [-10.0, -10.0, 0.0, 0.0], np.float32)
 OBS_HIGH = np.array([np.pi] * 5 + [50.0] * 5 + [10.0, 10.0, 1.0, 5.0], np.float32)
@@ -160,6 +172,8 @@ class ImpulsiveWalkEnv(gym.Env):
         fall_penalty: float = 1000.0,
         inertia_reading: str = "text",
         ankle_impulses: str = "cop",
+        action_mode: str = "impulses",
+        velocity_scale: float = 0.5,
         **unknown,
     ):
         if unknown:
@@ -169,6 +183,8 @@ class ImpulsiveWalkEnv(gym.Env):
             raise ValueError(f"unknown device {device!r}; valid: {', '.join(DEVICES)}")
         if ankle_impulses not in ANKLE_IMPULSES:
             raise ValueError(f"unknown ankle_impulses {ankle_impulses!r}; valid: {', '.join(ANKLE_IMPULSES)}")
+        if action_mode not in ACTION_MODES:
+            raise ValueError(f"unknown action_mode {action_mode!r}; valid: {', '.join(ACTION_MODES)}")
         if engine not in ENGINES:
             raise ValueError(f"unknown engine {engine!r}; valid: {', '.join(ENGINES)}")
         assisted = tuple(assisted_joints)
@@ -184,7 +200,7 @@ class ImpulsiveWalkEnv(gym.Env):
                        impulse_scale=impulse_scale, penalty_weight=penalty_weight, ground_tolerance=ground_tolerance,
                        clearance_tolerance=clearance_tolerance, step_length_tolerance=step_length_tolerance,
                        step_period_tolerance=step_period_tolerance, max_step_time_factor=max_step_time_factor,
-                       fall_penalty=fall_penalty)
+                       fall_penalty=fall_penalty, velocity_scale=velocity_scale)
         if friction_coefficient is not None:
             _check_numbers(friction_coefficient=friction_coefficient)
         self.model = build_model(device, payload_mass=payload_mass, inertia_reading=inertia_reading)
@@ -203,6 +219,7 @@ class ImpulsiveWalkEnv(gym.Env):
             step_length_tolerance=(step_length_tolerance, step_length_tolerance >= 0, ">= 0 m"),
             step_period_tolerance=(step_period_tolerance, step_period_tolerance >= 0, ">= 0 s"),
             max_step_time_factor=(max_step_time_factor, 1 < max_step_time_factor <= 10, "in (1, 10]"),
+            velocity_scale=(velocity_scale, velocity_scale > 0, "> 0 rad/s"),
         )
         self.device, self.assisted, self.engine_name = device, assisted, engine
         self.step_length, self.step_period = float(step_length), float(step_period)
@@ -218,14 +235,19 @@ class ImpulsiveWalkEnv(gym.Env):
         self.human_masks = human_joint_masks(device if device != "actuated" else "passive", assisted)
         self.device_masks = device_joint_masks(self.braked, self.human_masks)
         # actions: indices into (I^-_1..4, I^+_1..4) that are not brakes
-        self.ankle_impulses = ankle_impulses
+        self.ankle_impulses, self.action_mode = ankle_impulses, action_mode
         self.action_joints = [i for i in range(8) if not (self.braked and i in (0, 7))]
-        n_actions = len(self.action_joints) + (2 if ankle_impulses != "cop" else 0)
-        self.action_space = gym.spaces.Box(-1.0, 1.0, (n_actions,), np.float32)
+        n_impulses = len(self.action_joints) + (2 if ankle_impulses != "cop" else 0)
+        # velocity mode: the next step's start rates dq = S (u_nominal + velocity_scale a_u)
+        self.start_rates = start_rate_basis(self.braked)
+        self.velocity_scale = float(velocity_scale)
+        n_rates = self.start_rates.shape[1] if action_mode == "velocity" else 0
+        self.action_space = gym.spaces.Box(-1.0, 1.0, (n_rates + n_impulses,), np.float32)
         self.observation_space = gym.spaces.Box(OBS_LOW, OBS_HIGH, dtype=np.float32)
         nominal = periodic_gait(self.model, self.step_length, self.step_period)
         self.nominal_x, self.nominal_xdot_b = nominal.x[-1].copy(), nominal.final_velocity.copy()
         self.nominal_xdot_a = nominal.initial_velocity.copy()
+        self.nominal_start_rates = np.linalg.lstsq(self.start_rates, self.nominal_xdot_a[:5], rcond=None)[0]
         self.pin = PinocchioBiped(self.model)
         if engine == "exact":
             self.sim = ExactEngine(self.model, self.step_period, self.max_step_time, ground_tolerance)
@@ -265,7 +287,10 @@ class ImpulsiveWalkEnv(gym.Env):
             raise ValueError(f"action contains NaN or inf: {a}")
         clipped = bool(np.any(np.abs(a) > 1.0))
         a = np.clip(a, -1.0, 1.0)
-        ds = self.double_support(*self.impulses_from_action(a))
+        if self.action_mode == "velocity":
+            ds = self.double_support(*self.impulses_for_start(*self._split_velocity_action(a)))
+        else:
+            ds = self.double_support(*self.impulses_from_action(a))
         # the front leg becomes the stance leg: relabel, move the stance foot
         self.stance_leg = 3 - self.stance_leg
         return ds, relabel_legs(self.x), relabel_legs(ds.xdot_a), clipped
@@ -366,12 +391,50 @@ class ImpulsiveWalkEnv(gym.Env):
             a = np.concatenate([a, [impulses_minus[4], impulses_plus[5]]])
         return np.clip(a / self.impulse_scale, -1.0, 1.0)
 
+    def _split_velocity_action(self, a):
+        n = self.start_rates.shape[1]
+        w = self.start_rates @ (self.nominal_start_rates + self.velocity_scale * np.asarray(a[:n]))
+        return w, np.asarray(a[n:]) * self.impulse_scale
+
+    def impulses_for_start(self, start_rates, impulse_target):
+        """The impulses (as :meth:`impulses_from_action` returns them) that take the current
+        pre-impact state to a next single support starting with joint rates ``start_rates``
+        (dq1..dq5, next step's labels, the new stance foot at rest): of the solution set of
+        (21)-(29), the point whose action impulses are nearest ``impulse_target`` (N m s;
+        zero: the least-norm impulses). Raises ``ValueError`` if no impulses reach it."""
+        x_next = relabel_legs(self.x)
+        xdot_a = self.pin.with_stance_foot_at_rest(x_next, np.r_[start_rates, 0.0, 0.0])
+        J1, J2 = self.pin.ankle_jacobians(self.x)
+        f = self.model.foot
+        problem = DoubleSupportProblem(self.pin.mass_matrix(self.x), J1, J2, self.xdot, relabel_legs(xdot_a),
+                                       self.braked, f.heel, f.toe, f.ankle_height, ankle_impulses=self.ankle_impulses)
+        u0, N, residual = problem.affine_solutions()
+        if residual > 1e-6:
+            raise ValueError(f"no impulses reach the asked start rates (residual {residual:.2e})")
+        idx = self._impulse_unknowns
+        p = np.linalg.lstsq(N[idx], np.asarray(impulse_target) - u0[idx], rcond=None)[0]
+        u = u0 + N @ p
+        impulses = np.zeros(8)
+        impulses[:4], impulses[4:] = u[IM], u[IP]
+        ankle = (float(u[I5][0]), float(u[I6][0])) if self.ankle_impulses != "cop" else None
+        return impulses[:4], impulses[4:], ankle
+
+    @property
+    def _impulse_unknowns(self) -> list[int]:
+        """Indices in the double support's unknowns of the action impulses, in action order."""
+        starts = [IM.start + i if i < 4 else IP.start + i - 4 for i in self.action_joints]
+        return starts + ([I5.start, I6.start] if self.ankle_impulses != "cop" else [])
+
     @property
     def action_labels(self) -> list[str]:
         """A name for each action entry, e.g. ``"I2- (hip 1)"``."""
         names = ["knee 1", "hip 1", "hip 2", "knee 2"]
         labels = [f"I{i % 4 + 1}{'-' if i < 4 else '+'} ({names[i % 4]})" for i in self.action_joints]
-        return labels + (["I5- (ankle 1)", "I6+ (ankle 2)"] if self.ankle_impulses != "cop" else [])
+        labels += ["I5- (ankle 1)", "I6+ (ankle 2)"] if self.ankle_impulses != "cop" else []
+        if self.action_mode == "velocity":
+            rates = ["dq1=dq2", "dq3", "dq4", "dq5"] if self.braked else [f"dq{i}" for i in range(1, 6)]
+            labels = [f"start {r} offset" for r in rates] + [f"{lab} target" for lab in labels]
+        return labels
 
     # --- physics of the double support and admissibility ------------------------------------
     def double_support(self, I_minus_1to4, I_plus_1to4, ankle_impulses=None) -> DoubleSupport:

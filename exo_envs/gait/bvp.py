@@ -70,6 +70,16 @@ class BallisticMotion:
     message: str = ""
 
 
+def start_rate_basis(knee_locked: bool) -> np.ndarray:
+    """S with the single support's initial joint rates dq1..dq5 = S u: u = (dq1 = dq2, dq3,
+    dq4, dq5) with the braked stance knee (theta1_dot = 0), u = dq1..dq5 alone."""
+    if not knee_locked:
+        return np.eye(5)
+    S = np.eye(5)[:, [0, 2, 3, 4]]
+    S[1, 0] = 1.0
+    return S
+
+
 class BallisticBVP:
     """Shooting on the initial joint velocities for one model, step length and period."""
 
@@ -94,10 +104,7 @@ class BallisticBVP:
         self.steps = n_steps(step_period, max_step)
         locked = self.dynamics.knee_locked
         # initial rates w = S u; residual on the angles `free` at T
-        self.S = np.eye(5)
-        if locked:  # u = (dq1 = dq2, dq3, dq4, dq5)
-            self.S = np.eye(5)[:, [0, 2, 3, 4]]
-            self.S[1, 0] = 1.0
+        self.S = start_rate_basis(locked)
         self.free = [0, 2, 3, 4] if locked else [0, 1, 2, 3, 4]
         self._P = parameters(model, step_period) if shooting == "compiled" else None
 

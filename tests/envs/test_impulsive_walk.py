@@ -220,3 +220,23 @@ def test_action_layout_round_trip():
     full_m, full_p = np.r_[Im, ankle[0], 0.0], np.r_[Ip, 0.0, ankle[1]]
     np.testing.assert_allclose(e.action_from_impulses(full_m, full_p), a)
     assert len(e.action_labels) == 10
+
+
+@pytest.mark.parametrize("device", ["none", "passive"])
+def test_velocity_actions_round_trip(device):
+    """action_mode='velocity': a zero start offset gives the periodic gait's xdot^a, and an
+    impulse target equal to the solver's optimal impulses gives exactly those impulses (they
+    lie in the solution set), so the step costs the solver's W."""
+    gait = nominal_gait(device)
+    e = gym.make(ID, device=device, action_mode="velocity", max_steps=2)
+    e.reset(seed=0)
+    u = e.unwrapped
+    rates = u.start_rates.shape[1]
+    target = np.r_[gait.impulses.impulses_minus[:4], gait.impulses.impulses_plus[:4]][u.action_joints]
+    action = np.r_[np.zeros(rates), target / u.impulse_scale]
+    ds = u.double_support(*u.impulses_for_start(*u._split_velocity_action(action)))
+    np.testing.assert_allclose(relabel_legs(ds.xdot_a), gait.motion.initial_velocity, atol=1e-9)
+    np.testing.assert_allclose(ds.impulses_minus[:4], gait.impulses.impulses_minus[:4], atol=1e-6)
+    obs, r, term, trunc, info = e.step(action)
+    assert info["W"] == pytest.approx(gait.W, rel=1e-5) and info["admissible"]  # W_ss: 1e-4 of 18 J
+    e.close()

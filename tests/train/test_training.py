@@ -77,3 +77,22 @@ def test_bad_env_kwarg_fails_before_training(tmp_path):
 
     assert main(["--env-kwargs", "time_step=fast", "--timesteps", "64", "--out", str(tmp_path), "--no-progress"]) == 2
     assert list(tmp_path.iterdir()) == []  # no run folder left behind
+
+
+def test_smoke_training_from_scratch_on_the_native_vector_env(tmp_path):
+    """The 'scratch' preset: velocity actions, native vector env (SB3 adapter), no base."""
+    from pathlib import Path
+
+    config = load_config(Path("train/configs/ppo.yaml"), "scratch",
+                         {"n_envs": 4, "n_steps": 32, "batch_size": 64, "n_epochs": 1})
+    env_id = config.pop("env_id")
+    run = train(env_id, {"max_steps": 4}, config, 256, seed=0, out=tmp_path, eval_freq=128, eval_episodes=1,
+                progress_bar=False)
+    for name in ("model.zip", "vecnormalize.pkl", "evaluations.npz", "learning_curve.csv"):
+        assert (run / name).exists(), name
+    import gymnasium as gym
+
+    policy = RunPolicy(run)
+    env = gym.make(env_id, **policy.config["env_kwargs"])
+    assert env.unwrapped.action_mode == "velocity"
+    assert len(run_episodes(env, policy, 1, seed=0, label="ppo")["steps"]) >= 1

@@ -30,3 +30,26 @@ exo_envs/ImpulsiveWalk-v0:
   policy_kwargs: {net_arch: [64, 64], log_std_init: -3.5}
   normalize: {norm_obs: true, norm_reward: true, clip_reward: 10.0, gamma: 0.95}
   env_kwargs: {device: passive}
+
+# PPO from scratch: no expert, no linearisation, no base controller. Velocity actions (the
+# next step's start rates and impulse targets, exo_envs action_mode 'velocity'), 32 envs in
+# one native vector env (train/vec_env.py). Select with --config-key scratch, or train.ppo
+# --hyperparams on the entry above.
+scratch:
+  env_id: exo_envs/ImpulsiveWalk-v0
+  policy: MlpPolicy
+  n_envs: 32
+  vec_env: native
+  n_steps: 64
+  batch_size: 512
+  n_epochs: 10
+  gamma: 0.95
+  gae_lambda: 0.9
+  learning_rate: 3.0e-4
+  clip_range: 0.2
+  ent_coef: 0.0
+  residual_scale: null
+  shaping: null
+  policy_kwargs: {net_arch: [128, 128], log_std_init: -2.0}
+  normalize: {norm_obs: true, norm_reward: true, clip_reward: 10.0, gamma: 0.95}
+  env_kwargs: {device: passive, action_mode: velocity}

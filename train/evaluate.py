@@ -81,7 +81,7 @@ def make_policy(name: str, env):
     raise ValueError(f"unknown policy {name!r}; valid: {', '.join(POLICIES)} (or --run)")
 
 
-def run_episodes(env, policy, episodes: int, seed: int, label: str) -> dict:
+def run_episodes(env, policy, episodes: int, seed: int, label: str, verbose: bool = True) -> dict:
     """Roll out; per step W_ss, W_ds, W, admissible, impulses; the first episode's trace."""
     steps, survived, trace = [], [], {"t": [], "theta": []}
     for ep in range(episodes):
@@ -102,7 +102,8 @@ def run_episodes(env, policy, episodes: int, seed: int, label: str) -> dict:
             if term or trunc:
                 survived.append(n if not term else n - 1)
                 break
-        print(f"  {label}: episode {ep + 1}/{episodes}: {n} steps", file=sys.stderr, flush=True)
+        if verbose:
+            print(f"  {label}: episode {ep + 1}/{episodes}: {n} steps", file=sys.stderr, flush=True)
     return {"steps": steps, "survived": survived, "trace": trace}
 
 
@@ -154,20 +155,22 @@ def _plots(out: Path, results: dict, run: Path | None) -> list[Path]:
     expert_W = summary(results["expert"])["W"] if "expert" in results else None
     if run is not None and (run / "learning_curve.csv").exists():
         data = np.atleast_2d(np.loadtxt(run / "learning_curve.csv", delimiter=",", skiprows=1))
-        fig, ax = plt.subplots(1, 2, figsize=(10, 3.5))
-        ax[0].plot(data[:, 0], data[:, 1], marker="o", label="PPO (training steps)")
+        fig, ax = plt.subplots(1, 3, figsize=(13, 3.5))
+        ax[0].plot(data[:, 0], data[:, 1], marker="o", label="PPO (deterministic)")
         if expert_W is not None:
             ax[0].axhline(expert_W, color="k", ls="--", label="expert")
-        ax[0].set(xlabel="environment steps", ylabel="mean W per step (J)")
+        ax[0].set(xlabel="environment steps", ylabel="mean W per walked step (J)")
         ax[0].legend()
-        ax[1].plot(data[:, 0], 100 * data[:, 2], marker="o")
-        ax[1].set(xlabel="environment steps", ylabel="admissible steps (%)", ylim=(-5, 105))
+        ax[1].plot(data[:, 0], data[:, 2], marker="o")
+        ax[1].set(xlabel="environment steps", ylabel="steps survived per episode")
+        ax[2].plot(data[:, 0], 100 * data[:, 3], marker="o")
+        ax[2].set(xlabel="environment steps", ylabel="admissible steps (%)", ylim=(-5, 105))
         paths.append(_save(fig, out / "learning_curve.png"))
     fig, ax = plt.subplots(figsize=(6, 3.5))
     for name, r in results.items():
         ep0 = [x["W"] for x in r["steps"] if x["episode"] == 0]
         ax.plot(range(1, len(ep0) + 1), ep0, marker="o", label=name)
-    ax.set(xlabel="gait step (episode 1)", ylabel="W per step (J)", yscale="log")
+    ax.set(xlabel="gait step (episode 1)", ylabel="W per step (J)")
     ax.legend()
     paths.append(_save(fig, out / "energy_per_step.png"))
     fig, axes = plt.subplots(len(results), 1, figsize=(8, 2.8 * len(results)), squeeze=False)

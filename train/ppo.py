@@ -4,8 +4,8 @@
         --config train/configs/ppo.yaml --timesteps 20000 --seed 0 --out runs/
 
 Writes ``runs/<env>_<device>_s<seed>_<time>/`` with ``model.zip``, ``vecnormalize.pkl``
-(VecNormalize statistics), ``learning_curve.csv`` (mean W per step and admissible-step
-rate against environment steps), ``config.yaml`` (the hyper-parameters and kwargs actually used,
+(VecNormalize statistics), ``learning_curve.csv`` (the deterministic policy's mean W per
+walked step, steps survived and admissible-step rate against environment steps), ``config.yaml`` (the hyper-parameters and kwargs actually used,
 with the seed), ``evaluations.npz`` (EvalCallback), ``checkpoints/`` and ``tb/``
 (TensorBoard).
 """
@@ -92,25 +92,32 @@ def train(env_id: str, env_kwargs: dict, config: dict, timesteps: int, seed: int
             self.eval_env.obs_rms = venv.obs_rms
             return super()._on_step()
 
-    class _EnergyLog(BaseCallback):
-        """Mean W per step and admissible-step rate of the training steps, every eval_freq steps."""
+    class _GreedyCurve(BaseCallback):
+        """Every ``eval_freq`` env steps, the deterministic policy's mean W per walked step,
+        steps survived and admissible rate over ``eval_episodes`` episodes (the learning
+        curve; the training steps' W would include the exploration noise)."""
 
         def _on_training_start(self):
-            self.rows, self.W, self.ok = [], [], []
+            from .evaluate import run_episodes, summary
+
+            self.rollout, self.summarise = run_episodes, summary
+            self.env = make_env(env_id, kwargs, None, residual, None, base)
+            self.rows, self.next = [], eval_freq
+
+        def predict(self, obs, deterministic=True):
+            return self.model.predict(venv.normalize_obs(obs), deterministic=True)
 
         def _on_step(self) -> bool:
-            for info in self.locals["infos"]:
-                self.W.append(info["W"])
-                self.ok.append(info["admissible"])
-            if len(self.W) >= eval_freq:
-                self.rows.append((self.num_timesteps, float(np.mean(self.W)), float(np.mean(self.ok))))
-                np.savetxt(run / "learning_curve.csv", np.array(self.rows), delimiter=",",
-                           header="timesteps,mean_W_per_step_J,admissible_rate", comments="")
-                self.W, self.ok = [], []
+            if self.num_timesteps >= self.next:
+                self.next += eval_freq
+                s = self.summarise(self.rollout(self.env, self, eval_episodes, seed + 2000, "eval", verbose=False))
+                self.rows.append((self.num_timesteps, s["W"], s["survived"], s["admissible"]))
+                np.savetxt(run / "learning_curve.csv", np.array(self.rows), delimiter=",", comments="",
+                           header="timesteps,mean_W_per_walked_step_J,steps_survived,admissible_rate")
             return True
 
     callbacks = [
-        _EnergyLog(),
+        _GreedyCurve(),
         _SyncNorm(eval_env, n_eval_episodes=eval_episodes, eval_freq=max(1, eval_freq // n_envs),
                   log_path=str(run), best_model_save_path=str(run / "best"), deterministic=True, verbose=0),
         CheckpointCallback(save_freq=max(1, 5 * eval_freq // n_envs), save_path=str(run / "checkpoints"),

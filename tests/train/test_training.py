@@ -23,7 +23,7 @@ def test_smoke_training_writes_a_run(run):
     for name in ("model.zip", "vecnormalize.pkl", "config.yaml", "evaluations.npz", "learning_curve.csv"):
         assert (run / name).exists(), name
     curve = np.atleast_2d(np.loadtxt(run / "learning_curve.csv", delimiter=",", skiprows=1))
-    assert curve.shape[1] == 3 and np.all(np.isfinite(curve))
+    assert curve.shape[1] == 4 and np.all(np.isfinite(curve[:, 2:]))  # W is NaN if no step was walked
 
 
 def test_reloaded_run_reproduces_its_evaluation(run):

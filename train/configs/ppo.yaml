@@ -52,4 +52,7 @@ scratch:
   shaping: null
   policy_kwargs: {net_arch: [128, 128], log_std_init: -2.0}
   normalize: {norm_obs: true, norm_reward: true, clip_reward: 10.0, gamma: 0.95}
-  env_kwargs: {device: passive, action_mode: velocity}
+  # fall_penalty above any walking policy's cost per step: the zero action's least-norm
+  # impulses cost 1509 J per step, so at the env's default 1000 J per unwalked step falling
+  # at once is the cheapest policy (seen: PPO learned to fall at step 1)
+  env_kwargs: {device: passive, action_mode: velocity, fall_penalty: 5000.0}

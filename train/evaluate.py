@@ -16,17 +16,14 @@ import html
 import sys
 from pathlib import Path
 
-import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
+import yaml
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import yaml  # noqa: E402
+from exo_envs.model.coordinates import JOINT_NAMES, joint_variables
 
-from exo_envs.model.coordinates import JOINT_NAMES, joint_variables  # noqa: E402
-
-from .common import ENV_ID, make_env, parse_kv  # noqa: E402
-from .residual import ResidualAction  # noqa: E402
+from .common import ENV_ID, make_env, parse_kv
+from .residual import ResidualAction
 
 
 class RunPolicy:

@@ -5,16 +5,13 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from exo_envs.model.geometry import draw_stick_figure
 
-from exo_envs.model.geometry import draw_stick_figure  # noqa: E402
-
-from .solver import GaitSolution  # noqa: E402
-from .sweep import FIXED_LENGTH, FIXED_PERIOD, SweepPoint  # noqa: E402
+from .solver import GaitSolution
+from .sweep import FIXED_LENGTH, FIXED_PERIOD, SweepPoint
 
 _STYLE = {"none": dict(ls="--", color="tab:red", label="biped alone"),
           "passive": dict(ls="-", color="tab:blue", label="with exoskeleton")}

@@ -348,14 +348,14 @@ class ImpulsiveWalkEnv(gym.Env):
     def render(self):
         if self.render_mode != "rgb_array":
             return None
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
 
         from exo_envs.model.geometry import draw_stick_figure
 
-        fig, ax = plt.subplots(figsize=(4, 4), dpi=80)
+        fig = Figure(figsize=(4, 4), dpi=80)  # no pyplot: no global backend, no figure manager
+        canvas = FigureCanvasAgg(fig)
+        ax = fig.add_subplot()
         draw_stick_figure(ax, self.model, self.x)
         ax.axhline(0.0, color="0.4", lw=0.8)
         hip = self.x[5]
@@ -363,10 +363,8 @@ class ImpulsiveWalkEnv(gym.Env):
         ax.set_ylim(-0.1, 1.9)
         ax.set_aspect("equal")
         ax.set_title(f"step {self.k}")
-        fig.canvas.draw()
-        image = np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()
-        plt.close(fig)
-        return image
+        canvas.draw()
+        return np.asarray(canvas.buffer_rgba())[..., :3].copy()
 
     def close(self):
         if getattr(self, "world", None) is not None:

@@ -346,8 +346,24 @@ class ImpulsiveWalkEnv(gym.Env):
         return self.world.single_support(self.step_period, self.max_step_time, record_every=4)
 
     def render(self):
+        """The biped at the current (pre-impact) state, as an RGB array (``render_mode="rgb_array"``)."""
         if self.render_mode != "rgb_array":
             return None
+        return self.draw(self.x, f"step {self.k}")
+
+    def step_frames(self, fps: float = 30.0) -> list[np.ndarray]:
+        """Frames of the last single support at ``fps`` (for a video of the walk; both
+        engines record the trace it needs)."""
+        trace = self.last_trace or {}
+        if not len(trace.get("t", ())):
+            return []
+        t = np.asarray(trace["t"])
+        picks = np.searchsorted(t, np.arange(0.0, t[-1], 1.0 / fps))
+        return [self.draw(trace["x"][min(i, len(t) - 1)], f"step {self.k}, t = {t[min(i, len(t) - 1)]:.2f} s")
+                for i in picks]
+
+    def draw(self, x: np.ndarray, title: str = "") -> np.ndarray:
+        """An RGB image of configuration ``x`` (paper coordinates, leg 1 the stance leg)."""
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.figure import Figure
 
@@ -356,13 +372,12 @@ class ImpulsiveWalkEnv(gym.Env):
         fig = Figure(figsize=(4, 4), dpi=80)  # no pyplot: no global backend, no figure manager
         canvas = FigureCanvasAgg(fig)
         ax = fig.add_subplot()
-        draw_stick_figure(ax, self.model, self.x)
+        draw_stick_figure(ax, self.model, x)
         ax.axhline(0.0, color="0.4", lw=0.8)
-        hip = self.x[5]
-        ax.set_xlim(hip - 1.0, hip + 1.0)
+        ax.set_xlim(x[5] - 1.0, x[5] + 1.0)
         ax.set_ylim(-0.1, 1.9)
         ax.set_aspect("equal")
-        ax.set_title(f"step {self.k}")
+        ax.set_title(title)
         canvas.draw()
         return np.asarray(canvas.buffer_rgba())[..., :3].copy()
 

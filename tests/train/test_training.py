@@ -96,3 +96,20 @@ def test_smoke_training_from_scratch_on_the_native_vector_env(tmp_path):
     env = gym.make(env_id, **policy.config["env_kwargs"])
     assert env.unwrapped.action_mode == "velocity"
     assert len(run_episodes(env, policy, 1, seed=0, label="ppo")["steps"]) >= 1
+
+
+def test_video_of_a_walk(tmp_path):
+    """Frames along each single support (both engines record the trace), written as a GIF."""
+    import gymnasium as gym
+    from PIL import Image
+
+    from train.evaluate import make_policy
+    from train.video import frames_of_walk, write_video
+
+    for engine in ("exact", "pybullet"):
+        env = gym.make("exo_envs/ImpulsiveWalk-v0", engine=engine, max_steps=1)
+        frames = frames_of_walk(env, make_policy("zero", env), steps=1, fps=10)
+        assert len(frames) >= 3 and frames[0].ndim == 3 and np.std(frames[-1]) > 0
+        env.close()
+    path = write_video(frames, tmp_path / "walk.gif", 10)
+    assert Image.open(path).n_frames == len(frames)

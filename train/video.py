@@ -1,0 +1,75 @@
+"""A video of a walk: a policy steps ImpulsiveWalk-v0, each single support drawn at ``fps``.
+
+    python -m train.video --policy expert --steps 8 --out walk.gif [--env-kwargs device=none]
+    python -m train.video --run runs/<id> --steps 20 --out ppo.gif
+
+Writes an animated GIF (Pillow); ``--out walk.mp4`` needs ``imageio`` with ffmpeg
+(``pip install -e '.[bench]'`` brings imageio).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+
+from .common import ENV_ID, parse_kv
+from .evaluate import POLICIES, RunPolicy, make_policy
+
+
+def frames_of_walk(env, policy, steps: int, seed: int = 0, fps: float = 30.0) -> list[np.ndarray]:
+    obs, _ = env.reset(seed=seed)
+    frames = []
+    for _ in range(steps):
+        obs, _, term, trunc, _ = env.step(policy.predict(obs, deterministic=True)[0])
+        frames += env.unwrapped.step_frames(fps)
+        if term or trunc:
+            break
+    return frames
+
+
+def write_video(frames: list[np.ndarray], path: Path, fps: float) -> Path:
+    if path.suffix == ".gif":
+        from PIL import Image
+
+        images = [Image.fromarray(f) for f in frames]
+        images[0].save(path, save_all=True, append_images=images[1:], duration=int(1000 / fps), loop=0)
+    else:
+        import imageio.v3 as iio
+
+        iio.imwrite(path, np.stack(frames), fps=fps)
+    return path
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m train.video", description=__doc__.split("\n\n")[0])
+    who = ap.add_mutually_exclusive_group(required=True)
+    who.add_argument("--run", type=Path)
+    who.add_argument("--policy", choices=POLICIES)
+    ap.add_argument("--env-kwargs", nargs="*", default=[], metavar="K=V")
+    ap.add_argument("--steps", type=int, default=8)
+    ap.add_argument("--fps", type=float, default=30.0)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--out", type=Path, default=Path("walk.gif"))
+    args = ap.parse_args(argv)
+    try:
+        if args.run:
+            policy = RunPolicy(args.run)
+            env = policy.wrap(gym.make(policy.config["env_id"], **{**policy.config["env_kwargs"],
+                                                                  **parse_kv(args.env_kwargs)}))
+        else:
+            env = gym.make(ENV_ID, **parse_kv(args.env_kwargs))
+            policy = make_policy(args.policy, env)
+    except (ValueError, TypeError) as exc:
+        print(f"python -m train.video: error: {exc}", file=sys.stderr)
+        return 2
+    frames = frames_of_walk(env, policy, args.steps, args.seed, args.fps)
+    print(write_video(frames, args.out, args.fps), f"({len(frames)} frames)")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -24,10 +24,9 @@ import time
 import gymnasium as gym
 import numpy as np
 
-import exo_envs  # noqa: F401
+from exo_envs import IMPULSIVE_WALK as ID
 from baselines.expert import BallisticExpert, nominal_action
 
-ID = "exo_envs/ImpulsiveWalk-v0"
 
 
 def rate(step, seconds: float) -> tuple[float, float]:

@@ -20,13 +20,13 @@ import time
 import gymnasium as gym
 import numpy as np
 
-import exo_envs  # noqa: F401
+from exo_envs import IMPULSIVE_WALK as ID
 from baselines.ballistic.solver import solve_gait
 from baselines.expert import BallisticExpert
 
 
 def walk(device: str, engine: str, time_step: float, steps: int, noise: float = 0.0, seed: int = 0) -> dict:
-    env = gym.make("exo_envs/ImpulsiveWalk-v0", device=device, engine=engine, time_step=time_step, max_steps=steps,
+    env = gym.make(ID, device=device, engine=engine, time_step=time_step, max_steps=steps,
                    reset_noise_scale=noise)
     expert = BallisticExpert(env)
     obs, _ = env.reset(seed=seed)

@@ -16,7 +16,7 @@ import argparse
 import gymnasium as gym
 import numpy as np
 
-import exo_envs  # noqa: F401
+from exo_envs import IMPULSIVE_WALK as ID
 from baselines.expert import BallisticExpert
 
 
@@ -28,7 +28,7 @@ def main():
     ap.add_argument("--device", default="passive")
     ap.add_argument("--plot", default=None)
     args = ap.parse_args()
-    env = gym.make("exo_envs/ImpulsiveWalk-v0", device=args.device, max_steps=args.steps)
+    env = gym.make(ID, device=args.device, max_steps=args.steps)
     expert = BallisticExpert(env)
     scale = env.unwrapped.impulse_scale
     walked_mean = []

@@ -15,7 +15,7 @@ import argparse
 import gymnasium as gym
 import numpy as np
 
-import exo_envs  # noqa: F401
+from exo_envs import IMPULSIVE_WALK as ID
 from baselines.linear_expert import LinearizedExpert, pre_impact_state
 
 
@@ -25,7 +25,7 @@ def main():
     ap.add_argument("--steps", type=int, default=20)
     ap.add_argument("--warmup", type=int, default=4)
     args = ap.parse_args()
-    env = gym.make("exo_envs/ImpulsiveWalk-v0", device=args.device, max_steps=args.steps + args.warmup)
+    env = gym.make(ID, device=args.device, max_steps=args.steps + args.warmup)
     policy = LinearizedExpert(env, warmup=args.warmup)
     np.set_printoptions(precision=1, suppress=True, linewidth=140)
     print("K (N m s per rad for q1..q5, per rad/s for dq1..dq5); rows: actions", env.unwrapped.action_labels)

@@ -7,8 +7,11 @@ vectorization_mode="vector_entry_point")``.
 
 import gymnasium
 
+IMPULSIVE_WALK = "exo_envs/ImpulsiveWalk-v0"
+"""The id of the impulsive-walk env (seed 000)."""
+
 gymnasium.register(
-    id="exo_envs/ImpulsiveWalk-v0",
+    id=IMPULSIVE_WALK,
     entry_point="exo_envs.envs.impulsive_walk_v0:ImpulsiveWalkEnv",
     vector_entry_point="exo_envs.envs.impulsive_walk_vector_v0:ImpulsiveWalkVectorEnv",
     max_episode_steps=None,

@@ -5,9 +5,7 @@ from __future__ import annotations
 import gymnasium as gym
 import yaml
 
-import exo_envs  # noqa: F401  (registers the ids)
-
-ENV_ID = "exo_envs/ImpulsiveWalk-v0"
+from exo_envs import IMPULSIVE_WALK as ENV_ID  # noqa: F401 (re-exported; importing exo_envs registers the ids)
 
 
 def parse_kv(pairs: list[str] | None) -> dict:

@@ -7,12 +7,11 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
-import exo_envs  # noqa: F401
+from exo_envs import IMPULSIVE_WALK as ID
 from baselines.expert import BallisticExpert
 from exo_envs.model.coordinates import relabel_legs
 from tests.conftest import nominal_gait
 
-ID = "exo_envs/ImpulsiveWalk-v0"
 KWARGS = [dict(device="none"), dict(device="passive"), dict(device="actuated", assisted_joints=("hip",)),
           dict(device="none", engine="pybullet"), dict(device="passive", engine="pybullet")]
 

@@ -9,7 +9,7 @@ import gymnasium as gym
 import numpy as np
 from mcap.reader import make_reader
 
-import exo_envs  # noqa: F401
+from exo_envs import IMPULSIVE_WALK as ID
 from exo_envs.logs.summary import read_log, summarize
 from exo_envs.wrappers import McapRecorder
 
@@ -18,7 +18,7 @@ ACTION = np.array([0.0, -0.4, 0.0, 0.0, 0.1, 0.6], np.float32)
 
 def test_recorder_file_reads_back(tmp_path):
     path = tmp_path / "ep.mcap"
-    env = McapRecorder(gym.make("exo_envs/ImpulsiveWalk-v0", device="passive", max_steps=2), path)
+    env = McapRecorder(gym.make(ID, device="passive", max_steps=2), path)
     n_steps = 0
     for ep in range(2):
         env.reset(seed=ep)
@@ -50,9 +50,9 @@ def test_recorder_file_reads_back(tmp_path):
 
 KILLER = """
 import os, sys, numpy as np, gymnasium as gym
-import exo_envs
+from exo_envs import IMPULSIVE_WALK as ID
 from exo_envs.wrappers import McapRecorder
-env = McapRecorder(gym.make("exo_envs/ImpulsiveWalk-v0", device="passive", max_steps=5), sys.argv[1])
+env = McapRecorder(gym.make(ID, device="passive", max_steps=5), sys.argv[1])
 env.reset(seed=0)
 env.step(np.array([0.0, -0.4, 0.0, 0.0, 0.1, 0.6], np.float32))
 os._exit(1)  # the writer dies mid-episode, without close()

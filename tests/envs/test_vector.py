@@ -4,10 +4,9 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-import exo_envs  # noqa: F401
+from exo_envs import IMPULSIVE_WALK as ID
 from baselines.expert import nominal_action
 
-ID = "exo_envs/ImpulsiveWalk-v0"
 
 
 @pytest.mark.parametrize("device", ["none", "passive"])

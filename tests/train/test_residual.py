@@ -4,14 +4,14 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-import exo_envs  # noqa: F401
+from exo_envs import IMPULSIVE_WALK as ID
 from tests.conftest import nominal_gait
 from train.residual import ResidualAction
 
 
 @pytest.fixture(scope="module")
 def env():
-    e = ResidualAction(gym.make("exo_envs/ImpulsiveWalk-v0", device="passive", max_steps=3), residual_scale=4.0)
+    e = ResidualAction(gym.make(ID, device="passive", max_steps=3), residual_scale=4.0)
     yield e
     e.close()
 
@@ -42,7 +42,7 @@ def test_bad_residual_input_fails_clearly(env):
 def test_linear_expert_base_walks_with_zero_residual():
     """The linearised expert as the base: zero residual keeps the gait (the expert's
     feedback is smooth near the periodic state)."""
-    env = ResidualAction(gym.make("exo_envs/ImpulsiveWalk-v0", device="passive", max_steps=4), 4.0, "linear_expert")
+    env = ResidualAction(gym.make(ID, device="passive", max_steps=4), 4.0, "linear_expert")
     env.reset(seed=0)
     for _ in range(4):
         _, _, terminated, truncated, info = env.step(np.zeros(env.action_space.shape, np.float32))

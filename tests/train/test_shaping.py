@@ -4,12 +4,12 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-import exo_envs  # noqa: F401
+from exo_envs import IMPULSIVE_WALK as ID
 from train.shaping import GaitPotentialShaping
 
 
 def test_shaping_telescopes_to_minus_the_start_potential():
-    env = GaitPotentialShaping(gym.make("exo_envs/ImpulsiveWalk-v0", device="passive", max_steps=3,
+    env = GaitPotentialShaping(gym.make(ID, device="passive", max_steps=3,
                                         reset_noise_scale=0.05), weight=2.0, gamma=1.0)
     obs, _ = env.reset(seed=3)
     phi0 = env.potential(obs)
@@ -26,7 +26,7 @@ def test_shaping_telescopes_to_minus_the_start_potential():
 
 
 def test_nominal_state_has_zero_potential():
-    env = GaitPotentialShaping(gym.make("exo_envs/ImpulsiveWalk-v0", device="passive"), weight=2.0, gamma=0.95)
+    env = GaitPotentialShaping(gym.make(ID, device="passive"), weight=2.0, gamma=0.95)
     obs, _ = env.reset(seed=0)
     assert env.potential(obs) == pytest.approx(0.0, abs=1e-3)  # float32 observation
     env.close()

@@ -7,15 +7,16 @@ from PIL import Image
 from train.common import parse_kv
 from train.evaluate import RunPolicy, run_episodes, write_report
 from train.ppo import load_config, train
+from exo_envs import IMPULSIVE_WALK as ID
 
 
 @pytest.fixture(scope="module")
 def run(tmp_path_factory):
     out = tmp_path_factory.mktemp("runs")
-    config = load_config(__import__("pathlib").Path("train/configs/ppo.yaml"), "exo_envs/ImpulsiveWalk-v0",
+    config = load_config(__import__("pathlib").Path("train/configs/ppo.yaml"), ID,
                          {"n_steps": 64, "batch_size": 32, "n_epochs": 2, "vec_env": "dummy",
                           "residual_base": "nominal"})  # the linear base costs 20 s per env: tested apart
-    return train("exo_envs/ImpulsiveWalk-v0", {"max_steps": 5}, config, 256, seed=0, out=out,
+    return train(ID, {"max_steps": 5}, config, 256, seed=0, out=out,
                  eval_freq=128, eval_episodes=1, progress_bar=False)
 
 
@@ -32,7 +33,7 @@ def test_reloaded_run_reproduces_its_evaluation(run):
     results = []
     for _ in range(2):
         policy = RunPolicy(run)
-        env = policy.wrap(gym.make("exo_envs/ImpulsiveWalk-v0", **policy.config["env_kwargs"]))
+        env = policy.wrap(gym.make(ID, **policy.config["env_kwargs"]))
         results.append(run_episodes(env, policy, 2, seed=5, label="ppo"))
         env.close()
     a = [s["W"] for s in results[0]["steps"]]
@@ -46,10 +47,10 @@ def test_report_and_plots(run, tmp_path):
     from train.evaluate import make_policy
 
     policy = RunPolicy(run)
-    env = policy.wrap(gym.make("exo_envs/ImpulsiveWalk-v0", max_steps=2))
+    env = policy.wrap(gym.make(ID, max_steps=2))
     results = {"ppo": run_episodes(env, policy, 1, 0, "ppo")}
     env.close()
-    env = gym.make("exo_envs/ImpulsiveWalk-v0", max_steps=2)
+    env = gym.make(ID, max_steps=2)
     results["zero"] = run_episodes(env, make_policy("zero", env), 1, 0, "zero")
     env.close()
     report = write_report(tmp_path, "passive", results, run)
@@ -65,7 +66,7 @@ def test_bad_hyperparameter_and_kv():
     from pathlib import Path
 
     with pytest.raises(ValueError, match="unknown hyper-parameter"):
-        load_config(Path("train/configs/ppo.yaml"), "exo_envs/ImpulsiveWalk-v0", {"learning_rat": 1.0})
+        load_config(Path("train/configs/ppo.yaml"), ID, {"learning_rat": 1.0})
     with pytest.raises(ValueError, match="key=value"):
         parse_kv(["device"])
     assert parse_kv(["device=passive", "max_steps=3"]) == {"device": "passive", "max_steps": 3}
@@ -107,7 +108,7 @@ def test_video_of_a_walk(tmp_path):
     from train.video import frames_of_walk, write_video
 
     for engine in ("exact", "pybullet"):
-        env = gym.make("exo_envs/ImpulsiveWalk-v0", engine=engine, max_steps=1)
+        env = gym.make(ID, engine=engine, max_steps=1)
         frames = frames_of_walk(env, make_policy("zero", env), steps=1, fps=10)
         assert len(frames) >= 3 and frames[0].ndim == 3 and np.std(frames[-1]) > 0
         env.close()

@@ -7,8 +7,8 @@ from stable_baselines3.common.vec_env import VecNormalize
 
 from baselines.expert import nominal_action
 from train.vec_env import make_vector
+from exo_envs import IMPULSIVE_WALK as ID
 
-ID = "exo_envs/ImpulsiveWalk-v0"
 
 
 def test_adapter_equals_single_envs_step_by_step():

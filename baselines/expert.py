@@ -32,7 +32,7 @@ class BallisticExpert:
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
         e = self.env
-        x, xdot = e.x, e.xdot  # the observation holds the same state; the env gives it in full precision
+        x, xdot = e.pre_impact_state  # the observation's state, in full precision
         start = relabel_legs(x)  # the next step starts from this configuration, legs swapped
         bvp = BallisticBVP(e.model, e.step_length, e.step_period, start=start[:5], shooting="compiled")
         motion = bvp.solve(warm_start=self.nominal)

@@ -17,7 +17,8 @@ from .expert import BallisticExpert
 
 def pre_impact_state(env) -> np.ndarray:
     e = env.unwrapped
-    return np.concatenate([e.x[:5], e.xdot[:5]])
+    x, xdot = e.pre_impact_state
+    return np.concatenate([x[:5], xdot[:5]])
 
 
 class LinearizedExpert:
@@ -32,24 +33,17 @@ class LinearizedExpert:
             obs, _, terminated, _, _ = env.step(expert.predict(obs)[0])
             if terminated:
                 raise RuntimeError("the expert fell during the warm-up: no periodic state to linearise at")
-        self.x_star, self.s_star = self.env.x.copy(), pre_impact_state(env)
+        self.s_star = pre_impact_state(env)
         self.a_star = expert.predict(obs)[0].astype(float)
         self.K = np.zeros((len(self.a_star), 10))
         for j in range(10):
             step = np.eye(10)[j] * h
             plus, minus = (self._expert_at(expert, self.s_star + sign * step) for sign in (1.0, -1.0))
             self.K[:, j] = (plus - minus) / (2 * h)
-        self._place(self.s_star)
-
-    def _place(self, s):
-        """Put the env at pre-impact state ``s`` (hip velocity from the stance foot at rest)."""
-        e = self.env
-        x, xdot = self.x_star.copy(), np.zeros(7)
-        x[:5], xdot[:5] = s[:5], s[5:]
-        e.x, e.xdot = x, e.pin.with_stance_foot_at_rest(x, xdot)
+        self.env.place(self.s_star[:5], self.s_star[5:])
 
     def _expert_at(self, expert, s):
-        self._place(s)
+        self.env.place(s[:5], s[5:])
         return expert.predict(None)[0].astype(float)
 
     def predict(self, observation=None, state=None, episode_start=None, deterministic=True):

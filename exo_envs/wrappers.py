@@ -45,7 +45,7 @@ class McapRecorder(gym.Wrapper):
         obs, info = self.env.reset(**kwargs)
         self.episode += 1
         self.step_index = 0
-        self._write_scene(self.time_ns, self.env.unwrapped.x, self.env.unwrapped.stance_leg)
+        self._write_scene(self.time_ns, self.env.unwrapped.pre_impact_state[0], self.env.unwrapped.stance_leg)
         self.writer.flush()
         return obs, info
 

@@ -87,11 +87,6 @@ def train(env_id: str, env_kwargs: dict, config: dict, timesteps: int, seed: int
     model = PPO(config.get("policy", "MlpPolicy"), venv, seed=seed, verbose=0, tensorboard_log=str(run / "tb"),
                 device="cpu", **ppo_kwargs)
 
-    class _SyncNorm(EvalCallback):  # evaluate with the training statistics
-        def _on_step(self) -> bool:
-            self.eval_env.obs_rms = venv.obs_rms
-            return super()._on_step()
-
     class _GreedyCurve(BaseCallback):
         """Every ``eval_freq`` env steps, the deterministic policy's mean W per walked step,
         steps survived and admissible rate over ``eval_episodes`` episodes (the learning
@@ -118,7 +113,7 @@ def train(env_id: str, env_kwargs: dict, config: dict, timesteps: int, seed: int
 
     callbacks = [
         _GreedyCurve(),
-        _SyncNorm(eval_env, n_eval_episodes=eval_episodes, eval_freq=max(1, eval_freq // n_envs),
+        EvalCallback(eval_env, n_eval_episodes=eval_episodes, eval_freq=max(1, eval_freq // n_envs),
                   log_path=str(run), best_model_save_path=str(run / "best"), deterministic=True, verbose=0),
         CheckpointCallback(save_freq=max(1, 5 * eval_freq // n_envs), save_path=str(run / "checkpoints"),
                            save_vecnormalize=True),

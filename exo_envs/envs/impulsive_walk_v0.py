@@ -386,6 +386,25 @@ class ImpulsiveWalkEnv(gym.Env):
             self.world.close()
             self.world = None
 
+    # --- public accessors for planners, recorders and tests -----------------------------------
+    @property
+    def pre_impact_state(self) -> tuple[np.ndarray, np.ndarray]:
+        """Copies of x and xdot just before the next double support, in full precision (the
+        observation is float32: too coarse for the biped alone's unstable step)."""
+        return self.x.copy(), self.xdot.copy()
+
+    def place(self, q: np.ndarray, dq: np.ndarray) -> None:
+        """Put the env at the pre-impact joint state (q1..q5, dq1..dq5), the hip where the
+        current stance foot puts it and moving with it at rest (for finite differences of a
+        planner's action; the episode's counters are left as they are)."""
+        x, xdot = self.x.copy(), np.zeros(7)
+        x[:5], xdot[:5] = q, dq
+        ls, lt, ly = self.model.shin.length, self.model.thigh.length, self.model.foot.ankle_height
+        stance_x = self.x[5] + ls * np.sin(self.x[0]) + lt * np.sin(self.x[1])
+        x[5] = stance_x - ls * np.sin(q[0]) - lt * np.sin(q[1])
+        x[6] = ly + ls * np.cos(q[0]) + lt * np.cos(q[1])
+        self.x, self.xdot = x, self.pin.with_stance_foot_at_rest(x, xdot)
+
     # --- the action layout ------------------------------------------------------------------
     def impulses_from_action(self, action):
         """(I^-_1..4, I^+_1..4, ankle impulses (I5^-, I6^+) or None) in N m s of an action in

@@ -1,0 +1,68 @@
+"""How hard is the velocity action mode to learn? The feedback it needs, and a linear policy.
+
+    python benchmarks/velocity_feedback.py [--devices passive none] [--steps 20]
+
+In ``action_mode="velocity"`` the action sets the next step's start rates u; the rates that
+return to the periodic gait, u*(q0), solve the BVP from the touchdown configuration q0 and
+depend on q0 alone (the impulses absorb the pre-impact velocity). Printed per device: the
+gain G = du*/dq0 at the periodic gait (rad/s per rad, central differences of the compiled
+BVP) and its largest singular value, then a linear policy u = u_nom + G (q0 - q0_nom) with
+zero impulse targets (the least-norm impulses) walking ``--steps`` steps: steps walked,
+mean W, the largest distance of q0 from the gait. A linear policy of moderate gain that
+walks means PPO's task in this mode is a smooth, low-gain feedback.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import gymnasium as gym
+import numpy as np
+
+from exo_envs import IMPULSIVE_WALK as ID
+from exo_envs.gait.bvp import BallisticBVP
+from exo_envs.model.coordinates import relabel_legs
+
+
+def start_rates(env, q0: np.ndarray) -> np.ndarray:
+    e = env.unwrapped
+    bvp = BallisticBVP(e.model, e.step_length, e.step_period, start=q0, shooting="compiled")
+    u0 = np.linalg.lstsq(bvp.S, e.nominal_xdot_a[:5], rcond=None)[0]
+    u, norm, _ = bvp.newton(u0)
+    if norm > 1e-8:
+        raise RuntimeError(f"BVP did not converge from q0 (residual {norm:.1e})")
+    return u
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--devices", nargs="*", default=["passive", "none"])
+    ap.add_argument("--steps", type=int, default=20)
+    ap.add_argument("--h", type=float, default=1e-8, help="finite-difference step (rad)")
+    args = ap.parse_args()
+    np.set_printoptions(precision=2, suppress=True, linewidth=140)
+    for device in args.devices:
+        env = gym.make(ID, device=device, action_mode="velocity", max_steps=args.steps)
+        e = env.unwrapped
+        q_nom = relabel_legs(e.nominal_x)[:5]
+        G = np.stack([(start_rates(env, q_nom + d) - start_rates(env, q_nom - d)) / (2 * args.h)
+                      for d in np.eye(5) * args.h], axis=1)
+        print(f"{device}: G = du*/dq0 (rad/s per rad), largest singular value {np.linalg.svd(G)[1][0]:.1f}")
+        print(G)
+        env.reset(seed=0)
+        n_u, Ws, worst = e.start_rates.shape[1], [], 0.0
+        for _ in range(args.steps):
+            q0 = relabel_legs(e.pre_impact_state[0])[:5]
+            a = np.zeros(e.action_space.shape)
+            a[:n_u] = G @ (q0 - q_nom) / e.velocity_scale
+            worst = max(worst, float(np.abs(q0 - q_nom).max()))
+            _, _, term, trunc, info = env.step(a)
+            Ws.append(info["W"])
+            if term or trunc:
+                break
+        print(f"  linear policy, least-norm impulses: walked {len(Ws) - int(term)}/{args.steps}, "
+              f"mean W {np.mean(Ws):.1f} J, max |q0 - q0_nom| {worst:.1e} rad", flush=True)
+
+
+if __name__ == "__main__":
+    main()

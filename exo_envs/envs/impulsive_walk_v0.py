@@ -92,7 +92,11 @@ Arguments
     ("impulses" or "velocity") and ``velocity_scale`` (0.5 rad/s per action unit).
 
 Version history
-    v0: initial version.
+    v0: initial version (PyBullet single support, friction cone and scuff in the admissible
+    flag). Changed in place before any release: ``engine="exact"`` the default, the flag the
+    paper's checks only (``friction_coefficient=None``, ``clearance_tolerance``),
+    ``ankle_impulses`` and ``action_mode``; results of the PyBullet era are not comparable
+    (README says which engine each number used).
 """
 
 from __future__ import annotations

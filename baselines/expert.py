@@ -28,7 +28,6 @@ class BallisticExpert:
         e = self.env
         self.nominal = BallisticBVP(e.model, e.step_length, e.step_period).solve()  # the continuation seed
         self.friction = e.friction_coefficient if respect_friction else None
-        self.last_plan = None
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
         e = self.env
@@ -39,8 +38,7 @@ class BallisticExpert:
         # cannot replan onto the human-like branch: aim at the nominal start velocity
         ok = motion.converged and motion.checks["swing_knee_bends_forward"].ok
         xdot_a = motion.initial_velocity if ok else e.nominal_xdot_a
-        action, sol = optimal_action(e, x, xdot, xdot_a, self.friction)
-        self.last_plan = {"converged": ok, "motion": motion, "W_ds": sol.W_ds, "W_ss": motion.W_ss, "solution": sol}
+        action, _ = optimal_action(e, x, xdot, xdot_a, self.friction)
         return action, None
 
 

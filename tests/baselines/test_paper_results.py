@@ -22,3 +22,29 @@ def test_exoskeleton_saves_energy_at_the_headline_point(reading):
     exo = nominal_gait("passive", 0.5, 0.5, reading)
     economy = 1 - exo.W / alone.W
     assert 0.0 < economy < 0.6
+
+
+@pytest.mark.parametrize("reading,L,T,W_alone,W_exo,economy", [
+    ("text", 0.5, 0.5, 494.0, 302.1, 38.9),
+    ("text", 0.5, 0.45, 552.3, 342.5, 38.0),
+    ("centroidal", 0.5, 0.5, 803.1, 749.7, 6.6),
+])
+def test_the_numbers_the_readme_states(reading, L, T, W_alone, W_exo, economy):
+    """A stated number that drifts fails here (README tables: W to 0.1 J, economy to 0.1 point)."""
+    alone = nominal_gait("none", L, T, reading)
+    exo = nominal_gait("passive", L, T, reading)
+    assert alone.W == pytest.approx(W_alone, abs=0.1) and exo.W == pytest.approx(W_exo, abs=0.1)
+    assert 100 * (1 - exo.W / alone.W) == pytest.approx(economy, abs=0.1)
+
+
+@pytest.mark.parametrize("reading,W_alone,W_exo", [("sole", 277.4, 167.1), ("free", 72.6, 80.0)])
+def test_the_ankle_readings_the_readme_states(reading, W_alone, W_exo):
+    from baselines.ballistic.solver import with_double_support
+
+    Ws = []
+    for device in ("none", "passive"):
+        g = with_double_support(nominal_gait(device), ankle_impulses="sole")
+        if reading == "free":
+            g = with_double_support(g, ankle_impulses="free")
+        Ws.append(g.W)
+    assert Ws[0] == pytest.approx(W_alone, abs=0.1) and Ws[1] == pytest.approx(W_exo, abs=0.1)

@@ -151,7 +151,7 @@ def _violation(margin: float, scale: float) -> float:
 class ImpulsiveWalkEnv(gym.Env):
     """See the module docstring."""
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
+    metadata = {"render_modes": ["rgb_array", "rgb_array_list"], "render_fps": 30}
 
     def __init__(
         self,
@@ -197,8 +197,9 @@ class ImpulsiveWalkEnv(gym.Env):
             raise ValueError(f"unknown joint(s) {bad}; valid: {', '.join(JOINT_GROUPS)}")
         if assisted and device != "actuated":
             raise ValueError("assisted_joints needs device='actuated'")
-        if render_mode not in (None, "rgb_array"):
-            raise ValueError(f"unknown render_mode {render_mode!r}; valid: None, 'rgb_array'")
+        if render_mode not in (None, *self.metadata["render_modes"]):
+            raise ValueError(f"unknown render_mode {render_mode!r}; valid: None, "
+                             + ", ".join(repr(m) for m in self.metadata["render_modes"]))
         _check_numbers(payload_mass=payload_mass, step_length=step_length, step_period=step_period,
                        max_steps=max_steps, reset_noise_scale=reset_noise_scale, time_step=time_step,
                        impulse_scale=impulse_scale, penalty_weight=penalty_weight, ground_tolerance=ground_tolerance,
@@ -350,10 +351,14 @@ class ImpulsiveWalkEnv(gym.Env):
         return self.world.single_support(self.step_period, self.max_step_time, record_every=4)
 
     def render(self):
-        """The biped at the current (pre-impact) state, as an RGB array (``render_mode="rgb_array"``)."""
-        if self.render_mode != "rgb_array":
-            return None
-        return self.draw(self.x, f"step {self.k}")
+        """``"rgb_array"``: the biped at the current (pre-impact) state; ``"rgb_array_list"``:
+        the frames of the last single support at ``render_fps`` (Gymnasium's RecordVideo
+        then makes a real-time video of the walk)."""
+        if self.render_mode == "rgb_array":
+            return self.draw(self.x, f"step {self.k}")
+        if self.render_mode == "rgb_array_list":
+            return self.step_frames(self.metadata["render_fps"])
+        return None
 
     def step_frames(self, fps: float = 30.0) -> list[np.ndarray]:
         """Frames of the last single support at ``fps`` (for a video of the walk; both
@@ -367,15 +372,19 @@ class ImpulsiveWalkEnv(gym.Env):
                 for i in picks]
 
     def draw(self, x: np.ndarray, title: str = "") -> np.ndarray:
-        """An RGB image of configuration ``x`` (paper coordinates, leg 1 the stance leg)."""
-        from matplotlib.backends.backend_agg import FigureCanvasAgg
-        from matplotlib.figure import Figure
-
+        """An RGB image of configuration ``x`` (paper coordinates, leg 1 the stance leg), on
+        one Agg canvas kept by the env (no pyplot: no global backend, no figure manager)."""
         from exo_envs.model.geometry import draw_stick_figure
 
-        fig = Figure(figsize=(4, 4), dpi=80)  # no pyplot: no global backend, no figure manager
-        canvas = FigureCanvasAgg(fig)
-        ax = fig.add_subplot()
+        if getattr(self, "_canvas", None) is None:
+            from matplotlib.backends.backend_agg import FigureCanvasAgg
+            from matplotlib.figure import Figure
+
+            self._canvas = FigureCanvasAgg(Figure(figsize=(4, 4), dpi=80))
+            self._canvas.figure.add_subplot()
+        canvas = self._canvas
+        ax = canvas.figure.axes[0]
+        ax.clear()
         draw_stick_figure(ax, self.model, x)
         ax.axhline(0.0, color="0.4", lw=0.8)
         ax.set_xlim(x[5] - 1.0, x[5] + 1.0)

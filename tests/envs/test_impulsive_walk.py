@@ -142,6 +142,19 @@ def test_random_steps_are_mostly_inadmissible():
     e.close()
 
 
+def test_render_rgb_array_list_gives_the_single_support_at_render_fps():
+    e = gym.make(ID, device="passive", render_mode="rgb_array_list")
+    e.reset(seed=0)
+    assert e.render() == []  # nothing simulated yet
+    from baselines.expert import nominal_action
+
+    e.step(nominal_action(e))  # a full 0.5 s step
+    frames = e.render()
+    fps = e.metadata["render_fps"]
+    assert fps >= 30 and len(frames) >= int(0.5 * fps) - 1 and frames[0].shape == (320, 320, 3)
+    e.close()
+
+
 def test_render_rgb_array():
     e = gym.make(ID, device="passive", render_mode="rgb_array")
     e.reset(seed=0)

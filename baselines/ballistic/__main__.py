@@ -18,9 +18,10 @@ import time
 from pathlib import Path
 
 from exo_envs.model.impulses import ANKLE_IMPULSES
-from exo_envs.model.parameters import DEVICES, INERTIA_READINGS
+from exo_envs.model.parameters import INERTIA_READINGS
 
 from .solver import solve_gait
+from .sweep import SWEEP_DEVICES
 
 
 class _Parser(argparse.ArgumentParser):
@@ -33,18 +34,18 @@ def _parser() -> argparse.ArgumentParser:
     p = _Parser(prog="python -m baselines.ballistic", description=__doc__.split("\n\n")[0])
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
     s = sub.add_parser("solve", help="solve one periodic ballistic gait")
-    s.add_argument("--device", default="none", help=f"one of {', '.join(DEVICES[:2])}")
+    s.add_argument("--device", default="none", choices=SWEEP_DEVICES)
     s.add_argument("--step-length", type=float, default=0.5, help="L (m)")
     s.add_argument("--step-period", type=float, default=0.5, help="T (s)")
     s.add_argument("--payload-mass", type=float, default=40.0, help="kg")
-    s.add_argument("--inertia-reading", default="text", help=f"one of {', '.join(INERTIA_READINGS)}")
+    s.add_argument("--inertia-reading", default="text", choices=INERTIA_READINGS)
     s.add_argument("--ankle-impulses", default="cop", choices=ANKLE_IMPULSES,
                    help="ankle impulses of the double support: the COP rule (22)/(29), COP under the sole, free")
     s.add_argument("--json", action="store_true", help="print a JSON object")
     w = sub.add_parser("sweep", help="reproduce section 5.2 (Figs. 10-12) and write tables and figures")
     w.add_argument("--out", type=Path, required=True)
     w.add_argument("--payload-mass", type=float, default=40.0, help="kg")
-    w.add_argument("--inertia-reading", default="text", help=f"one of {', '.join(INERTIA_READINGS)}")
+    w.add_argument("--inertia-reading", default="text", choices=INERTIA_READINGS)
     w.add_argument("--ankle-impulses", nargs="+", default=list(ANKLE_IMPULSES), choices=ANKLE_IMPULSES,
                    help="readings of the ankle impulses to report beside the paper's (ankle_impulses.md)")
     v = sub.add_parser("sensitivity", help="which reading of the text moves the headline economy")
@@ -66,8 +67,6 @@ def _sensitivity(args) -> int:
 
 
 def _solve(args) -> int:
-    if args.device not in DEVICES[:2]:
-        raise ValueError(f"unknown device {args.device!r}; valid: {', '.join(DEVICES[:2])}")
     sol = solve_gait(args.step_length, args.step_period, device=args.device,
                      payload_mass=args.payload_mass, inertia_reading=args.inertia_reading,
                      ankle_impulses=args.ankle_impulses)
@@ -93,8 +92,6 @@ def _sweep(args) -> int:
     from .plots import energy_figure, stick_figure
     from .sweep import FIXED_LENGTH, FIXED_PERIOD, economy, qualitative_findings, run_sweep, write_tables
 
-    if args.inertia_reading not in INERTIA_READINGS:
-        raise ValueError(f"unknown inertia reading {args.inertia_reading!r}; valid: {', '.join(INERTIA_READINGS)}")
     args.out.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
 

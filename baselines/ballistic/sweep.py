@@ -13,7 +13,8 @@ from exo_envs.model.parameters import build_model
 
 from .solver import GaitSolution, solve_gait
 
-DEVICES = ("none", "passive")
+SWEEP_DEVICES = ("none", "passive")
+"""The devices of section 5.2: the biped alone and with the passive exoskeleton."""
 PERIODS = tuple(np.round(np.arange(0.40, 0.5201, 0.02), 2))  # at L = 0.5 m
 LENGTHS = tuple(np.round(np.arange(0.40, 0.5201, 0.02), 2))  # at T = 0.45 s
 FIXED_LENGTH, FIXED_PERIOD = 0.5, 0.45
@@ -33,7 +34,7 @@ def sweep_points() -> list[tuple[str, float, float]]:
 
 def run_sweep(inertia_reading: str = "text", payload_mass: float = 40.0, progress=None) -> list[SweepPoint]:
     """Solve every point for both devices; ``progress(i, n, text)`` is called after each."""
-    plan = [(dev, *p) for dev in DEVICES for p in sweep_points()]
+    plan = [(dev, *p) for dev in SWEEP_DEVICES for p in sweep_points()]
     points, warm = [], {}
     for i, (device, series, L, T) in enumerate(plan):
         model = build_model(device, payload_mass=payload_mass, inertia_reading=inertia_reading)

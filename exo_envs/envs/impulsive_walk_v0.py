@@ -37,6 +37,10 @@ Observation space
     (paper coordinates, leg 1 = stance): ``q1..q5`` (rad), ``dq1..dq5`` (rad/s), hip velocity
     ``(dx, dy)`` (m/s), step progress ``k / max_steps``, and the last step's duration over
     ``step_period``. Values are clipped to the finite bounds (flag in ``info``).
+    ``obs_mode="relative"``: ``Box(float32, (13,))``, the same state minus the periodic
+    gait's pre-impact state, times ``relative_obs_scale`` (per rad, rad/s, m/s), and the
+    duration minus 1, without the progress: zero on the gait, so an untrained network with
+    zero biases acts zero there.
 
 Admissibility
     ``info["admissible"]`` is the paper's a-posteriori checks (sections 3.3-3.4), nothing
@@ -89,7 +93,8 @@ Arguments
     ``max_step_time_factor`` (2), ``fall_penalty`` (1000 J per unwalked step),
     ``inertia_reading`` ("text"), ``ankle_impulses`` ("cop", "sole" or "free": the reading of
     the ankle impulses of the double support, see the action space), ``action_mode``
-    ("impulses" or "velocity") and ``velocity_scale`` (0.5 rad/s per action unit).
+    ("impulses" or "velocity") and ``velocity_scale`` (0.5 rad/s per action unit),
+    ``obs_mode`` ("absolute" or "relative") and ``relative_obs_scale`` (100).
 
 Version history
     v0: initial version (PyBullet single support, friction cone and scuff in the admissible
@@ -123,6 +128,7 @@ from exo_envs.sim import BipedWorld, ExactEngine
 
 ENGINES = ("exact", "pybullet")
 ACTION_MODES = ("impulses", "velocity")
+OBS_MODES = ("absolute", "relative")
 
 OBS_LOW = np.array([-np.pi] * 5 + [-50.0] * 5 + [-10.0, -10.0, 0.0, 0.0], np.float32)
 OBS_HIGH = np.array([np.pi] * 5 + [50.0] * 5 + [10.0, 10.0, 1.0, 5.0], np.float32)
@@ -178,6 +184,8 @@ class ImpulsiveWalkEnv(gym.Env):
         ankle_impulses: str = "cop",
         action_mode: str = "impulses",
         velocity_scale: float = 0.5,
+        obs_mode: str = "absolute",
+        relative_obs_scale: float = 100.0,
         **unknown,
     ):
         if unknown:
@@ -189,6 +197,8 @@ class ImpulsiveWalkEnv(gym.Env):
             raise ValueError(f"unknown ankle_impulses {ankle_impulses!r}; valid: {', '.join(ANKLE_IMPULSES)}")
         if action_mode not in ACTION_MODES:
             raise ValueError(f"unknown action_mode {action_mode!r}; valid: {', '.join(ACTION_MODES)}")
+        if obs_mode not in OBS_MODES:
+            raise ValueError(f"unknown obs_mode {obs_mode!r}; valid: {', '.join(OBS_MODES)}")
         if engine not in ENGINES:
             raise ValueError(f"unknown engine {engine!r}; valid: {', '.join(ENGINES)}")
         assisted = tuple(assisted_joints)
@@ -205,7 +215,8 @@ class ImpulsiveWalkEnv(gym.Env):
                        impulse_scale=impulse_scale, penalty_weight=penalty_weight, ground_tolerance=ground_tolerance,
                        clearance_tolerance=clearance_tolerance, step_length_tolerance=step_length_tolerance,
                        step_period_tolerance=step_period_tolerance, max_step_time_factor=max_step_time_factor,
-                       fall_penalty=fall_penalty, velocity_scale=velocity_scale)
+                       fall_penalty=fall_penalty, velocity_scale=velocity_scale,
+                       relative_obs_scale=relative_obs_scale)
         if friction_coefficient is not None:
             _check_numbers(friction_coefficient=friction_coefficient)
         self.model = build_model(device, payload_mass=payload_mass, inertia_reading=inertia_reading)
@@ -225,6 +236,7 @@ class ImpulsiveWalkEnv(gym.Env):
             step_period_tolerance=(step_period_tolerance, step_period_tolerance >= 0, ">= 0 s"),
             max_step_time_factor=(max_step_time_factor, 1 < max_step_time_factor <= 10, "in (1, 10]"),
             velocity_scale=(velocity_scale, velocity_scale > 0, "> 0 rad/s"),
+            relative_obs_scale=(relative_obs_scale, relative_obs_scale > 0, "> 0"),
         )
         self.device, self.assisted, self.engine_name = device, assisted, engine
         self.step_length, self.step_period = float(step_length), float(step_period)
@@ -248,7 +260,10 @@ class ImpulsiveWalkEnv(gym.Env):
         self.velocity_scale = float(velocity_scale)
         n_rates = self.start_rates.shape[1] if action_mode == "velocity" else 0
         self.action_space = gym.spaces.Box(-1.0, 1.0, (n_rates + n_impulses,), np.float32)
-        self.observation_space = gym.spaces.Box(OBS_LOW, OBS_HIGH, dtype=np.float32)
+        self.obs_mode, self.relative_obs_scale = obs_mode, float(relative_obs_scale)
+        self.obs_low, self.obs_high = (OBS_LOW, OBS_HIGH) if obs_mode == "absolute" else (
+            np.full(13, -1e3, np.float32), np.full(13, 1e3, np.float32))
+        self.observation_space = gym.spaces.Box(self.obs_low, self.obs_high, dtype=np.float32)
         nominal = periodic_gait(self.model, self.step_length, self.step_period)
         self.nominal_x, self.nominal_xdot_b = nominal.x[-1].copy(), nominal.final_velocity.copy()
         self.nominal_xdot_a = nominal.initial_velocity.copy()
@@ -521,8 +536,14 @@ class ImpulsiveWalkEnv(gym.Env):
         return out
 
     def _observation(self):
-        obs = np.concatenate([self.x[:5], self.xdot[:5], self.xdot[5:7],
-                              [self.k / self.max_steps, self.last_duration / self.step_period]]).astype(np.float32)
-        clipped = bool(np.any(obs < OBS_LOW) or np.any(obs > OBS_HIGH) or not np.all(np.isfinite(obs)))
-        obs = np.clip(np.nan_to_num(obs, nan=0.0, posinf=OBS_HIGH.max(), neginf=OBS_LOW.min()), OBS_LOW, OBS_HIGH)
+        state = np.concatenate([self.x[:5], self.xdot[:5], self.xdot[5:7]])
+        if self.obs_mode == "absolute":
+            obs = np.r_[state, self.k / self.max_steps, self.last_duration / self.step_period]
+        else:
+            nominal = np.concatenate([self.nominal_x[:5], self.nominal_xdot_b[:5], self.nominal_xdot_b[5:7]])
+            obs = np.r_[self.relative_obs_scale * (state - nominal), self.last_duration / self.step_period - 1.0]
+        obs = obs.astype(np.float32)
+        low, high = self.obs_low, self.obs_high
+        clipped = bool(np.any(obs < low) or np.any(obs > high) or not np.all(np.isfinite(obs)))
+        obs = np.clip(np.nan_to_num(obs, nan=0.0, posinf=high.max(), neginf=low.min()), low, high)
         return obs, clipped

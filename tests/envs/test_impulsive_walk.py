@@ -252,3 +252,11 @@ def test_velocity_actions_round_trip(device):
     obs, r, term, trunc, info = e.step(action)
     assert info["W"] == pytest.approx(gait.W, rel=1e-5) and info["admissible"]  # W_ss: 1e-4 of 18 J
     e.close()
+
+
+def test_relative_observations_vanish_on_the_gait():
+    e = gym.make(ID, device="passive", obs_mode="relative", action_mode="velocity")
+    obs, _ = e.reset(seed=0)
+    assert obs.shape == (13,) and np.abs(obs).max() < 1e-9
+    check_env(e.unwrapped, skip_render_check=True)
+    e.close()

@@ -31,10 +31,13 @@ exo_envs/ImpulsiveWalk-v0:
   normalize: {norm_obs: true, norm_reward: true, clip_reward: 10.0, gamma: 0.95}
   env_kwargs: {device: passive}
 
-# PPO from scratch: no expert, no linearisation, no base controller. Velocity actions (the
-# next step's start rates and impulse targets, exo_envs action_mode 'velocity'), 32 envs in
-# one native vector env (train/vec_env.py). Select with --config-key scratch, or train.ppo
-# --hyperparams on the entry above.
+# PPO from scratch (train.ppo --preset scratch): no expert, no linearisation, no base
+# controller. Velocity actions (the next step's start rates and impulse targets, exo_envs
+# action_mode 'velocity') of 0.05 rad/s per unit, observations relative to the gait (zero
+# there, so an untrained network with zero biases does not push the gait off; no
+# VecNormalize of observations, which would move that zero), 32 envs in one native vector
+# env (train/vec_env.py). README: with absolute, normalised observations PPO survived 2-4
+# steps after 400 000; with these, 18 of 20.
 scratch:
   env_id: exo_envs/ImpulsiveWalk-v0
   policy: MlpPolicy
@@ -50,9 +53,9 @@ scratch:
   ent_coef: 0.0
   residual_scale: null
   shaping: null
-  policy_kwargs: {net_arch: [128, 128], log_std_init: -2.0}
-  normalize: {norm_obs: true, norm_reward: true, clip_reward: 10.0, gamma: 0.95}
+  policy_kwargs: {net_arch: [128, 128], log_std_init: -3.0}
+  normalize: {norm_obs: false, norm_reward: true, clip_reward: 10.0, gamma: 0.95}
   # fall_penalty above any walking policy's cost per step: the zero action's least-norm
   # impulses cost 1509 J per step, so at the env's default 1000 J per unwalked step falling
   # at once is the cheapest policy (seen: PPO learned to fall at step 1)
-  env_kwargs: {device: passive, action_mode: velocity, fall_penalty: 5000.0}
+  env_kwargs: {device: passive, action_mode: velocity, velocity_scale: 0.05, obs_mode: relative, fall_penalty: 5000.0}

@@ -198,6 +198,10 @@ def _save(fig, path: Path) -> Path:
     return path
 
 
+_INTERFACE_KWARGS = ("action_mode", "velocity_scale", "obs_mode", "relative_obs_scale")
+"""Env kwargs that change what a policy sees and does, not the physics."""
+
+
 def evaluate(out: Path, run: Path | None, policy_name: str | None, episodes: int, env_kwargs: dict,
              record: bool, expert_episodes: int, seed: int = 0, compare: tuple[str, ...] = ("expert",)) -> Path:
     """Roll out the policy (and the ``compare`` policies, ``expert_episodes`` episodes each)
@@ -214,7 +218,10 @@ def evaluate(out: Path, run: Path | None, policy_name: str | None, episodes: int
         plan += [(name, expert_episodes) for name in compare if name != plan[0][0]]
     results = {}
     for name, n in plan:
-        env = gym.make(ENV_ID, **kwargs)
+        # the compared policies act on impulses and read absolute observations: the same
+        # physics, their own interface
+        own = kwargs if name == "ppo" else {k: v for k, v in kwargs.items() if k not in _INTERFACE_KWARGS}
+        env = gym.make(ENV_ID, **own)
         if name == "ppo":
             env = policy_run.wrap(env)
         policy = policy_run if name == "ppo" else make_policy(name, env)  # before the recorder: may step env

@@ -97,6 +97,11 @@ def test_smoke_training_from_scratch_on_the_native_vector_env(tmp_path):
     env = gym.make(env_id, **policy.config["env_kwargs"])
     assert env.unwrapped.action_mode == "velocity"
     assert len(run_episodes(env, policy, 1, seed=0, label="ppo")["steps"]) >= 1
+    # the expert, compared in the report, acts on impulses in the same physics
+    from train.evaluate import evaluate
+
+    report = evaluate(tmp_path / "report", run, None, 1, {"max_steps": 2}, record=False, expert_episodes=1)
+    assert "| expert |" in report.read_text()
 
 
 def test_video_of_a_walk(tmp_path):

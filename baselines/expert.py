@@ -12,7 +12,6 @@ import numpy as np
 
 from exo_envs.gait.bvp import BallisticBVP
 from exo_envs.model.coordinates import relabel_legs
-from exo_envs.model.double_support import DoubleSupportProblem
 
 from .ballistic.double_support import solve_double_support
 
@@ -46,11 +45,7 @@ def optimal_action(env, x, xdot, xdot_a, friction_coefficient=None):
     """The env action of the impulses that take the pre-impact state (x, xdot) to the next
     step's initial velocity ``xdot_a`` at least cost (eqs. 21-29, 33/41 under 43/44)."""
     e = env.unwrapped
-    A = e.pin.mass_matrix(x)
-    J1, J2 = e.pin.ankle_jacobians(x)
-    f = e.model.foot
-    problem = DoubleSupportProblem(A, J1, J2, xdot, relabel_legs(xdot_a), e.braked, f.heel, f.toe, f.ankle_height,
-                                   friction_coefficient=friction_coefficient, ankle_impulses=e.ankle_impulses)
+    problem = e.double_support_problem(xdot_a, x, xdot, friction_coefficient=friction_coefficient)
     sol = solve_double_support(problem, e.human_masks)
     return e.action_from_impulses(sol.impulses_minus, sol.impulses_plus), sol
 

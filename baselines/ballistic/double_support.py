@@ -25,7 +25,7 @@ from scipy.stats import qmc
 
 from exo_envs.model.double_support import IK, R2, RM, RP, XM, XP, DoubleSupportProblem
 from exo_envs.model.energy import device_joint_masks, split_work
-from exo_envs.model.impulses import friction_required
+from exo_envs.model.impulses import reaction_frictions
 
 SLSQP_STARTS_PER_DIMENSION = 8
 """With more than 3 free parameters (ankle impulses "sole", "free") SLSQP runs from this many
@@ -57,10 +57,8 @@ class DoubleSupportSolution:
 
     def friction_needed(self) -> dict[str, float]:
         """|I_x| / I_y of each impulsive ground reaction: the friction coefficient it needs
-        (:func:`exo_envs.model.impulses.friction_required`)."""
-        reactions = {"I_r1^-": self.reaction_minus, "I_r2": self.reaction_impact, "I_r2^+": self.reaction_plus}
-        out = {name: friction_required(r) for name, r in reactions.items()}
-        return out
+        (:func:`exo_envs.model.impulses.reaction_frictions`)."""
+        return reaction_frictions(self.reaction_minus, self.reaction_impact, self.reaction_plus)
 
 
 def solve_double_support(

@@ -29,7 +29,9 @@ Action space
     impulses of (21)-(29) that start it so, the point of that solution set whose impulses
     are nearest ``a_I * impulse_scale`` (the impulse layout above; zero action: the
     periodic gait's start with the least-norm impulses). The policy then chooses where the
-    next step starts and how to pay for it, not the impulses' exact values. For ``device="actuated"`` the impulses at ``assisted_joints`` are
+    next step starts and how to pay for it, not the impulses' exact values.
+
+    For ``device="actuated"`` the impulses at ``assisted_joints`` are
     the device's, the rest the human's.
 
 Observation space
@@ -119,9 +121,10 @@ from exo_envs.model.coordinates import D, relabel_legs
 from exo_envs.model.double_support import I5, I6, IM, IP, DoubleSupportProblem
 from exo_envs.model.energy import JOINT_GROUPS, device_joint_masks, human_joint_masks, impulse_work, split_work
 from exo_envs.model.gait import check_step
+from exo_envs.model.geometry import joint_positions, stance_state
 from exo_envs.model.impulses import (ANKLE_IMPULSES, COP_MARGIN_NAMES, KNEE_MARGIN_NAMES, MARGIN_NAMES,
                                     MARGIN_TOLERANCE, cop_margins, DoubleSupport, double_support,
-                                    friction_required, impulse_margins)
+                                    impulse_margins, reaction_frictions)
 from exo_envs.model.parameters import DEVICES, build_model
 from exo_envs.model.pinocchio_model import PinocchioBiped
 from exo_envs.sim import BipedWorld, ExactEngine
@@ -238,7 +241,7 @@ class ImpulsiveWalkEnv(gym.Env):
             velocity_scale=(velocity_scale, velocity_scale > 0, "> 0 rad/s"),
             relative_obs_scale=(relative_obs_scale, relative_obs_scale > 0, "> 0"),
         )
-        self.device, self.assisted, self.engine_name = device, assisted, engine
+        self.device, self.assisted = device, assisted
         self.step_length, self.step_period = float(step_length), float(step_period)
         self.max_steps, self.reset_noise_scale = int(max_steps), float(reset_noise_scale)
         self.render_mode, self.impulse_scale = render_mode, float(impulse_scale)
@@ -425,13 +428,8 @@ class ImpulsiveWalkEnv(gym.Env):
         """Put the env at the pre-impact joint state (q1..q5, dq1..dq5), the hip where the
         current stance foot puts it and moving with it at rest (for finite differences of a
         planner's action; the episode's counters are left as they are)."""
-        x, xdot = self.x.copy(), np.zeros(7)
-        x[:5], xdot[:5] = q, dq
-        ls, lt, ly = self.model.shin.length, self.model.thigh.length, self.model.foot.ankle_height
-        stance_x = self.x[5] + ls * np.sin(self.x[0]) + lt * np.sin(self.x[1])
-        x[5] = stance_x - ls * np.sin(q[0]) - lt * np.sin(q[1])
-        x[6] = ly + ls * np.cos(q[0]) + lt * np.cos(q[1])
-        self.x, self.xdot = x, self.pin.with_stance_foot_at_rest(x, xdot)
+        stance_x = joint_positions(self.model, self.x)["ankle_1"][0]
+        self.x, self.xdot = stance_state(self.model, np.asarray(q, float), np.asarray(dq, float), stance_x)
 
     # --- the action layout ------------------------------------------------------------------
     def impulses_from_action(self, action):
@@ -462,22 +460,24 @@ class ImpulsiveWalkEnv(gym.Env):
         (dq1..dq5, next step's labels, the new stance foot at rest): of the solution set of
         (21)-(29), the point whose action impulses are nearest ``impulse_target`` (N m s;
         zero: the least-norm impulses). Raises ``ValueError`` if no impulses reach it."""
-        x_next = relabel_legs(self.x)
-        xdot_a = self.pin.with_stance_foot_at_rest(x_next, np.r_[start_rates, 0.0, 0.0])
-        J1, J2 = self.pin.ankle_jacobians(self.x)
-        f = self.model.foot
-        problem = DoubleSupportProblem(self.pin.mass_matrix(self.x), J1, J2, self.xdot, relabel_legs(xdot_a),
-                                       self.braked, f.heel, f.toe, f.ankle_height, ankle_impulses=self.ankle_impulses)
-        u0, N, residual = problem.affine_solutions()
+        xdot_a = self.pin.with_stance_foot_at_rest(relabel_legs(self.x), np.r_[start_rates, 0.0, 0.0])
+        u0, N, residual = self.double_support_problem(xdot_a).affine_solutions()
         if residual > 1e-6:
             raise ValueError(f"no impulses reach the asked start rates (residual {residual:.2e})")
         idx = self._impulse_unknowns
-        p = np.linalg.lstsq(N[idx], np.asarray(impulse_target) - u0[idx], rcond=None)[0]
-        u = u0 + N @ p
-        impulses = np.zeros(8)
-        impulses[:4], impulses[4:] = u[IM], u[IP]
+        u = u0 + N @ np.linalg.lstsq(N[idx], np.asarray(impulse_target) - u0[idx], rcond=None)[0]
         ankle = (float(u[I5][0]), float(u[I6][0])) if self.ankle_impulses != "cop" else None
-        return impulses[:4], impulses[4:], ankle
+        return u[IM].copy(), u[IP].copy(), ankle
+
+    def double_support_problem(self, xdot_a: np.ndarray, x=None, xdot=None, **options) -> DoubleSupportProblem:
+        """Eqs. (21)-(29) from the pre-impact state (x, xdot) (default: the current one) to
+        the next single support's start ``xdot_a`` (next step's labels), in this env's ankle
+        reading; ``options``: more fields of the problem (e.g. ``friction_coefficient``)."""
+        x, xdot = (self.x, self.xdot) if x is None else (x, xdot)
+        J1, J2 = self.pin.ankle_jacobians(x)
+        f = self.model.foot
+        return DoubleSupportProblem(self.pin.mass_matrix(x), J1, J2, xdot, relabel_legs(xdot_a), self.braked,
+                                    f.heel, f.toe, f.ankle_height, ankle_impulses=self.ankle_impulses, **options)
 
     @property
     def _impulse_unknowns(self) -> list[int]:
@@ -530,8 +530,7 @@ class ImpulsiveWalkEnv(gym.Env):
     @staticmethod
     def _friction_required(ds: DoubleSupport, ss) -> dict[str, float]:
         """|I_x| / I_y of each impulsive reaction and max |r_x| / r_y of the single support."""
-        reactions = {"I_r1^-": ds.reaction_minus, "I_r2": ds.reaction_impact, "I_r2^+": ds.reaction_plus}
-        out = {name: friction_required(r) for name, r in reactions.items()}
+        out = reaction_frictions(ds.reaction_minus, ds.reaction_impact, ds.reaction_plus)
         out["single support"] = float(ss.max_friction_ratio)
         return out
 

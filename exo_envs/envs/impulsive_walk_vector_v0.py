@@ -80,11 +80,11 @@ class ImpulsiveWalkVectorEnv(VectorEnv):
                 infos = self._add_info(infos, info, i)
             else:
                 started[i] = env.begin_step(actions[i])
+        same_step = self.metadata["autoreset_mode"] == AutoresetMode.SAME_STEP
         if started:
             idx = list(started)
             runs = self.engine.single_support_batch(np.stack([started[i][1] for i in idx]),
                                                     np.stack([started[i][2] for i in idx]))
-            same_step = self.metadata["autoreset_mode"] == AutoresetMode.SAME_STEP
             for i, run in zip(idx, runs):
                 ds, _, _, clipped = started[i]
                 obs[i], rewards[i], terminated[i], truncated[i], info = self.envs[i].end_step(ds, run, clipped)
@@ -93,9 +93,8 @@ class ImpulsiveWalkVectorEnv(VectorEnv):
                     infos = self._add_info(infos, {"final_obs": obs[i].copy(), "final_info": info}, i)
                     obs[i], info = self.envs[i].reset()
                 infos = self._add_info(infos, info, i)
-            if same_step:
-                return obs, rewards, terminated, truncated, infos
-        self._autoreset = terminated | truncated
+        # next-step autoreset: reset at the next call what ended now (same-step: already reset)
+        self._autoreset = (terminated | truncated) & (not same_step)
         return obs, rewards, terminated, truncated, infos
 
     def close_extras(self, **kwargs):

@@ -113,38 +113,28 @@ class BallisticBVP:
         return np.concatenate([self.x0[:5], self.S @ u])
 
     def residual(self, u: np.ndarray, jacobian: bool = True):
-        """F(u) = q(T)[free] - x(T)[free] and, with ``jacobian``, dF/du."""
-        if self.shooting == "compiled":
-            return self._compiled_residual(u, jacobian)
-        s0 = self.initial_state(u)
+        """F(u) = q(T)[free] - x(T)[free] and, with ``jacobian``, dF/du (complex steps, one
+        batch row per unknown, through the numpy or the compiled flow)."""
+        s0 = self.initial_state(u)[None]
         if jacobian:
-            batch = np.tile(s0.astype(complex), (len(u), 1))
-            batch[:, 5:] += 1j * _COMPLEX_STEP * self.S.T
-        else:
-            batch = s0
-        with np.errstate(all="ignore"):  # a diverging guess shows as a non-finite residual
-            try:
-                sT = integrate(self.dynamics.rate, batch, self.T, self.steps)
-            except np.linalg.LinAlgError:  # a singular configuration on the way: not a solution
-                sT = np.full(np.shape(batch), np.nan + 0j if jacobian else np.nan)
-        F = np.real(sT[..., self.free] if not jacobian else sT[0, self.free]) - self.xT[self.free]
-        if not jacobian:
-            return F
-        return F, np.imag(sT[:, self.free]).T / _COMPLEX_STEP
-
-    def _compiled_residual(self, u: np.ndarray, jacobian: bool):
-        """:meth:`residual` by the compiled flow: the same complex steps in one parallel batch."""
-        s0 = np.append(self.initial_state(u), 0.0)
-        if jacobian:
-            batch = np.tile(s0.astype(complex), (len(u), 1))
-            batch[:, 5:10] += 1j * _COMPLEX_STEP * self.S.T
-        else:
-            batch = s0[None]
-        sT = flow_batch(batch, self._P, self.T / self.steps, self.steps)
+            s0 = np.tile(s0.astype(complex), (len(u), 1))
+            s0[:, 5:] += 1j * _COMPLEX_STEP * self.S.T
+        sT = self._flow(s0)
         F = np.real(sT[0, self.free]) - self.xT[self.free]
         if not jacobian:
             return F
         return F, np.imag(sT[:, self.free]).T / _COMPLEX_STEP
+
+    def _flow(self, batch: np.ndarray) -> np.ndarray:
+        """States (q, dq) at T of a batch of initial states; NaN where the motion fails."""
+        if self.shooting == "compiled":
+            with_work = np.hstack([batch, np.zeros((len(batch), 1), batch.dtype)])  # + W_ss, unused here
+            return flow_batch(with_work, self._P, self.T / self.steps, self.steps)[:, :10]
+        with np.errstate(all="ignore"):  # a diverging guess shows as a non-finite residual
+            try:
+                return integrate(self.dynamics.rate, batch, self.T, self.steps)
+            except np.linalg.LinAlgError:  # a singular configuration on the way: not a solution
+                return np.full(batch.shape, np.nan, batch.dtype)
 
     def newton(self, u0: np.ndarray, tol: float = 1e-10, max_iter: int = 12):
         """Damped Newton iterations; returns (u, |F|_inf, iterations)."""

@@ -23,6 +23,7 @@ import numpy as np
 from exo_envs.model.chain import PlanarChain
 from exo_envs.model.coordinates import D
 from exo_envs.model.gait import ankle_torque, cop_abscissa
+from exo_envs.model.geometry import stance_state
 
 
 @dataclass(frozen=True)
@@ -40,15 +41,7 @@ class SingleSupport:
     def full_state(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Paper coordinates x and xdot (7 each) of a reduced state ``s``: the hip sits
         where the stance leg puts it, its ankle fixed at (0, l_y)."""
-        m = self.chain.model
-        q, w = s[..., :5], s[..., 5:]
-        ls, lt = m.shin.length, m.thigh.length
-        c, sn = np.cos(q[..., :2]), np.sin(q[..., :2])
-        hip = np.stack([-ls * sn[..., 0] - lt * sn[..., 1], m.foot.ankle_height + ls * c[..., 0] + lt * c[..., 1]], -1)
-        hip_rate = np.stack(
-            [-ls * c[..., 0] * w[..., 0] - lt * c[..., 1] * w[..., 1], -ls * sn[..., 0] * w[..., 0] - lt * sn[..., 1] * w[..., 1]], -1
-        )
-        return np.concatenate([q, hip], axis=-1), np.concatenate([w, hip_rate], axis=-1)
+        return stance_state(self.chain.model, s[..., :5], s[..., 5:])
 
     def solve(self, t, s: np.ndarray):
         """xddot (..., 7), r1 (..., 2), Gamma_1 (...,) and Gamma_5 (...,) at time t."""

@@ -26,6 +26,18 @@ def joint_positions(model: BipedModel, x: np.ndarray) -> dict[str, np.ndarray]:
     }
 
 
+def stance_state(model: BipedModel, q: np.ndarray, dq: np.ndarray, stance_ankle_x: float = 0.0):
+    """Paper coordinates x, xdot (..., 7) from the angles q and rates dq (..., 5): the hip
+    where the stance leg puts it, its ankle at rest at (stance_ankle_x, l_y) (eq. 12)."""
+    ls, lt = model.shin.length, model.thigh.length
+    c, s = np.cos(q[..., :2]), np.sin(q[..., :2])
+    hip = np.stack([stance_ankle_x - ls * s[..., 0] - lt * s[..., 1],
+                    model.foot.ankle_height + ls * c[..., 0] + lt * c[..., 1]], -1)
+    hip_rate = np.stack([-ls * c[..., 0] * dq[..., 0] - lt * c[..., 1] * dq[..., 1],
+                         -ls * s[..., 0] * dq[..., 0] - lt * s[..., 1] * dq[..., 1]], -1)
+    return np.concatenate([q, hip], axis=-1), np.concatenate([dq, hip_rate], axis=-1)
+
+
 def draw_stick_figure(ax, model: BipedModel, x: np.ndarray, offset: float = 0.0, alpha: float = 1.0, swing_style="--"):
     """Draw one configuration on a matplotlib axis: stance leg solid, swing leg dashed
     (as in Figs. 3, 7, 8 of seed 000), feet as short soles at ground level."""

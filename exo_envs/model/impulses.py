@@ -121,6 +121,12 @@ def friction_required(reaction) -> float:
     return float(abs(reaction[0]) / reaction[1]) if reaction[1] > NEGLIGIBLE_IMPULSE else float("inf")
 
 
+def reaction_frictions(reaction_minus, reaction_impact, reaction_plus) -> dict[str, float]:
+    """:func:`friction_required` of the three impulsive reactions of a double support."""
+    return {"I_r1^-": friction_required(reaction_minus), "I_r2": friction_required(reaction_impact),
+            "I_r2^+": friction_required(reaction_plus)}
+
+
 MARGIN_TOLERANCE = 1e-9
 """A margin of (43)/(44) holds when >= -MARGIN_TOLERANCE: optima sit on these boundaries."""
 MARGIN_NAMES = ("I_r1y^- >= 0", "V_2y^- <= 0", "I_r2y >= 0", "V_1y >= 0", "I_r2y^+ >= 0")

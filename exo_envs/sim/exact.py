@@ -29,6 +29,7 @@ import numpy as np
 
 from exo_envs.gait.compiled import _NS, _P_LOCKED, _P_LS, _P_LT, _P_LY, _P_T, _STAGES, P_SIZE, _rate, _rk_step, parameters
 from exo_envs.gait.integrate import MAX_STEP, n_steps
+from exo_envs.model.geometry import joint_positions, stance_state
 from exo_envs.model.parameters import BipedModel
 
 from .result import BLOWUP_RATE, FALL_HIP_HEIGHT, FALL_TRUNK_ANGLE, TOUCHDOWN_AFTER, SingleSupportResult
@@ -146,12 +147,11 @@ def single_support_kernel(s0, P, h, n_max, times, states, auxes, stats):
             for m in range(5):
                 sj[m] = 0.5 * (states[i, m] + s1[m]) + h / 8 * (states[i, 5 + m] - s1[5 + m])
             sole_mid = _geometry(sj, P)[2]
-            ahead = ahead_x > 0.0
-            if not ahead or t + h <= P[_P_AFTER] * T:
-                if ahead_x <= 0.0:
-                    scuff = max(scuff, -sole, -sole_mid)
+            ahead, early = ahead_x > 0.0, t + h <= P[_P_AFTER] * T
+            if not (ahead and early):  # the swing foot behind, or looking for touchdown
+                scuff = max(scuff, -sole, -sole_mid)
+            if not ahead or early:
                 continue
-            scuff = max(scuff, -sole, -sole_mid)
             if sole < 0 and dip < 0:
                 dip = i + 1  # first downward crossing of the ground
             if sole < -tol:  # a real landing: touchdown at the first crossing
@@ -220,28 +220,18 @@ class ExactEngine:
         return [self._result(X[e], times[e], states[e], auxes[e], stats[e], record) for e in range(len(X))]
 
     def _result(self, x0, times, states, auxes, stats, record) -> SingleSupportResult:
-        m = self.model
-        event, rows = int(stats[_S_EVENT]), int(stats[_S_ROWS])
-        if event == 3:  # blow-up: the last good state, zero velocity
-            rows = max(rows, 0)
-        s = states[rows]
-        ls, lt, ly = m.shin.length, m.thigh.length, m.foot.ankle_height
-        stance_x = x0[5] + ls * np.sin(x0[0]) + lt * np.sin(x0[1])  # the stance ankle's abscissa
+        event, rows = int(stats[_S_EVENT]), int(stats[_S_ROWS])  # blow-up: rows = the last good state
+        stance_x = joint_positions(self.model, x0)["ankle_1"][0]
         sl = slice(0, rows + 1)
-        q, w = states[sl, :5], states[sl, 5:10]
-        hip = np.stack([stance_x - ls * np.sin(q[:, 0]) - lt * np.sin(q[:, 1]),
-                        ly + ls * np.cos(q[:, 0]) + lt * np.cos(q[:, 1])], -1)
-        hip_rate = np.stack([-ls * np.cos(q[:, 0]) * w[:, 0] - lt * np.cos(q[:, 1]) * w[:, 1],
-                             -ls * np.sin(q[:, 0]) * w[:, 0] - lt * np.sin(q[:, 1]) * w[:, 1]], -1)
-        x_hist, xd_hist = np.hstack([q, hip]), np.hstack([w, hip_rate])
+        x_hist, xd_hist = stance_state(self.model, states[sl, :5], states[sl, 5:10], stance_x)
         x, xd = x_hist[-1], (xd_hist[-1] if event != 3 else np.zeros(7))
-        swing_ankle_x = x[5] + lt * np.sin(s[2]) + ls * np.sin(s[3])
+        swing_ankle_x = joint_positions(self.model, x)["ankle_2"][0]
         trace = {}
         if record:
             trace = {"t": times[sl].copy(), "x": x_hist, "xdot": xd_hist, "reaction": auxes[sl, :2].copy(),
                      "ankle_torque": auxes[sl, 3].copy(), "brake_torque": auxes[sl, 2].copy()}
         return SingleSupportResult(
-            event=EVENTS[event], duration=float(times[rows]), x=x, xdot=xd, W_ss=float(s[10]),
+            event=EVENTS[event], duration=float(times[rows]), x=x, xdot=xd, W_ss=float(states[rows, 10]),
             step_length=float(swing_ankle_x - stance_x), scuff_depth=float(stats[_S_SCUFF]),
             min_vertical_reaction=float(stats[_S_MIN_RY]), max_friction_ratio=float(stats[_S_FRICTION]),
             knee_hyperextension=float(stats[_S_HYPER]), reason=REASONS[event], trace=trace)

@@ -61,9 +61,13 @@ Reward
     sum of the graded violations of exactly the checks above (each in ``info["penalties"]``):
     negative vertical reaction impulses (N s) or reaction in single support (kN), the feet's
     velocities of (43) (m/s), the knee velocities of (44) (rad/s), the sole below the
-    tolerance (mm); the friction cone's excess if ``friction_coefficient`` is set; minus
+    tolerance (0.1 mm); the friction cone's excess if ``friction_coefficient`` is set; minus
     ``penalty_weight`` times the step length (cm) and period (10 ms) off target beyond their
-    dead bands (the task: walk at (L, T); ``info["reward_target"]``); and a step that ends
+    dead bands and the swing sole's height at touchdown (0.1 mm, no dead band) (the task:
+    walk at (L, T) from the paper's x(T), both soles on the ground;
+    ``info["reward_target"]``). Without the last term a policy lands up to
+    ``ground_tolerance`` off the ground in a configuration that is not the paper's (PPO
+    from scratch found one 0.9 mm low that costs 248 J instead of 302 J). A step that ends
     the episode by a fall or a blow-up pays ``fall_penalty`` J for each step it leaves
     unwalked (itself included), so that falling early never pays. Terms:
     ``info["reward_energy"]``, ``["reward_penalty"]``, ``["reward_target"]``,
@@ -335,7 +339,8 @@ class ImpulsiveWalkEnv(gym.Env):
         target = {
             "step_length_off": 100.0 * max(0.0, abs(ss.step_length - self.step_length) - self.step_length_tolerance),
             "step_period_off": 100.0 * max(0.0, abs(ss.duration - self.step_period) - self.step_period_tolerance),
-        } if touchdown else {"step_length_off": 0.0, "step_period_off": 0.0}
+            "touchdown_height_off": 1e4 * abs(self.touchdown_height(ss.x)),
+        } if touchdown else dict.fromkeys(("step_length_off", "step_period_off", "touchdown_height_off"), 0.0)
         penalty = float(sum(penalties.values()))
         reward_penalty = -self.penalty_weight * penalty
         reward_target = -self.penalty_weight * float(sum(target.values()))
@@ -524,8 +529,14 @@ class ImpulsiveWalkEnv(gym.Env):
                               self.model.foot)
             out.update({name: (float(v), 1.0) for name, v in zip(COP_MARGIN_NAMES, cop)})  # N m s
         out["r1y > 0 (single support)"] = (float(ss.min_vertical_reaction), 1e-3)  # kN
-        out["swing sole over the ground"] = (self.clearance_tolerance - ss.scuff_depth, 1e3)  # mm
+        out["swing sole over the ground"] = (self.clearance_tolerance - ss.scuff_depth, 1e4)  # 0.1 mm
         return out
+
+    def touchdown_height(self, x) -> float:
+        """The swing sole's height above the ground in the configuration ``x`` (paper
+        coordinates, stance leg 1), m: zero at the paper's x(T), where both soles are flat
+        on the ground (section 3.1)."""
+        return float(joint_positions(self.model, x)["ankle_2"][1] - self.model.foot.ankle_height)
 
     @staticmethod
     def _friction_required(ds: DoubleSupport, ss) -> dict[str, float]:

@@ -10,6 +10,7 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 from exo_envs import IMPULSIVE_WALK as ID
 from baselines.expert import BallisticExpert
 from exo_envs.model.coordinates import relabel_legs
+from exo_envs.model.geometry import stance_state
 from tests.conftest import nominal_gait
 
 KWARGS = [dict(device="none"), dict(device="passive"), dict(device="actuated", assisted_joints=("hip",)),
@@ -122,8 +123,24 @@ def test_expert_walks_at_the_solvers_cost(device):
         assert not term, info["reason"] or info["event"]
         assert info["W"] == pytest.approx(gait.W, rel=1e-3) and info["admissible"]
         assert info["reward_penalty"] == pytest.approx(0.0, abs=1e-6)
+        assert info["reward_target"] == pytest.approx(0.0, abs=1e-3)  # lands at x(T), on the ground
     assert trunc
     e.close()
+
+
+def test_touchdown_off_the_ground_pays_by_its_height():
+    """The swing sole's height at touchdown is zero at the paper's x(T); a stance leg
+    1 deg more upright raises the hip, and the straight swing leg with it, by
+    L_leg (cos q1' - cos q1)."""
+    e = gym.make(ID, device="passive").unwrapped
+    e.reset(seed=0)
+    q = e.nominal_x[:5].copy()
+    assert e.touchdown_height(stance_state(e.model, q, np.zeros(5))[0]) == pytest.approx(0.0, abs=1e-12)
+    raised = q.copy()
+    raised[:2] += np.deg2rad(1.0)
+    leg = e.model.shin.length + e.model.thigh.length
+    assert e.touchdown_height(stance_state(e.model, raised, np.zeros(5))[0]) == pytest.approx(
+        leg * (np.cos(raised[0]) - np.cos(q[0])), rel=1e-9)
 
 
 def test_random_steps_are_mostly_inadmissible():

@@ -82,51 +82,69 @@ def solve_double_support(
     here), projected onto the solution set.
     """
     u0, N, residual = problem.affine_solutions()
+    extra = [N.T @ (np.asarray(u) - u0) for u in starts]
+
+    def cost(u):
+        return split_work(*problem.joint_works(u), human_masks)
+
+    best_p = minimise_on_affine_set(u0, N, cost, problem.constraints, scan_points, seed, extra, n_local_starts,
+                                    SLSQP_STARTS_PER_DIMENSION if N.shape[1] > 3 else 0)
+    return _solution(problem, u0 + N @ best_p, human_masks, residual, N.shape[1])
+
+
+def minimise_on_affine_set(u0, N, cost, constraints, scan_points: int = 4096, seed: int = 0, extra_starts=(),
+                           n_local_starts: int = 3, slsqp_starts_per_dimension: int = 0) -> np.ndarray:
+    """The p minimising ``cost(u0 + N p)`` (batched over leading axes) under
+    ``constraints(u) >= 0``: a Halton scan of the null-space box ranks start points by an
+    exact-penalty merit; with ``slsqp_starts_per_dimension``, SLSQP first runs from that many
+    scan points per dimension and its two best feasible results join the starts; from the
+    ``n_local_starts`` best scan points and ``extra_starts``, Nelder-Mead on the merit (it
+    crosses the criterion's kinks) then SLSQP polish; the best feasible point wins (else the
+    least infeasible). Shared by both seeds' double supports."""
     k = N.shape[1]
 
-    def cost(p):
-        return split_work(*problem.joint_works(u0 + p @ N.T), human_masks)
+    def cost_p(p):
+        return cost(u0 + p @ N.T)
 
     def violation(p):
-        return np.clip(-problem.constraints(u0 + p @ N.T), 0, None).sum(-1)
+        return np.clip(-constraints(u0 + p @ N.T), 0, None).sum(-1)
 
     penalty = 1e4
 
     def merit(p):
-        return cost(p) + penalty * violation(p)
+        return cost_p(p) + penalty * violation(p)
 
-    # scan: Halton points in a box scaled to the particular solution
-    radius = 2.0 * max(1.0, float(np.abs(u0).max()))
+    radius = 2.0 * max(1.0, float(np.abs(u0).max()))  # a box scaled to the particular solution
     P = radius * (2 * qmc.Halton(d=k, seed=seed).random(scan_points) - 1)
     P = np.vstack([np.zeros((1, k)), P])
     ranked = P[np.argsort(merit(P))]
-    extra = [N.T @ (np.asarray(u) - u0) for u in starts]
-    if k > 3:  # the relaxed ankle readings: many local minima, so SLSQP from many scan points first
+    extra = list(extra_starts)
+    if slsqp_starts_per_dimension:  # many local minima: SLSQP from many scan points first
         found = []
-        for p in ranked[:SLSQP_STARTS_PER_DIMENSION * k]:
-            q = _slsqp(problem, cost, u0, N, p)
+        for p in ranked[:slsqp_starts_per_dimension * k]:
+            q = _slsqp(cost_p, constraints, u0, N, p)
             if violation(q) <= 1e-9:
-                found.append((cost(q), q))
+                found.append((cost_p(q), q))
         extra += [q for _, q in sorted(found, key=lambda f: f[0])[:2]]
-    best_p, best_val = _polish(problem, cost, merit, violation, u0, N, np.vstack([ranked[:n_local_starts]] + extra),
-                               np.zeros(k), merit(np.zeros(k)))
-    return _solution(problem, u0 + N @ best_p, human_masks, residual, k)
+    best_p, _ = _polish(cost_p, constraints, merit, violation, u0, N, np.vstack([ranked[:n_local_starts]] + extra),
+                        np.zeros(k), merit(np.zeros(k)))
+    return best_p
 
 
-def _slsqp(problem, cost, u0, N, p):
-    """SQP from p on the constraints of ``problem`` (in null-space coordinates)."""
-    return minimize(cost, p, method="SLSQP", constraints=[{"type": "ineq", "fun": lambda q: problem.constraints(u0 + N @ q)}],
+def _slsqp(cost, constraints, u0, N, p):
+    """SQP from p on ``constraints`` (in null-space coordinates)."""
+    return minimize(cost, p, method="SLSQP", constraints=[{"type": "ineq", "fun": lambda q: constraints(u0 + N @ q)}],
                     options={"ftol": 1e-12, "maxiter": 200}).x
 
 
-def _polish(problem, cost, merit, violation, u0, N, starts, best_p, best_val):
+def _polish(cost, constraints, merit, violation, u0, N, starts, best_p, best_val):
     """Nelder-Mead on the exact-penalty merit, then SLSQP on the constraints, from each
     start; the best feasible point (or the least infeasible) wins."""
     for p_start in starts:
         res = minimize(merit, p_start, method="Nelder-Mead",
                        options={"xatol": 1e-10, "fatol": 1e-12, "maxiter": 2000, "adaptive": True})
         p = res.x
-        for cand in (p, _slsqp(problem, cost, u0, N, p)):
+        for cand in (p, _slsqp(cost, constraints, u0, N, p)):
             if violation(cand) <= 1e-9 and cost(cand) < best_val - 1e-12:
                 best_p, best_val = cand, cost(cand)
             elif violation(best_p) > 1e-9 and merit(cand) < merit(best_p):

@@ -36,6 +36,32 @@ SEED_KNEE_BENDS = (GUESS_KNEE_BEND, 0.9, 0.5, 1.1, 0.35)
 """Knee bends tried in turn until the solution's swing knee bends forward."""
 
 
+def damped_newton(residual, u0: np.ndarray, tol: float = 1e-10, max_iter: int = 12):
+    """Newton iterations on ``residual(u) -> (F, dF/du)`` with step halving until |F|_inf
+    falls by a quarter of the step; returns (u, |F|_inf, iterations)."""
+    u = np.asarray(u0, dtype=float)
+    F, J = residual(u)
+    norm = np.abs(F).max() if np.all(np.isfinite(F)) else np.inf
+    it = 0
+    while norm > tol and it < max_iter:
+        it += 1
+        try:
+            du = np.linalg.solve(J, -F)
+        except (np.linalg.LinAlgError, ValueError):
+            break
+        lam = 1.0
+        while lam > 1 / 64:
+            u_try = u + lam * du
+            F_try, J_try = residual(u_try)
+            if np.all(np.isfinite(F_try)) and np.abs(F_try).max() < (1 - 0.25 * lam) * norm:
+                break
+            lam /= 2
+        else:
+            break
+        u, F, J, norm = u_try, F_try, J_try, np.abs(F_try).max()
+    return u, norm, it
+
+
 @dataclass(frozen=True)
 class Check:
     """One a-posteriori check of the gait: its name, whether it holds, the measured value."""
@@ -137,28 +163,8 @@ class BallisticBVP:
                 return np.full(batch.shape, np.nan, batch.dtype)
 
     def newton(self, u0: np.ndarray, tol: float = 1e-10, max_iter: int = 12):
-        """Damped Newton iterations; returns (u, |F|_inf, iterations)."""
-        u = np.asarray(u0, dtype=float)
-        F, J = self.residual(u)
-        norm = np.abs(F).max() if np.all(np.isfinite(F)) else np.inf
-        it = 0
-        while norm > tol and it < max_iter:
-            it += 1
-            try:
-                du = np.linalg.solve(J, -F)
-            except (np.linalg.LinAlgError, ValueError):
-                break
-            lam = 1.0
-            while lam > 1 / 64:
-                u_try = u + lam * du
-                F_try, J_try = self.residual(u_try)
-                if np.all(np.isfinite(F_try)) and np.abs(F_try).max() < (1 - 0.25 * lam) * norm:
-                    break
-                lam /= 2
-            else:
-                break
-            u, F, J, norm = u_try, F_try, J_try, np.abs(F_try).max()
-        return u, norm, it
+        """Damped Newton iterations on :meth:`residual`; returns (u, |F|_inf, iterations)."""
+        return damped_newton(self.residual, u0, tol, max_iter)
 
     # --- seeding --------------------------------------------------------------------------
     def collocation_guess(self, knee_bend: float = GUESS_KNEE_BEND, nodes: int = 41) -> np.ndarray:

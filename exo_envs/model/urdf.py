@@ -18,24 +18,24 @@ from .parameters import BipedModel, RigidLink
 _JOINT_LIMIT = 3.0  # rad; wide, no limit is meant to be active
 
 
-def _inertial(mass: float, com_z: float, inertia: float) -> str:
-    # Planar motion only uses i_yy; the other two moments are set equal to keep the
-    # body physically valid for PyBullet.
+def inertial_xml(mass: float, com_z: float, inertia: float, com_x: float = 0.0) -> str:
+    """A URDF <inertial>: planar motion only uses i_yy; the other two moments are set equal
+    to keep the body physically valid for PyBullet."""
     return (
-        f'<inertial><origin xyz="0 0 {com_z:.12g}"/><mass value="{mass:.12g}"/>'
+        f'<inertial><origin xyz="{com_x:.12g} 0 {com_z:.12g}"/><mass value="{mass:.12g}"/>'
         f'<inertia ixx="{inertia:.12g}" iyy="{inertia:.12g}" izz="{inertia:.12g}" '
         'ixy="0" ixz="0" iyz="0"/></inertial>'
     )
 
 
-_MASSLESS = _inertial(0.0, 0.0, 0.0)  # explicit: PyBullet gives a link without <inertial> 1 kg
+MASSLESS_XML = inertial_xml(0.0, 0.0, 0.0)  # explicit: PyBullet gives a link without <inertial> 1 kg
 
 
-def _link(name: str, inertial: str = "") -> str:
+def link_xml(name: str, inertial: str = "") -> str:
     return f'<link name="{name}">{inertial}</link>'
 
 
-def _joint(name: str, kind: str, parent: str, child: str, z: float = 0.0, axis: str = "0 1 0") -> str:
+def joint_xml(name: str, kind: str, parent: str, child: str, z: float = 0.0, axis: str = "0 1 0") -> str:
     limit = (
         f'<limit lower="{-_JOINT_LIMIT}" upper="{_JOINT_LIMIT}" effort="0" velocity="100"/>'
         if kind == "revolute"
@@ -51,27 +51,27 @@ def _joint(name: str, kind: str, parent: str, child: str, z: float = 0.0, axis: 
 
 def _leg(i: int, thigh: RigidLink, shin: RigidLink) -> list[str]:
     return [
-        _link(f"thigh_{i}", _inertial(thigh.mass, -thigh.com, thigh.inertia)),
-        _joint(f"hip_{i}", "revolute", "trunk", f"thigh_{i}"),
-        _link(f"shin_{i}", _inertial(shin.mass, -shin.com, shin.inertia)),
-        _joint(f"knee_{i}", "revolute", f"thigh_{i}", f"shin_{i}", z=-thigh.length),
-        _link(f"ankle_{i}", _MASSLESS),
-        _joint(f"ankle_{i}_fixed", "fixed", f"shin_{i}", f"ankle_{i}", z=-shin.length),
+        link_xml(f"thigh_{i}", inertial_xml(thigh.mass, -thigh.com, thigh.inertia)),
+        joint_xml(f"hip_{i}", "revolute", "trunk", f"thigh_{i}"),
+        link_xml(f"shin_{i}", inertial_xml(shin.mass, -shin.com, shin.inertia)),
+        joint_xml(f"knee_{i}", "revolute", f"thigh_{i}", f"shin_{i}", z=-thigh.length),
+        link_xml(f"ankle_{i}", MASSLESS_XML),
+        joint_xml(f"ankle_{i}_fixed", "fixed", f"shin_{i}", f"ankle_{i}", z=-shin.length),
     ]
 
 
 def biped_urdf(model: BipedModel, carrier_mass: float = 0.0) -> str:
     """URDF text of the combined biped (hip at the origin of the ``trunk`` link)."""
-    carrier = _inertial(carrier_mass, 0.0, carrier_mass * 1e-3) if carrier_mass > 0 else _MASSLESS
+    carrier = inertial_xml(carrier_mass, 0.0, carrier_mass * 1e-3) if carrier_mass > 0 else MASSLESS_XML
     parts = [
         f'<?xml version="1.0"?><robot name="exo_gym_biped_{model.device}">',
-        _link("base", _MASSLESS),
-        _link("carrier_x", carrier),
-        _joint("base_x", "prismatic", "base", "carrier_x", axis="1 0 0"),
-        _link("carrier_z", carrier),
-        _joint("base_z", "prismatic", "carrier_x", "carrier_z", axis="0 0 1"),
-        _link("trunk", _inertial(model.trunk.mass, model.trunk.com, model.trunk.inertia)),
-        _joint("trunk_pitch", "revolute", "carrier_z", "trunk", axis="0 -1 0"),
+        link_xml("base", MASSLESS_XML),
+        link_xml("carrier_x", carrier),
+        joint_xml("base_x", "prismatic", "base", "carrier_x", axis="1 0 0"),
+        link_xml("carrier_z", carrier),
+        joint_xml("base_z", "prismatic", "carrier_x", "carrier_z", axis="0 0 1"),
+        link_xml("trunk", inertial_xml(model.trunk.mass, model.trunk.com, model.trunk.inertia)),
+        joint_xml("trunk_pitch", "revolute", "carrier_z", "trunk", axis="0 -1 0"),
         *_leg(1, model.thigh, model.shin),
         *_leg(2, model.thigh, model.shin),
         "</robot>",

@@ -1,0 +1,114 @@
+"""Seed 001's reference solver: the ballistic BVP of the biped in its assist device and the
+optimal impulses of its instantaneous double support for a distribution of the device's
+impulsive torques, minimising (17) W^b or (19) W^b + W^ad (section 5.2)."""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from baselines.ballistic.double_support import minimise_on_affine_set
+from exo_envs.gait.assist import AssistBVP, AssistMotion
+from exo_envs.model.assist import AssistParameters, AssistTree, relabel_legs
+from exo_envs.model.assist.double_support import (CONSTRAINT_NAMES, DISTRIBUTIONS, FP, IM, IP, R2, RM, RP, XM, XP,
+                                                  AssistDoubleSupport)
+
+CRITERIA = ("human", "total")
+"""``"human"``: eq. (17), W^b; ``"total"``: eq. (19), W^b + W^ad."""
+TIE_BREAK = 1e-3
+"""Weight of W^ad under (17): the device's impulses cost the human nothing, so without it
+W^ad at a (17) optimum is undefined (DESIGN.md); this picks the least W^ad among the optima."""
+
+
+@dataclass
+class AssistSolution:
+    """One distribution's optimal double support and the step it closes."""
+
+    distribution: str
+    criterion: str
+    W_b: float  # eq. (17), J
+    W_ad: float  # eq. (18), J
+    motion: AssistMotion = field(repr=False)
+    problem: AssistDoubleSupport = field(repr=False)
+    u: np.ndarray = field(repr=False)
+    free_dimension: int = 0
+    equation_residual: float = 0.0
+
+    @property
+    def W(self) -> float:
+        return self.W_b + self.W_ad
+
+    @property
+    def impulses_minus(self) -> np.ndarray:
+        return self.u[IM]
+
+    @property
+    def impulses_plus(self) -> np.ndarray:
+        return self.u[IP]
+
+    def constraint_values(self) -> dict[str, float]:
+        return dict(zip(CONSTRAINT_NAMES, map(float, self.problem.constraints(self.u))))
+
+    @property
+    def admissible(self) -> bool:
+        return bool(np.all(self.problem.constraints(self.u) >= -1e-9))
+
+    def summary(self) -> dict:
+        w1, w3 = self.problem.joint_works(self.u)
+        return {
+            "distribution": self.distribution, "criterion": self.criterion,
+            "W_b_J": self.W_b, "W_ad_J": self.W_ad, "W_J": self.W, "admissible": self.admissible,
+            "free_dimension": self.free_dimension, "equation_residual": self.equation_residual,
+            "impulses_minus_Nms": self.u[IM].tolist(), "impulses_plus_Nms": self.u[IP].tolist(),
+            "joint_works_J": (w1 + w3).tolist(), "constraints": self.constraint_values(),
+            "reactions_Ns": {"I_r1^-": self.u[RM].tolist(), "I_r2": self.u[R2].tolist(), "I_r2^+": self.u[RP].tolist()},
+            "loop_impulses_plus_Ns": self.u[FP].tolist(),
+            "kinetic_energy_J": self.problem.kinetic_energies(self.u),
+        }
+
+
+@functools.lru_cache(maxsize=16)
+def ballistic_step(params: AssistParameters = AssistParameters(), step_length: float = 0.45,
+                   step_period: float = 0.5) -> AssistMotion:
+    """The periodic ballistic single support (cached). Raises ``ValueError`` if the BVP fails."""
+    motion = AssistBVP(params, step_length, step_period).solve()
+    if not motion.converged:
+        raise ValueError(f"the assist BVP did not converge at L={step_length} m, T={step_period} s "
+                         f"(residual {motion.residual:.2e} rad)")
+    return motion
+
+
+def double_support_problem(motion: AssistMotion, tree: AssistTree, distribution: str = "none") -> AssistDoubleSupport:
+    """Eqs. (9)-(14) at the motion's x(T): xdot^b its end, xdot^a its start relabelled."""
+    if distribution not in DISTRIBUTIONS:
+        raise ValueError(f"unknown distribution {distribution!r}; valid: {', '.join(DISTRIBUTIONS)}")
+    x, xb = motion.x[-1], motion.final_velocity
+    Jr1, _ = tree.foot_constraint(x, xb, 1)
+    Jr2, _ = tree.foot_constraint(x, xb, 2)
+    Jl, _ = tree.loop_constraints(x, xb)
+    return AssistDoubleSupport(tree.mass_matrix(x), Jr1, Jr2, Jl, xb, relabel_legs(motion.initial_velocity),
+                               DISTRIBUTIONS[distribution])
+
+
+def solve_assist(distribution: str = "none", criterion: str = "human", params: AssistParameters | None = None,
+                 step_length: float = 0.45, step_period: float = 0.5, scan_points: int = 2048,
+                 seed: int = 0) -> AssistSolution:
+    """The optimal double support of ``distribution`` under ``criterion`` (:data:`CRITERIA`)."""
+    if criterion not in CRITERIA:
+        raise ValueError(f"unknown criterion {criterion!r}; valid: {', '.join(CRITERIA)}")
+    params = params or AssistParameters()
+    motion = ballistic_step(params, step_length, step_period)
+    problem = double_support_problem(motion, AssistTree.from_parameters(params), distribution)
+    u0, N, residual = problem.affine_solutions()
+    weight = 1.0 if criterion == "total" else TIE_BREAK
+
+    def cost(u):
+        W_b, W_ad = problem.works(u)
+        return W_b + weight * W_ad
+
+    p = minimise_on_affine_set(u0, N, cost, problem.constraints, scan_points, seed)
+    u = u0 + N @ p
+    W_b, W_ad = problem.works(u)
+    return AssistSolution(distribution, criterion, float(W_b), float(W_ad), motion, problem, u, N.shape[1], residual)

@@ -1,0 +1,187 @@
+"""The ballistic single support of the biped in its assist device (seed 001, section 3.1):
+eqs. (7)-(8) with Gamma = 0, the stance foot flat and fixed, both loops closed, and the
+boundary value problem that makes it a periodic step.
+
+Eq. (7)-(8) as one KKT solve per stage: ``[A, -C^T; C, 0] [xddot; lambda] = [-h; -Cdot
+xdot]`` with C = [J_r1; J_1; J_2] (9 x 15), lambda = (r_1, m_1z, f_c1, f_c2). Six degrees of
+freedom: the BVP shoots on the six rates u with xdot(0) = N u, N a basis of the null space
+of C at x(0), and meets the six independent angles (q1, q2, q3, q4, q5, q7) of x(T); the
+device angles follow from the closed loops. Same fixed-step DOP853 grid and complex-step
+Newton as seed 000's :mod:`exo_envs.gait.bvp`.
+
+Boundary configuration (the paper gives none numerically, "similar to human
+configurations"): both human legs straight, both soles flat on the ground L apart, the
+front leg the stance leg at t = 0, the trunk at seed 000's -3 deg, each device leg closed
+with its knee ahead (:func:`boundary_configuration`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.linalg import null_space
+
+from exo_envs.model.assist import AssistParameters, AssistTree, close_device_leg, joint_variables, relabel_legs
+from exo_envs.model.assist.parameters import Q1, Q2, Q3, Q4, Q5, Q7, X_HIP, Y_HIP
+from exo_envs.model.gait import TRUNK_ANGLE
+
+from .bvp import damped_newton
+from .integrate import MAX_STEP, integrate, n_steps
+
+_COMPLEX_STEP = 1e-30
+INDEPENDENT = [Q1, Q2, Q3, Q4, Q5, Q7]
+"""The angles the BVP meets at T (the rest follow from the constraints)."""
+GUESS_KNEE_BENDS = (0.0, 0.3, 0.6)
+"""Swing-knee flexion (rad) of the linear guesses tried in turn."""
+
+
+def boundary_configuration(tree: AssistTree, step_length: float, trunk_angle: float = TRUNK_ANGLE) -> np.ndarray:
+    """x(0): straight human legs at +-alpha, soles flat on y = 0 ``step_length`` apart, the
+    stance (front) ankle's sole point at the origin, device legs closed, knees ahead.
+    x(T) is its legs relabelled with the hip moved by L (:func:`final_configuration`)."""
+    p = tree.params
+    if not 0 < step_length < 2 * p.leg_length:
+        raise ValueError(f"step length must be in (0, {2 * p.leg_length:.3f}) m, got {step_length}")
+    alpha = np.arcsin(step_length / (2 * p.leg_length))
+    x = np.zeros(15)
+    x[[Q1, Q2]] = alpha
+    x[[Q3, Q4]] = -alpha
+    x[Q5] = trunk_angle
+    x[X_HIP] = -p.leg_length * np.sin(alpha)
+    x[Y_HIP] = p.foot.ankle_height + p.leg_length * np.cos(alpha)
+    return close_device_leg(tree, close_device_leg(tree, x, 1), 2)
+
+
+def final_configuration(x0: np.ndarray, step_length: float) -> np.ndarray:
+    """x(T): x(0) with the legs swapped, one step ahead (section 3.1)."""
+    xT = relabel_legs(x0).copy()
+    xT[X_HIP] += step_length
+    return xT
+
+
+class AssistSingleSupport:
+    """Eqs. (7)-(8) with Gamma = 0 on stance foot 1."""
+
+    def __init__(self, tree: AssistTree):
+        self.tree = tree
+
+    def constraints(self, x, xdot):
+        """C = [J_r1; J_1; J_2] and C-dot xdot."""
+        Jr, dr = self.tree.foot_constraint(x, xdot, 1)
+        Jl, dl = self.tree.loop_constraints(x, xdot)
+        return np.concatenate([Jr, Jl], -2), np.concatenate([dr, dl], -1)
+
+    def solve(self, x, xdot):
+        """xddot and lambda = (r_1x, r_1y, m_1z, f_c1, f_c2) of the KKT system."""
+        A, h = self.tree.terms(x, xdot)
+        C, drift = self.constraints(x, xdot)
+        n = C.shape[-2]
+        K = np.zeros(x.shape[:-1] + (15 + n, 15 + n), dtype=np.result_type(A, C))
+        K[..., :15, :15], K[..., :15, 15:], K[..., 15:, :15] = A, -np.swapaxes(C, -1, -2), C
+        sol = np.linalg.solve(K, np.concatenate([-h, -drift], -1)[..., None])[..., 0]
+        return sol[..., :15], sol[..., 15:]
+
+    def rate(self, t, s):
+        x, xdot = s[..., :15], s[..., 15:]
+        return np.concatenate([xdot, self.solve(x, xdot)[0]], -1)
+
+    def zmp(self, x, lam):
+        """Abscissa of the stance foot's zero moment point: the sole point under the ankle
+        plus m_1z / r_1y (the couple of the ground wrench about that point)."""
+        return self.tree.point(x, "stance_sole")[..., 0] + lam[..., 2] / lam[..., 1]
+
+
+@dataclass
+class AssistMotion:
+    """A solved (or failed) single support on its integration grid."""
+
+    converged: bool
+    residual: float
+    iterations: int
+    x0: np.ndarray
+    xT: np.ndarray
+    t: np.ndarray = field(repr=False)
+    x: np.ndarray = field(repr=False)
+    xdot: np.ndarray = field(repr=False)
+    reaction: np.ndarray = field(repr=False)  # (n, 9): r_1x, r_1y, m_1z, f_c1 (3), f_c2 (3)
+    zmp: np.ndarray = field(repr=False)
+
+    @property
+    def initial_velocity(self) -> np.ndarray:
+        """xdot^a (stance leg 1)."""
+        return self.xdot[0]
+
+    @property
+    def final_velocity(self) -> np.ndarray:
+        """xdot^b."""
+        return self.xdot[-1]
+
+    def joint_angles(self) -> np.ndarray:
+        return joint_variables(self.x)
+
+
+class AssistBVP:
+    """Shooting on the six free initial rates of the ballistic step at (L, T)."""
+
+    def __init__(self, params: AssistParameters | None = None, step_length: float = 0.45, step_period: float = 0.5,
+                 max_step: float = MAX_STEP, trunk_angle: float = TRUNK_ANGLE):
+        if not np.isfinite(step_period) or step_period <= 0:
+            raise ValueError(f"step period must be > 0 s, got {step_period}")
+        self.tree = AssistTree.from_parameters(params or AssistParameters())
+        self.dynamics = AssistSingleSupport(self.tree)
+        self.L, self.T = step_length, step_period
+        self.x0 = boundary_configuration(self.tree, step_length, trunk_angle)
+        self.xT = final_configuration(self.x0, step_length)
+        self.steps = n_steps(step_period, max_step)
+        C, _ = self.dynamics.constraints(self.x0, np.zeros(15))
+        self.N = null_space(C)  # (15, 6)
+
+    def initial_state(self, u):
+        return np.concatenate([self.x0, self.N @ u], -1)
+
+    def residual(self, u, jacobian: bool = True):
+        """F(u) = q(T)[independent] - x(T)[independent] and dF/du by complex steps."""
+        s0 = self.initial_state(np.asarray(u))[None]
+        if jacobian:
+            s0 = np.tile(s0.astype(complex), (len(u), 1))
+            s0[:, 15:] += 1j * _COMPLEX_STEP * self.N.T
+        with np.errstate(all="ignore"):
+            try:
+                sT = integrate(self.dynamics.rate, s0, self.T, self.steps)
+            except np.linalg.LinAlgError:
+                sT = np.full_like(s0, np.nan)
+        F = np.real(sT[0, INDEPENDENT]) - self.xT[INDEPENDENT]
+        if not jacobian:
+            return F
+        return F, np.imag(sT[:, INDEPENDENT]).T / _COMPLEX_STEP
+
+    def guess(self, knee_bend: float) -> np.ndarray:
+        """Rates of the straight-line motion from x(0) to x(T), the swing knee flexing by
+        ``knee_bend sin(pi t / T)`` (its rate at 0), projected on the constraints."""
+        xdot = (self.xT - self.x0) / self.T
+        xdot[Q4] -= knee_bend * np.pi / self.T
+        return np.linalg.lstsq(self.N, xdot, rcond=None)[0]
+
+    def solve(self, tol: float = 1e-10, warm_start: "AssistMotion | None" = None) -> AssistMotion:
+        """Newton from the warm start's rates, else from the guesses in turn; the first
+        converged solution is kept, else the best failure."""
+        seeds = [np.linalg.lstsq(self.N, warm_start.initial_velocity, rcond=None)[0]] if warm_start else []
+        seeds += [self.guess(kb) for kb in GUESS_KNEE_BENDS]
+        best, iterations = None, 0
+        for u0 in seeds:
+            u, norm, it = damped_newton(self.residual, u0, tol)
+            iterations += it
+            if best is None or norm < best[1]:
+                best = (u, norm)
+            if norm <= 1e-9:
+                break
+        u, norm = best
+        return self.trajectory(u, bool(norm <= 1e-9), norm, iterations)
+
+    def trajectory(self, u, converged: bool, residual: float, iterations: int) -> AssistMotion:
+        t, s = integrate(self.dynamics.rate, self.initial_state(u), self.T, self.steps, record=True)
+        x, xdot = s[:, :15], s[:, 15:]
+        _, lam = self.dynamics.solve(x, xdot)
+        return AssistMotion(converged, float(residual), iterations, self.x0, self.xT, t, x, xdot, lam,
+                            self.dynamics.zmp(x, lam))

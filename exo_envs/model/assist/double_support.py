@@ -1,0 +1,116 @@
+"""The instantaneous double support of the biped in its assist device (seed 001, section
+3.2): eqs. (9)-(14) as an affine solution set, the works (15)-(18) and the sign constraints
+of section 4.
+
+Unknowns u (81): xdot^- (15), I^- (12), I_fc^- (6), I_r1^- (3); xdot^+ (15), I_fc (6),
+I_r2 (3); I^+ (12), I_fc^+ (6), I_r2^+ (3). The joints a distribution does not actuate get
+I_i^- = I_i^+ = 0 as extra equations, so with n_a actuated joints (the 6 human ones and the
+device's assisted ones) the set has dimension 2 n_a - 6 (the paper's "6 + n_a" counts the
+loop impulses as unknowns but not their equations; DESIGN.md).
+
+Sign constraints (section 4; the printed I_r1x^-, I_r2x, I_r2x^+ read as the vertical
+components, as seed 000's (43)): I_r1y^- >= 0, I_r2y >= 0, I_r2y^+ >= 0, the landing sole
+moving down before the impact (V_2y^- <= 0) and the rear sole up after it (V_1y^+ >= 0).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..energy import impulse_work
+from .parameters import D, DEVICE_JOINTS, HUMAN_JOINTS
+
+XM, IM, FM, RM = slice(0, 15), slice(15, 27), slice(27, 33), slice(33, 36)
+XP, FC, R2 = slice(36, 51), slice(51, 57), slice(57, 60)
+IP, FP, RP = slice(60, 72), slice(72, 78), slice(78, 81)
+N_UNKNOWNS = 81
+CONSTRAINT_NAMES = ("I_r1y^- >= 0", "I_r2y >= 0", "I_r2y^+ >= 0", "V_2y^- <= 0", "V_1y^+ >= 0")
+
+DISTRIBUTIONS = {
+    "none": (), "hips": (8, 9), "knees": (7, 10), "ankles": (6, 11),
+    "hips+knees": (7, 8, 9, 10), "knees+ankles": (6, 7, 10, 11), "hips+ankles": (6, 8, 9, 11),
+    "full": DEVICE_JOINTS,
+}
+"""The device joints (0-based theta indices, 6-11) each distribution of section 5.2 actuates."""
+
+
+@dataclass
+class AssistDoubleSupport:
+    """Eqs. (9)-(14) at x(T) between xdot^b and xdot^a (both in the pre-impact labels)."""
+
+    A: np.ndarray
+    Jr1: np.ndarray  # (3, 15)
+    Jr2: np.ndarray
+    Jl: np.ndarray  # (6, 15): J_1, J_2
+    xdot_before: np.ndarray  # xdot^b
+    xdot_after: np.ndarray  # xdot^a
+    assisted: tuple[int, ...] = ()  # actuated device joints (theta indices)
+
+    def __post_init__(self):
+        bad = [j for j in self.assisted if j not in DEVICE_JOINTS]
+        if bad:
+            raise ValueError(f"assisted joints must be device joints {DEVICE_JOINTS}, got {bad}")
+
+    @property
+    def actuated(self) -> tuple[int, ...]:
+        return HUMAN_JOINTS + tuple(sorted(self.assisted))
+
+    def equations(self) -> tuple[np.ndarray, np.ndarray]:
+        """E u = f: (9), (10), (11), (12), (13), (14) and I_i = 0 for joints not actuated."""
+        A, Jl = self.A, self.Jl
+        rows, rhs = [], []
+
+        def eq(value, *blocks):
+            value = np.atleast_1d(value)
+            block = np.zeros((len(value), N_UNKNOWNS))
+            for sl, c in blocks:
+                block[:, sl] += np.asarray(c).reshape(len(value), -1)
+            rows.append(block)
+            rhs.append(value)
+
+        eq(A @ self.xdot_before, (XM, A), (IM, -D), (FM, -Jl.T), (RM, -self.Jr1.T))  # (9)
+        eq(np.zeros(9), (XM, np.vstack([self.Jr1, Jl])))  # (10)
+        eq(np.zeros(15), (XP, A), (XM, -A), (FC, -Jl.T), (R2, -self.Jr2.T))  # (11)
+        eq(np.zeros(9), (XP, np.vstack([Jl, self.Jr2])))  # (12), (13)
+        eq(-A @ self.xdot_after, (XP, -A), (IP, -D), (FP, -Jl.T), (RP, -self.Jr2.T))  # (14)
+        passive = [j for j in range(12) if j not in self.actuated]
+        for sl in (IM, IP):
+            sel = np.zeros((len(passive), 12))
+            sel[range(len(passive)), passive] = 1.0
+            if passive:
+                eq(np.zeros(len(passive)), (sl, sel))
+        return np.vstack(rows), np.concatenate(rhs)
+
+    def affine_solutions(self) -> tuple[np.ndarray, np.ndarray, float]:
+        """u = u0 + N p (orthonormal N) and the consistency residual max|E u0 - f|."""
+        E, f = self.equations()
+        U, sv, Vt = np.linalg.svd(E)
+        rank = int(np.sum(sv > 1e-10 * sv[0]))
+        u0 = Vt[:rank].T @ ((U[:, :rank].T @ f) / sv[:rank])
+        return u0, Vt[rank:].T, float(np.abs(E @ u0 - f).max())
+
+    # --- quantities of a solution u (batched) ---------------------------------------------
+    def joint_works(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """W_i^- and W_i^+ of section 4 for theta_1..theta_12 (..., 12) each."""
+        th_b, th_m = self.xdot_before @ D, u[..., XM] @ D
+        th_p, th_a = u[..., XP] @ D, self.xdot_after @ D
+        return impulse_work(u[..., IM], th_b, th_m), impulse_work(u[..., IP], th_p, th_a)
+
+    def works(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """W^b (eq. 17, human joints 1-6) and W^ad (eq. 18, device joints 7-12)."""
+        w1, w3 = self.joint_works(u)
+        w = w1 + w3
+        return w[..., :6].sum(-1), w[..., 6:].sum(-1)
+
+    def constraints(self, u: np.ndarray) -> np.ndarray:
+        """The sign constraints (>= 0), in the order of :data:`CONSTRAINT_NAMES`."""
+        return np.stack([u[..., RM][..., 1], u[..., R2][..., 1], u[..., RP][..., 1],
+                         -(u[..., XM] @ self.Jr2[1]), u[..., XP] @ self.Jr1[1]], -1)
+
+    def kinetic_energies(self, u: np.ndarray) -> dict[str, float]:
+        """1/2 xdot^T A xdot before and after each sub-phase (J)."""
+        ke = {name: 0.5 * v @ self.A @ v for name, v in
+              (("b", self.xdot_before), ("-", u[XM]), ("+", u[XP]), ("a", self.xdot_after))}
+        return {k: float(v) for k, v in ke.items()}

@@ -94,11 +94,18 @@ def double_support_problem(motion: AssistMotion, tree: AssistTree, distribution:
 
 def solve_assist(distribution: str = "none", criterion: str = "human", params: AssistParameters | None = None,
                  step_length: float = 0.45, step_period: float = 0.5, scan_points: int = 2048,
-                 seed: int = 0) -> AssistSolution:
-    """The optimal double support of ``distribution`` under ``criterion`` (:data:`CRITERIA`)."""
+                 seed: int = 0, starts=()) -> AssistSolution:
+    """The optimal double support of ``distribution`` under ``criterion`` (:data:`CRITERIA`).
+    ``starts``: solutions u of other problems at the same step that lie in this one's set
+    (a sub-distribution's, or the other criterion's) as extra starting points. Without
+    them, (17) starts from the (19) optimum too: (17) is nearly flat along the device's
+    impulses (only the tie-break weighs them) and a scan alone stalls there (knees:
+    W^b 31.0 J instead of 15.3 J)."""
     if criterion not in CRITERIA:
         raise ValueError(f"unknown criterion {criterion!r}; valid: {', '.join(CRITERIA)}")
     params = params or AssistParameters()
+    if criterion == "human" and not starts:
+        starts = [solve_assist(distribution, "total", params, step_length, step_period, scan_points, seed).u]
     motion = ballistic_step(params, step_length, step_period)
     problem = double_support_problem(motion, AssistTree.from_parameters(params), distribution)
     u0, N, residual = problem.affine_solutions()
@@ -108,7 +115,36 @@ def solve_assist(distribution: str = "none", criterion: str = "human", params: A
         W_b, W_ad = problem.works(u)
         return W_b + weight * W_ad
 
-    p = minimise_on_affine_set(u0, N, cost, problem.constraints, scan_points, seed)
+    p = minimise_on_affine_set(u0, N, cost, problem.constraints, scan_points, seed,
+                               [N.T @ (np.asarray(u) - u0) for u in starts])
     u = u0 + N @ p
     W_b, W_ad = problem.works(u)
     return AssistSolution(distribution, criterion, float(W_b), float(W_ad), motion, problem, u, N.shape[1], residual)
+
+
+def solve_histogram(params: AssistParameters | None = None, step_length: float = 0.45, step_period: float = 0.5,
+                    scan_points: int = 2048, progress=None) -> dict[tuple[str, str], AssistSolution]:
+    """Every distribution under both criteria (Figs. 11-12). Each optimisation also starts
+    from the optima of the distributions it contains and of the other criterion (all lie in
+    its solution set), so a larger distribution never reports a worse optimum than a
+    smaller one by a local minimum; a second pass re-solves each with the other
+    criterion's final optimum."""
+    found: dict[tuple[str, str], AssistSolution] = {}
+
+    def starts(d, c):
+        subsets = [k for k in DISTRIBUTIONS if set(DISTRIBUTIONS[k]) <= set(DISTRIBUTIONS[d])]
+        return [s.u for (k, _), s in found.items() if k in subsets and (k, _) != (d, c)]
+
+    for sweep in range(2):
+        for d in DISTRIBUTIONS:
+            for c in ("total", "human"):
+                sol = solve_assist(d, c, params, step_length, step_period, scan_points, starts=starts(d, c))
+                if (d, c) not in found or _cost(sol) < _cost(found[d, c]) - 1e-12:
+                    found[d, c] = sol
+                if progress:
+                    progress(f"pass {sweep + 1}/2 {d:13s} {c:5s}: W^b {found[d, c].W_b:8.4f} J, W^ad {found[d, c].W_ad:8.4f} J")
+    return found
+
+
+def _cost(sol: AssistSolution) -> float:
+    return sol.W if sol.criterion == "total" else sol.W_b + TIE_BREAK * sol.W_ad

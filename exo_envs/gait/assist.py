@@ -26,14 +26,18 @@ from exo_envs.model.assist import AssistParameters, AssistTree, close_device_leg
 from exo_envs.model.assist.parameters import Q1, Q2, Q3, Q4, Q5, Q7, X_HIP, Y_HIP
 from exo_envs.model.gait import TRUNK_ANGLE
 
-from .bvp import damped_newton
+from .bvp import Check, damped_newton
 from .integrate import MAX_STEP, integrate, n_steps
 
 _COMPLEX_STEP = 1e-30
 INDEPENDENT = [Q1, Q2, Q3, Q4, Q5, Q7]
 """The angles the BVP meets at T (the rest follow from the constraints)."""
-GUESS_KNEE_BENDS = (0.0, 0.3, 0.6)
-"""Swing-knee flexion (rad) of the linear guesses tried in turn."""
+GUESS_KNEE_BENDS = (0.6, 0.9, 0.3, 0.0)
+"""Swing-knee flexion (rad) of the linear guesses tried in turn. At L = 0.45 m, T = 0.5 s
+there are three branches: the swing knee flexing forward (73 deg; from 0.6 and up), a
+nearly straight swing leg whose foot passes 21 mm through the ground (from 0), and the
+knee bending backwards (from -0.3). The first converged solution whose swing sole clears
+the ground is kept: the forward-flexing one."""
 
 
 def boundary_configuration(tree: AssistTree, step_length: float, trunk_angle: float = TRUNK_ANGLE) -> np.ndarray:
@@ -165,19 +169,25 @@ class AssistBVP:
 
     def solve(self, tol: float = 1e-10, warm_start: "AssistMotion | None" = None) -> AssistMotion:
         """Newton from the warm start's rates, else from the guesses in turn; the first
-        converged solution is kept, else the best failure."""
+        converged solution whose swing sole (under the ankle, the paper's leg tip) stays
+        over the ground is kept, else the first converged one, else the best failure."""
         seeds = [np.linalg.lstsq(self.N, warm_start.initial_velocity, rcond=None)[0]] if warm_start else []
         seeds += [self.guess(kb) for kb in GUESS_KNEE_BENDS]
         best, iterations = None, 0
         for u0 in seeds:
             u, norm, it = damped_newton(self.residual, u0, tol)
             iterations += it
-            if best is None or norm < best[1]:
-                best = (u, norm)
-            if norm <= 1e-9:
+            converged = bool(norm <= 1e-9)
+            if best is not None and (best.converged or norm >= best.residual) and not converged:
+                continue  # a failure no better than what we have
+            motion = self.trajectory(u, converged, norm, iterations)
+            if converged and assist_checks(self.tree, motion)["swing_sole_over_ground"].ok:
+                best = motion
                 break
-        u, norm = best
-        return self.trajectory(u, bool(norm <= 1e-9), norm, iterations)
+            if best is None or not best.converged:
+                best = motion
+        best.iterations = iterations
+        return best
 
     def trajectory(self, u, converged: bool, residual: float, iterations: int) -> AssistMotion:
         t, s = integrate(self.dynamics.rate, self.initial_state(u), self.T, self.steps, record=True)
@@ -185,3 +195,31 @@ class AssistBVP:
         _, lam = self.dynamics.solve(x, xdot)
         return AssistMotion(converged, float(residual), iterations, self.x0, self.xT, t, x, xdot, lam,
                             self.dynamics.zmp(x, lam))
+
+
+def assist_checks(tree: AssistTree, motion: AssistMotion) -> dict[str, Check]:
+    """The a-posteriori checks of section 3.1 and the claims of section 5.1: positive
+    vertical reaction; the swing sole (heel, under the ankle, toe) over the ground for
+    0 < t < T; the ZMP inside the stance sole (Fig. 9); the stance knee theta_2 within 0.5
+    deg; the loops closed along the step."""
+    inner = slice(1, -1)
+    sole = tree.point(motion.x[inner], "swing_sole")[:, 1]
+    edges = np.stack([tree.point(motion.x[inner], f"swing_{k}")[:, 1] for k in ("heel", "toe")])
+    foot = tree.params.foot
+    knee = np.rad2deg(np.abs(motion.joint_angles()[:, 1]).max())
+    zmp_margin = min(motion.zmp.min() + foot.heel, foot.toe - motion.zmp.max())
+    loops = float(np.abs(tree.loop_residuals(motion.x)).max())
+    checks = [
+        Check("vertical_reaction_positive", bool(motion.reaction[:, 1].min() > 0), float(motion.reaction[:, 1].min()),
+              "N", "min r_1y over the step"),
+        Check("swing_sole_over_ground", bool(sole.min() >= -1e-6), float(sole.min()), "m",
+              "lowest swing sole point under the ankle (the paper's leg tip) for 0 < t < T"),
+        Check("swing_foot_edges_over_ground", bool(edges.min() >= -1e-6), float(edges.min()), "m",
+              "lowest heel or toe of the swing foot for 0 < t < T (not the paper's check)"),
+        Check("zmp_inside_sole", bool(zmp_margin > 0), float(zmp_margin), "m",
+              "ZMP's least distance inside the stance sole (Fig. 9)"),
+        Check("stance_knee_within_half_degree", bool(knee < 0.5), float(knee), "deg",
+              "largest |theta_2| of the stance knee (section 5.1)"),
+        Check("loops_closed", bool(loops < 1e-9), loops, "m or rad", "largest loop residual (20)-(21) along the step"),
+    ]
+    return {c.name: c for c in checks}

@@ -1,0 +1,7 @@
+"""Reference solver of seed 001 (the biped in a wearable walking-assist device): the
+ballistic BVP and the optimal impulse distributions of Figs. 11-12.
+``python -m baselines.assist --help``."""
+
+from .solver import CRITERIA, AssistSolution, ballistic_step, double_support_problem, solve_assist, solve_histogram
+
+__all__ = ["CRITERIA", "AssistSolution", "ballistic_step", "double_support_problem", "solve_assist", "solve_histogram"]

@@ -1,0 +1,74 @@
+"""Seed 001's double support and its optimal distributions: the affine set of (9)-(14),
+momentum and Carnot's energy loss across the impact, the paper's numbers and claims."""
+
+import numpy as np
+import pytest
+
+from baselines.assist.__main__ import main
+from baselines.assist.solver import solve_assist
+from exo_envs.model.assist import D
+from exo_envs.model.assist.double_support import FC, FM, IM, IP, R2, RM, XM, XP, DISTRIBUTIONS
+
+
+@pytest.fixture(scope="module")
+def knees():
+    return {c: solve_assist("knees", c) for c in ("human", "total")}
+
+
+@pytest.mark.parametrize("distribution", ["none", "hips", "full"])
+def test_affine_set_dimension_is_2_na_minus_6(distribution):
+    sol = solve_assist(distribution, "total", scan_points=64)
+    n_a = 6 + len(DISTRIBUTIONS[distribution])
+    assert sol.free_dimension == 2 * n_a - 6
+    assert sol.equation_residual < 1e-10
+    assert sol.admissible
+
+
+def test_impact_balances_momentum_and_dissipates_carnot_s_loss(knees):
+    sol = knees["total"]
+    pb, u = sol.problem, sol.u
+    A = pb.A
+    dv = u[XP] - u[XM]
+    # (11): the generalised momentum jump is the loop and ground impulses only
+    assert np.allclose(A @ dv, pb.Jl.T @ u[FC] + pb.Jr2.T @ u[R2], atol=1e-9)
+    ke = pb.kinetic_energies(u)
+    assert ke["-"] - ke["+"] == pytest.approx(0.5 * dv @ A @ dv, rel=1e-9)
+    assert ke["-"] > ke["+"]
+    # (9): sub-phase 1 from xdot^b, the stance foot and the loops at rest after it
+    assert np.allclose(A @ (u[XM] - pb.xdot_before), D @ u[IM] + pb.Jl.T @ u[FM] + pb.Jr1.T @ u[RM], atol=1e-9)
+    assert np.allclose(pb.Jr1 @ u[XM], 0, atol=1e-10) and np.allclose(pb.Jl @ u[XM], 0, atol=1e-10)
+    # only the human joints and the knees carry impulses
+    passive = [j for j in range(12) if j not in (0, 1, 2, 3, 4, 5, 7, 10)]
+    assert np.allclose(u[IM][passive], 0, atol=1e-12) and np.allclose(u[IP][passive], 0, atol=1e-12)
+
+
+def test_knees_only_against_the_paper(knees):
+    """Paper (section 5.2), knees only minimising (19): W^b = 25.1012 J, W^ad = 3.6554 J.
+    Ours under the readings of DESIGN.md (device legs x1.076, the boundary configuration
+    chosen): W^b 17.26 J, W^ad 7.55 J: the same scale (tens of joules, not seed 000's
+    hundreds); README explains the difference."""
+    t = knees["total"]
+    assert 10.0 < t.W_b < 30.0 and 1.0 < t.W_ad < 15.0
+    assert t.W == pytest.approx(24.81, abs=0.05)
+
+
+def test_criterion_19_spends_less_device_energy_than_17(knees):
+    """Section 5.2: minimising (19) W^ad comes out smaller than minimising (17); (17)
+    in turn gives the human less to do."""
+    assert knees["total"].W_ad <= knees["human"].W_ad + 1e-9
+    assert knees["human"].W_b <= knees["total"].W_b + 1e-9
+
+
+def test_an_assisted_optimum_is_never_worse_than_the_unassisted_one(knees):
+    none = solve_assist("none", "total", scan_points=256)
+    assert knees["total"].W <= none.W + 1e-9
+    assert knees["human"].W_b < none.W_b
+
+
+def test_cli_solve_json_and_bad_input(capsys):
+    assert main(["solve", "--assist", "hips", "--criterion", "total", "--json"]) == 0
+    assert '"W_b_J"' in capsys.readouterr().out
+    with pytest.raises(SystemExit) as exc:
+        main(["solve", "--assist", "elbows"])
+    assert exc.value.code == 2
+    assert main(["solve", "--step-length", "5"]) == 2

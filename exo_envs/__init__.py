@@ -16,3 +16,8 @@ gymnasium.register(
     vector_entry_point="exo_envs.envs.impulsive_walk_vector_v0:ImpulsiveWalkVectorEnv",
     max_episode_steps=None,
 )
+
+ASSIST_WALK = "exo_envs/AssistWalk-v0"
+"""The id of the assist-device env (seed 001)."""
+
+gymnasium.register(id=ASSIST_WALK, entry_point="exo_envs.envs.assist_walk_v0:AssistWalkEnv", max_episode_steps=None)

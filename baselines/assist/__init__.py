@@ -2,6 +2,6 @@
 ballistic BVP and the optimal impulse distributions of Figs. 11-12.
 ``python -m baselines.assist --help``."""
 
-from .solver import CRITERIA, AssistSolution, ballistic_step, double_support_problem, solve_assist, solve_histogram
+from .solver import CRITERIA, AssistSolution, double_support_problem, solve_assist, solve_histogram
 
-__all__ = ["CRITERIA", "AssistSolution", "ballistic_step", "double_support_problem", "solve_assist", "solve_histogram"]
+__all__ = ["CRITERIA", "AssistSolution", "double_support_problem", "solve_assist", "solve_histogram"]

@@ -26,10 +26,10 @@ from .solver import CRITERIA, solve_assist, solve_histogram
 
 PAPER_KNEES_TOTAL = (25.1012, 3.6554)
 """Seed 001, section 5.2: knees only, minimising (19): W^b and W^ad (J)."""
-SENSITIVITY = {
+SENSITIVITY = {  # below about 13 deg the inclined legs of x(0) put the seat joint out of the device's reach
     "as read (device knee 15 deg, trunk -3 deg)": {},
-    "device knee 10 deg": {"device_knee_flexion": float(np.deg2rad(10.0))},
-    "device knee 25 deg": {"device_knee_flexion": float(np.deg2rad(25.0))},
+    "device knee 20 deg": {"device_knee_flexion": float(np.deg2rad(20.0))},
+    "device knee 30 deg": {"device_knee_flexion": float(np.deg2rad(30.0))},
     "foot mass x 0.5": {"foot": "half"},
 }
 

@@ -4,13 +4,13 @@ impulsive torques, minimising (17) W^b or (19) W^b + W^ad (section 5.2)."""
 
 from __future__ import annotations
 
-import functools
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from baselines.ballistic.double_support import minimise_on_affine_set
-from exo_envs.gait.assist import AssistBVP, AssistMotion
+from exo_envs.gait.assist import AssistMotion
+from exo_envs.gait.assist import periodic_assist_step
 from exo_envs.model.assist import AssistParameters, AssistTree, relabel_legs
 from exo_envs.model.assist.double_support import (CONSTRAINT_NAMES, DISTRIBUTIONS, FP, IM, IP, R2, RM, RP, XM, XP,
                                                   AssistDoubleSupport)
@@ -69,17 +69,6 @@ class AssistSolution:
         }
 
 
-@functools.lru_cache(maxsize=16)
-def ballistic_step(params: AssistParameters = AssistParameters(), step_length: float = 0.45,
-                   step_period: float = 0.5) -> AssistMotion:
-    """The periodic ballistic single support (cached). Raises ``ValueError`` if the BVP fails."""
-    motion = AssistBVP(params, step_length, step_period).solve()
-    if not motion.converged:
-        raise ValueError(f"the assist BVP did not converge at L={step_length} m, T={step_period} s "
-                         f"(residual {motion.residual:.2e} rad)")
-    return motion
-
-
 def double_support_problem(motion: AssistMotion, tree: AssistTree, distribution: str = "none") -> AssistDoubleSupport:
     """Eqs. (9)-(14) at the motion's x(T): xdot^b its end, xdot^a its start relabelled."""
     if distribution not in DISTRIBUTIONS:
@@ -106,7 +95,7 @@ def solve_assist(distribution: str = "none", criterion: str = "human", params: A
     params = params or AssistParameters()
     if criterion == "human" and not starts:
         starts = [solve_assist(distribution, "total", params, step_length, step_period, scan_points, seed).u]
-    motion = ballistic_step(params, step_length, step_period)
+    motion = periodic_assist_step(params, step_length, step_period)
     problem = double_support_problem(motion, AssistTree.from_parameters(params), distribution)
     u0, N, residual = problem.affine_solutions()
     weight = 1.0 if criterion == "total" else TIE_BREAK
@@ -125,15 +114,16 @@ def solve_assist(distribution: str = "none", criterion: str = "human", params: A
 def solve_histogram(params: AssistParameters | None = None, step_length: float = 0.45, step_period: float = 0.5,
                     scan_points: int = 2048, progress=None) -> dict[tuple[str, str], AssistSolution]:
     """Every distribution under both criteria (Figs. 11-12). Each optimisation also starts
-    from the optima of the distributions it contains and of the other criterion (all lie in
-    its solution set), so a larger distribution never reports a worse optimum than a
+    from the same criterion's optima of the distributions it contains and from its own
+    distribution's optima (all lie in its solution set), so a larger distribution never reports a worse optimum than a
     smaller one by a local minimum; a second pass re-solves each with the other
     criterion's final optimum."""
     found: dict[tuple[str, str], AssistSolution] = {}
 
     def starts(d, c):
-        subsets = [k for k in DISTRIBUTIONS if set(DISTRIBUTIONS[k]) <= set(DISTRIBUTIONS[d])]
-        return [s.u for (k, _), s in found.items() if k in subsets and (k, _) != (d, c)]
+        subsets = [k for k in DISTRIBUTIONS if set(DISTRIBUTIONS[k]) < set(DISTRIBUTIONS[d])]
+        return [found[k, c].u for k in subsets if (k, c) in found] + [found[k].u for k in ((d, "total"), (d, "human"))
+                                                                        if k in found]
 
     for sweep in range(2):
         for d in DISTRIBUTIONS:

@@ -17,6 +17,7 @@ with its knee ahead (:func:`boundary_configuration`).
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -90,10 +91,11 @@ class AssistSingleSupport:
         x, xdot = s[..., :15], s[..., 15:]
         return np.concatenate([xdot, self.solve(x, xdot)[0]], -1)
 
-    def zmp(self, x, lam):
-        """Abscissa of the stance foot's zero moment point: the sole point under the ankle
-        plus m_1z / r_1y (the couple of the ground wrench about that point)."""
-        return self.tree.point(x, "stance_sole")[..., 0] + lam[..., 2] / lam[..., 1]
+    @staticmethod
+    def zmp(lam):
+        """The stance foot's zero moment point ahead of the sole point under the ankle:
+        m_1z / r_1y (the couple of the ground wrench about that point over its normal force)."""
+        return lam[..., 2] / lam[..., 1]
 
 
 @dataclass
@@ -109,7 +111,7 @@ class AssistMotion:
     x: np.ndarray = field(repr=False)
     xdot: np.ndarray = field(repr=False)
     reaction: np.ndarray = field(repr=False)  # (n, 9): r_1x, r_1y, m_1z, f_c1 (3), f_c2 (3)
-    zmp: np.ndarray = field(repr=False)
+    zmp: np.ndarray = field(repr=False)  # ahead of the stance ankle, m
 
     @property
     def initial_velocity(self) -> np.ndarray:
@@ -194,7 +196,7 @@ class AssistBVP:
         x, xdot = s[:, :15], s[:, 15:]
         _, lam = self.dynamics.solve(x, xdot)
         return AssistMotion(converged, float(residual), iterations, self.x0, self.xT, t, x, xdot, lam,
-                            self.dynamics.zmp(x, lam))
+                            self.dynamics.zmp(lam))
 
 
 def assist_checks(tree: AssistTree, motion: AssistMotion) -> dict[str, Check]:
@@ -223,3 +225,15 @@ def assist_checks(tree: AssistTree, motion: AssistMotion) -> dict[str, Check]:
         Check("loops_closed", bool(loops < 1e-9), loops, "m or rad", "largest loop residual (20)-(21) along the step"),
     ]
     return {c.name: c for c in checks}
+
+
+@functools.lru_cache(maxsize=16)
+def periodic_assist_step(params: AssistParameters = AssistParameters(), step_length: float = 0.45,
+                         step_period: float = 0.5) -> AssistMotion:
+    """The periodic ballistic single support at (L, T) (cached: the solver's and the env's).
+    Raises ``ValueError`` if the BVP does not converge."""
+    motion = AssistBVP(params, step_length, step_period).solve()
+    if not motion.converged:
+        raise ValueError(f"the assist BVP did not converge at L={step_length} m, T={step_period} s "
+                         f"(residual {motion.residual:.2e} rad)")
+    return motion

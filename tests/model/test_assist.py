@@ -5,8 +5,9 @@ conserved along the ballistic step, D by virtual work."""
 import numpy as np
 import pytest
 
-from baselines.assist.solver import ballistic_step
-from exo_envs.gait.assist import AssistBVP, AssistSingleSupport, assist_checks, boundary_configuration
+
+from exo_envs.gait.assist import (AssistBVP, AssistSingleSupport, assist_checks, boundary_configuration,
+                                  periodic_assist_step)
 from exo_envs.model.assist import AssistParameters, AssistTree, D, close_device_leg, joint_variables, relabel_legs
 from exo_envs.model.assist.pinocchio_model import PinocchioAssist
 
@@ -99,7 +100,7 @@ def test_relabelling_is_an_involution_and_x_T_is_x_0_with_legs_swapped():
 
 @pytest.fixture(scope="module")
 def motion():
-    return ballistic_step()
+    return periodic_assist_step()
 
 
 def test_the_ballistic_step_meets_x_T_with_the_loops_closed_and_energy_conserved(motion):

@@ -36,6 +36,15 @@ DISTRIBUTIONS = {
 """The device joints (0-based theta indices, 6-11) each distribution of section 5.2 actuates."""
 
 
+def impulsive_response(A: np.ndarray, C: np.ndarray, momentum: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The velocity v and constraint impulses lam of one sub-phase: ``A v = momentum + C^T
+    lam``, ``C v = 0`` (eqs. 9-10, 11-13 or 14 given the joint impulses in ``momentum``)."""
+    n = C.shape[0]
+    K = np.block([[A, -C.T], [C, np.zeros((n, n))]])
+    sol = np.linalg.solve(K, np.concatenate([momentum, np.zeros(n)]))
+    return sol[:15], sol[15:]
+
+
 @dataclass
 class AssistDoubleSupport:
     """Eqs. (9)-(14) at x(T) between xdot^b and xdot^a (both in the pre-impact labels)."""

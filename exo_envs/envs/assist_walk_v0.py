@@ -1,0 +1,244 @@
+"""AssistWalk-v0: the biped in a wearable walking-assist device (seed 001) walks by
+impulsive torques of its own joints and of the device's assisted joints at each
+instantaneous double support; the single supports are ballistic (eqs. 7-8, Gamma = 0).
+
+One env step is one gait step: the double support (sub-phases 1-3, eqs. 9-14) from the
+action's impulses, then the next ballistic single support on the exact engine
+(:class:`exo_envs.sim.assist.AssistEngine`) to the paper's step time T.
+
+Action space
+    ``Box(-1, 1, (2 n_a,), float64)``: the impulses (``impulse_scale`` N m s per unit) of the
+    n_a actuated joints, first sub-phase 1 (I^-, before the impact) then sub-phase 3 (I^+,
+    after it). The actuated joints are the six human ones theta_1..theta_6 (stance ankle,
+    knee, hip, swing hip, knee, ankle) and the device's of ``assisted_joints``
+    (:data:`exo_envs.model.assist.double_support.DISTRIBUTIONS`); :meth:`action_labels`
+    names them. float64: the ballistic step is a knife edge (see ImpulsiveWalk-v0).
+
+Observation space
+    ``Box(float32, (29,))``: the 13 absolute angles and 15 rates of the pre-impact state
+    (paper coordinates, section 2.2: stance leg 1), and the step progress k / max_steps.
+
+Reward
+    ``-W^b`` (eq. 17, the human's energy; ``criterion="human"``) or ``-(W^b + W^ad)``
+    (eq. 19; ``criterion="total"``), minus ``penalty_weight`` times the graded violations
+    of the checks (``info["penalties"]``): the sign constraints of section 4 (N s, m/s),
+    r_1y > 0 through the single support (kN), the swing sole under the ankle over the
+    ground (0.1 mm), the ZMP inside the stance sole (cm); and of the task, both soles on
+    the ground at T as in x(T): the swing sole's height (0.1 mm), its foot's angle (deg),
+    the step length beyond a 1 cm dead band (cm); a fall pays ``fall_penalty`` J per step
+    it leaves unwalked. Terms: ``info["reward_energy"]``, ``["reward_penalty"]``,
+    ``["reward_target"]``, ``["reward_fall"]``.
+
+Starting state
+    The periodic step's pre-impact state, its rates times ``1 + reset_noise_scale N(0, 1)``
+    and projected onto the constraints (stance foot and loops).
+
+Episode end
+    Terminated by a fall or a blow-up (``info["reason"]``); truncated after ``max_steps``.
+
+Arguments
+    ===================== ======= ========= ====== =============================================
+    name                  type    default   unit   meaning
+    ===================== ======= ========= ====== =============================================
+    assisted_joints       str     "knees"          the distribution of the device's impulses
+    criterion             str     "human"          "human": eq. (17); "total": eq. (19)
+    step_length           float   0.45      m      L of the periodic step
+    step_period           float   0.5       s      T, the single support's duration
+    max_steps             int     20               gait steps per episode
+    reset_noise_scale     float   0                relative noise on the start rates
+    impulse_scale         float   20        N m s  impulse per action unit
+    penalty_weight        float   100       J      per unit of graded violation
+    fall_penalty          float   1000      J      per unwalked step
+    device_knee_flexion   float   0.2618    rad    the device-leg reading (AssistParameters)
+    render_mode           str     None             None or "rgb_array"
+    ===================== ======= ========= ====== =============================================
+
+Engines: only the exact one. A PyBullet twin (the tree with ``createConstraint`` loop
+closures) is not built yet.
+
+Version history
+    v0: initial version.
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+
+from exo_envs.gait.assist import periodic_assist_step
+from exo_envs.model.assist import JOINT_NAMES, AssistParameters, AssistTree, relabel_legs
+from exo_envs.model.assist.double_support import (CONSTRAINT_NAMES, DISTRIBUTIONS, FC, FM, IM, IP, N_UNKNOWNS, R2, RM,
+                                                  RP, XM, XP, FP, AssistDoubleSupport, impulsive_response)
+from exo_envs.model.assist.parameters import D, Q7
+from exo_envs.sim.assist import AssistEngine
+
+CRITERIA = ("human", "total")
+
+
+class AssistWalkEnv(gym.Env):
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 30}
+
+    def __init__(self, assisted_joints: str = "knees", criterion: str = "human", step_length: float = 0.45,
+                 step_period: float = 0.5, max_steps: int = 20, reset_noise_scale: float = 0.0,
+                 impulse_scale: float = 20.0, penalty_weight: float = 100.0, fall_penalty: float = 1000.0,
+                 device_knee_flexion: float = float(np.deg2rad(15.0)), render_mode: str | None = None):
+        if assisted_joints not in DISTRIBUTIONS:
+            raise ValueError(f"unknown assisted_joints {assisted_joints!r}; valid: {', '.join(DISTRIBUTIONS)}")
+        if criterion not in CRITERIA:
+            raise ValueError(f"unknown criterion {criterion!r}; valid: {', '.join(CRITERIA)}")
+        if render_mode not in (None, *self.metadata["render_modes"]):
+            raise ValueError(f"unknown render_mode {render_mode!r}; valid: None, 'rgb_array'")
+        checks = dict(max_steps=(max_steps, isinstance(max_steps, int) and max_steps >= 1, "an int >= 1"),
+                      reset_noise_scale=(reset_noise_scale, 0 <= reset_noise_scale <= 1, "in [0, 1]"),
+                      impulse_scale=(impulse_scale, impulse_scale > 0, "> 0 N m s"),
+                      penalty_weight=(penalty_weight, penalty_weight >= 0, ">= 0 J"),
+                      fall_penalty=(fall_penalty, fall_penalty >= 0, ">= 0 J"),
+                      step_period=(step_period, step_period > 0, "> 0 s"),
+                      device_knee_flexion=(device_knee_flexion, 0 < device_knee_flexion < np.pi / 2, "in (0, pi/2) rad"))
+        for name, (value, ok, valid) in checks.items():
+            if not (np.all(np.isfinite(value)) and ok):
+                raise ValueError(f"{name} must be {valid}, got {value!r}")
+        self.params = AssistParameters(device_knee_flexion=float(device_knee_flexion))
+        self.tree = AssistTree.from_parameters(self.params)
+        self.motion = periodic_assist_step(self.params, float(step_length), float(step_period))  # ValueError if none
+        self.engine = AssistEngine(self.tree, float(step_period))
+        self.assisted_joints, self.criterion = assisted_joints, criterion
+        self.assisted = DISTRIBUTIONS[assisted_joints]
+        self.actuated = tuple(range(6)) + tuple(self.assisted)
+        self.step_length, self.max_steps = float(step_length), max_steps
+        self.reset_noise_scale, self.impulse_scale = float(reset_noise_scale), float(impulse_scale)
+        self.penalty_weight, self.fall_penalty = float(penalty_weight), float(fall_penalty)
+        self.render_mode = render_mode
+        n = len(self.actuated)
+        self.action_space = gym.spaces.Box(-1.0, 1.0, (2 * n,), np.float64)
+        high = np.r_[np.full(13, np.pi), np.full(15, 50.0), 1.0].astype(np.float32)
+        self.observation_space = gym.spaces.Box(-high, high, dtype=np.float32)
+        self.nominal_x, self.nominal_xdot = self.motion.x[-1].copy(), self.motion.final_velocity.copy()
+        self.x = self.xdot = None
+        self.k = 0
+
+    # --- the action layout -------------------------------------------------------------------
+    def action_labels(self) -> list[str]:
+        return [f"{phase} theta_{j + 1} {JOINT_NAMES[j]}" for phase in ("I^-", "I^+") for j in self.actuated]
+
+    def impulses_from_action(self, action) -> tuple[np.ndarray, np.ndarray]:
+        """I^- and I^+ over theta_1..theta_12 (N m s; zero on the joints not actuated)."""
+        a = self.impulse_scale * np.asarray(action, dtype=np.float64)
+        n = len(self.actuated)
+        I_minus, I_plus = np.zeros(12), np.zeros(12)
+        I_minus[list(self.actuated)], I_plus[list(self.actuated)] = a[:n], a[n:]
+        return I_minus, I_plus
+
+    def action_from_impulses(self, I_minus, I_plus) -> np.ndarray:
+        idx = list(self.actuated)
+        return np.r_[np.asarray(I_minus)[idx], np.asarray(I_plus)[idx]] / self.impulse_scale
+
+    # --- Gymnasium API -----------------------------------------------------------------------
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        x, xdot = self.nominal_x.copy(), self.nominal_xdot.copy()
+        if self.reset_noise_scale > 0:
+            xdot = xdot * (1 + self.reset_noise_scale * self.np_random.standard_normal(15))
+            C, _ = self.engine.dynamics.constraints(x, xdot)
+            _, _, Vt = np.linalg.svd(C)
+            N = Vt[C.shape[0]:].T
+            xdot = N @ (N.T @ xdot)  # back onto the stance foot's and the loops' constraints
+        self.x, self.xdot, self.k = x, xdot, 0
+        self._last_trace = None
+        return self._observation(), {}
+
+    def double_support(self, I_minus, I_plus) -> tuple[AssistDoubleSupport, np.ndarray]:
+        """Sub-phases 1-3 (eqs. 9-14) from the current pre-impact state and the impulses:
+        the problem at this state and the unknown vector u it solves."""
+        x, xb = self.x, self.xdot
+        A = self.tree.mass_matrix(x)
+        Jr1, _ = self.tree.foot_constraint(x, xb, 1)
+        Jr2, _ = self.tree.foot_constraint(x, xb, 2)
+        Jl, _ = self.tree.loop_constraints(x, xb)
+        xm, lam1 = impulsive_response(A, np.vstack([Jr1, Jl]), A @ xb + D @ I_minus)  # (9)-(10)
+        xp, lam2 = impulsive_response(A, np.vstack([Jl, Jr2]), A @ xm)  # (11)-(13)
+        xa, lam3 = impulsive_response(A, np.vstack([Jl, Jr2]), A @ xp + D @ I_plus)  # (14)
+        u = np.zeros(N_UNKNOWNS)
+        u[XM], u[IM], u[RM], u[FM] = xm, I_minus, lam1[:3], lam1[3:]
+        u[XP], u[FC], u[R2] = xp, lam2[:6], lam2[6:]
+        u[IP], u[FP], u[RP] = I_plus, lam3[:6], lam3[6:]
+        return AssistDoubleSupport(A, Jr1, Jr2, Jl, xb, xa, self.assisted), u
+
+    def step(self, action):
+        if self.x is None:
+            raise RuntimeError("call reset() before step()")
+        a = np.asarray(action, dtype=np.float64).reshape(-1)
+        if a.shape != self.action_space.shape:
+            raise ValueError(f"action must have shape {self.action_space.shape}, got {a.shape}")
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"action contains NaN or inf: {a}")
+        clipped = bool(np.any(np.abs(a) > 1.0))
+        problem, u = self.double_support(*self.impulses_from_action(np.clip(a, -1.0, 1.0)))
+        W_b, W_ad = (float(w) for w in problem.works(u))
+        ss = self.engine.single_support(relabel_legs(self.x), relabel_legs(problem.xdot_after))
+        self._last_trace = ss.trace
+        self.x, self.xdot, self.k = ss.x, ss.xdot, self.k + 1
+        checks = self.checks(problem, u, ss)
+        penalties = {name: max(0.0, -v) * scale for name, (v, scale) in checks.items()}
+        walked = ss.event == "touchdown"
+        target = {
+            "touchdown_height_off": 1e4 * abs(self.tree.point(ss.x, "swing_sole")[1]),  # 0.1 mm
+            "foot_angle_off": float(np.rad2deg(abs(ss.x[Q7]))),  # deg
+            "step_length_off": 100.0 * max(0.0, abs(ss.step_length - self.step_length) - 0.01),  # cm
+        } if walked else dict.fromkeys(("touchdown_height_off", "foot_angle_off", "step_length_off"), 0.0)
+        cost = W_b + (W_ad if self.criterion == "total" else 0.0)
+        terminated = not walked
+        truncated = walked and self.k >= self.max_steps
+        reward_penalty = -self.penalty_weight * float(sum(penalties.values()))
+        reward_target = -self.penalty_weight * float(sum(target.values()))
+        reward_fall = -self.fall_penalty * (self.max_steps - self.k + 1) if terminated else 0.0
+        reward = -cost + reward_penalty + reward_target + reward_fall
+        if not np.isfinite(reward):
+            reward, terminated = -self.fall_penalty * (self.max_steps + 1), True
+        info = {
+            "W_b": W_b, "W_ad": W_ad, "W": W_b + W_ad, "reward_energy": -cost, "reward_penalty": reward_penalty,
+            "reward_target": reward_target, "reward_fall": reward_fall, "penalties": {**penalties, **target},
+            "checks": {name: v for name, (v, _) in checks.items()},
+            "admissible": walked and all(v >= -1e-9 for v, _ in checks.values()),
+            "event": ss.event, "reason": ss.reason, "step_length": ss.step_length, "action_clipped": clipped,
+            "impulses_minus": u[IM].copy(), "impulses_plus": u[IP].copy(),
+        }
+        return self._observation(), float(reward), terminated, truncated, info
+
+    def checks(self, problem: AssistDoubleSupport, u: np.ndarray, ss) -> dict[str, tuple[float, float]]:
+        """Margins (>= 0 holds) and the scale of their graded violation."""
+        out = {name: (float(v), 1.0) for name, v in zip(CONSTRAINT_NAMES, problem.constraints(u))}
+        out["r1y > 0 (single support)"] = (ss.min_vertical_reaction, 1e-3)  # kN
+        out["swing sole over the ground"] = (-ss.scuff_depth, 1e4)  # 0.1 mm
+        out["ZMP inside the stance sole"] = (ss.trace["zmp_margin"], 100.0)  # cm
+        return out
+
+    def _observation(self) -> np.ndarray:
+        obs = np.r_[self.x[:13], self.xdot, self.k / self.max_steps].astype(np.float32)
+        obs = np.nan_to_num(obs, nan=0.0)
+        return np.clip(obs, self.observation_space.low, self.observation_space.high)
+
+    def render(self):
+        if self.render_mode != "rgb_array" or self.x is None:
+            return None
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
+
+        fig = Figure(figsize=(4, 4), dpi=80)
+        canvas = FigureCanvasAgg(fig)
+        ax = fig.add_axes([0, 0, 1, 1])
+        pt = {n: self.tree.point(self.x, n) for n in self.tree.landmarks}
+        for side, style in (("stance", "-"), ("swing", "--")):
+            ax.plot(*np.array([pt[f"{side}_toe"], pt[f"{side}_heel"], pt[f"{side}_ankle"], pt[f"{side}_knee"],
+                               pt["hip"]]).T, style, color="k", lw=2)
+            ax.plot(*np.array([pt[f"{side}_ankle"], pt[f"{side}_device_knee"], pt[f"{side}_seat_joint"]]).T, style,
+                    color="tab:blue", lw=3)
+        ax.plot(*np.array([pt["stance_seat_joint"], pt["head"]]).T, color="k", lw=3)
+        cx = pt["hip"][0]
+        ax.axhline(0, color="0.5")
+        ax.set_xlim(cx - 0.9, cx + 0.9)
+        ax.set_ylim(-0.1, 1.7)
+        ax.set_aspect("equal")
+        ax.axis("off")
+        canvas.draw()
+        return np.asarray(canvas.buffer_rgba())[..., :3].copy()

@@ -1,0 +1,78 @@
+"""AssistWalk-v0 (seed 001): the Gymnasium contract, bad input, the solver's expert
+against the solver."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+from baselines.assist.expert import AssistExpert
+from exo_envs import ASSIST_WALK as ID
+
+
+@pytest.fixture(scope="module")
+def env():
+    e = gym.make(ID, max_steps=2)
+    yield e
+    e.close()
+
+
+def test_gymnasium_and_sb3_check_env(env):
+    check_env(env.unwrapped, skip_render_check=True)
+    sb3_check_env(env.unwrapped, warn=False)
+
+
+@pytest.mark.parametrize("distribution,criterion", [("knees", "total"), ("none", "human")])
+def test_the_expert_s_first_step_is_the_solver_s_and_returns_to_the_periodic_state(distribution, criterion):
+    e = gym.make(ID, assisted_joints=distribution, criterion=criterion, max_steps=3)
+    expert = AssistExpert(e)
+    obs, _ = e.reset(seed=0)
+    obs, r, term, trunc, info = e.step(expert.predict(obs)[0])
+    assert not term and info["admissible"]
+    assert info["W_b"] == pytest.approx(expert.solution.W_b, rel=1e-7, abs=1e-9)  # the forward map against the SVD of the affine set
+    assert info["W_ad"] == pytest.approx(expert.solution.W_ad, rel=1e-7, abs=1e-9)  # the forward map against the SVD of the affine set
+    assert r == pytest.approx(-(info["W_b"] + (info["W_ad"] if criterion == "total" else 0.0)), abs=1e-3)
+    u = e.unwrapped
+    assert np.abs(u.x - u.nominal_x)[:13].max() < 1e-7  # periodic: back at x(T), one step ahead
+    assert np.abs(u.xdot - u.nominal_xdot).max() < 1e-6
+
+
+def test_same_seed_same_trajectory():
+    runs = []
+    for _ in range(2):
+        e = gym.make(ID, reset_noise_scale=0.01, max_steps=2)
+        obs, _ = e.reset(seed=3)
+        a = np.full(e.action_space.shape, 0.1)
+        runs.append(np.concatenate([obs, e.step(a)[0]]))
+    assert np.array_equal(runs[0], runs[1])
+
+
+def test_bad_actions(env):
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="NaN"):
+        env.step(np.full(env.action_space.shape, np.nan))
+    with pytest.raises(ValueError, match="shape"):
+        env.step(np.zeros(3))
+
+
+@pytest.mark.parametrize("kwargs,match", [(dict(assisted_joints="elbows"), "assisted_joints"),
+                                          (dict(criterion="fun"), "criterion"), (dict(max_steps=0), "max_steps"),
+                                          (dict(impulse_scale=-1.0), "impulse_scale"), (dict(stride=1), "stride")])
+def test_bad_kwargs_fail_at_make(kwargs, match):
+    with pytest.raises((ValueError, TypeError), match=match):
+        gym.make(ID, **kwargs)
+
+
+def test_violent_impulses_end_the_episode_cleanly(env):
+    env.reset(seed=0)
+    obs, r, term, trunc, info = env.step(np.ones(env.action_space.shape))
+    assert np.all(np.isfinite(obs)) and np.isfinite(r)
+    assert not info["admissible"]
+
+
+def test_render_rgb_array():
+    e = gym.make(ID, render_mode="rgb_array")
+    e.reset(seed=0)
+    frame = e.render()
+    assert frame.ndim == 3 and frame.shape[2] == 3 and frame.std() > 0

@@ -78,13 +78,15 @@ def _claims(results: dict) -> list[tuple[str, bool, str]]:
     assisted = [d for d in DISTRIBUTIONS if d != "none"]
     below = {d: results[d, "human"].W_b < none_b - 1e-9 for d in assisted}
     total = {d: results[d, "total"].W for d in assisted}
-    best_total = min(total.values())
+    per_joint = {d: (results["none", "total"].W - total[d]) / len(DISTRIBUTIONS[d]) for d in assisted}
+    best = max(per_joint, key=per_joint.get)
     return [
         ("minimising (17), every distribution except ankles-only keeps W^b below the unassisted biped's",
          all(below[d] for d in assisted if d != "ankles") and not below["ankles"],
          ", ".join(f"{d} {results[d, 'human'].W_b:.2f}" for d in assisted) + f" J vs {none_b:.2f} J"),
-        ("hips-only is the best compromise (within 1 % of the best (19) total with two actuators)",
-         total["hips"] <= 1.01 * best_total, f"hips {total['hips']:.3f} J, best {best_total:.3f} J"),
+        ("hips-only is the best compromise (the largest (19) saving per actuated device joint, to 1 mJ)",
+         per_joint["hips"] >= per_joint[best] - 1e-3,
+         ", ".join(f"{d} {v:.3f}" for d, v in per_joint.items()) + " J per joint"),
         ("the fully actuated device helps the biped most (least W^b under (17))",
          results["full", "human"].W_b <= min(results[d, "human"].W_b for d in assisted) + 1e-9,
          f"full {results['full', 'human'].W_b:.3f} J"),

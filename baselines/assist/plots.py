@@ -88,7 +88,7 @@ def histogram_figure(results: dict, path: Path) -> Path:
 
 def stick_figure(motion: AssistMotion, tree, path: Path, frames: int = 6) -> Path:
     """Fig. 3-like: the biped (black) and the device (blue) along the step."""
-    fig = Figure(figsize=(9, 3.8))
+    fig = Figure(figsize=(6, 4.2))
     ax = fig.add_subplot(1, 1, 1)
     for k, i in enumerate(np.linspace(0, len(motion.t) - 1, frames).astype(int)):
         x = motion.x[i]
@@ -102,6 +102,6 @@ def stick_figure(motion: AssistMotion, tree, path: Path, frames: int = 6) -> Pat
         ax.plot(*np.array([pt["stance_seat_joint"], pt["head"]]).T, color="k", alpha=a, lw=2)
     ax.axhline(0, color="0.5", lw=1)
     ax.set_aspect("equal")
-    ax.set(title="The step: biped (black) and assist device (blue); stance solid, swing dashed", xlabel="x (m)",
+    ax.set(title="The step: biped (black), device (blue)\nstance solid, swing dashed", xlabel="x (m)",
            ylabel="y (m)")
     return _save(fig, path)

@@ -50,11 +50,15 @@ Arguments
     penalty_weight        float   100       J      per unit of graded violation
     fall_penalty          float   1000      J      per unwalked step
     device_knee_flexion   float   0.2618    rad    the device-leg reading (AssistParameters)
+    engine                str     "exact"          "exact" or "pybullet" (the tree, welded loops)
+    time_step             float   5e-4      s      PyBullet's physics step
     render_mode           str     None             None or "rgb_array"
     ===================== ======= ========= ====== =============================================
 
-Engines: only the exact one. A PyBullet twin (the tree with ``createConstraint`` loop
-closures) is not built yet.
+Engines: ``"exact"`` (:class:`exo_envs.sim.assist.AssistEngine`, the BVP's own flow) and
+``"pybullet"`` (:class:`exo_envs.sim.assist_world.AssistWorld`, the tree with its loops and
+stance foot welded by ``createConstraint``; its first-order integration drifts:
+``benchmarks/assist_agreement.py``). The ZMP check is the exact engine's only.
 
 Version history
     v0: initial version.
@@ -71,8 +75,10 @@ from exo_envs.model.assist.double_support import (CONSTRAINT_NAMES, DISTRIBUTION
                                                   RP, XM, XP, FP, AssistDoubleSupport, impulsive_response)
 from exo_envs.model.assist.parameters import D, Q7
 from exo_envs.sim.assist import AssistEngine
+from exo_envs.sim.assist_world import AssistWorld
 
 CRITERIA = ("human", "total")
+ENGINES = ("exact", "pybullet")
 
 
 class AssistWalkEnv(gym.Env):
@@ -81,11 +87,14 @@ class AssistWalkEnv(gym.Env):
     def __init__(self, assisted_joints: str = "knees", criterion: str = "human", step_length: float = 0.45,
                  step_period: float = 0.5, max_steps: int = 20, reset_noise_scale: float = 0.0,
                  impulse_scale: float = 20.0, penalty_weight: float = 100.0, fall_penalty: float = 1000.0,
-                 device_knee_flexion: float = float(np.deg2rad(15.0)), render_mode: str | None = None):
+                 device_knee_flexion: float = float(np.deg2rad(15.0)), engine: str = "exact", time_step: float = 5e-4,
+                 render_mode: str | None = None):
         if assisted_joints not in DISTRIBUTIONS:
             raise ValueError(f"unknown assisted_joints {assisted_joints!r}; valid: {', '.join(DISTRIBUTIONS)}")
         if criterion not in CRITERIA:
             raise ValueError(f"unknown criterion {criterion!r}; valid: {', '.join(CRITERIA)}")
+        if engine not in ENGINES:
+            raise ValueError(f"unknown engine {engine!r}; valid: {', '.join(ENGINES)}")
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(f"unknown render_mode {render_mode!r}; valid: None, 'rgb_array'")
         checks = dict(max_steps=(max_steps, isinstance(max_steps, int) and max_steps >= 1, "an int >= 1"),
@@ -94,6 +103,7 @@ class AssistWalkEnv(gym.Env):
                       penalty_weight=(penalty_weight, penalty_weight >= 0, ">= 0 J"),
                       fall_penalty=(fall_penalty, fall_penalty >= 0, ">= 0 J"),
                       step_period=(step_period, step_period > 0, "> 0 s"),
+                      time_step=(time_step, 0 < time_step <= step_period / 50, f"in (0, {step_period / 50:g}] s"),
                       device_knee_flexion=(device_knee_flexion, 0 < device_knee_flexion < np.pi / 2, "in (0, pi/2) rad"))
         for name, (value, ok, valid) in checks.items():
             if not (np.all(np.isfinite(value)) and ok):
@@ -101,7 +111,9 @@ class AssistWalkEnv(gym.Env):
         self.params = AssistParameters(device_knee_flexion=float(device_knee_flexion))
         self.tree = AssistTree.from_parameters(self.params)
         self.motion = periodic_assist_step(self.params, float(step_length), float(step_period))  # ValueError if none
-        self.engine = AssistEngine(self.tree, float(step_period))
+        self.engine_name = engine
+        self.engine = (AssistEngine(self.tree, float(step_period)) if engine == "exact"
+                       else AssistWorld(self.tree, float(step_period), float(time_step)))
         self.assisted_joints, self.criterion = assisted_joints, criterion
         self.assisted = DISTRIBUTIONS[assisted_joints]
         self.actuated = tuple(range(6)) + tuple(self.assisted)
@@ -210,8 +222,13 @@ class AssistWalkEnv(gym.Env):
         out = {name: (float(v), 1.0) for name, v in zip(CONSTRAINT_NAMES, problem.constraints(u))}
         out["r1y > 0 (single support)"] = (ss.min_vertical_reaction, 1e-3)  # kN
         out["swing sole over the ground"] = (-ss.scuff_depth, 1e4)  # 0.1 mm
-        out["ZMP inside the stance sole"] = (ss.trace["zmp_margin"], 100.0)  # cm
+        if "zmp_margin" in ss.trace:  # the exact engine's (PyBullet's foot wrench is not read)
+            out["ZMP inside the stance sole"] = (ss.trace["zmp_margin"], 100.0)  # cm
         return out
+
+    def close(self):
+        if isinstance(self.engine, AssistWorld):
+            self.engine.close()
 
     def _observation(self) -> np.ndarray:
         obs = np.r_[self.x[:13], self.xdot, self.k / self.max_steps].astype(np.float32)

@@ -11,9 +11,9 @@ from baselines.assist.expert import AssistExpert
 from exo_envs import ASSIST_WALK as ID
 
 
-@pytest.fixture(scope="module")
-def env():
-    e = gym.make(ID, max_steps=2)
+@pytest.fixture(scope="module", params=["exact", "pybullet"])
+def env(request):
+    e = gym.make(ID, max_steps=2, engine=request.param)
     yield e
     e.close()
 
@@ -58,7 +58,8 @@ def test_bad_actions(env):
 
 @pytest.mark.parametrize("kwargs,match", [(dict(assisted_joints="elbows"), "assisted_joints"),
                                           (dict(criterion="fun"), "criterion"), (dict(max_steps=0), "max_steps"),
-                                          (dict(impulse_scale=-1.0), "impulse_scale"), (dict(stride=1), "stride")])
+                                          (dict(impulse_scale=-1.0), "impulse_scale"), (dict(stride=1), "stride"),
+                                          (dict(engine="mujoco"), "engine"), (dict(time_step=0.1), "time_step")])
 def test_bad_kwargs_fail_at_make(kwargs, match):
     with pytest.raises((ValueError, TypeError), match=match):
         gym.make(ID, **kwargs)
@@ -76,3 +77,20 @@ def test_render_rgb_array():
     e.reset(seed=0)
     frame = e.render()
     assert frame.ndim == 3 and frame.shape[2] == 3 and frame.std() > 0
+
+
+def test_pybullet_engine_follows_the_exact_one_within_its_drift():
+    """The solver's first step on both engines: the same double support, then PyBullet's
+    first-order integration of the welded tree ends 2.5 deg off x(T) at 0.5 ms
+    (benchmarks/assist_agreement.py), the loops closed to 1e-5 m."""
+    ends = {}
+    for engine in ("exact", "pybullet"):
+        e = gym.make(ID, engine=engine, assisted_joints="knees", criterion="total")
+        obs, _ = e.reset(seed=0)
+        obs, r, term, trunc, info = e.step(AssistExpert(e).predict(obs)[0])
+        ends[engine] = (e.unwrapped.x.copy(), info["W"])
+        if engine == "pybullet":
+            assert np.abs(e.unwrapped.tree.loop_residuals(e.unwrapped.x)).max() < 1e-4
+        e.close()
+    assert ends["exact"][1] == pytest.approx(ends["pybullet"][1], rel=1e-12)  # same double support
+    assert np.rad2deg(np.abs(ends["exact"][0][:13] - ends["pybullet"][0][:13]).max()) < 5.0

@@ -19,7 +19,6 @@ reproduce: venv
 	$(PY) -m baselines.ballistic sweep --out $(OUT)/sweep
 	$(PY) -m baselines.ballistic sensitivity --out $(OUT)/sensitivity
 	$(PY) -m baselines.assist histogram --out $(OUT)/assist
-	$(PY) -m baselines.assist sensitivity --out $(OUT)/assist
 	$(PY) -m train.ppo --env-kwargs device=passive --timesteps $(TIMESTEPS) --seed 0 --out $(OUT)/runs
 	$(PY) -m train.evaluate --run $$(ls -td $(OUT)/runs/*/ | head -n 1) --episodes $(EPISODES) --expert-episodes 2 --compare expert linear_expert --record --out $(OUT)/report
 

@@ -1,0 +1,76 @@
+"""Command line of seed 002's walk.
+
+    python -m baselines.zmp walk --out results/zmp [--speed 0.042] [--duration 10]
+
+Writes Figs. 4-8 and ``walk.md`` (how much of each IK level is met, the ZMP's margin in the
+support polygon, the torso roll, whether and when PyBullet's walk fell). Exit codes: 0
+written (a fall is reported, not an error), 2 bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m baselines.zmp", description=__doc__.split("\n\n")[0])
+    sub = ap.add_subparsers(dest="command", required=True)
+    w = sub.add_parser("walk", help="plan, IK and PyBullet tracking; Figs. 4-8")
+    w.add_argument("--out", type=Path, required=True)
+    w.add_argument("--speed", type=float, default=0.042, help="v_m, mean COM speed in single support (m/s)")
+    w.add_argument("--duration", type=float, default=10.0, help="s")
+    args = ap.parse_args(argv)
+    from .generator import ZMPGait
+    from .ik import PrioritisedIK
+    from .plots import com_figure, tracking_figure
+    from .walk import plan_walk, simulate
+
+    if not (np.isfinite(args.duration) and 0 < args.duration <= 60):
+        print("python -m baselines.zmp: --duration must be in (0, 60] s", file=sys.stderr)
+        return 2
+    try:
+        ik = PrioritisedIK()
+        gait = ZMPGait.for_foot_separation(ik.params.hip_width, v_m=args.speed)
+    except ValueError as exc:
+        print(f"python -m baselines.zmp: {exc}", file=sys.stderr)
+        return 2
+    args.out.mkdir(parents=True, exist_ok=True)
+    start = time.perf_counter()
+    plan = plan_walk(gait, ik, args.duration)
+    walk = simulate(plan, ik)
+    figs = [com_figure(gait, plan, args.out / "com.png", args.duration),
+            tracking_figure(gait, plan, walk, args.out / "tracking.png")]
+    dsp = np.array([not gait.phase(t)[1] for t in plan.t])
+    err = np.abs(plan.com_ik - plan.com_des[:, :, 0])
+
+    def stat(values, fmt, fn=np.mean):
+        return ", ".join(fmt.format(v) for v in np.atleast_1d(fn(values, axis=0))) if len(values) else "n/a"
+
+    lines = [
+        f"# Seed 002: ZMP gait + task-prioritised IK, tracked in PyBullet ({args.duration:g} s)", "",
+        f"Gait: v_m = {gait.v_m} m/s, t_s = {gait.t_s} s, t_d = {gait.t_d} s, z_b = {gait.z_b} m, y_so = "
+        f"{1e3 * gait.y_so:.2f} mm (ZMPs {2e3 * gait.p_y:.0f} mm apart), step {1e3 * gait.step_length:.1f} mm.", "",
+        "| | single support | double support |", "| --- | ---: | ---: |",
+        f"| IK high level residual, mean (m/s) | {stat(plan.high_residual[~dsp], '{:.4f}')} | "
+        f"{stat(plan.high_residual[dsp], '{:.4f}')} |",
+        f"| IK low level residual, mean | {stat(plan.low_residual[~dsp], '{:.3f}')} | "
+        f"{stat(plan.low_residual[dsp], '{:.3f}')} |",
+        f"| IK COM error x, y, z, max (mm) | {stat(1e3 * err[~dsp], '{:.1f}', np.max)} | "
+        f"{stat(1e3 * err[dsp], '{:.1f}', np.max)} |", "",
+        f"IK torso roll: max |roll| {np.abs(plan.torso_roll_ik).max():.1f} deg (paper: within +-14.1 deg).",
+        f"PyBullet: {'FELL at t = %.2f s' % walk.t[-1] if walk.fell else 'walked the whole %.1f s' % walk.t[-1]}; "
+        f"max joint tracking error {walk.tracking_error.max():.3f} rad; max |roll| {np.abs(walk.torso_roll).max():.1f} deg.",
+        f"Wall time {time.perf_counter() - start:.1f} s.", "", *[f"![{f.stem}]({f.name})" for f in figs],
+    ]
+    (args.out / "walk.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines[:12]))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,87 @@
+"""Seed 002's figures: Figs. 4-5 (COM x and y: position, velocity, acceleration, with the
+footprints), Fig. 6 (desired against actual COM), Fig. 7 (ZMP against the support
+polygon), Fig. 8 (torso roll); matplotlib's object API."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from .generator import ZMPGait
+
+
+def _save(fig, path: Path) -> Path:
+    FigureCanvasAgg(fig)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    return path
+
+
+def _shade_dsp(ax, gait: ZMPGait, duration: float):
+    for k in range(int(duration / gait.period) + 1):
+        a = k * gait.period + gait.t_s
+        ax.axvspan(a, min(a + gait.t_d, duration), color="0.9", lw=0)
+
+
+def com_figure(gait: ZMPGait, plan, path: Path, duration: float) -> Path:
+    """Figs. 4-5: planned COM x and y (position, velocity, acceleration) and the feet."""
+    fig = Figure(figsize=(11, 7))
+    t = plan.t
+    for col, (axis, name) in enumerate(((0, "x"), (1, "y"))):
+        for row, label in enumerate(("position (m)", "velocity (m/s)", "acceleration (m/s^2)")):
+            ax = fig.add_subplot(3, 2, 2 * row + col + 1)
+            _shade_dsp(ax, gait, duration)
+            ax.plot(t, plan.com_des[:, axis, row], color="tab:red", label=f"COM {name}")
+            if row == 0:
+                zmp = np.array([gait.zmp(tt) for tt in t])
+                ax.plot(t, zmp[:, axis], color="k", lw=0.8, label="ZMP reference")
+            ax.set(ylabel=label)
+            ax.grid(alpha=0.3)
+            if row == 0:
+                ax.set_title(f"Fig. {4 + col}: {name}-axis COM (DSP shaded)")
+                ax.legend(fontsize=7)
+            if row == 2:
+                ax.set_xlabel("t (s)")
+    return _save(fig, path)
+
+
+def tracking_figure(gait: ZMPGait, plan, walk, path: Path) -> Path:
+    """Figs. 6-8: COM desired / IK / PyBullet; measured ZMP against the feet; torso roll."""
+    fig = Figure(figsize=(12, 7.5))
+    ax = fig.add_subplot(2, 2, 1)
+    ax.plot(plan.com_des[:, 0, 0], plan.com_des[:, 1, 0], color="k", label="desired")
+    ax.plot(plan.com_ik[:, 0], plan.com_ik[:, 1], color="tab:blue", label="IK")
+    ax.plot(walk.com[:, 0], walk.com[:, 1], color="tab:red", label="PyBullet")
+    ax.set(title="Fig. 6: COM in the x-y plane", xlabel="x (m)", ylabel="y (m)")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    for k, (axis, name) in enumerate(((0, "x"), (1, "y"))):
+        ax = fig.add_subplot(2, 2, 2 + k)
+        for side, color in (("left", "tab:blue"), ("right", "k")):
+            sole = walk.feet[side][:, axis]
+            half = (gait_half_extent(plan, axis))
+            ax.fill_between(walk.t, sole + half[0], sole + half[1], color=color, alpha=0.15, lw=0,
+                            label=f"{side} foot")
+        ax.plot(walk.t, walk.zmp[:, axis], color="tab:red", lw=1, label="measured ZMP")
+        ax.plot(plan.t, plan.zmp_des[:, axis], color="k", ls=":", lw=1, label="reference ZMP")
+        ax.set(title=f"Fig. 7{'ab'[k]}: {name} ZMP and the feet", xlabel="t (s)", ylabel=f"{name} (m)")
+        ax.legend(fontsize=7)
+        ax.grid(alpha=0.3)
+    ax = fig.add_subplot(2, 2, 4)
+    ax.plot(plan.t, plan.torso_roll_ik, color="tab:blue", label="IK plan")
+    ax.plot(walk.t, walk.torso_roll, color="tab:red", label="PyBullet")
+    ax.axhline(14.1, color="k", ls=":", lw=1, label="paper: +-14.1 deg")
+    ax.axhline(-14.1, color="k", ls=":", lw=1)
+    ax.set(title="Fig. 8: torso roll", xlabel="t (s)", ylabel="deg")
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    return _save(fig, path)
+
+
+def gait_half_extent(plan, axis: int):
+    """The sole's extent around the sole point under the ankle along x (heel, toe) or y."""
+    p = plan.params
+    return (-p.heel, p.foot_length - p.heel) if axis == 0 else (-p.foot_width / 2, p.foot_width / 2)

@@ -1,0 +1,113 @@
+"""Seed 002's ZMP gait generator (eqs. 12-25), its errata settled by derivation, the
+underactuated legs' kinematics and the walk's command line."""
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from scipy.linalg import null_space
+
+from baselines.zmp.__main__ import main
+from baselines.zmp.generator import ZMPGait
+from baselines.zmp.ik import PrioritisedIK
+
+GAIT = ZMPGait()  # Table I
+T = np.linspace(0.0, 5.0, 5001)
+
+
+def test_table_1_defaults_and_omega_is_sqrt_g_over_z():
+    assert (GAIT.v_m, GAIT.y_so, GAIT.t_s, GAIT.t_d) == (0.042, 0.00828, 1.0, 0.18)
+    assert GAIT.omega == pytest.approx(np.sqrt(9.81 / GAIT.z_b))  # not sqrt(z_b / g)
+
+
+def test_the_com_obeys_eq_12_over_the_reference_zmp():
+    """x_zmp = x_b - xddot_b z_b / g, y likewise, in every phase."""
+    for t in T:
+        c, z = GAIT.com(t), GAIT.zmp(t)
+        assert c[:2, 0] - c[:2, 2] * GAIT.z_b / GAIT.gravity == pytest.approx(z, abs=1e-12)
+
+
+@pytest.mark.parametrize("k", range(4))
+def test_position_velocity_and_acceleration_are_continuous_at_every_switch(k):
+    """(17)-(25) with (18) read p_x = (x_so + x_ts) / 2: no jump at SSP->DSP or DSP->SSP."""
+    for switch in (k * GAIT.period + GAIT.t_s, (k + 1) * GAIT.period):
+        before, after = GAIT.com(switch - 1e-9), GAIT.com(switch + 1e-9)
+        assert np.abs(before - after)[:2].max() < 1e-6
+
+
+def test_the_symmetry_features_of_figs_4_5():
+    """y velocity zero at mid-SSP (it bounces back), y and the x acceleration cross zero at
+    mid-DSP, the SSP's mean x velocity is v_m, one step is k_x t_d."""
+    k = 2
+    mid_ssp = k * GAIT.period + GAIT.t_s / 2
+    mid_dsp = k * GAIT.period + GAIT.t_s + GAIT.t_d / 2
+    assert GAIT.com(mid_ssp)[1, 1] == pytest.approx(0.0, abs=1e-12)
+    assert GAIT.com(mid_dsp)[1, 0] == pytest.approx(0.0, abs=1e-12)
+    assert GAIT.com(mid_dsp)[0, 2] == pytest.approx(0.0, abs=1e-12)
+    start, end = GAIT.com(k * GAIT.period), GAIT.com(k * GAIT.period + GAIT.t_s - 1e-12)
+    assert (end[0, 0] - start[0, 0]) / GAIT.t_s == pytest.approx(GAIT.v_m, rel=1e-9)
+    assert GAIT.foothold(k + 1)[0] - GAIT.foothold(k)[0] == pytest.approx(GAIT.k_x * GAIT.t_d)
+
+
+def test_eq_25_as_derived_makes_the_lateral_motion_periodic():
+    """With p_y of (25) (corrected), the COM leaves the DSP at -y_so with -ydot of the SSP's
+    start: the next SSP mirrors the last one exactly."""
+    end = GAIT.com(GAIT.period - 1e-12)
+    assert end[1, 0] == pytest.approx(-GAIT.y_so, abs=1e-9)
+    assert end[1, 1] == pytest.approx(-GAIT.y_rate, abs=1e-9)
+    assert GAIT.p_y == pytest.approx(0.035, abs=1e-3)  # the ZMP footprints only 70 mm apart
+
+
+def test_for_foot_separation_places_the_zmps_under_the_hips():
+    g = ZMPGait.for_foot_separation(0.18)
+    assert 2 * g.p_y == pytest.approx(0.18)
+
+
+def test_swing_foot_lifts_and_lands_with_zero_rate():
+    feet = GAIT.feet(0.5)
+    assert feet["right"][0][2] == pytest.approx(GAIT.swing_height)
+    for t in (1e-9, GAIT.t_s - 1e-9):
+        assert np.abs(GAIT.feet(t)["right"][1]).max() < 1e-6
+
+
+def test_bad_input():
+    with pytest.raises(ValueError, match="t_d"):
+        ZMPGait(t_d=-1.0)
+    with pytest.raises(ValueError, match="y_so"):
+        ZMPGait(y_so=0.0)
+
+
+def test_four_dof_legs_lock_the_lateral_com_in_double_support():
+    """Both soles flat leave 2 of the 14 rates; along them the COM cannot move sideways (its
+    y Jacobian is under 5 % of its x one): the lateral ZMP transfer of (16) cannot be
+    tracked with flat feet (README, seed 002)."""
+    ik = PrioritisedIK()
+    g = ZMPGait.for_foot_separation(ik.params.hip_width)
+    off = ik.sole_centre_offset()
+    q = ik.posture(g.com(0.0)[:, 0], np.r_[g.foothold(0), 0.0] - off, np.r_[g.foothold(-1), 0.0] - off)
+    ik.update(q)
+    N = null_space(np.vstack([ik.frame("left")[1], ik.frame("right")[1]]))
+    Jc = pin.jacobianCenterOfMass(ik.model, ik.data, q) @ N
+    assert N.shape[1] == 2
+    assert np.linalg.norm(Jc[1]) < 0.05 * np.linalg.norm(Jc[0])
+
+
+def test_ik_meets_the_high_level_and_holds_the_stance_foot_early_in_single_support():
+    ik = PrioritisedIK()
+    g = ZMPGait.for_foot_separation(ik.params.hip_width)
+    off = ik.sole_centre_offset()
+    stance = np.r_[g.foothold(0), 0.0] - off
+    q = ik.posture(g.com(0.0)[:, 0], stance, np.r_[g.foothold(-1), 0.0] - off)
+    hold = pin.SE3(np.eye(3), stance)
+    for i in range(5):
+        t = i * ik.T
+        com, feet = g.com(t + ik.T), g.feet(t + ik.T)
+        s = ik.step(q, "left", com[:, :2].T, feet["right"][0] - off, feet["right"][1], stance_pose=hold)
+        q = s.q
+    ik.update(q)
+    assert np.linalg.norm(ik.frame("left")[0].translation - stance) < 2e-3
+
+
+def test_walk_cli_writes_figures_and_report(tmp_path):
+    assert main(["walk", "--out", str(tmp_path), "--duration", "0.3"]) == 0
+    assert (tmp_path / "walk.md").exists() and (tmp_path / "tracking.png").exists()
+    assert main(["walk", "--out", str(tmp_path), "--duration", "-1"]) == 2

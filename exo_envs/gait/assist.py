@@ -27,7 +27,7 @@ from exo_envs.model.assist import AssistParameters, AssistTree, close_device_leg
 from exo_envs.model.assist.parameters import Q1, Q2, Q3, Q4, Q5, Q7, X_HIP, Y_HIP
 from exo_envs.model.gait import TRUNK_ANGLE
 
-from .bvp import Check, damped_newton
+from .bvp import CONVERGED_FACTOR, Check, damped_newton
 from .integrate import MAX_STEP, integrate, n_steps
 
 _COMPLEX_STEP = 1e-30
@@ -179,7 +179,7 @@ class AssistBVP:
         for u0 in seeds:
             u, norm, it = damped_newton(self.residual, u0, tol)
             iterations += it
-            converged = bool(norm <= 1e-9)
+            converged = bool(norm <= CONVERGED_FACTOR * tol)
             if best is not None and (best.converged or norm >= best.residual) and not converged:
                 continue  # a failure no better than what we have
             motion = self.trajectory(u, converged, norm, iterations)

@@ -29,6 +29,8 @@ from .integrate import MAX_STEP, hermite_resample, integrate, n_steps
 from .single_support import SingleSupport
 
 _COMPLEX_STEP = 1e-30
+CONVERGED_FACTOR = 10.0
+"""A BVP counts as converged when its residual is within this factor of the Newton tolerance."""
 SHOOTING = ("complex_step", "compiled")
 GUESS_KNEE_BEND = 0.7
 """Peak swing-knee flexion (rad) of the collocation guess: selects the human-like branch."""
@@ -222,7 +224,7 @@ class BallisticBVP:
         for seed in seeds:
             u, norm, it = self.newton(seed(), tol=tol)
             iterations += it
-            converged = bool(norm <= 1e-9)
+            converged = bool(norm <= CONVERGED_FACTOR * tol)
             if converged or best is None or (not best.converged and norm < best.residual):
                 motion = self.trajectory(u, converged, norm, iterations)
                 if best is None or converged or not best.converged:

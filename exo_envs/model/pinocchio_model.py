@@ -23,38 +23,34 @@ class PinocchioBiped:
     """Pinocchio model and data of one :class:`BipedModel`."""
 
     def __init__(self, model: BipedModel):
-        self.params = model
-        self.model = pin.buildModelFromXML(biped_urdf(model))
-        self.data = self.model.createData()
-        self.ankle_frames = [self.model.getFrameId(f"ankle_{i}") for i in (1, 2)]
+        self.biped = model
+        self.pin_model = pin.buildModelFromXML(biped_urdf(model))
+        self.data = self.pin_model.createData()
+        self.ankle_frames = [self.pin_model.getFrameId(f"ankle_{i}") for i in (1, 2)]
         expected = ["base_x", "base_z", "trunk_pitch", "hip_1", "knee_1", "hip_2", "knee_2"]
-        names = [self.model.names[j] for j in range(1, self.model.njoints)]
-        if names != expected or self.model.nq != 7:
+        names = [self.pin_model.names[j] for j in range(1, self.pin_model.njoints)]
+        if names != expected or self.pin_model.nq != 7:
             raise RuntimeError(f"unexpected joint order in the URDF: {names}")
 
     def mass_matrix(self, x: np.ndarray) -> np.ndarray:
         """A(x) of eq. (2)."""
-        M = pin.crba(self.model, self.data, P @ x)
+        M = pin.crba(self.pin_model, self.data, P @ x)
         M = np.triu(M) + np.triu(M, 1).T  # crba fills the upper triangle only
         return P.T @ M @ P
 
     def bias(self, x: np.ndarray, xdot: np.ndarray) -> np.ndarray:
         """h(x, xdot) of eq. (2)."""
-        return P.T @ pin.nonLinearEffects(self.model, self.data, P @ x, P @ xdot)
+        return P.T @ pin.nonLinearEffects(self.pin_model, self.data, P @ x, P @ xdot)
 
     def gravity(self, x: np.ndarray) -> np.ndarray:
-        return P.T @ pin.computeGeneralizedGravity(self.model, self.data, P @ x)
-
-    def ankle_positions(self, x: np.ndarray) -> list[np.ndarray]:
-        pin.framesForwardKinematics(self.model, self.data, P @ x)
-        return [self.data.oMf[f].translation[_XZ].copy() for f in self.ankle_frames]
+        return P.T @ pin.computeGeneralizedGravity(self.pin_model, self.data, P @ x)
 
     def ankle_jacobians(self, x: np.ndarray) -> list[np.ndarray]:
         """[J_r1, J_r2] of eq. (2), each 2 x 7."""
-        pin.computeJointJacobians(self.model, self.data, P @ x)
-        pin.updateFramePlacements(self.model, self.data)
+        pin.computeJointJacobians(self.pin_model, self.data, P @ x)
+        pin.updateFramePlacements(self.pin_model, self.data)
         return [
-            pin.getFrameJacobian(self.model, self.data, f, _WORLD)[_XZ] @ P for f in self.ankle_frames
+            pin.getFrameJacobian(self.pin_model, self.data, f, _WORLD)[_XZ] @ P for f in self.ankle_frames
         ]
 
     def with_stance_foot_at_rest(self, x: np.ndarray, xdot: np.ndarray) -> np.ndarray:
@@ -68,14 +64,14 @@ class PinocchioBiped:
     def ankle_drifts(self, x: np.ndarray, xdot: np.ndarray) -> list[np.ndarray]:
         """[Jdot_r1 xdot, Jdot_r2 xdot] of eq. (3): ankle accelerations at zero xddot."""
         v = P @ xdot
-        pin.forwardKinematics(self.model, self.data, P @ x, v, np.zeros_like(v))
+        pin.forwardKinematics(self.pin_model, self.data, P @ x, v, np.zeros_like(v))
         return [
-            pin.getFrameClassicalAcceleration(self.model, self.data, f, _WORLD).linear[_XZ].copy()
+            pin.getFrameClassicalAcceleration(self.pin_model, self.data, f, _WORLD).linear[_XZ].copy()
             for f in self.ankle_frames
         ]
 
     def kinetic_energy(self, x: np.ndarray, xdot: np.ndarray) -> float:
-        return float(pin.computeKineticEnergy(self.model, self.data, P @ x, P @ xdot))
+        return float(pin.computeKineticEnergy(self.pin_model, self.data, P @ x, P @ xdot))
 
     def potential_energy(self, x: np.ndarray) -> float:
-        return float(pin.computePotentialEnergy(self.model, self.data, P @ x))
+        return float(pin.computePotentialEnergy(self.pin_model, self.data, P @ x))

@@ -119,3 +119,16 @@ def test_video_of_a_walk(tmp_path):
         env.close()
     path = write_video(frames, tmp_path / "walk.gif", 10)
     assert Image.open(path).n_frames == len(frames)
+
+
+def test_study_table_of_a_run_against_the_optimum(run, tmp_path):
+    """train.study: a run, the experts, zero and random against the solver's optimum, on the
+    exact engine and under reset noise (PyBullet conditions are the same code path)."""
+    from train.study import main
+
+    assert main(["--runs-residual", str(run), "--episodes", "1", "--conditions", "exact", "noise 0.01",
+                 "--out", str(tmp_path)]) == 0
+    text = (tmp_path / "study.md").read_text()
+    for row in ("| solver's optimum |", "| PPO residual | exact |", "| expert | noise 0.01 |", "| zero | exact |"):
+        assert row in text, row
+    assert main(["--out", str(tmp_path)]) == 2  # no runs

@@ -1,0 +1,195 @@
+"""The RL-against-optimum study of ImpulsiveWalk-v0: PPO runs over seeds (mean +- sd), the
+experts, zero and random policies and the solver's optimum, each on the exact engine,
+under reset noise and on PyBullet (sim-to-sim).
+
+    python -m train.study --runs runs/A runs/B runs/C [--runs-residual runs/R] --out results/study
+    python -m train.study --train --seeds 0 1 2 --timesteps 1000000 --out results/study   # trains first
+
+Writes ``study.md``/``study.html`` (the table, with the gap to the solver's optimum) and
+``learning_curves.png`` (the deterministic policies' curves, mean +- sd over seeds).
+"""
+
+from __future__ import annotations
+
+import argparse
+import html
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import yaml
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from .common import ENV_ID
+from .evaluate import RunPolicy, make_policy, run_episodes, summary
+
+CONDITIONS = {
+    "exact": {},
+    "noise 0.01": {"reset_noise_scale": 0.01},
+    "noise 0.03": {"reset_noise_scale": 0.03},
+    "PyBullet 0.5 ms": {"engine": "pybullet", "time_step": 5e-4},
+    "PyBullet 0.1 ms": {"engine": "pybullet", "time_step": 1e-4},
+}
+"""Evaluation conditions: the env kwargs each adds."""
+BASELINES = ("expert", "linear_expert", "zero", "random")
+
+
+def _rollout(policy_factory, kwargs: dict, episodes: int, seed: int, label: str) -> dict:
+    import gymnasium as gym
+
+    env = gym.make(ENV_ID, **kwargs)
+    policy, env = policy_factory(env)
+    try:
+        return summary(run_episodes(env, policy, episodes, seed, label, verbose=False))
+    finally:
+        env.close()
+
+
+def evaluate_runs(runs: list[Path], episodes: int, conditions: dict, seed: int = 0, progress=print) -> dict:
+    """Each run under each condition: {condition: [summary per run]}."""
+    out = {c: [] for c in conditions}
+    for run in runs:
+        pol = RunPolicy(run)
+        for cond, extra in conditions.items():
+            kwargs = {**pol.config["env_kwargs"], **extra}
+            out[cond].append(_rollout(lambda env: (pol, pol.wrap(env)), kwargs, episodes, seed, run.name))
+            progress(f"  {run.name} {cond}: W {out[cond][-1]['W']:.1f} J, survived {out[cond][-1]['survived']:.1f}")
+    return out
+
+
+def evaluate_baselines(device: str, episodes: int, conditions: dict, seed: int = 0, progress=print) -> dict:
+    """{policy: {condition: summary}} for the experts, zero and random (impulse actions)."""
+    out = {}
+    for name in BASELINES:
+        out[name] = {}
+        for cond, extra in conditions.items():
+            if name in ("zero", "random") and cond != "exact":
+                continue
+            if name == "linear_expert" and extra.get("engine") == "pybullet":
+                continue  # it linearises the exact engine's flow
+            kwargs = {"device": device, **extra}
+            out[name][cond] = _rollout(lambda env, n=name: (make_policy(n, env), env), kwargs,
+                                       episodes if name not in ("zero", "random") else 3, seed, name)
+            progress(f"  {name} {cond}: W {out[name][cond]['W']:.1f} J, survived {out[name][cond]['survived']:.1f}")
+    return out
+
+
+def _fmt(values, key, scale=1.0, digits=1):
+    v = np.array([x[key] for x in values], float) * scale
+    if np.all(np.isnan(v)):
+        return "-"
+    if len(v) == 1:
+        return f"{v[0]:.{digits}f}"
+    return f"{np.nanmean(v):.{digits}f} +- {np.nanstd(v):.{digits}f}"
+
+
+def table(device: str, optimum: float, groups: dict[str, dict], baselines: dict) -> list[str]:
+    lines = [f"### device `{device}`: solver optimum W = {optimum:.1f} J per step", "",
+             "| policy | condition | W per walked step (J) | gap to the optimum (J) | gap (%) | steps survived (of 20) | admissible |",
+             "| --- | --- | ---: | ---: | ---: | ---: | ---: |",
+             f"| solver's optimum | - | {optimum:.1f} | 0 | 0 | 20 | 100 % |"]
+    rows = [(name, cond, vals) for name, per in groups.items() for cond, vals in per.items()]
+    rows += [(name, cond, [s]) for name, per in baselines.items() for cond, s in per.items()]
+    for name, cond, vals in rows:
+        W = np.array([v["W"] for v in vals])
+        gap = [{"g": w - optimum, "p": 100 * (w / optimum - 1)} for w in W]
+        lines.append(f"| {name} | {cond} | {_fmt(vals, 'W')} | {_fmt(gap, 'g')} | {_fmt(gap, 'p')} | "
+                     f"{_fmt(vals, 'survived')} | {_fmt(vals, 'admissible', 100, 0)} % |")
+    return lines
+
+
+def learning_curves_figure(groups: dict[str, list[Path]], optimum: dict[str, float], path: Path) -> Path:
+    fig = Figure(figsize=(13, 3.6))
+    axes = [fig.add_subplot(1, 3, k + 1) for k in range(3)]
+    for (label, runs), color in zip(groups.items(), ("tab:blue", "tab:orange", "tab:green", "tab:red")):
+        curves = [np.atleast_2d(np.loadtxt(r / "learning_curve.csv", delimiter=",", skiprows=1)) for r in runs]
+        n = min(len(c) for c in curves)
+        data = np.stack([c[:n] for c in curves])  # (seeds, points, 4)
+        x = data[0, :, 0]
+        for ax, col, scale in zip(axes, (1, 2, 3), (1, 1, 100)):
+            m, s = np.nanmean(data[:, :, col], 0) * scale, np.nanstd(data[:, :, col], 0) * scale
+            ax.plot(x, m, color=color, label=f"{label} ({len(runs)} seeds)")
+            ax.fill_between(x, m - s, m + s, color=color, alpha=0.2, lw=0)
+    for device, W in optimum.items():
+        axes[0].axhline(W, color="k", ls="--", lw=1, label=f"solver optimum ({device})")
+    axes[0].set(xlabel="env steps", ylabel="mean W per walked step (J)", ylim=(0, 1600))
+    axes[1].set(xlabel="env steps", ylabel="steps survived (of 20)")
+    axes[2].set(xlabel="env steps", ylabel="admissible steps (%)", ylim=(-5, 105))
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=7)
+    fig.suptitle("PPO from scratch: the deterministic policy during training (mean +- sd over seeds)")
+    FigureCanvasAgg(fig)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    return path
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m train.study", description=__doc__.split("\n\n")[0])
+    ap.add_argument("--runs", type=Path, nargs="*", default=[], help="PPO-from-scratch runs")
+    ap.add_argument("--runs-residual", type=Path, nargs="*", default=[], help="residual-on-expert runs")
+    ap.add_argument("--train", action="store_true", help="train the scratch runs first (--seeds, --timesteps)")
+    ap.add_argument("--devices", nargs="+", default=["passive"], choices=["passive", "none"])
+    ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
+    ap.add_argument("--timesteps", type=int, default=1_000_000)
+    ap.add_argument("--episodes", type=int, default=10)
+    ap.add_argument("--conditions", nargs="+", default=list(CONDITIONS), choices=list(CONDITIONS))
+    ap.add_argument("--out", type=Path, required=True)
+    args = ap.parse_args(argv)
+    start = time.perf_counter()
+    args.out.mkdir(parents=True, exist_ok=True)
+    runs = list(args.runs)
+    if args.train:
+        from .ppo import load_config, train
+
+        cfg = load_config(Path(__file__).parent / "configs" / "ppo.yaml", "scratch", {})
+        env_id = cfg.pop("env_id")
+        for device in args.devices:
+            for seed in args.seeds:
+                runs.append(train(env_id, {"device": device}, dict(cfg), args.timesteps, seed, args.out / "runs",
+                                  eval_freq=50_000, progress_bar=False))
+    if not runs and not args.runs_residual:
+        print("python -m train.study: error: no runs (give --runs or --train)", file=sys.stderr)
+        return 2
+    from baselines.ballistic.solver import solve_gait
+
+    def device_of(r):
+        return yaml.safe_load((r / "config.yaml").read_text())["env_kwargs"].get("device", "passive")
+
+    lines = ["# PPO against the optimum on ImpulsiveWalk-v0 (L = 0.5 m, T = 0.5 s)", ""]
+    optimum = {}
+    conditions = {c: CONDITIONS[c] for c in args.conditions}
+    for device in sorted({device_of(r) for r in runs + args.runs_residual}):
+        optimum[device] = solve_gait(0.5, 0.5, device=device).W
+        groups = {}
+        scratch = [r for r in runs if device_of(r) == device]
+        residual = [r for r in args.runs_residual if device_of(r) == device]
+        print(f"device {device}: {len(scratch)} scratch runs, {len(residual)} residual runs", flush=True)
+        if scratch:
+            groups["PPO from scratch"] = evaluate_runs(scratch, args.episodes, conditions)
+        if residual:
+            groups["PPO residual"] = evaluate_runs(residual, args.episodes, conditions)
+        baselines = evaluate_baselines(device, args.episodes, conditions)
+        lines += table(device, optimum[device], groups, baselines) + [""]
+    figure = learning_curves_figure({f"scratch, {d}": [r for r in runs if device_of(r) == d] for d in optimum
+                                     if any(device_of(r) == d for r in runs)}, optimum,
+                                    args.out / "learning_curves.png") if runs else None
+    lines += ["W per walked step: mean over the steps that end in a touchdown; +- is the sd over seeds.",
+              "PPO from scratch: the `scratch` preset (velocity actions, relative observations, no expert).",
+              f"Runs: {', '.join(r.name for r in runs + args.runs_residual)}.",
+              f"Wall time of this command: {time.perf_counter() - start:.0f} s.", ""]
+    if figure:
+        lines.append(f"![learning curves]({figure.name})")
+    md = "\n".join(lines) + "\n"
+    (args.out / "study.md").write_text(md)
+    (args.out / "study.html").write_text(f"<html><body><pre>{html.escape(md)}</pre>"
+                                         + (f'<img src="{figure.name}" width="900">' if figure else "") + "</body></html>")
+    print(md)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -31,6 +31,8 @@ SENSITIVITY = {  # below about 13 deg the inclined legs of x(0) put the seat joi
     "device knee 20 deg": {"device_knee_flexion": float(np.deg2rad(20.0))},
     "device knee 30 deg": {"device_knee_flexion": float(np.deg2rad(30.0))},
     "foot mass x 0.5": {"foot": "half"},
+    "trunk 0 deg at the boundary": {"trunk_angle": 0.0},
+    "trunk -6 deg at the boundary": {"trunk_angle": float(np.deg2rad(-6.0))},
 }
 
 
@@ -130,10 +132,12 @@ def _sensitivity(args) -> int:
     rows = ["| reading | none: W^b (J) | knees (19): W^b (J) | W^ad (J) | hips (19): W (J) | swing knee peak (deg) |",
             "| --- | ---: | ---: | ---: | ---: | ---: |"]
     for name, changes in SENSITIVITY.items():
+        changes = dict(changes)
+        trunk = {"trunk_angle": changes.pop("trunk_angle")} if "trunk_angle" in changes else {}
         params = _params(changes)
-        none = solve_assist("none", "human", params)
-        knees = solve_assist("knees", "total", params, starts=[none.u])
-        hips = solve_assist("hips", "total", params, starts=[none.u, knees.u])
+        none = solve_assist("none", "human", params, **trunk)
+        knees = solve_assist("knees", "total", params, starts=[none.u], **trunk)
+        hips = solve_assist("hips", "total", params, starts=[none.u, knees.u], **trunk)
         peak = float(np.rad2deg(np.abs(none.motion.joint_angles()[:, 4]).max()))
         rows.append(f"| {name} | {none.W_b:.3f} | {knees.W_b:.3f} | {knees.W_ad:.3f} | {hips.W:.3f} | {peak:.1f} |")
         print(rows[-1], flush=True)

@@ -11,6 +11,7 @@ import numpy as np
 from baselines.ballistic.double_support import minimise_on_affine_set
 from exo_envs.gait.assist import AssistMotion
 from exo_envs.gait.assist import periodic_assist_step
+from exo_envs.model.gait import TRUNK_ANGLE
 from exo_envs.model.assist import AssistParameters, AssistTree, relabel_legs
 from exo_envs.model.assist.double_support import (CONSTRAINT_NAMES, DISTRIBUTIONS, FP, IM, IP, R2, RM, RP, XM, XP,
                                                   AssistDoubleSupport)
@@ -83,7 +84,7 @@ def double_support_problem(motion: AssistMotion, tree: AssistTree, distribution:
 
 def solve_assist(distribution: str = "none", criterion: str = "human", params: AssistParameters | None = None,
                  step_length: float = 0.45, step_period: float = 0.5, scan_points: int = 2048,
-                 seed: int = 0, starts=()) -> AssistSolution:
+                 seed: int = 0, starts=(), trunk_angle: float = TRUNK_ANGLE) -> AssistSolution:
     """The optimal double support of ``distribution`` under ``criterion`` (:data:`CRITERIA`).
     ``starts``: solutions u of other problems at the same step that lie in this one's set
     (a sub-distribution's, or the other criterion's) as extra starting points. Without
@@ -94,8 +95,9 @@ def solve_assist(distribution: str = "none", criterion: str = "human", params: A
         raise ValueError(f"unknown criterion {criterion!r}; valid: {', '.join(CRITERIA)}")
     params = params or AssistParameters()
     if criterion == "human" and not starts:
-        starts = [solve_assist(distribution, "total", params, step_length, step_period, scan_points, seed).u]
-    motion = periodic_assist_step(params, step_length, step_period)
+        starts = [solve_assist(distribution, "total", params, step_length, step_period, scan_points, seed,
+                               trunk_angle=trunk_angle).u]
+    motion = periodic_assist_step(params, step_length, step_period, trunk_angle)
     problem = double_support_problem(motion, AssistTree.from_parameters(params), distribution)
     u0, N, residual = problem.affine_solutions()
     weight = 1.0 if criterion == "total" else TIE_BREAK

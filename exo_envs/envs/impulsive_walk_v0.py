@@ -84,23 +84,45 @@ Episode end
     ``max_steps`` gait steps.
 
 Arguments
-    ``device`` ("none", "passive", "actuated"), ``assisted_joints`` (subset of "hip", "knee",
-    "ankle"; actuated only), ``payload_mass`` (kg), ``step_length`` (m), ``step_period`` (s),
-    ``max_steps`` (20), ``reset_noise_scale`` (0), ``render_mode`` (None or "rgb_array"),
-    ``engine`` ("exact" or "pybullet"), ``time_step`` (PyBullet only, 5e-4 s),
-    ``impulse_scale`` (50 N m s), ``friction_coefficient`` (None: no slip, the paper's
-    model; a number imposes the cone), ``penalty_weight`` (100 J per unit),
-    ``ground_tolerance`` (1e-2 m: the swing sole's distance to the ground at which a fully
-    extended swing knee touches down), ``clearance_tolerance`` (2e-3 m: how far the swing
-    sole may dip below the ground before touchdown and still pass; the nominal gaits of
-    this geometric reading, straight legs and flat massless feet, dip 1.3-1.5 mm in their
-    last 25 ms), ``step_length_tolerance`` (0.01 m) and
-    ``step_period_tolerance`` (0.02 s) (dead bands of the step penalties),
-    ``max_step_time_factor`` (2), ``fall_penalty`` (1000 J per unwalked step),
-    ``inertia_reading`` ("text"), ``ankle_impulses`` ("cop", "sole" or "free": the reading of
-    the ankle impulses of the double support, see the action space), ``action_mode``
-    ("impulses" or "velocity") and ``velocity_scale`` (0.5 rad/s per action unit),
-    ``obs_mode`` ("absolute" or "relative") and ``relative_obs_scale`` (100).
+    ======================= ========== =========== ======= ==========================================
+    name                    type       default     unit    meaning
+    ======================= ========== =========== ======= ==========================================
+    device                  str        "passive"           "none", "passive" (braked stance knee),
+                                                           "actuated"
+    assisted_joints         tuple      ()                  subset of "hip", "knee", "ankle"
+                                                           (actuated only)
+    payload_mass            float      40          kg      on the trunk, 0.1 m above the hip
+    step_length             float      0.5         m       L of the task and of the start gait
+    step_period             float      0.5         s       T
+    max_steps               int        20                  gait steps per episode
+    reset_noise_scale       float      0                   relative noise on the start rates
+    render_mode             str        None                None, "rgb_array", "rgb_array_list"
+    engine                  str        "exact"             "exact" or "pybullet"
+    time_step               float      5e-4        s       PyBullet's physics step
+    impulse_scale           float      50          N m s   impulse per action unit
+    friction_coefficient    float      None                None: no slip (the paper); a number
+                                                           imposes the cone
+    penalty_weight          float      100         J       per unit of graded violation
+    ground_tolerance        float      1e-2        m       sole-ground distance at which a fully
+                                                           extended swing knee touches down
+    clearance_tolerance     float      2e-3        m       how far the swing sole may dip before
+                                                           touchdown and pass (the nominal gaits,
+                                                           straight legs and flat massless feet,
+                                                           dip 1.3-1.5 mm in their last 25 ms)
+    step_length_tolerance   float      0.01        m       dead band of the step-length term
+    step_period_tolerance   float      0.02        s       dead band of the step-period term
+    max_step_time_factor    float      2                   a single support times out at this x T
+    fall_penalty            float      1000        J       per unwalked step
+    inertia_reading         str        "text"              "text" or "centroidal" (Table 1)
+    ankle_impulses          str        "cop"               "cop", "sole" or "free" (see actions)
+    action_mode             str        "impulses"          "impulses" or "velocity"
+    velocity_scale          float      0.5         rad/s   per action unit (velocity mode)
+    obs_mode                str        "absolute"          "absolute" or "relative"
+    relative_obs_scale      float      100                 gain of the relative observations
+    ======================= ========== =========== ======= ==========================================
+
+    Every argument is checked at ``make``: an unknown name is a ``TypeError``, a value out of
+    range a ``ValueError`` naming the valid range.
 
 Version history
     v0: initial version (PyBullet single support, friction cone and scuff in the admissible

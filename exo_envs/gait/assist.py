@@ -229,10 +229,10 @@ def assist_checks(tree: AssistTree, motion: AssistMotion) -> dict[str, Check]:
 
 @functools.lru_cache(maxsize=16)
 def periodic_assist_step(params: AssistParameters = AssistParameters(), step_length: float = 0.45,
-                         step_period: float = 0.5) -> AssistMotion:
+                         step_period: float = 0.5, trunk_angle: float = TRUNK_ANGLE) -> AssistMotion:
     """The periodic ballistic single support at (L, T) (cached: the solver's and the env's).
     Raises ``ValueError`` if the BVP does not converge."""
-    motion = AssistBVP(params, step_length, step_period).solve()
+    motion = AssistBVP(params, step_length, step_period, trunk_angle=trunk_angle).solve()
     if not motion.converged:
         raise ValueError(f"the assist BVP did not converge at L={step_length} m, T={step_period} s "
                          f"(residual {motion.residual:.2e} rad)")

@@ -135,7 +135,12 @@ def _sensitivity(args) -> int:
         changes = dict(changes)
         trunk = {"trunk_angle": changes.pop("trunk_angle")} if "trunk_angle" in changes else {}
         params = _params(changes)
-        none = solve_assist("none", "human", params, **trunk)
+        try:
+            none = solve_assist("none", "human", params, **trunk)
+        except ValueError as exc:  # no boundary configuration or no converged step under this reading
+            rows.append(f"| {name} | {exc} | | | | |")
+            print(rows[-1], flush=True)
+            continue
         knees = solve_assist("knees", "total", params, starts=[none.u], **trunk)
         hips = solve_assist("hips", "total", params, starts=[none.u, knees.u], **trunk)
         peak = float(np.rad2deg(np.abs(none.motion.joint_angles()[:, 4]).max()))

@@ -1,6 +1,6 @@
 """Command line of seed 002's walk.
 
-    python -m baselines.zmp walk --out results/zmp [--speed 0.042] [--duration 10]
+    python -m baselines.zmp walk --out results/zmp [--speed 0.042] [--duration 10] [--hip-width 0.18]
 
 Writes Figs. 4-8 and ``walk.md`` (how much of each IK level is met, the ZMP's margin in the
 support polygon, the torso roll, whether and when PyBullet's walk fell). Exit codes: 0
@@ -24,7 +24,11 @@ def main(argv=None) -> int:
     w.add_argument("--out", type=Path, required=True)
     w.add_argument("--speed", type=float, default=0.042, help="v_m, mean COM speed in single support (m/s)")
     w.add_argument("--duration", type=float, default=10.0, help="s")
+    w.add_argument("--hip-width", type=float, default=0.18,
+                   help="m; the ZMPs are as far apart (0.0702 gives Table I's y_so = 8.28 mm)")
     args = ap.parse_args(argv)
+    from exo_envs.model.exo3d import Exo3DParameters
+
     from .generator import ZMPGait
     from .ik import PrioritisedIK
     from .plots import com_figure, tracking_figure
@@ -34,7 +38,9 @@ def main(argv=None) -> int:
         print("python -m baselines.zmp: --duration must be in (0, 60] s", file=sys.stderr)
         return 2
     try:
-        ik = PrioritisedIK()
+        if not 0.02 <= args.hip_width <= 0.4:
+            raise ValueError("--hip-width must be in [0.02, 0.4] m")
+        ik = PrioritisedIK(Exo3DParameters(hip_width=args.hip_width, foot_width=min(0.10, args.hip_width - 0.01)))
         gait = ZMPGait.for_foot_separation(ik.params.hip_width, v_m=args.speed)
     except ValueError as exc:
         print(f"python -m baselines.zmp: {exc}", file=sys.stderr)

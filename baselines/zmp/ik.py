@@ -32,8 +32,9 @@ ALPHA = 1e-5
 """The barrier weight alpha (Table I)."""
 SAMPLING = 0.01
 """T, the IK's sampling period (s, Table I)."""
-PINV_RCOND = 1e-3
-"""Singular values of J1 below this fraction of the largest count as zero (stretched knees)."""
+DAMPING = 0.02
+"""Damping of the high level's inverse (eq. 9's pseudo-inverse, damped: near the stretched
+swing knee at landing J1 is ill-conditioned and the plain one jumps by 0.3 rad a sample)."""
 _WORLD = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 
@@ -106,9 +107,9 @@ class PrioritisedIK:
                    self.omega * pin.log3(M_sw.rotation.T)]
         X2 -= np.vstack([Jc_full[2:3], Jt_full[3:], Jsw_full[3:]]) @ v0
         J2 = np.vstack([Jc[2:3], Jt[3:], Jsw[3:]])
-        J1p = np.linalg.pinv(J1, rcond=PINV_RCOND)
-        z1 = J1p @ X1
-        P1 = np.eye(8) - J1p @ J1  # an exact projector: the low level cannot disturb the high one
+        U, sv, Vt = np.linalg.svd(J1, full_matrices=False)
+        z1 = Vt.T @ (sv / (sv**2 + DAMPING**2) * (U.T @ X1))  # damped near the stretched swing knee
+        P1 = np.eye(8) - Vt.T @ Vt  # an exact projector: the low level cannot disturb the high one
         b = self._low_level(q, N, z1, P1, J2, X2)
         z = z1 + P1 @ b
         qa = q[7:]

@@ -129,7 +129,7 @@ def _simulate(c, plan: Plan, ik: PrioritisedIK, rate: float) -> Walk:
     com_offset = R @ np.array([0, 0, ik.params.segments["upper_body"].com])
     c.resetBasePositionAndOrientation(body, q0[:3] + com_offset, q0[3:7])
     for j, qj in zip(joints, q0[7:]):
-        c.resetJointState(body, j, qj, 0.0)
+        c.resetJointState(body, j, qj, 0.0)  # from rest (starting at the IK's first rates falls sooner: 1.3 s)
     forces = [EFFORT[n.split("_", 1)[1]] for n in pin_names]
     steps = int(round(plan.t[-1] * rate))
     out = dict(t=[], com=[], zmp=[], roll=[], left=[], right=[], fz=[], err=[])

@@ -1,6 +1,8 @@
 """Seed 001's periodic single support on the exact engine and on PyBullet at several time
 steps: joint angles at T against x(T), the loops' closure, the energy's drift (Gamma = 0
-conserves it) and the wall time, as a ratio to the exact engine's measured in the same run.
+conserves it) and the wall time, as a ratio to the exact engine's measured in the same run;
+then AssistWalk-v0's gait steps per second on each engine (the solver's action, resets on
+a fall).
 
     python benchmarks/assist_agreement.py [--time-steps 5e-4 1e-4]
 """
@@ -36,6 +38,7 @@ def main(argv=None):
     tree = AssistTree.from_parameters(params)
     motion = periodic_assist_step(params, 0.45, STEP_PERIOD)
     exact = AssistEngine(tree, STEP_PERIOD)
+    exact.single_support(motion.x[0], motion.xdot[0])  # compile first
     t0 = time.perf_counter()
     result = exact.single_support(motion.x[0], motion.xdot[0])
     base = time.perf_counter() - t0
@@ -46,6 +49,28 @@ def main(argv=None):
         result = world.single_support(motion.x[0], motion.xdot[0])
         report(f"pybullet {dt * 1e3:.2f} ms", tree, motion, result, time.perf_counter() - t0, base)
         world.close()
+    rates = {engine: env_steps_per_second(engine) for engine in ("exact", "pybullet")}
+    for engine, rate in rates.items():
+        print(f"AssistWalk-v0 {engine:9s} {rate:7.1f} gait steps/s (x{rates['exact'] / rate:5.1f} slower than exact)")
+
+
+def env_steps_per_second(engine: str, steps: int = 40) -> float:
+    import gymnasium as gym
+
+    import exo_envs
+    from baselines.assist.expert import AssistExpert
+
+    env = gym.make(exo_envs.ASSIST_WALK, engine=engine)
+    action = AssistExpert(env).predict(None)[0]
+    env.reset(seed=0)
+    env.step(action)  # compile
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        _, _, term, trunc, _ = env.step(action)
+        if term or trunc:
+            env.reset(seed=0)
+    env.close()
+    return steps / (time.perf_counter() - t0)
 
 
 if __name__ == "__main__":

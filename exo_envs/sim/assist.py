@@ -1,5 +1,6 @@
 """The exact engine of seed 001's single support: eqs. (7)-(8) with Gamma = 0 integrated on
-the BVP's own fixed DOP853 grid (:mod:`exo_envs.gait.assist`), so the periodic step is
+the BVP's own fixed DOP853 grid by the compiled twin of the dynamics
+(:mod:`exo_envs.gait.assist_compiled`; the BVP's is the numpy one), so the periodic step is
 reproduced to round-off.
 
 The step ends at the paper's given time T (section 3.1: the double support happens at T),
@@ -16,7 +17,8 @@ from __future__ import annotations
 import numpy as np
 
 from exo_envs.gait.assist import AssistSingleSupport
-from exo_envs.gait.integrate import MAX_STEP, integrate, n_steps
+from exo_envs.gait.assist_compiled import CompiledAssist
+from exo_envs.gait.integrate import MAX_STEP, n_steps
 from exo_envs.model.assist import AssistTree
 from exo_envs.model.assist.parameters import Q5, Y_HIP
 
@@ -29,6 +31,7 @@ class AssistEngine:
     def __init__(self, tree: AssistTree, step_period: float, max_step: float = MAX_STEP):
         self.tree = tree
         self.dynamics = AssistSingleSupport(tree)
+        self.compiled = CompiledAssist(tree)
         self.T = step_period
         self.steps = n_steps(step_period, max_step)
 
@@ -36,22 +39,17 @@ class AssistEngine:
         h = self.T / self.steps
         s = np.concatenate([x, xdot])
         p = self.tree.params
-        hip_min = FALL_HIP_HEIGHT * p.leg_length + p.foot.ankle_height
+        hip_min = FALL_HIP_HEIGHT * p.leg_length + p.foot.ankle_height + self.tree.point(x, "stance_sole")[1]
         ts, states = [0.0], [s]
         event, reason = "touchdown", ""
         for i in range(self.steps):
-            with np.errstate(all="ignore"):
-                try:
-                    s = integrate(self.dynamics.rate, s, h, 1)
-                except np.linalg.LinAlgError:
-                    event, reason = "blowup", "singular constrained dynamics"
-                    break
+            s = self.compiled.step(s, h)
             if not np.all(np.isfinite(s)) or np.abs(s[15:]).max() > BLOWUP_RATE:
-                event, reason = "blowup", "state not finite or a rate too high"
+                event, reason = "blowup", "singular dynamics, state not finite or a rate too high"
                 break
             ts.append((i + 1) * h)
             states.append(s)
-            if s[Y_HIP] - self.tree.point(s[:15], "stance_sole")[1] < hip_min or abs(s[Q5]) > FALL_TRUNK_ANGLE:
+            if s[Y_HIP] < hip_min or abs(s[Q5]) > FALL_TRUNK_ANGLE:  # the stance sole does not move
                 event, reason = "fall", "hip too low or trunk past the fall angle"
                 break
         S = np.array(states)

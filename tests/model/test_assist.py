@@ -130,3 +130,15 @@ def test_bad_input_is_a_clear_error():
         AssistBVP(step_period=0.0)
     with pytest.raises(ValueError, match="cannot reach"):
         boundary_configuration(TREE, 1.7)  # legs at 70 deg: the seat joint 0.88 m from the ankle, the device reaches 0.81
+
+
+def test_compiled_rate_and_step_against_the_numpy_twin(motion):
+    from exo_envs.gait.assist_compiled import CompiledAssist
+    from exo_envs.gait.integrate import integrate
+
+    plain, fast = AssistSingleSupport(TREE), CompiledAssist(TREE)
+    for i in (0, 37, 80):
+        s = np.r_[motion.x[i], motion.xdot[i]]
+        ref = plain.rate(0.0, s)
+        assert np.abs(fast.rate(s) - ref).max() < 1e-12 * np.abs(ref).max()
+        assert np.abs(fast.step(s, 0.005) - integrate(plain.rate, s, 0.005, 1)).max() < 1e-12

@@ -77,6 +77,8 @@ from exo_envs.model.assist.parameters import D, Q7
 from exo_envs.sim.assist import AssistEngine
 from exo_envs.sim.assist_world import AssistWorld
 
+from .action_checks import checked_action
+
 CRITERIA = ("human", "total")
 ENGINES = ("exact", "pybullet")
 
@@ -179,13 +181,8 @@ class AssistWalkEnv(gym.Env):
     def step(self, action):
         if self.x is None:
             raise RuntimeError("call reset() before step()")
-        a = np.asarray(action, dtype=np.float64).reshape(-1)
-        if a.shape != self.action_space.shape:
-            raise ValueError(f"action must have shape {self.action_space.shape}, got {a.shape}")
-        if not np.all(np.isfinite(a)):
-            raise ValueError(f"action contains NaN or inf: {a}")
-        clipped = bool(np.any(np.abs(a) > 1.0))
-        problem, u = self.double_support(*self.impulses_from_action(np.clip(a, -1.0, 1.0)))
+        a, clipped = checked_action(action, self.action_space)
+        problem, u = self.double_support(*self.impulses_from_action(a))
         W_b, W_ad = (float(w) for w in problem.works(u))
         ss = self.engine.single_support(relabel_legs(self.x), relabel_legs(problem.xdot_after))
         self._last_trace = ss.trace

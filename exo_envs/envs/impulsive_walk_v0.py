@@ -155,6 +155,8 @@ from exo_envs.model.parameters import DEVICES, build_model
 from exo_envs.model.pinocchio_model import PinocchioBiped
 from exo_envs.sim import BipedWorld, ExactEngine
 
+from .action_checks import checked_action
+
 ENGINES = ("exact", "pybullet")
 ACTION_MODES = ("impulses", "velocity")
 OBS_MODES = ("absolute", "relative")
@@ -329,13 +331,7 @@ class ImpulsiveWalkEnv(gym.Env):
         supports of many envs in one batch between this and :meth:`end_step`."""
         if self.x is None:
             raise RuntimeError("call reset() before step()")
-        a = np.asarray(action, dtype=np.float64).reshape(-1)
-        if a.shape != self.action_space.shape:
-            raise ValueError(f"action must have shape {self.action_space.shape}, got {a.shape}")
-        if not np.all(np.isfinite(a)):
-            raise ValueError(f"action contains NaN or inf: {a}")
-        clipped = bool(np.any(np.abs(a) > 1.0))
-        a = np.clip(a, -1.0, 1.0)
+        a, clipped = checked_action(action, self.action_space)
         if self.action_mode == "velocity":
             ds = self.double_support(*self.impulses_for_start(*self._split_velocity_action(a)))
         else:

@@ -16,6 +16,7 @@ import numpy as np
 
 from .coordinates import D
 from .energy import impulse_work
+from .linear_equations import LinearEquations, affine_solutions
 from .impulses import ANKLE_IMPULSES, COP_MARGIN_NAMES, KNEE_MARGIN_NAMES, MARGIN_NAMES, cop_margins, impulse_margins
 from .parameters import FootGeometry
 
@@ -57,16 +58,8 @@ class DoubleSupportProblem:
         ``ankle_impulses == "cop"``."""
         A, J1, J2 = self.A, self.J1, self.J2
         lf, Lf, ly = self.foot_heel, self.foot_toe, self.ankle_height
-        rows, rhs = [], []
-
-        def eq(value, *blocks):
-            """Append rows sum_k C_k u[slice_k] = value, blocks given as (slice, C_k)."""
-            value = np.atleast_1d(value)
-            block = np.zeros((len(value), N_UNKNOWNS))
-            for sl, c in blocks:
-                block[:, sl] += np.asarray(c).reshape(len(value), -1)
-            rows.append(block)
-            rhs.append(value)
+        system = LinearEquations(N_UNKNOWNS)
+        eq = system.add
 
         eq(A @ self.xdot_before, (XM, A), (IM, -D[:, :4]), (I5, -D[:, 4]), (RM, -J1.T))  # (21)
         if self.ankle_impulses == "cop":
@@ -82,16 +75,12 @@ class DoubleSupportProblem:
             eq(0.0, (IK, 1.0))  # no brake alone
         eq(np.zeros(2), (XP, J2))  # (27)
         eq(-A @ self.xdot_after, (XP, -A), (IP, -D[:, :4]), (I6, -D[:, 5]), (RP, -J2.T))  # (28)
-        return np.vstack(rows), np.concatenate(rhs)
+        return system.matrices()
 
     def affine_solutions(self) -> tuple[np.ndarray, np.ndarray, float]:
         """u = u0 + N p: particular solution, orthonormal null-space basis and the
         consistency residual max|E u0 - f|."""
-        E, f = self.equations()
-        U, sv, Vt = np.linalg.svd(E)
-        rank = int(np.sum(sv > 1e-10 * sv[0]))
-        u0 = Vt[:rank].T @ ((U[:, :rank].T @ f) / sv[:rank])
-        return u0, Vt[rank:].T, float(np.abs(E @ u0 - f).max())
+        return affine_solutions(*self.equations())
 
     # --- quantities of a solution u (batched over leading axes) -----------------------------
     def impulses(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..energy import impulse_work
+from ..linear_equations import LinearEquations, affine_solutions
 from .parameters import D, DEVICE_JOINTS, HUMAN_JOINTS
 
 XM, IM, FM, RM = slice(0, 15), slice(15, 27), slice(27, 33), slice(33, 36)
@@ -69,15 +70,8 @@ class AssistDoubleSupport:
     def equations(self) -> tuple[np.ndarray, np.ndarray]:
         """E u = f: (9), (10), (11), (12), (13), (14) and I_i = 0 for joints not actuated."""
         A, Jl = self.A, self.Jl
-        rows, rhs = [], []
-
-        def eq(value, *blocks):
-            value = np.atleast_1d(value)
-            block = np.zeros((len(value), N_UNKNOWNS))
-            for sl, c in blocks:
-                block[:, sl] += np.asarray(c).reshape(len(value), -1)
-            rows.append(block)
-            rhs.append(value)
+        system = LinearEquations(N_UNKNOWNS)
+        eq = system.add
 
         eq(A @ self.xdot_before, (XM, A), (IM, -D), (FM, -Jl.T), (RM, -self.Jr1.T))  # (9)
         eq(np.zeros(9), (XM, np.vstack([self.Jr1, Jl])))  # (10)
@@ -90,15 +84,11 @@ class AssistDoubleSupport:
             sel[range(len(passive)), passive] = 1.0
             if passive:
                 eq(np.zeros(len(passive)), (sl, sel))
-        return np.vstack(rows), np.concatenate(rhs)
+        return system.matrices()
 
     def affine_solutions(self) -> tuple[np.ndarray, np.ndarray, float]:
         """u = u0 + N p (orthonormal N) and the consistency residual max|E u0 - f|."""
-        E, f = self.equations()
-        U, sv, Vt = np.linalg.svd(E)
-        rank = int(np.sum(sv > 1e-10 * sv[0]))
-        u0 = Vt[:rank].T @ ((U[:, :rank].T @ f) / sv[:rank])
-        return u0, Vt[rank:].T, float(np.abs(E @ u0 - f).max())
+        return affine_solutions(*self.equations())
 
     # --- quantities of a solution u (batched) ---------------------------------------------
     def joint_works(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -21,6 +21,7 @@ import gymnasium as gym
 import numpy as np
 
 from exo_envs import IMPULSIVE_WALK as ID
+from exo_envs.rollout import rollout
 from baselines.ballistic.solver import solve_gait
 from baselines.expert import BallisticExpert
 
@@ -28,18 +29,11 @@ from baselines.expert import BallisticExpert
 def walk(device: str, engine: str, time_step: float, steps: int, noise: float = 0.0, seed: int = 0) -> dict:
     env = gym.make(ID, device=device, engine=engine, time_step=time_step, max_steps=steps,
                    reset_noise_scale=noise)
-    expert = BallisticExpert(env)
-    obs, _ = env.reset(seed=seed)
-    W, reward, admissible, fired = [], [], [], set()
-    for _ in range(steps):
-        obs, r, term, trunc, info = env.step(expert.predict(obs)[0])
-        if info["event"] == "touchdown":
-            W.append(info["W"])
-            reward.append(r)
-        admissible.append(info["admissible"])
-        fired |= {k for k, v in info["penalties"].items() if v > 0}
-        if term or trunc:
-            break
+    (episode,) = rollout(env, BallisticExpert(env), seed=seed)
+    walked = [(r, info) for r, info in zip(episode.rewards, episode.infos) if info["event"] == "touchdown"]
+    W, reward = [info["W"] for _, info in walked], [r for r, _ in walked]
+    admissible = [info["admissible"] for info in episode.infos]
+    fired = {k for info in episode.infos for k, v in info["penalties"].items() if v > 0}
     env.close()
     return {"walked": len(W), "W": float(np.mean(W)) if W else np.nan, "W_steps": np.array(W),
             "cost": -float(np.mean(reward)) if reward else np.nan,

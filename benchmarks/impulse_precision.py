@@ -17,6 +17,7 @@ import gymnasium as gym
 import numpy as np
 
 from exo_envs import IMPULSIVE_WALK as ID
+from exo_envs.rollout import rollout
 from baselines.expert import BallisticExpert
 
 
@@ -36,27 +37,23 @@ def main():
         walked, W = [], []
         for seed in range(args.seeds):
             rng = np.random.default_rng(seed)
-            obs, _ = env.reset(seed=seed)
-            n = 0
-            for _ in range(args.steps):
-                a = expert.predict(obs)[0] + rng.normal(0.0, sigma / scale, env.action_space.shape)
-                obs, _, term, trunc, info = env.step(a.astype(np.float32))
-                if info["event"] == "touchdown":
-                    n += 1
-                    W.append(info["W"])
-                if term or trunc:
-                    break
-            walked.append(n)
+
+            def noisy(obs):
+                return (expert.predict(obs)[0] + rng.normal(0.0, sigma / scale, env.action_space.shape)).astype(np.float32)
+
+            (episode,) = rollout(env, noisy, seed=seed)
+            W += [info["W"] for info in episode.infos if info["event"] == "touchdown"]
+            walked.append(sum(info["event"] == "touchdown" for info in episode.infos))
         walked_mean.append(np.mean(walked))
         print(f"sigma {sigma:5.2f} N m s: steps walked {np.mean(walked):5.1f} of {args.steps} "
               f"(per seed {walked}), W per walked step {np.mean(W) if W else np.nan:7.1f} J", flush=True)
     if args.plot:
-        import matplotlib
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
 
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        fig, ax = plt.subplots(figsize=(5, 3.2))
+        fig = Figure(figsize=(5, 3.2))
+        FigureCanvasAgg(fig)
+        ax = fig.add_subplot()
         ax.semilogx(np.maximum(args.sigmas, 1e-3), walked_mean, marker="o")
         ax.set(xlabel="impulse noise sigma (N m s; 0 plotted at 1e-3)", ylabel=f"steps walked (of {args.steps})",
                title=f"expert + action noise, device {args.device}")

@@ -3,7 +3,7 @@
     python benchmarks/linear_feedback.py [--device passive] [--steps 20] [--warmup 4]
 
 Printed: the gain matrix K of :class:`baselines.linear_expert.LinearizedExpert` (N m s per
-rad or per rad/s), then per step of the linear policy the event, W and the distance to the
+rad or per rad/s), then per step of the linear policy (from the nominal start) the event, W and the distance to the
 periodic state s*. A smooth policy that walks means PPO's task is learnable in principle;
 the size of K says how precise it has to be.
 """
@@ -16,6 +16,7 @@ import gymnasium as gym
 import numpy as np
 
 from exo_envs import IMPULSIVE_WALK as ID
+from exo_envs.rollout import rollout
 from baselines.linear_expert import LinearizedExpert, pre_impact_state
 
 
@@ -30,13 +31,14 @@ def main():
     np.set_printoptions(precision=1, suppress=True, linewidth=140)
     print("K (N m s per rad for q1..q5, per rad/s for dq1..dq5); rows: actions", env.unwrapped.action_labels)
     print(policy.K * env.unwrapped.impulse_scale)
-    obs = None
-    for k in range(args.steps):
-        obs, _, term, _, info = env.step(policy.predict(obs)[0])
-        print(f"step {k + 1:2d}: {info['event']:9s} W {info['W']:7.1f} J   |s - s*| "
+
+    def show(k, env, info):
+        print(f"step {len(shown) + 1:2d}: {info['event']:9s} W {info['W']:7.1f} J   |s - s*| "
               f"{np.abs(pre_impact_state(env) - policy.s_star).max():.1e}", flush=True)
-        if term:
-            break
+        shown.append(info)
+
+    shown = []
+    rollout(env, policy, on_step=show)  # from the nominal start: the transient to s*, then s*
 
 
 if __name__ == "__main__":

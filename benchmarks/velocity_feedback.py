@@ -20,6 +20,7 @@ import gymnasium as gym
 import numpy as np
 
 from exo_envs import IMPULSIVE_WALK as ID
+from exo_envs.rollout import rollout
 from exo_envs.gait.bvp import BallisticBVP
 from exo_envs.model.coordinates import relabel_legs
 
@@ -49,17 +50,17 @@ def main():
                       for d in np.eye(5) * args.h], axis=1)
         print(f"{device}: G = du*/dq0 (rad/s per rad), largest singular value {np.linalg.svd(G)[1][0]:.1f}")
         print(G)
-        env.reset(seed=0)
-        n_u, Ws, worst = e.start_rates.shape[1], [], 0.0
-        for _ in range(args.steps):
+        n_u, worst = e.start_rates.shape[1], [0.0]
+
+        def linear_policy(obs):
             q0 = relabel_legs(e.pre_impact_state[0])[:5]
             a = np.zeros(e.action_space.shape)
             a[:n_u] = G @ (q0 - q_nom) / e.velocity_scale
-            worst = max(worst, float(np.abs(q0 - q_nom).max()))
-            _, _, term, trunc, info = env.step(a)
-            Ws.append(info["W"])
-            if term or trunc:
-                break
+            worst[0] = max(worst[0], float(np.abs(q0 - q_nom).max()))
+            return a
+
+        (episode,) = rollout(env, linear_policy)
+        Ws, term, worst = [info["W"] for info in episode.infos], episode.terminated, worst[0]
         print(f"  linear policy, least-norm impulses: walked {len(Ws) - int(term)}/{args.steps}, "
               f"mean W {np.mean(Ws):.1f} J, max |q0 - q0_nom| {worst:.1e} rad", flush=True)
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from functools import partial
+
 import gymnasium as gym
 import yaml
 
@@ -25,14 +27,16 @@ def parse_kv(pairs: list[str] | None) -> dict:
     return out
 
 
-def make_env(env_id: str, env_kwargs: dict, seed: int | None = None, residual_scale: float | None = None,
-             shaping: dict | None = None, residual_base: str = "nominal"):
-    """A monitored env (SB3's Monitor keeps episode returns and lengths); with
-    ``residual_scale`` (N m s) its actions are residuals around ``residual_base``
-    (:class:`train.residual.ResidualAction`); with ``shaping`` (kwargs of
-    :class:`train.shaping.GaitPotentialShaping`) its reward is shaped towards the gait."""
-    from stable_baselines3.common.monitor import Monitor
+MONITOR_KEYWORDS = ("W", "admissible")
+"""Info entries that SB3's Monitor keeps at each episode's end (the last step's W and admissibility)."""
 
+
+def build_env(env_id: str, env_kwargs: dict, residual_scale: float | None = None, shaping: dict | None = None,
+              residual_base: str = "nominal") -> gym.Env:
+    """The env with the training layer's wrappers: with ``residual_scale`` (N m s) its actions
+    are residuals around ``residual_base`` (:class:`train.residual.ResidualAction`); with
+    ``shaping`` (kwargs of :class:`train.shaping.GaitPotentialShaping`) its reward is shaped
+    towards the gait."""
     env = gym.make(env_id, **env_kwargs)
     if residual_scale is not None:
         from .residual import ResidualAction
@@ -42,8 +46,16 @@ def make_env(env_id: str, env_kwargs: dict, seed: int | None = None, residual_sc
         from .shaping import GaitPotentialShaping
 
         env = GaitPotentialShaping(env, **shaping)
-    env = Monitor(env, info_keywords=("W", "admissible"))
-    if seed is not None:
-        env.reset(seed=seed)
-        env.action_space.seed(seed)
     return env
+
+
+def make_vec(env_id: str, env_kwargs: dict, n_envs: int = 1, seed: int | None = None, subproc: bool = False,
+             residual_scale: float | None = None, shaping: dict | None = None, residual_base: str = "nominal"):
+    """``n_envs`` monitored copies of :func:`build_env` in an SB3 VecEnv (SB3's ``make_vec_env``:
+    env i is seeded ``seed + i``)."""
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+
+    return make_vec_env(partial(build_env, env_id, env_kwargs, residual_scale, shaping, residual_base), n_envs=n_envs,
+                        seed=seed, vec_env_cls=SubprocVecEnv if subproc and n_envs > 1 else DummyVecEnv,
+                        monitor_kwargs={"info_keywords": MONITOR_KEYWORDS})

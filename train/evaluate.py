@@ -21,8 +21,9 @@ import numpy as np
 import yaml
 
 from exo_envs.model.coordinates import JOINT_NAMES, joint_variables
+from exo_envs.rollout import rollout
 
-from .common import ENV_ID, make_env, parse_kv
+from .common import ENV_ID, make_vec, parse_kv
 from .residual import ResidualAction
 
 
@@ -32,12 +33,11 @@ class RunPolicy:
 
     def __init__(self, run: Path):
         from stable_baselines3 import PPO
-        from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+        from stable_baselines3.common.vec_env import VecNormalize
 
         self.config = yaml.safe_load((run / "config.yaml").read_text())
         self.model = PPO.load(run / "model.zip", device="cpu")
-        dummy = DummyVecEnv([lambda: make_env(self.config["env_id"], self.config["env_kwargs"])])
-        self.norm = VecNormalize.load(str(run / "vecnormalize.pkl"), dummy)
+        self.norm = VecNormalize.load(str(run / "vecnormalize.pkl"), make_vec(self.config["env_id"], self.config["env_kwargs"]))
         self.norm.training = False
 
     def wrap(self, env):
@@ -80,28 +80,27 @@ def make_policy(name: str, env):
 
 def run_episodes(env, policy, episodes: int, seed: int, label: str, verbose: bool = True) -> dict:
     """Roll out; per step W_ss, W_ds, W, admissible, impulses; the first episode's trace."""
-    steps, survived, trace = [], [], {"t": [], "theta": []}
-    for ep in range(episodes):
-        obs, _ = env.reset(seed=seed + ep)
-        t_offset, n = 0.0, 0
-        while True:
-            action, _ = policy.predict(obs, deterministic=True)
-            obs, reward, term, trunc, info = env.step(action)
-            n += 1
-            steps.append({"episode": ep, "index": n, "W_ss": info["W_ss"], "W_ds": info["W_ds"], "W": info["W"],
-                          "admissible": info["admissible"], "reward": reward, "walked": info["event"] == "touchdown",
-                          "impulses": np.concatenate([info["impulses_minus"][:4], info["impulses_plus"][:4]])})
-            if ep == 0:
-                tr = env.unwrapped.last_trace
-                trace["t"] += list(t_offset + tr["t"])
-                trace["theta"] += list(joint_variables(tr["x"]))
-                t_offset += info["step_duration"]
-            if term or trunc:
-                survived.append(n if not term else n - 1)
-                break
+    trace = {"t": [], "theta": [], "t_offset": 0.0}
+
+    def first_trace(k, env, info):
+        if k == 0:
+            tr = env.unwrapped.last_trace
+            trace["t"] += list(trace["t_offset"] + tr["t"])
+            trace["theta"] += list(joint_variables(tr["x"]))
+            trace["t_offset"] += info["step_duration"]
+
+    def progress(episode):
         if verbose:
-            print(f"  {label}: episode {ep + 1}/{episodes}: {n} steps", file=sys.stderr, flush=True)
-    return {"steps": steps, "survived": survived, "trace": trace}
+            print(f"  {label}: episode {episode.seed - seed + 1}/{episodes}: {episode.length} steps", file=sys.stderr,
+                  flush=True)
+
+    done = rollout(env, policy, episodes, seed, first_trace, progress)
+    steps = [{"episode": k, "index": n + 1, "W_ss": info["W_ss"], "W_ds": info["W_ds"], "W": info["W"],
+              "admissible": info["admissible"], "reward": reward, "walked": info["event"] == "touchdown",
+              "impulses": np.concatenate([info["impulses_minus"][:4], info["impulses_plus"][:4]])}
+             for k, ep in enumerate(done) for n, (reward, info) in enumerate(zip(ep.rewards, ep.infos))]
+    trace.pop("t_offset")
+    return {"steps": steps, "survived": [ep.survived for ep in done], "trace": trace}
 
 
 def summary(result: dict) -> dict:

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from .common import ENV_ID, make_env, parse_kv
+from .common import ENV_ID, MONITOR_KEYWORDS, build_env, make_vec, parse_kv
 
 
 def load_config(path: Path, key: str, overrides: dict) -> dict:
@@ -49,7 +49,7 @@ def train(env_id: str, env_kwargs: dict, config: dict, timesteps: int, seed: int
     """Train and save a run; returns the run folder."""
     from stable_baselines3 import PPO
     from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback, EvalCallback
-    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
+    from stable_baselines3.common.vec_env import VecNormalize
 
     kwargs = {**config.get("env_kwargs", {}), **env_kwargs}
     device = kwargs.get("device", "passive")
@@ -59,14 +59,13 @@ def train(env_id: str, env_kwargs: dict, config: dict, timesteps: int, seed: int
     vec_kind = config.get("vec_env", "dummy")
     if vec_kind not in VEC_ENVS:
         raise ValueError(f"unknown vec_env {vec_kind!r}; valid: {', '.join(VEC_ENVS)}")
-    vec_cls = SubprocVecEnv if vec_kind == "subproc" and n_envs > 1 else DummyVecEnv
     residual, base = config.get("residual_scale"), config.get("residual_base", "nominal")
     shaping = {"gamma": config.get("gamma", 0.99), **config["shaping"]} if config.get("shaping") else None
     if vec_kind == "native" and (residual is not None or shaping):
         raise ValueError("vec_env 'native' batches the env itself: residual actions and shaping (gym wrappers) "
                          "need vec_env 'dummy' or 'subproc'")
     # the eval env first, in this process: a bad kwarg fails here with a clear message
-    eval_inner = DummyVecEnv([lambda: make_env(env_id, kwargs, seed + 1000, residual, None, base)])
+    eval_inner = make_vec(env_id, kwargs, 1, seed + 1000, residual_scale=residual, residual_base=base)
     if vec_kind == "native":  # the same wrapper depth as the training env, for the statistics' sync
         from stable_baselines3.common.vec_env import VecMonitor
 
@@ -77,12 +76,11 @@ def train(env_id: str, env_kwargs: dict, config: dict, timesteps: int, seed: int
     if vec_kind == "native":  # one process, the single supports of all envs in one compiled batch
         from .vec_env import make_vector
 
-        inner = VecMonitor(make_vector(env_id, n_envs, kwargs), info_keywords=("W", "admissible"))
+        inner = VecMonitor(make_vector(env_id, n_envs, kwargs), info_keywords=MONITOR_KEYWORDS)
         inner.seed(seed)
         venv = VecNormalize(inner, **norm)
     else:
-        venv = VecNormalize(vec_cls([lambda i=i: make_env(env_id, kwargs, seed + i, residual, shaping, base)
-                                     for i in range(n_envs)]), **norm)
+        venv = VecNormalize(make_vec(env_id, kwargs, n_envs, seed, vec_kind == "subproc", residual, shaping, base), **norm)
     ppo_kwargs = {k: v for k, v in config.items() if k not in _TRAINING_LAYER_KEYS}
     model = PPO(config.get("policy", "MlpPolicy"), venv, seed=seed, verbose=0, tensorboard_log=str(run / "tb"),
                 device="cpu", **ppo_kwargs)
@@ -96,7 +94,7 @@ def train(env_id: str, env_kwargs: dict, config: dict, timesteps: int, seed: int
             from .evaluate import run_episodes, summary
 
             self.rollout, self.summarise = run_episodes, summary
-            self.env = make_env(env_id, kwargs, None, residual, None, base)
+            self.env = build_env(env_id, kwargs, residual, None, base)
             self.rows, self.next = [], eval_freq
 
         def predict(self, obs, deterministic=True):
@@ -107,6 +105,8 @@ def train(env_id: str, env_kwargs: dict, config: dict, timesteps: int, seed: int
                 self.next += eval_freq
                 s = self.summarise(self.rollout(self.env, self, eval_episodes, seed + 2000, "eval", verbose=False))
                 self.rows.append((self.num_timesteps, s["W"], s["survived"], s["admissible"]))
+                for key in ("W", "survived", "admissible"):  # also in TensorBoard, beside SB3's own
+                    self.logger.record(f"greedy/{key}", s[key])
                 np.savetxt(run / "learning_curve.csv", np.array(self.rows), delimiter=",", comments="",
                            header="timesteps,mean_W_per_walked_step_J,steps_survived,admissible_rate")
             return True

@@ -14,20 +14,24 @@ import sys
 from pathlib import Path
 
 import gymnasium as gym
+from gymnasium.wrappers import TimeLimit
 import numpy as np
+
+from exo_envs.rollout import rollout
 
 from .common import ENV_ID, parse_kv
 from .evaluate import POLICIES, RunPolicy, make_policy
 
 
 def frames_of_walk(env, policy, steps: int, seed: int = 0, fps: float = 30.0) -> list[np.ndarray]:
-    obs, _ = env.reset(seed=seed)
+    """The frames of one episode's single supports at ``fps`` (simulated time), at most ``steps``
+    gait steps."""
     frames = []
-    for _ in range(steps):
-        obs, _, term, trunc, _ = env.step(policy.predict(obs, deterministic=True)[0])
-        frames += env.unwrapped.step_frames(fps)
-        if term or trunc:
-            break
+
+    def collect(k, env, info):
+        frames.extend(env.unwrapped.step_frames(fps))
+
+    rollout(TimeLimit(env, steps), policy, seed=seed, on_step=collect)
     return frames
 
 

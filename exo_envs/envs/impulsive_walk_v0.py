@@ -84,45 +84,11 @@ Episode end
     ``max_steps`` gait steps.
 
 Arguments
-    ======================= ========== =========== ======= ==========================================
-    name                    type       default     unit    meaning
-    ======================= ========== =========== ======= ==========================================
-    device                  str        "passive"           "none", "passive" (braked stance knee),
-                                                           "actuated"
-    assisted_joints         tuple      ()                  subset of "hip", "knee", "ankle"
-                                                           (actuated only)
-    payload_mass            float      40          kg      on the trunk, 0.1 m above the hip
-    step_length             float      0.5         m       L of the task and of the start gait
-    step_period             float      0.5         s       T
-    max_steps               int        20                  gait steps per episode
-    reset_noise_scale       float      0                   relative noise on the start rates
-    render_mode             str        None                None, "rgb_array", "rgb_array_list"
-    engine                  str        "exact"             "exact" or "pybullet"
-    time_step               float      5e-4        s       PyBullet's physics step
-    impulse_scale           float      50          N m s   impulse per action unit
-    friction_coefficient    float      None                None: no slip (the paper); a number
-                                                           imposes the cone
-    penalty_weight          float      100         J       per unit of graded violation
-    ground_tolerance        float      1e-2        m       sole-ground distance at which a fully
-                                                           extended swing knee touches down
-    clearance_tolerance     float      2e-3        m       how far the swing sole may dip before
-                                                           touchdown and pass (the nominal gaits,
-                                                           straight legs and flat massless feet,
-                                                           dip 1.3-1.5 mm in their last 25 ms)
-    step_length_tolerance   float      0.01        m       dead band of the step-length term
-    step_period_tolerance   float      0.02        s       dead band of the step-period term
-    max_step_time_factor    float      2                   a single support times out at this x T
-    fall_penalty            float      1000        J       per unwalked step
-    inertia_reading         str        "text"              "text" or "centroidal" (Table 1)
-    ankle_impulses          str        "cop"               "cop", "sole" or "free" (see actions)
-    action_mode             str        "impulses"          "impulses" or "velocity"
-    velocity_scale          float      0.5         rad/s   per action unit (velocity mode)
-    obs_mode                str        "absolute"          "absolute" or "relative"
-    relative_obs_scale      float      100                 gain of the relative observations
-    ======================= ========== =========== ======= ==========================================
+    {arguments}
 
-    Every argument is checked at ``make``: an unknown name is a ``TypeError``, a value out of
-    range a ``ValueError`` naming the valid range.
+    The table is made from :class:`ImpulsiveWalkConfig`, the frozen config behind the kwargs
+    (``env.unwrapped.config``). Every argument is checked at ``make``: an unknown name is a
+    ``TypeError``, a value out of range a ``ValueError`` naming the valid range.
 
 Version history
     v0: initial version (PyBullet single support, friction cone and scuff in the admissible
@@ -134,9 +100,7 @@ Version history
 
 from __future__ import annotations
 
-import inspect
-import math
-import numbers
+from dataclasses import dataclass
 
 import gymnasium as gym
 import numpy as np
@@ -151,11 +115,12 @@ from exo_envs.model.geometry import joint_positions, stance_state
 from exo_envs.model.impulses import (ANKLE_IMPULSES, COP_MARGIN_NAMES, KNEE_MARGIN_NAMES, MARGIN_NAMES,
                                     MARGIN_TOLERANCE, cop_margins, DoubleSupport, double_support,
                                     impulse_margins, reaction_frictions)
-from exo_envs.model.parameters import DEVICES, build_model
+from exo_envs.model.parameters import DEVICES, INERTIA_READINGS, build_model
 from exo_envs.model.pinocchio_model import PinocchioBiped
 from exo_envs.sim import BipedWorld, ExactEngine
 
 from .action_checks import checked_action
+from .config import EnvConfig, arg
 
 ENGINES = ("exact", "pybullet")
 ACTION_MODES = ("impulses", "velocity")
@@ -165,19 +130,58 @@ OBS_LOW = np.array([-np.pi] * 5 + [-50.0] * 5 + [-10.0, -10.0, 0.0, 0.0], np.flo
 OBS_HIGH = np.array([np.pi] * 5 + [50.0] * 5 + [10.0, 10.0, 1.0, 5.0], np.float32)
 
 
-def _check_numbers(**values):
-    """Every numeric kwarg must be a finite real number (a string such as '1e-4' is refused
-    here rather than failing obscurely later)."""
-    for name, value in values.items():
-        if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
-            raise ValueError(f"{name} must be a finite number, got {value!r}")
+def _positive(v, c):
+    return v > 0
 
 
-def _check_ranges(**checks):
-    """``name=(value, ok, what it must be)``: a clear error for a nonsensical number."""
-    for name, (value, ok, expected) in checks.items():
-        if not ok:
-            raise ValueError(f"{name} must be {expected}, got {value!r}")
+def _non_negative(v, c):
+    return v >= 0
+
+
+@dataclass(frozen=True)
+class ImpulsiveWalkConfig(EnvConfig):
+    """The kwargs of ImpulsiveWalk-v0 (all but ``render_mode``), checked."""
+
+    ENV_NAME = "ImpulsiveWalk-v0"
+    device: str = arg("passive", "", "'none', 'passive' (braked stance knee), 'actuated'", choices=DEVICES)
+    assisted_joints: tuple = arg((), "", "subset of 'hip', 'knee', 'ankle' (actuated only)", choices=JOINT_GROUPS)
+    payload_mass: float = arg(40.0, "kg", "on the trunk, 0.1 m above the hip", check=_non_negative, valid=">= 0 kg")
+    step_length: float = arg(0.5, "m", "L of the task and of the start gait", check=_positive, valid="> 0 m")
+    step_period: float = arg(0.5, "s", "T", check=_positive, valid="> 0 s")
+    max_steps: int = arg(20, "", "gait steps per episode", check=lambda v, c: v >= 1 and float(v).is_integer(),
+                         valid="a whole number >= 1")
+    reset_noise_scale: float = arg(0.0, "", "relative noise on the start rates", check=lambda v, c: 0 <= v <= 1,
+                                   valid="in [0, 1]")
+    engine: str = arg("exact", "", "'exact' or 'pybullet'", choices=ENGINES)
+    time_step: float = arg(5e-4, "s", "PyBullet's physics step", check=lambda v, c: 0 < v <= c.step_period / 50,
+                           valid="in (0, step_period / 50]")
+    impulse_scale: float = arg(50.0, "N m s", "impulse per action unit", check=_positive, valid="> 0 N m s")
+    friction_coefficient: float | None = arg(None, "", "None: no slip (the paper); a number imposes the cone",
+                                             check=_positive, valid="None or > 0", optional=True)
+    penalty_weight: float = arg(100.0, "J", "per unit of graded violation", check=_non_negative, valid=">= 0")
+    ground_tolerance: float = arg(1e-2, "m", "sole-ground distance at which a fully extended swing knee touches "
+                                  "down", check=lambda v, c: 0 < v < 0.1, valid="in (0, 0.1) m")
+    clearance_tolerance: float = arg(2e-3, "m", "how far the swing sole may dip before touchdown and pass (the "
+                                     "nominal gaits dip 1.3-1.5 mm in their last 25 ms)",
+                                     check=lambda v, c: 0 <= v < 0.1, valid="in [0, 0.1) m")
+    step_length_tolerance: float = arg(0.01, "m", "dead band of the step-length term", check=_non_negative,
+                                       valid=">= 0 m")
+    step_period_tolerance: float = arg(0.02, "s", "dead band of the step-period term", check=_non_negative,
+                                       valid=">= 0 s")
+    max_step_time_factor: float = arg(2.0, "", "a single support times out at this x T",
+                                      check=lambda v, c: 1 < v <= 10, valid="in (1, 10]")
+    fall_penalty: float = arg(1000.0, "J", "per unwalked step", check=_non_negative, valid=">= 0 J")
+    inertia_reading: str = arg("text", "", "'text' or 'centroidal' (Table 1)", choices=INERTIA_READINGS)
+    ankle_impulses: str = arg("cop", "", "'cop', 'sole' or 'free' (see actions)", choices=ANKLE_IMPULSES)
+    action_mode: str = arg("impulses", "", "'impulses' or 'velocity'", choices=ACTION_MODES)
+    velocity_scale: float = arg(0.5, "rad/s", "per action unit (velocity mode)", check=_positive, valid="> 0 rad/s")
+    obs_mode: str = arg("absolute", "", "'absolute' or 'relative'", choices=OBS_MODES)
+    relative_obs_scale: float = arg(100.0, "", "gain of the relative observations", check=_positive, valid="> 0")
+
+    def __post_init__(self):
+        super().__post_init__()
+        if self.assisted_joints and self.device != "actuated":
+            raise ValueError("assisted_joints needs device='actuated'")
 
 
 def _violation(margin: float, scale: float) -> float:
@@ -190,109 +194,38 @@ class ImpulsiveWalkEnv(gym.Env):
 
     metadata = {"render_modes": ["rgb_array", "rgb_array_list"], "render_fps": 30}
 
-    def __init__(
-        self,
-        device: str = "passive",
-        assisted_joints: tuple[str, ...] | list[str] = (),
-        payload_mass: float = 40.0,
-        step_length: float = 0.5,
-        step_period: float = 0.5,
-        max_steps: int = 20,
-        reset_noise_scale: float = 0.0,
-        render_mode: str | None = None,
-        engine: str = "exact",
-        time_step: float = 5e-4,
-        impulse_scale: float = 50.0,
-        friction_coefficient: float | None = None,
-        penalty_weight: float = 100.0,
-        ground_tolerance: float = 1e-2,
-        clearance_tolerance: float = 2e-3,
-        step_length_tolerance: float = 0.01,
-        step_period_tolerance: float = 0.02,
-        max_step_time_factor: float = 2.0,
-        fall_penalty: float = 1000.0,
-        inertia_reading: str = "text",
-        ankle_impulses: str = "cop",
-        action_mode: str = "impulses",
-        velocity_scale: float = 0.5,
-        obs_mode: str = "absolute",
-        relative_obs_scale: float = 100.0,
-        **unknown,
-    ):
-        if unknown:
-            valid = [n for n in inspect.signature(type(self).__init__).parameters if n not in ("self", "unknown")]
-            raise TypeError(f"unknown kwarg(s) {sorted(unknown)} for ImpulsiveWalk-v0; valid: {', '.join(valid)}")
-        if device not in DEVICES:
-            raise ValueError(f"unknown device {device!r}; valid: {', '.join(DEVICES)}")
-        if ankle_impulses not in ANKLE_IMPULSES:
-            raise ValueError(f"unknown ankle_impulses {ankle_impulses!r}; valid: {', '.join(ANKLE_IMPULSES)}")
-        if action_mode not in ACTION_MODES:
-            raise ValueError(f"unknown action_mode {action_mode!r}; valid: {', '.join(ACTION_MODES)}")
-        if obs_mode not in OBS_MODES:
-            raise ValueError(f"unknown obs_mode {obs_mode!r}; valid: {', '.join(OBS_MODES)}")
-        if engine not in ENGINES:
-            raise ValueError(f"unknown engine {engine!r}; valid: {', '.join(ENGINES)}")
-        assisted = tuple(assisted_joints)
-        bad = [j for j in assisted if j not in JOINT_GROUPS]
-        if bad:
-            raise ValueError(f"unknown joint(s) {bad}; valid: {', '.join(JOINT_GROUPS)}")
-        if assisted and device != "actuated":
-            raise ValueError("assisted_joints needs device='actuated'")
+    def __init__(self, render_mode: str | None = None, **kwargs):
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(f"unknown render_mode {render_mode!r}; valid: None, "
                              + ", ".join(repr(m) for m in self.metadata["render_modes"]))
-        _check_numbers(payload_mass=payload_mass, step_length=step_length, step_period=step_period,
-                       max_steps=max_steps, reset_noise_scale=reset_noise_scale, time_step=time_step,
-                       impulse_scale=impulse_scale, penalty_weight=penalty_weight, ground_tolerance=ground_tolerance,
-                       clearance_tolerance=clearance_tolerance, step_length_tolerance=step_length_tolerance,
-                       step_period_tolerance=step_period_tolerance, max_step_time_factor=max_step_time_factor,
-                       fall_penalty=fall_penalty, velocity_scale=velocity_scale,
-                       relative_obs_scale=relative_obs_scale)
-        if friction_coefficient is not None:
-            _check_numbers(friction_coefficient=friction_coefficient)
-        self.model = build_model(device, payload_mass=payload_mass, inertia_reading=inertia_reading)
+        self.config = c = ImpulsiveWalkConfig.from_kwargs(**kwargs)
+        device, assisted, step_length, step_period = c.device, c.assisted_joints, c.step_length, c.step_period
+        self.model = build_model(device, payload_mass=c.payload_mass, inertia_reading=c.inertia_reading)
         check_step(self.model, step_length, step_period)
-        _check_ranges(
-            max_steps=(max_steps, max_steps >= 1 and float(max_steps).is_integer(), "a whole number >= 1"),
-            time_step=(time_step, 0 < time_step <= step_period / 50, f"in (0, step_period / 50 = {step_period / 50:g}] s"),
-            impulse_scale=(impulse_scale, impulse_scale > 0, "> 0 N m s"),
-            reset_noise_scale=(reset_noise_scale, 0 <= reset_noise_scale <= 1, "in [0, 1]"),
-            friction_coefficient=(friction_coefficient, friction_coefficient is None or friction_coefficient > 0,
-                                  "None or > 0"),
-            penalty_weight=(penalty_weight, penalty_weight >= 0, ">= 0"),
-            fall_penalty=(fall_penalty, fall_penalty >= 0, ">= 0 J"),
-            ground_tolerance=(ground_tolerance, 0 < ground_tolerance < 0.1, "in (0, 0.1) m"),
-            clearance_tolerance=(clearance_tolerance, 0 <= clearance_tolerance < 0.1, "in [0, 0.1) m"),
-            step_length_tolerance=(step_length_tolerance, step_length_tolerance >= 0, ">= 0 m"),
-            step_period_tolerance=(step_period_tolerance, step_period_tolerance >= 0, ">= 0 s"),
-            max_step_time_factor=(max_step_time_factor, 1 < max_step_time_factor <= 10, "in (1, 10]"),
-            velocity_scale=(velocity_scale, velocity_scale > 0, "> 0 rad/s"),
-            relative_obs_scale=(relative_obs_scale, relative_obs_scale > 0, "> 0"),
-        )
         self.device, self.assisted = device, assisted
         self.step_length, self.step_period = float(step_length), float(step_period)
-        self.max_steps, self.reset_noise_scale = int(max_steps), float(reset_noise_scale)
-        self.render_mode, self.impulse_scale = render_mode, float(impulse_scale)
-        self.friction_coefficient = None if friction_coefficient is None else float(friction_coefficient)
-        self.penalty_weight = float(penalty_weight)
-        self.clearance_tolerance = float(clearance_tolerance)
-        self.max_step_time = max_step_time_factor * step_period
-        self.fall_penalty = float(fall_penalty)
-        self.step_length_tolerance, self.step_period_tolerance = step_length_tolerance, step_period_tolerance
+        self.max_steps, self.reset_noise_scale = int(c.max_steps), float(c.reset_noise_scale)
+        self.render_mode, self.impulse_scale = render_mode, float(c.impulse_scale)
+        self.friction_coefficient = None if c.friction_coefficient is None else float(c.friction_coefficient)
+        self.penalty_weight = float(c.penalty_weight)
+        self.clearance_tolerance = float(c.clearance_tolerance)
+        self.max_step_time = c.max_step_time_factor * step_period
+        self.fall_penalty = float(c.fall_penalty)
+        self.step_length_tolerance, self.step_period_tolerance = c.step_length_tolerance, c.step_period_tolerance
         self.braked = self.model.has_exoskeleton
         self.human_masks = human_joint_masks(device if device != "actuated" else "passive", assisted)
         self.device_masks = device_joint_masks(self.braked, self.human_masks)
         # actions: indices into (I^-_1..4, I^+_1..4) that are not brakes
-        self.ankle_impulses, self.action_mode = ankle_impulses, action_mode
+        self.ankle_impulses, self.action_mode = c.ankle_impulses, c.action_mode
         self.action_joints = [i for i in range(8) if not (self.braked and i in (0, 7))]
-        n_impulses = len(self.action_joints) + (2 if ankle_impulses != "cop" else 0)
+        n_impulses = len(self.action_joints) + (2 if c.ankle_impulses != "cop" else 0)
         # velocity mode: the next step's start rates dq = S (u_nominal + velocity_scale a_u)
         self.start_rates = start_rate_basis(self.braked)
-        self.velocity_scale = float(velocity_scale)
-        n_rates = self.start_rates.shape[1] if action_mode == "velocity" else 0
+        self.velocity_scale = float(c.velocity_scale)
+        n_rates = self.start_rates.shape[1] if c.action_mode == "velocity" else 0
         self.action_space = gym.spaces.Box(-1.0, 1.0, (n_rates + n_impulses,), np.float32)
-        self.obs_mode, self.relative_obs_scale = obs_mode, float(relative_obs_scale)
-        self.obs_low, self.obs_high = (OBS_LOW, OBS_HIGH) if obs_mode == "absolute" else (
+        self.obs_mode, self.relative_obs_scale = c.obs_mode, float(c.relative_obs_scale)
+        self.obs_low, self.obs_high = (OBS_LOW, OBS_HIGH) if c.obs_mode == "absolute" else (
             np.full(13, -1e3, np.float32), np.full(13, 1e3, np.float32))
         self.observation_space = gym.spaces.Box(self.obs_low, self.obs_high, dtype=np.float32)
         nominal = periodic_gait(self.model, self.step_length, self.step_period)
@@ -300,11 +233,11 @@ class ImpulsiveWalkEnv(gym.Env):
         self.nominal_xdot_a = nominal.initial_velocity.copy()
         self.nominal_start_rates = np.linalg.lstsq(self.start_rates, self.nominal_xdot_a[:5], rcond=None)[0]
         self.pin = PinocchioBiped(self.model)
-        if engine == "exact":
-            self.sim = ExactEngine(self.model, self.step_period, self.max_step_time, ground_tolerance)
+        if c.engine == "exact":
+            self.sim = ExactEngine(self.model, self.step_period, self.max_step_time, c.ground_tolerance)
             self.world = None
         else:
-            self.world = BipedWorld(self.model, time_step=time_step, ground_tolerance=ground_tolerance)
+            self.world = BipedWorld(self.model, time_step=c.time_step, ground_tolerance=c.ground_tolerance)
         self.x = self.xdot = None
         self.stance_leg, self.k, self.last_duration = 1, 0, step_period
         self.last_trace = None
@@ -575,3 +508,7 @@ class ImpulsiveWalkEnv(gym.Env):
         clipped = bool(np.any(obs < low) or np.any(obs > high) or not np.all(np.isfinite(obs)))
         obs = np.clip(np.nan_to_num(obs, nan=0.0, posinf=high.max(), neginf=low.min()), low, high)
         return obs, clipped
+
+
+__doc__ = __doc__.replace("{arguments}", ImpulsiveWalkConfig.arguments_table(
+    extra=(("render_mode", "str", "None", "", "None, 'rgb_array', 'rgb_array_list'"),)).replace("\n", "\n    "))

@@ -77,7 +77,7 @@ def test_violent_impulses_end_the_episode_cleanly(env):
 @pytest.mark.parametrize(
     "kwargs,match",
     [(dict(device="robot"), "valid: none, passive, actuated"), (dict(device="actuated", assisted_joints=("elbow",)), "valid: knee, hip, ankle"),
-     (dict(step_length=-1.0), "step length"), (dict(not_a_kwarg=1), "not_a_kwarg.*valid: device, assisted_joints"),
+     (dict(step_length=-1.0), r"step_length must be > 0 m"), (dict(step_length=3.0), "step length"), (dict(not_a_kwarg=1), "not_a_kwarg.*valid: device, assisted_joints"),
      (dict(time_step="1e-4"), "time_step must be a finite number, got '1e-4'"),
      (dict(payload_mass=float("nan")), "payload_mass must be a finite number"),
      (dict(engine="mujoco"), "valid: exact, pybullet"), (dict(time_step=0.5), r"time_step must be in \(0, step_period"),
@@ -85,8 +85,24 @@ def test_violent_impulses_end_the_episode_cleanly(env):
      (dict(friction_coefficient=-0.1), "None or > 0"), (dict(max_step_time_factor=0.5), "max_step_time_factor")],
 )
 def test_bad_kwargs_fail_at_make(kwargs, match):
-    with pytest.raises((ValueError, TypeError), match=match):
+    with pytest.raises(TypeError if "not_a_kwarg" in kwargs else ValueError, match=match):
         gym.make(ID, **kwargs)
+
+
+def test_config_is_frozen_and_documented():
+    """One home for the arguments: the frozen config; the docstring's table lists every field."""
+    import dataclasses
+
+    from exo_envs.envs import impulsive_walk_v0
+
+    env = gym.make(ID, step_period=0.52)
+    config = env.unwrapped.config
+    assert config.step_period == 0.52 and env.unwrapped.step_period == 0.52
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        config.step_period = 0.6
+    table = impulsive_walk_v0.__doc__
+    for f in dataclasses.fields(config):
+        assert f"\n    {f.name} " in table
 
 
 @pytest.mark.parametrize("device", ["none", "passive"])

@@ -37,23 +37,10 @@ Episode end
     Terminated by a fall or a blow-up (``info["reason"]``); truncated after ``max_steps``.
 
 Arguments
-    ===================== ======= ========= ====== =============================================
-    name                  type    default   unit   meaning
-    ===================== ======= ========= ====== =============================================
-    assisted_joints       str     "knees"          the distribution of the device's impulses
-    criterion             str     "human"          "human": eq. (17); "total": eq. (19)
-    step_length           float   0.45      m      L of the periodic step
-    step_period           float   0.5       s      T, the single support's duration
-    max_steps             int     20               gait steps per episode
-    reset_noise_scale     float   0                relative noise on the start rates
-    impulse_scale         float   20        N m s  impulse per action unit
-    penalty_weight        float   100       J      per unit of graded violation
-    fall_penalty          float   1000      J      per unwalked step
-    device_knee_flexion   float   0.2618    rad    the device-leg reading (AssistParameters)
-    engine                str     "exact"          "exact" or "pybullet" (the tree, welded loops)
-    time_step             float   5e-4      s      PyBullet's physics step
-    render_mode           str     None             None or "rgb_array"
-    ===================== ======= ========= ====== =============================================
+    {arguments}
+
+    Made from :class:`AssistWalkConfig` (``env.unwrapped.config``); an unknown name is a
+    ``TypeError``, a value out of range a ``ValueError`` naming the range.
 
 Engines: ``"exact"`` (:class:`exo_envs.sim.assist.AssistEngine`, the BVP's own flow) and
 ``"pybullet"`` (:class:`exo_envs.sim.assist_world.AssistWorld`, the tree with its loops and
@@ -65,6 +52,8 @@ Version history
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import gymnasium as gym
 import numpy as np
@@ -78,50 +67,54 @@ from exo_envs.sim.assist import AssistEngine
 from exo_envs.sim.assist_world import AssistWorld
 
 from .action_checks import checked_action
+from .config import EnvConfig, arg
 
 CRITERIA = ("human", "total")
 ENGINES = ("exact", "pybullet")
 
 
+@dataclass(frozen=True)
+class AssistWalkConfig(EnvConfig):
+    """The kwargs of AssistWalk-v0 (all but ``render_mode``), checked."""
+
+    ENV_NAME = "AssistWalk-v0"
+    assisted_joints: str = arg("knees", "", "the distribution of the device's impulses", choices=tuple(DISTRIBUTIONS))
+    criterion: str = arg("human", "", "'human': eq. (17); 'total': eq. (19)", choices=CRITERIA)
+    step_length: float = arg(0.45, "m", "L of the periodic step", check=lambda v, c: v > 0, valid="> 0 m")
+    step_period: float = arg(0.5, "s", "T, the single support's duration", check=lambda v, c: v > 0, valid="> 0 s")
+    max_steps: int = arg(20, "", "gait steps per episode", check=lambda v, c: v >= 1 and float(v).is_integer(),
+                         valid="a whole number >= 1")
+    reset_noise_scale: float = arg(0.0, "", "relative noise on the start rates", check=lambda v, c: 0 <= v <= 1,
+                                   valid="in [0, 1]")
+    impulse_scale: float = arg(20.0, "N m s", "impulse per action unit", check=lambda v, c: v > 0, valid="> 0 N m s")
+    penalty_weight: float = arg(100.0, "J", "per unit of graded violation", check=lambda v, c: v >= 0, valid=">= 0 J")
+    fall_penalty: float = arg(1000.0, "J", "per unwalked step", check=lambda v, c: v >= 0, valid=">= 0 J")
+    device_knee_flexion: float = arg(float(np.deg2rad(15.0)), "rad", "the device-leg reading (AssistParameters)",
+                                     check=lambda v, c: 0 < v < np.pi / 2, valid="in (0, pi/2) rad")
+    engine: str = arg("exact", "", "'exact' or 'pybullet' (the tree, welded loops)", choices=ENGINES)
+    time_step: float = arg(5e-4, "s", "PyBullet's physics step", check=lambda v, c: 0 < v <= c.step_period / 50,
+                           valid="in (0, step_period / 50]")
+
+
 class AssistWalkEnv(gym.Env):
     metadata = {"render_modes": ["rgb_array"], "render_fps": 30}
 
-    def __init__(self, assisted_joints: str = "knees", criterion: str = "human", step_length: float = 0.45,
-                 step_period: float = 0.5, max_steps: int = 20, reset_noise_scale: float = 0.0,
-                 impulse_scale: float = 20.0, penalty_weight: float = 100.0, fall_penalty: float = 1000.0,
-                 device_knee_flexion: float = float(np.deg2rad(15.0)), engine: str = "exact", time_step: float = 5e-4,
-                 render_mode: str | None = None):
-        if assisted_joints not in DISTRIBUTIONS:
-            raise ValueError(f"unknown assisted_joints {assisted_joints!r}; valid: {', '.join(DISTRIBUTIONS)}")
-        if criterion not in CRITERIA:
-            raise ValueError(f"unknown criterion {criterion!r}; valid: {', '.join(CRITERIA)}")
-        if engine not in ENGINES:
-            raise ValueError(f"unknown engine {engine!r}; valid: {', '.join(ENGINES)}")
+    def __init__(self, render_mode: str | None = None, **kwargs):
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(f"unknown render_mode {render_mode!r}; valid: None, 'rgb_array'")
-        checks = dict(max_steps=(max_steps, isinstance(max_steps, int) and max_steps >= 1, "an int >= 1"),
-                      reset_noise_scale=(reset_noise_scale, 0 <= reset_noise_scale <= 1, "in [0, 1]"),
-                      impulse_scale=(impulse_scale, impulse_scale > 0, "> 0 N m s"),
-                      penalty_weight=(penalty_weight, penalty_weight >= 0, ">= 0 J"),
-                      fall_penalty=(fall_penalty, fall_penalty >= 0, ">= 0 J"),
-                      step_period=(step_period, step_period > 0, "> 0 s"),
-                      time_step=(time_step, 0 < time_step <= step_period / 50, f"in (0, {step_period / 50:g}] s"),
-                      device_knee_flexion=(device_knee_flexion, 0 < device_knee_flexion < np.pi / 2, "in (0, pi/2) rad"))
-        for name, (value, ok, valid) in checks.items():
-            if not (np.all(np.isfinite(value)) and ok):
-                raise ValueError(f"{name} must be {valid}, got {value!r}")
-        self.params = AssistParameters(device_knee_flexion=float(device_knee_flexion))
+        self.config = c = AssistWalkConfig.from_kwargs(**kwargs)
+        self.params = AssistParameters(device_knee_flexion=float(c.device_knee_flexion))
         self.tree = AssistTree.from_parameters(self.params)
-        self.motion = periodic_assist_step(self.params, float(step_length), float(step_period))  # ValueError if none
-        self.engine_name = engine
-        self.engine = (AssistEngine(self.tree, float(step_period)) if engine == "exact"
-                       else AssistWorld(self.tree, float(step_period), float(time_step)))
-        self.assisted_joints, self.criterion = assisted_joints, criterion
-        self.assisted = DISTRIBUTIONS[assisted_joints]
+        self.motion = periodic_assist_step(self.params, float(c.step_length), float(c.step_period))  # ValueError if none
+        self.engine_name = c.engine
+        self.engine = (AssistEngine(self.tree, float(c.step_period)) if c.engine == "exact"
+                       else AssistWorld(self.tree, float(c.step_period), float(c.time_step)))
+        self.assisted_joints, self.criterion = c.assisted_joints, c.criterion
+        self.assisted = DISTRIBUTIONS[c.assisted_joints]
         self.actuated = tuple(range(6)) + tuple(self.assisted)
-        self.step_length, self.max_steps = float(step_length), max_steps
-        self.reset_noise_scale, self.impulse_scale = float(reset_noise_scale), float(impulse_scale)
-        self.penalty_weight, self.fall_penalty = float(penalty_weight), float(fall_penalty)
+        self.step_length, self.max_steps = float(c.step_length), int(c.max_steps)
+        self.reset_noise_scale, self.impulse_scale = float(c.reset_noise_scale), float(c.impulse_scale)
+        self.penalty_weight, self.fall_penalty = float(c.penalty_weight), float(c.fall_penalty)
         self.render_mode = render_mode
         n = len(self.actuated)
         self.action_space = gym.spaces.Box(-1.0, 1.0, (2 * n,), np.float64)
@@ -256,3 +249,7 @@ class AssistWalkEnv(gym.Env):
         ax.axis("off")
         canvas.draw()
         return np.asarray(canvas.buffer_rgba())[..., :3].copy()
+
+
+__doc__ = __doc__.replace("{arguments}", AssistWalkConfig.arguments_table(
+    extra=(("render_mode", "str", "None", "", "None or 'rgb_array'"),)).replace("\n", "\n    "))

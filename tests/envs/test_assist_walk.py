@@ -61,7 +61,7 @@ def test_bad_actions(env):
                                           (dict(impulse_scale=-1.0), "impulse_scale"), (dict(stride=1), "stride"),
                                           (dict(engine="mujoco"), "engine"), (dict(time_step=0.1), "time_step")])
 def test_bad_kwargs_fail_at_make(kwargs, match):
-    with pytest.raises((ValueError, TypeError), match=match):
+    with pytest.raises(TypeError if "stride" in kwargs else ValueError, match=match):
         gym.make(ID, **kwargs)
 
 

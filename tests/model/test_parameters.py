@@ -1,3 +1,5 @@
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -43,6 +45,6 @@ def test_bad_parameters(kwargs):
 
 def test_models_are_frozen():
     m = build_model()
-    with pytest.raises(Exception):
+    with pytest.raises(dataclasses.FrozenInstanceError):
         m.device = "passive"  # type: ignore[misc]
     assert np.isfinite(m.trunk.inertia) and m.trunk.inertia > 0

@@ -138,6 +138,7 @@ def write_report(out: Path, device: str, results: dict[str, dict], run: Path | N
               "averaged over its first steps only, and the first step starts from the exact nominal state",
               "(the cheapest): compare it with the expert on 'W of step 1'.", ""]
     lines += [f"![{p.stem}]({p.name})" for p in plots]
+    lines += [f"![walk of {name}](video_{name}.gif)" for name in results if (out / f"video_{name}.gif").exists()]
     md = "\n".join(lines) + "\n"
     (out / "report.md").write_text(md)
     body = "".join(f"<p>{html.escape(line)}</p>" if not line.startswith("![") else
@@ -202,9 +203,12 @@ _INTERFACE_KWARGS = ("action_mode", "velocity_scale", "obs_mode", "relative_obs_
 
 
 def evaluate(out: Path, run: Path | None, policy_name: str | None, episodes: int, env_kwargs: dict,
-             record: bool, expert_episodes: int, seed: int = 0, compare: tuple[str, ...] = ("expert",)) -> Path:
+             record: bool, expert_episodes: int, seed: int = 0, compare: tuple[str, ...] = ("expert",),
+             video_steps: int = 0) -> Path:
     """Roll out the policy (and the ``compare`` policies, ``expert_episodes`` episodes each)
-    and write the report; its gap columns are to the expert when it is among them."""
+    and write the report; its gap columns are to the expert when it is among them. With
+    ``video_steps``, each policy's first episode (at most that many steps) is also a GIF
+    (``video_<policy>.gif``, real time at the env's ``render_fps``) that the report shows."""
     import gymnasium as gym
 
     from exo_envs.wrappers import McapRecorder
@@ -224,9 +228,15 @@ def evaluate(out: Path, run: Path | None, policy_name: str | None, episodes: int
         if name == "ppo":
             env = policy_run.wrap(env)
         policy = policy_run if name == "ppo" else make_policy(name, env)  # before the recorder: may step env
+        bare = env  # the video's episode is not recorded
         if record:
             env = McapRecorder(env, out / f"{name}.mcap")
         results[name] = run_episodes(env, policy, n, seed, name)
+        if video_steps:
+            from .video import frames_of_walk, write_video
+
+            fps = env.unwrapped.metadata["render_fps"]
+            write_video(frames_of_walk(bare, policy, video_steps, seed, fps), out / f"video_{name}.gif", fps)
         env.close()
     return write_report(out, kwargs.get("device", "passive"), results, run)
 
@@ -244,10 +254,12 @@ def main(argv=None) -> int:
     ap.add_argument("--record", action="store_true", help="write MCAP logs into --out")
     ap.add_argument("--env-kwargs", nargs="*", default=[], metavar="K=V")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--video", type=int, default=0, metavar="STEPS",
+                    help="also a GIF of each policy's first episode, at most STEPS gait steps (0: none)")
     args = ap.parse_args(argv)
     try:
         report = evaluate(args.out, args.run, args.policy, args.episodes, parse_kv(args.env_kwargs),
-                          args.record, args.expert_episodes, args.seed, tuple(args.compare))
+                          args.record, args.expert_episodes, args.seed, tuple(args.compare), args.video)
     except (ValueError, OSError) as exc:
         print(f"python -m train.evaluate: error: {exc}", file=sys.stderr)
         return 2

@@ -68,6 +68,7 @@ from exo_envs.sim.assist_world import AssistWorld
 
 from .action_checks import checked_action
 from .config import EnvConfig, arg
+from .rendering import PolylineRenderer
 
 CRITERIA = ("human", "total")
 ENGINES = ("exact", "pybullet")
@@ -226,30 +227,20 @@ class AssistWalkEnv(gym.Env):
         return np.clip(obs, self.observation_space.low, self.observation_space.high)
 
     def render(self):
+        """``"rgb_array"``: the human legs (black) and the device legs (blue) at the current
+        (pre-impact) state, the camera on the hip."""
         if self.render_mode != "rgb_array" or self.x is None:
             return None
-        from matplotlib.backends.backend_agg import FigureCanvasAgg
-        from matplotlib.figure import Figure
-
-        fig = Figure(figsize=(4, 4), dpi=80)
-        canvas = FigureCanvasAgg(fig)
-        ax = fig.add_axes([0, 0, 1, 1])
+        if getattr(self, "_renderer", None) is None:
+            self._renderer = PolylineRenderer([dict(ls=ls, color=color, lw=lw) for ls in ("-", "--")
+                                               for color, lw in (("k", 2), ("tab:blue", 3))] + [dict(color="k", lw=3)],
+                                              ylim=(-0.1, 1.7))
         pt = {n: self.tree.point(self.x, n) for n in self.tree.landmarks}
-        for side, style in (("stance", "-"), ("swing", "--")):
-            ax.plot(*np.array([pt[f"{side}_toe"], pt[f"{side}_heel"], pt[f"{side}_ankle"], pt[f"{side}_knee"],
-                               pt["hip"]]).T, style, color="k", lw=2)
-            ax.plot(*np.array([pt[f"{side}_ankle"], pt[f"{side}_device_knee"], pt[f"{side}_seat_joint"]]).T, style,
-                    color="tab:blue", lw=3)
-        ax.plot(*np.array([pt["stance_seat_joint"], pt["head"]]).T, color="k", lw=3)
-        cx = pt["hip"][0]
-        ax.axhline(0, color="0.5")
-        ax.set_xlim(cx - 0.9, cx + 0.9)
-        ax.set_ylim(-0.1, 1.7)
-        ax.set_aspect("equal")
-        ax.axis("off")
-        canvas.draw()
-        return np.asarray(canvas.buffer_rgba())[..., :3].copy()
-
+        lines = [np.array([pt[f"{side}_{n}"] for n in names] + ([pt["hip"]] if human else []))
+                 for side in ("stance", "swing")
+                 for human, names in ((True, ("toe", "heel", "ankle", "knee")), (False, ("ankle", "device_knee", "seat_joint")))]
+        lines.append(np.array([pt["stance_seat_joint"], pt["head"]]))
+        return self._renderer.frame(lines, float(pt["hip"][0]), f"step {self.k}")
 
 __doc__ = __doc__.replace("{arguments}", AssistWalkConfig.arguments_table(
     extra=(("render_mode", "str", "None", "", "None or 'rgb_array'"),)).replace("\n", "\n    "))

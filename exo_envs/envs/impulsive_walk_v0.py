@@ -111,7 +111,7 @@ from exo_envs.model.coordinates import D, relabel_legs
 from exo_envs.model.double_support import I5, I6, IM, IP, DoubleSupportProblem
 from exo_envs.model.energy import JOINT_GROUPS, device_joint_masks, human_joint_masks, impulse_work, split_work
 from exo_envs.model.gait import check_step
-from exo_envs.model.geometry import joint_positions, stance_state
+from exo_envs.model.geometry import STICK_FIGURE_STYLES, joint_positions, stance_state, stick_figure_lines
 from exo_envs.model.impulses import (ANKLE_IMPULSES, COP_MARGIN_NAMES, KNEE_MARGIN_NAMES, MARGIN_NAMES,
                                     MARGIN_TOLERANCE, cop_margins, DoubleSupport, double_support,
                                     impulse_margins, reaction_frictions)
@@ -121,6 +121,7 @@ from exo_envs.sim import BipedWorld, ExactEngine
 
 from .action_checks import checked_action
 from .config import EnvConfig, arg
+from .rendering import PolylineRenderer
 
 ENGINES = ("exact", "pybullet")
 ACTION_MODES = ("impulses", "velocity")
@@ -346,27 +347,11 @@ class ImpulsiveWalkEnv(gym.Env):
                 for i in picks]
 
     def draw(self, x: np.ndarray, title: str = "") -> np.ndarray:
-        """An RGB image of configuration ``x`` (paper coordinates, leg 1 the stance leg), on
-        one Agg canvas kept by the env (no pyplot: no global backend, no figure manager)."""
-        from exo_envs.model.geometry import draw_stick_figure
-
-        if getattr(self, "_canvas", None) is None:
-            from matplotlib.backends.backend_agg import FigureCanvasAgg
-            from matplotlib.figure import Figure
-
-            self._canvas = FigureCanvasAgg(Figure(figsize=(4, 4), dpi=80))
-            self._canvas.figure.add_subplot()
-        canvas = self._canvas
-        ax = canvas.figure.axes[0]
-        ax.clear()
-        draw_stick_figure(ax, self.model, x)
-        ax.axhline(0.0, color="0.4", lw=0.8)
-        ax.set_xlim(x[5] - 1.0, x[5] + 1.0)
-        ax.set_ylim(-0.1, 1.9)
-        ax.set_aspect("equal")
-        ax.set_title(title)
-        canvas.draw()
-        return np.asarray(canvas.buffer_rgba())[..., :3].copy()
+        """An RGB image of configuration ``x`` (paper coordinates, leg 1 the stance leg), the
+        camera on the hip (:class:`exo_envs.envs.rendering.PolylineRenderer`)."""
+        if getattr(self, "_renderer", None) is None:
+            self._renderer = PolylineRenderer([dict(lw=2, **s) for s in STICK_FIGURE_STYLES])
+        return self._renderer.frame(stick_figure_lines(self.model, x), float(x[5]), title)
 
     def close(self):
         if getattr(self, "world", None) is not None:

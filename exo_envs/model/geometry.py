@@ -38,16 +38,27 @@ def stance_state(model: BipedModel, q: np.ndarray, dq: np.ndarray, stance_ankle_
     return np.concatenate([q, hip], axis=-1), np.concatenate([dq, hip_rate], axis=-1)
 
 
-def draw_stick_figure(ax, model: BipedModel, x: np.ndarray, offset: float = 0.0, alpha: float = 1.0, swing_style="--"):
-    """Draw one configuration on a matplotlib axis: stance leg solid, swing leg dashed
-    (as in Figs. 3, 7, 8 of seed 000), feet as short soles at ground level."""
-    p = {k: v + np.array([offset, 0.0]) for k, v in joint_positions(model, x).items()}
+STICK_FIGURE_STYLES = (dict(ls="-", color="tab:blue"), dict(ls="--", color="tab:orange"), dict(ls="-", color="k"))
+"""Line styles of :func:`stick_figure_lines`' polylines: stance leg solid, swing leg dashed, trunk."""
+
+
+def stick_figure_lines(model: BipedModel, x: np.ndarray) -> list[np.ndarray]:
+    """The stick figure of configuration ``x`` (as in Figs. 3, 7, 8 of seed 000) as three
+    polylines (n, 2): the stance leg from toe to hip, the swing leg likewise (each foot a sole
+    at ankle height below the ankle), the trunk."""
+    p = joint_positions(model, x)
     ly, lf, toe = model.foot.ankle_height, model.foot.heel, model.foot.toe
-    line = dict(alpha=alpha, lw=1.6)
-    ax.plot(*np.array([p["ankle_1"], p["knee_1"], p["hip"]]).T, "-", color="tab:blue", **line)
-    ax.plot(*np.array([p["ankle_2"], p["knee_2"], p["hip"]]).T, swing_style, color="tab:orange", **line)
-    ax.plot(*np.array([p["hip"], p["head"]]).T, "-", color="k", **line)
-    for ankle, style, color in ((p["ankle_1"], "-", "tab:blue"), (p["ankle_2"], swing_style, "tab:orange")):
+
+    def leg(i):
+        ankle = p[f"ankle_{i}"]
         sole = ankle[1] - ly
-        ax.plot([ankle[0] - lf, ankle[0] + toe + 0.03], [sole, sole], style, color=color, **line)
-        ax.plot([ankle[0], ankle[0]], [ankle[1], sole], style, color=color, **line)
+        return np.array([[ankle[0] + toe + 0.03, sole], [ankle[0] - lf, sole], [ankle[0], sole], ankle,
+                         p[f"knee_{i}"], p["hip"]])
+
+    return [leg(1), leg(2), np.array([p["hip"], p["head"]])]
+
+
+def draw_stick_figure(ax, model: BipedModel, x: np.ndarray, offset: float = 0.0, alpha: float = 1.0):
+    """Draw :func:`stick_figure_lines` of ``x`` on a matplotlib axis, shifted by ``offset`` (m)."""
+    for points, style in zip(stick_figure_lines(model, x), STICK_FIGURE_STYLES):
+        ax.plot(points[:, 0] + offset, points[:, 1], alpha=alpha, lw=1.6, **style)

@@ -19,9 +19,9 @@ from exo_envs.model.assist.parameters import Q5, Y_HIP
 from exo_envs.model.assist.urdf import JOINT_ANGLES, assist_urdf
 
 from .result import BLOWUP_RATE, FALL_HIP_HEIGHT, FALL_TRUNK_ANGLE, SingleSupportResult
-from .world import CARRIER_MASS, _quiet
+from .world import CARRIER_MASS, quiet
 
-with _quiet(2):
+with quiet(2):
     import pybullet as p
     from pybullet_utils import bullet_client
 
@@ -31,7 +31,7 @@ class AssistWorld:
 
     def __init__(self, tree: AssistTree, step_period: float, time_step: float = 5e-4):
         self.tree, self.T, self.time_step = tree, step_period, time_step
-        with _quiet(1):
+        with quiet(1):
             self.client = bullet_client.BulletClient(connection_mode=p.DIRECT)
         c = self.client
         with tempfile.TemporaryDirectory() as tmp:

@@ -48,7 +48,7 @@ _ANKLE = {1: 5, 2: 8}
 
 
 @contextlib.contextmanager
-def _quiet(fd: int):
+def quiet(fd: int):
     """Send what C code writes to file descriptor ``fd`` in the block to /dev/null
     (PyBullet's "pybullet build time" on stderr at import, "argv[0]=" on stdout at every
     connection)."""
@@ -64,7 +64,7 @@ def _quiet(fd: int):
         os.close(devnull)
 
 
-with _quiet(2):
+with quiet(2):
     import pybullet as p
     from pybullet_utils import bullet_client
 
@@ -78,7 +78,7 @@ class BipedWorld:
         self.time_step = time_step
         self.ground_tolerance = ground_tolerance
         self.window = max(1, int(round(sensor_window / time_step)))
-        with _quiet(1):
+        with quiet(1):
             self.client = bullet_client.BulletClient(connection_mode=connection_mode)
         with tempfile.TemporaryDirectory() as tmp:
             path = os.path.join(tmp, "biped.urdf")

@@ -132,3 +132,21 @@ def test_study_table_of_a_run_against_the_optimum(run, tmp_path):
     for row in ("| solver's optimum |", "| PPO residual | exact |", "| expert | noise 0.01 |", "| zero | exact |"):
         assert row in text, row
     assert main(["--out", str(tmp_path)]) == 2  # no runs
+
+
+def test_evaluate_writes_a_video_per_policy_into_the_report(tmp_path):
+    """``train.evaluate --video N``: one GIF per policy, real time at render_fps, shown by the report."""
+    from PIL import Image
+
+    from train.evaluate import main as evaluate_main
+
+    assert evaluate_main(["--policy", "zero", "--episodes", "1", "--expert-episodes", "0", "--out", str(tmp_path),
+                          "--video", "2", "--env-kwargs", "max_steps=2"]) == 0
+    gif = Image.open(tmp_path / "video_zero.gif")
+    durations = []
+    for k in range(gif.n_frames):
+        gif.seek(k)
+        durations.append(gif.info["duration"])
+    assert gif.n_frames >= 3 and abs(sum(durations) - 1000 * gif.n_frames / 30) <= 10  # real time
+    assert "video_zero.gif" in (tmp_path / "report.md").read_text()
+    assert 'src="video_zero.gif"' in (tmp_path / "report.html").read_text()

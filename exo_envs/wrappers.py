@@ -6,40 +6,43 @@ import json
 
 import gymnasium as gym
 import numpy as np
-from mcap.writer import Writer
 
 from exo_envs.model.coordinates import joint_variables
 from exo_envs.model.geometry import joint_positions
 from exo_envs.logs.schemas import CHANNELS
 
-_LEG_COLORS = {1: {"r": 0.12, "g": 0.47, "b": 0.71, "a": 1.0}, 2: {"r": 1.0, "g": 0.5, "b": 0.05, "a": 1.0}}
+_LEG_COLORS = {1: (0.12, 0.47, 0.71), 2: (1.0, 0.5, 0.05)}
 
 
 class McapRecorder(gym.Wrapper):
-    """Record every episode of an ImpulsiveWalk env to one MCAP file (JSON channels).
+    """Record every episode of an ImpulsiveWalk env to one MCAP file, written by the Foxglove
+    SDK (``foxglove-sdk``).
 
     Channels: ``/exo/joint_states`` (single support every ``state_stride`` recorded samples),
-    ``/exo/impulses`` and ``/exo/energy`` (one per gait step) and ``/exo/scene``
-    (``foxglove.SceneUpdate`` stick figure for Foxglove's 3-D panel). Log times are simulation
-    time in nanoseconds since the first reset. The current chunk is closed after every gait
-    step, so a crash loses at most the step in flight; ``close()`` finalises the file.
+    ``/exo/impulses`` and ``/exo/energy`` (one per gait step), JSON with our JSON schemas
+    (:mod:`exo_envs.logs.schemas`); ``/exo/scene``, the stick figure as Foxglove's typed
+    ``foxglove.SceneUpdate`` (protobuf) for the 3-D panel. Log times are simulation time in
+    nanoseconds since the first reset. The writer is flushed after every gait step, so a crash
+    loses at most the step in flight; ``close()`` finalises the file.
+    ``benchmarks/mcap_scene.py`` compares this with a hand-written JSON SceneUpdate.
     """
 
     def __init__(self, env: gym.Env, path: str, state_stride: int = 5):
+        import foxglove
+        from foxglove.channels import SceneUpdateChannel
+
         super().__init__(env)
         self.path, self.stride = str(path), int(state_stride)
-        self._file = open(self.path, "wb")
-        self.writer = Writer(self._file)
-        self.writer.start(profile="", library="exo-gym")
-        self.channels = {}
-        for topic, schema in CHANNELS.items():
-            sid = self.writer.register_schema(schema["title"], "jsonschema", json.dumps(schema).encode())
-            self.channels[topic] = self.writer.register_channel(topic, "json", sid)
+        self.context = foxglove.Context()  # this file's channels only
+        self.writer = foxglove.open_mcap(self.path, allow_overwrite=True, context=self.context)
+        self.channels = {topic: foxglove.Channel(topic, schema=foxglove.Schema(
+            name=schema["title"], encoding="jsonschema", data=json.dumps(schema).encode()), message_encoding="json",
+            context=self.context) for topic, schema in CHANNELS.items()}
+        self.scene = SceneUpdateChannel("/exo/scene", context=self.context)
         self.episode, self.step_index, self.time_ns = -1, 0, 0
 
     def _write(self, topic: str, t_ns: int, data: dict):
-        self.writer.add_message(self.channels[topic], log_time=t_ns, publish_time=t_ns,
-                                data=json.dumps(data, default=_to_json).encode())
+        self.channels[topic].log(json.dumps(data, default=_to_json).encode(), log_time=t_ns)
 
     def reset(self, **kwargs):
         obs, info = self.env.reset(**kwargs)
@@ -77,33 +80,33 @@ class McapRecorder(gym.Wrapper):
         return obs, reward, terminated, truncated, info
 
     def _write_scene(self, t_ns: int, x, stance_leg: int):
-        model = self.env.unwrapped.model
-        p = joint_positions(model, x)
-        physical = {1: stance_leg, 2: 3 - stance_leg}  # paper leg -> physical leg (colour)
-
-        def pt(v):
-            return {"x": float(v[0]), "y": 0.0, "z": float(v[1])}
-
-        def line(points, color):
-            return {"type": 0, "pose": {"position": {"x": 0, "y": 0, "z": 0}, "orientation": {"x": 0, "y": 0, "z": 0, "w": 1}},
-                    "thickness": 0.03, "scale_invariant": False, "points": [pt(q) for q in points],
-                    "color": color, "colors": [], "indices": []}
-
-        lines = [line([p["hip"], p["head"]], {"r": 0.1, "g": 0.1, "b": 0.1, "a": 1.0})]
-        for leg in (1, 2):
-            lines.append(line([p[f"ankle_{leg}"], p[f"knee_{leg}"], p["hip"]], _LEG_COLORS[physical[leg]]))
-        sec, nsec = divmod(t_ns, 1_000_000_000)
-        entity = {"timestamp": {"sec": sec, "nsec": nsec}, "frame_id": "world", "id": "biped",
-                  "lifetime": {"sec": 0, "nsec": 0}, "frame_locked": False, "metadata": [], "lines": lines,
-                  "spheres": [], "arrows": [], "cubes": [], "cylinders": [], "triangles": [], "texts": [], "models": []}
-        self._write("/exo/scene", t_ns, {"deletions": [], "entities": [entity]})
+        self.scene.log(scene_update(self.env.unwrapped.model, x, stance_leg, t_ns), log_time=t_ns)
 
     def close(self):
         if self.writer is not None:
-            self.writer.finish()
-            self._file.close()
+            self.writer.close()
             self.writer = None
         super().close()
+
+
+def scene_update(model, x, stance_leg: int, t_ns: int):
+    """The stick figure of configuration ``x`` as a typed ``foxglove.SceneUpdate`` (trunk, then
+    the paper's legs 1 and 2 coloured by physical leg, in the world's x-z plane)."""
+    from foxglove.messages import Color, LinePrimitive, LinePrimitiveLineType, Point3, SceneEntity, SceneUpdate, Timestamp
+
+    p = joint_positions(model, x)
+    physical = {1: stance_leg, 2: 3 - stance_leg}  # paper leg -> physical leg (colour)
+
+    def line(points, rgb):
+        return LinePrimitive(type=LinePrimitiveLineType.LineStrip, thickness=0.03,
+                             color=Color(r=rgb[0], g=rgb[1], b=rgb[2], a=1.0),
+                             points=[Point3(x=float(q[0]), y=0.0, z=float(q[1])) for q in points])
+
+    lines = [line([p["hip"], p["head"]], (0.1, 0.1, 0.1))]
+    lines += [line([p[f"ankle_{leg}"], p[f"knee_{leg}"], p["hip"]], _LEG_COLORS[physical[leg]]) for leg in (1, 2)]
+    sec, nsec = divmod(t_ns, 1_000_000_000)
+    return SceneUpdate(entities=[SceneEntity(timestamp=Timestamp(sec=sec, nsec=nsec), frame_id="world", id="biped",
+                                             lines=lines)])
 
 
 def _to_json(value):

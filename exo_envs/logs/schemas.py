@@ -1,4 +1,4 @@
-"""JSON schemas of the exo-gym MCAP channels (our own) and of Foxglove's SceneUpdate."""
+"""JSON schemas of the exo-gym MCAP channels (our own)."""
 
 from __future__ import annotations
 
@@ -28,36 +28,9 @@ ENERGY = _per_step(
     W_ss=_NUM, W_ds=_NUM, W=_NUM, W_device=_NUM, reward=_NUM, reward_energy=_NUM, reward_penalty=_NUM,
     penalties={"type": "object"}, admissible={"type": "boolean"}, event={"type": "string"},
 )
-_XYZ = {"type": "object", "properties": {"x": _NUM, "y": _NUM, "z": _NUM}}
-SCENE_UPDATE = {
-    "title": "foxglove.SceneUpdate",
-    "description": "An update to the entities displayed in a 3D scene (Foxglove well-known schema)",
-    "type": "object",
-    "properties": {
-        "deletions": {"type": "array", "items": {"type": "object"}},
-        "entities": {
-            "type": "array",
-            "items": {
-                "type": "object",
-                "properties": {
-                    "timestamp": {"type": "object", "properties": {"sec": {"type": "integer"}, "nsec": {"type": "integer"}}},
-                    "frame_id": {"type": "string"}, "id": {"type": "string"},
-                    "lifetime": {"type": "object"}, "frame_locked": {"type": "boolean"},
-                    "lines": {"type": "array", "items": {"type": "object", "properties": {
-                        "type": {"type": "integer"}, "pose": {"type": "object"}, "thickness": _NUM,
-                        "scale_invariant": {"type": "boolean"}, "points": {"type": "array", "items": _XYZ},
-                        "color": {"type": "object"}, "colors": {"type": "array"}, "indices": {"type": "array"}}}},
-                    "spheres": {"type": "array"}, "arrows": {"type": "array"}, "cubes": {"type": "array"},
-                    "cylinders": {"type": "array"}, "triangles": {"type": "array"}, "texts": {"type": "array"},
-                    "models": {"type": "array"}, "metadata": {"type": "array"},
-                },
-            },
-        },
-    },
-}
 CHANNELS = {
     "/exo/joint_states": JOINT_STATE,
     "/exo/impulses": IMPULSES,
     "/exo/energy": ENERGY,
-    "/exo/scene": SCENE_UPDATE,
 }
+"""Our JSON channels; ``/exo/scene`` is Foxglove's typed SceneUpdate (``foxglove-sdk``)."""

@@ -15,13 +15,15 @@ from mcap.reader import NonSeekingReader
 
 
 def read_log(path: str) -> dict:
-    """Messages of a log, decoded: {"messages": [(topic, log_time_ns, dict)], "truncated": bool}."""
+    """Messages of a log: {"messages": [(topic, log_time_ns, dict, or None for a binary
+    (protobuf) message such as the scene)], "truncated": bool}."""
     messages, truncated, error = [], False, ""
     with open(path, "rb") as f:
         reader = NonSeekingReader(f, validate_crcs=True)
         try:
             for schema, channel, message in reader.iter_messages(log_time_order=False):
-                messages.append((channel.topic, message.log_time, json.loads(message.data)))
+                data = json.loads(message.data) if channel.message_encoding == "json" else None
+                messages.append((channel.topic, message.log_time, data))
         except Exception as exc:  # a writer killed mid-file: keep what was flushed
             truncated, error = True, f"{type(exc).__name__}: {exc}"
     return {"messages": messages, "truncated": truncated, "error": error}

@@ -33,11 +33,14 @@ def test_recorder_file_reads_back(tmp_path):
         summary = reader.get_summary()
         topics = {c.topic for c in summary.channels.values()}
         assert topics == {"/exo/joint_states", "/exo/impulses", "/exo/energy", "/exo/scene"}
-        schemas = {s.name for s in summary.schemas.values()}
-        assert "foxglove.SceneUpdate" in schemas
-        per_topic, times = {}, {}
+        schemas = {s.name: s.encoding for s in summary.schemas.values()}
+        assert schemas["foxglove.SceneUpdate"] == "protobuf"  # Foxglove's own well-known schema
+        per_topic, times, scenes = {}, {}, []
         for schema, channel, message in reader.iter_messages(log_time_order=False):
-            assert isinstance(json.loads(message.data), dict)  # every payload is JSON
+            if channel.topic == "/exo/scene":
+                scenes.append(_decode_protobuf(schema, message.data))
+            else:
+                assert isinstance(json.loads(message.data), dict)  # our channels are JSON
             per_topic[channel.topic] = per_topic.get(channel.topic, 0) + 1
             times.setdefault(channel.topic, []).append(message.log_time)
     assert per_topic["/exo/energy"] == per_topic["/exo/impulses"] == n_steps
@@ -46,6 +49,22 @@ def test_recorder_file_reads_back(tmp_path):
     for topic, t in times.items():
         assert np.all(np.diff(t) >= 0), topic  # monotone simulation time (ns)
     assert "episode 1" in summarize(str(path))
+    entity = scenes[-1].entities[0]  # the stick figure: trunk and two legs, in the sagittal (x, z) plane
+    assert entity.id == "biped" and [len(line.points) for line in entity.lines] == [2, 3, 3]
+    assert all(abs(p.y) == 0.0 for line in entity.lines for p in line.points)
+    assert 0.9 < entity.lines[0].points[0].z < 1.1  # the hip, about a leg length up
+
+
+def _decode_protobuf(schema, data: bytes):
+    """A message decoded by the protobuf runtime from the FileDescriptorSet the file carries (what
+    Foxglove does), not by the writer's own classes."""
+    from google.protobuf import descriptor_pb2, descriptor_pool, message_factory
+
+    files = descriptor_pb2.FileDescriptorSet.FromString(schema.data)
+    pool = descriptor_pool.DescriptorPool()
+    for f in files.file:
+        pool.Add(f)
+    return message_factory.GetMessageClass(pool.FindMessageTypeByName(schema.name)).FromString(data)
 
 
 KILLER = """

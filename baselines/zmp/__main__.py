@@ -1,6 +1,6 @@
 """Command line of seed 002's walk.
 
-    python -m baselines.zmp walk --out results/zmp [--speed 0.042] [--duration 10] [--hip-width 0.18]
+    python -m baselines.zmp walk --out results/zmp [--speed 0.042] [--duration 10] [--hip-width 0.0702]
 
 Writes Figs. 4-8 and ``walk.md`` (how much of each IK level is met, the ZMP's margin in the
 support polygon, the torso roll, whether and when PyBullet's walk fell). Exit codes: 0
@@ -17,6 +17,11 @@ from pathlib import Path
 import numpy as np
 
 
+TABLE_I_HIP_WIDTH = 0.0702
+"""m: the hip width (= the ZMPs' separation 2 p_y) at which the generator's y_so is Table I's
+8.28 mm (``ZMPGait.for_foot_separation``)."""
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m baselines.zmp", description=__doc__.split("\n\n")[0])
     sub = ap.add_subparsers(dest="command", required=True)
@@ -24,8 +29,9 @@ def main(argv=None) -> int:
     w.add_argument("--out", type=Path, required=True)
     w.add_argument("--speed", type=float, default=0.042, help="v_m, mean COM speed in single support (m/s)")
     w.add_argument("--duration", type=float, default=10.0, help="s")
-    w.add_argument("--hip-width", type=float, default=0.18,
-                   help="m; the ZMPs are as far apart (0.0702 gives Table I's y_so = 8.28 mm)")
+    w.add_argument("--hip-width", type=float, default=TABLE_I_HIP_WIDTH,
+                   help="m; the single-support ZMPs are as far apart. The default gives Table I's y_so = 8.28 mm "
+                        "(feet 60 mm wide); 0.18 is a human pelvis (y_so = 21.5 mm, feet 100 mm wide)")
     args = ap.parse_args(argv)
     from exo_envs.model.exo3d import Exo3DParameters
 
@@ -46,9 +52,10 @@ def main(argv=None) -> int:
         print(f"python -m baselines.zmp: {exc}", file=sys.stderr)
         return 2
     args.out.mkdir(parents=True, exist_ok=True)
-    start = time.perf_counter()
-    plan = plan_walk(gait, ik, args.duration)
-    walk = simulate(plan, ik)
+    wall = time.perf_counter()
+    start = gait.t_s / 2  # mid single support: the COM at rest laterally (walk.simulate)
+    plan = plan_walk(gait, ik, args.duration + start)
+    walk = simulate(plan, ik, start=start)
     figs = [com_figure(gait, plan, args.out / "com.png", args.duration),
             tracking_figure(gait, plan, walk, args.out / "tracking.png")]
     dsp = np.array([not gait.phase(t)[1] for t in plan.t])
@@ -70,12 +77,21 @@ def main(argv=None) -> int:
         f"{stat(1e3 * err[dsp], '{:.1f}', np.max)} |", "",
         f"IK torso roll: max |roll| {np.abs(plan.torso_roll_ik).max():.1f} deg (paper: within +-14.1 deg).",
         f"PyBullet: {'FELL at t = %.2f s' % walk.t[-1] if walk.fell else 'walked the whole %.1f s' % walk.t[-1]}; "
-        f"max joint tracking error {walk.tracking_error.max():.3f} rad; max |roll| {np.abs(walk.torso_roll).max():.1f} deg.",
-        f"Wall time {time.perf_counter() - start:.1f} s.", "", *[f"![{f.stem}]({f.name})" for f in figs],
+        f"max joint tracking error {walk.tracking_error.max():.3f} rad; max |roll| {np.abs(walk.torso_roll).max():.1f} deg; "
+        f"the measured ZMP's least margin inside the support polygon {1e3 * walk.min_margin():.1f} mm "
+        f"(5th percentile {1e3 * np.nanpercentile(walk.zmp_margin, 5):.1f} mm; feet {1e3 * ik.params.foot_width:.0f} mm wide); "
+        f"COM tracking (PyBullet - plan) max |x|, |y| {_com_error(plan, walk, ik.T)} mm; yaw drift "
+        f"{walk.yaw_drift():.2f} deg.",
+        f"Wall time {time.perf_counter() - wall:.1f} s.", "", *[f"![{f.stem}]({f.name})" for f in figs],
     ]
     (args.out / "walk.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines[:12]))
     return 0
+
+
+def _com_error(plan, walk, T: float) -> str:
+    k = np.clip(np.round(walk.t / T).astype(int), 0, len(plan.t) - 1)
+    return ", ".join(f"{1e3 * v:.1f}" for v in np.abs(walk.com[:, :2] - plan.com_des[k, :2, 0]).max(axis=0))
 
 
 if __name__ == "__main__":

@@ -35,6 +35,11 @@ SAMPLING = 0.01
 DAMPING = 0.02
 """Damping of the high level's inverse (eq. 9's pseudo-inverse, damped: near the stretched
 swing knee at landing J1 is ill-conditioned and the plain one jumps by 0.3 rad a sample)."""
+LOW_DAMPING = 0.1
+"""Damping of the low level's least squares (eq. 11 plus lambda^2 ||b||^2). Its torso task is
+unreachable (the 4-DoF legs roll the torso to carry the COM over the support foot), and
+undamped its answer jumped every 0.1-0.2 s (joint accelerations of 1,000-2,600 rad/s^2, a
+hopping robot in PyBullet)."""
 _WORLD = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 
@@ -50,11 +55,12 @@ class PrioritisedIK:
     """The kinematics of the lumped model and the two-level IK."""
 
     def __init__(self, params: Exo3DParameters | None = None, omega: float = OMEGA, alpha: float = ALPHA,
-                 sampling: float = SAMPLING):
+                 sampling: float = SAMPLING, low_damping: float = None):
         self.params = params or Exo3DParameters()
         self.model = pin.buildModelFromXML(exo3d_urdf(self.params), pin.JointModelFreeFlyer())
         self.data = self.model.createData()
         self.omega, self.alpha, self.T = omega, alpha, sampling
+        self.low_damping = LOW_DAMPING if low_damping is None else low_damping
         self.sole = {s: self.model.getFrameId(f"{s}_sole") for s in ("left", "right")}
         self.torso = self.model.getFrameId("pelvis")
         self.lo = self.model.lowerPositionLimit[7:].copy()
@@ -113,8 +119,8 @@ class PrioritisedIK:
         b = self._low_level(q, N, z1, P1, J2, X2)
         z = z1 + P1 @ b
         qa = q[7:]
-        rates = np.clip((N @ z)[6:], (self.lo - qa) / self.T, (self.hi - qa) / self.T)  # the ROM, exactly
-        z = np.linalg.lstsq(N[6:], rates - v0[6:], rcond=None)[0]
+        rates = np.clip(v0[6:] + (N @ z)[6:], (self.lo - qa) / self.T, (self.hi - qa) / self.T)  # the ROM, exactly
+        z = np.linalg.solve(N[6:], rates - v0[6:])
         v = v0 + N @ z
         return IKStep(pin.integrate(self.model, q, v * self.T), v, float(np.linalg.norm(X1 - J1 @ z)),
                       float(np.linalg.norm(X2 - J2 @ z)))
@@ -130,7 +136,8 @@ class PrioritisedIK:
         def rates(b):
             return S @ (z1 + P1 @ b)
 
-        b = np.linalg.lstsq(A, r0, rcond=None)[0]
+        damp = self.low_damping**2 * np.eye(8)
+        b = np.linalg.solve(A.T @ A + damp, A.T @ r0)
         for _ in range(iterations):
             qd = rates(b)
             if not np.all((qd > lo_rate) & (qd < hi_rate)):  # pull back inside the ROM
@@ -139,8 +146,8 @@ class PrioritisedIK:
             g_psi = -1 / (qd - lo_rate) + 1 / (hi_rate - qd)
             h_psi = 1 / (qd - lo_rate) ** 2 + 1 / (hi_rate - qd) ** 2
             G = S @ P1
-            grad = -2 * A.T @ (r0 - A @ b) + self.alpha * G.T @ g_psi
-            H = 2 * A.T @ A + self.alpha * G.T @ (h_psi[:, None] * G) + 1e-9 * np.eye(8)
+            grad = -2 * A.T @ (r0 - A @ b) + 2 * damp @ b + self.alpha * G.T @ g_psi
+            H = 2 * A.T @ A + 2 * damp + self.alpha * G.T @ (h_psi[:, None] * G)
             db = -np.linalg.solve(H, grad)
             b = b + db
             if np.abs(db).max() < 1e-12:

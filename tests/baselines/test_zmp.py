@@ -111,3 +111,96 @@ def test_walk_cli_writes_figures_and_report(tmp_path):
     assert main(["walk", "--out", str(tmp_path), "--duration", "0.3"]) == 0
     assert (tmp_path / "walk.md").exists() and (tmp_path / "tracking.png").exists()
     assert main(["walk", "--out", str(tmp_path), "--duration", "-1"]) == 2
+
+
+def _table_i_ik():
+    from baselines.zmp.__main__ import TABLE_I_HIP_WIDTH
+    from exo_envs.model.exo3d import Exo3DParameters
+
+    ik = PrioritisedIK(Exo3DParameters(hip_width=TABLE_I_HIP_WIDTH, foot_width=TABLE_I_HIP_WIDTH - 0.01))
+    return ik, ZMPGait.for_foot_separation(ik.params.hip_width)
+
+
+def test_table_i_hip_width_gives_table_i_y_so():
+    assert _table_i_ik()[1].y_so == pytest.approx(GAIT.y_so, rel=2e-3)
+
+
+def test_the_low_level_never_degrades_the_high_one(monkeypatch):
+    """Eq. (9): the low level acts in the high level's null space. The same step with the low
+    level switched off meets the high level exactly as well (round-off), while the low level
+    does reduce its own residual."""
+    ik, g = _table_i_ik()
+    off = ik.sole_centre_offset()
+    q = ik.posture(g.com(0.0)[:, 0], np.r_[g.foothold(0), 0.0] - off, np.r_[g.foothold(-1), 0.0] - off)
+    t = 0.3
+    args = (q, "left", g.com(t)[:, :2].T, g.feet(t)["right"][0] - off, g.feet(t)["right"][1])
+    full = ik.step(*args)
+    monkeypatch.setattr(ik, "_low_level", lambda q, N, z1, P1, J2, X2: np.zeros(8))
+    high_only = ik.step(*args)
+    assert abs(full.high_residual - high_only.high_residual) < 1e-9
+    assert full.low_residual < high_only.low_residual
+
+
+def test_ik_joint_trajectories_are_smooth():
+    """The damped low level (LOW_DAMPING): no sample-to-sample jumps (undamped: 1,549 rad/s^2)."""
+    from baselines.zmp.walk import plan_walk
+
+    ik, g = _table_i_ik()
+    plan = plan_walk(g, ik, 2.5)
+    acc = np.abs(np.diff(plan.q[:, 7:], 2, axis=0)).max() / ik.T**2
+    assert acc < 150.0, acc
+
+
+def test_pinocchio_and_pybullet_agree_on_the_soles_and_the_com():
+    """The URDF loaded by both: sole frames and the centre of mass at a random configuration."""
+    import os
+    import tempfile
+
+    from exo_envs.model.exo3d import exo3d_urdf
+    from exo_envs.sim.world import quiet
+
+    with quiet(2):
+        import pybullet as p
+        from pybullet_utils import bullet_client
+    ik, _ = _table_i_ik()
+    rng = np.random.default_rng(0)
+    q = pin.neutral(ik.model)
+    q[:3] = [0.1, -0.2, 0.9]
+    q[3:7] = pin.Quaternion(pin.rpy.rpyToMatrix(*rng.uniform(-0.3, 0.3, 3))).coeffs()
+    q[7:] = rng.uniform(ik.lo, ik.hi)
+    ik.update(q)
+    with quiet(1):
+        c = bullet_client.BulletClient(connection_mode=p.DIRECT)
+    try:
+        with tempfile.TemporaryDirectory() as tmp:
+            path = os.path.join(tmp, "exo3d.urdf")
+            with open(path, "w") as f:
+                f.write(exo3d_urdf(ik.params))
+            body = c.loadURDF(path, flags=p.URDF_USE_INERTIA_FROM_FILE)
+        R = ik.data.oMi[1].rotation
+        c.resetBasePositionAndOrientation(body, q[:3] + R @ [0, 0, ik.params.segments["upper_body"].com], q[3:7])
+        names = [c.getJointInfo(body, j)[1].decode() for j in range(c.getNumJoints(body))]
+        for j in range(2, ik.model.njoints):
+            c.resetJointState(body, names.index(ik.model.names[j]), q[5 + j])
+        links = {c.getJointInfo(body, j)[12].decode(): j for j in range(c.getNumJoints(body))}
+        for side in ("left", "right"):
+            pb = np.array(c.getLinkState(body, links[f"{side}_sole"], computeForwardKinematics=1)[4])
+            np.testing.assert_allclose(pb, ik.frame(side)[0].translation, atol=1e-9)
+        masses = [c.getDynamicsInfo(body, j)[0] for j in range(-1, c.getNumJoints(body))]
+        centres = [c.getBasePositionAndOrientation(body)[0]] + [
+            c.getLinkState(body, j, computeForwardKinematics=1)[0] for j in range(c.getNumJoints(body))]
+        com = np.sum(np.array(masses)[:, None] * np.array(centres), axis=0) / np.sum(masses)
+        np.testing.assert_allclose(com, ik.com(q), atol=1e-9)
+    finally:
+        c.disconnect()
+
+
+def test_pybullet_walk_with_table_i_geometry_does_not_fall():
+    """From mid single support (the COM at rest sideways), 3 s of walking: 2.5 steps."""
+    from baselines.zmp.walk import plan_walk, simulate
+
+    ik, g = _table_i_ik()
+    walk = simulate(plan_walk(g, ik, 3.5), ik, start=g.t_s / 2)
+    assert not walk.fell and walk.t[-1] == pytest.approx(3.5)
+    assert np.abs(walk.torso_roll).max() < 14.1  # the paper's amplitude
+    assert walk.tracking_error.max() < 0.01

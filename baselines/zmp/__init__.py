@@ -1,7 +1,4 @@
-"""Seed 002's trajectory baseline: the analytic ZMP gait generator, the task-prioritised
-IK and their tracking in PyBullet. ``python -m baselines.zmp --help``."""
-
-from .generator import ZMPGait
-from .ik import PrioritisedIK
-
-__all__ = ["PrioritisedIK", "ZMPGait"]
+"""Seed 002's trajectory baseline: the analytic ZMP gait generator and the task-prioritised
+IK (in :mod:`exo_envs.gait`, the 3-D env's nominal motion), their tracking in PyBullet
+(:mod:`.walk`), Figs. 4-8 (:mod:`.plots`) and the env's expert (:mod:`.expert`).
+``python -m baselines.zmp --help``."""

@@ -17,11 +17,6 @@ from pathlib import Path
 import numpy as np
 
 
-TABLE_I_HIP_WIDTH = 0.0702
-"""m: the hip width (= the ZMPs' separation 2 p_y) at which the generator's y_so is Table I's
-8.28 mm (``ZMPGait.for_foot_separation``)."""
-
-
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m baselines.zmp", description=__doc__.split("\n\n")[0])
     sub = ap.add_subparsers(dest="command", required=True)
@@ -29,16 +24,14 @@ def main(argv=None) -> int:
     w.add_argument("--out", type=Path, required=True)
     w.add_argument("--speed", type=float, default=0.042, help="v_m, mean COM speed in single support (m/s)")
     w.add_argument("--duration", type=float, default=10.0, help="s")
-    w.add_argument("--hip-width", type=float, default=TABLE_I_HIP_WIDTH,
+    w.add_argument("--hip-width", type=float, default=0.0702,
                    help="m; the single-support ZMPs are as far apart. The default gives Table I's y_so = 8.28 mm "
                         "(feet 60 mm wide); 0.18 is a human pelvis (y_so = 21.5 mm, feet 100 mm wide)")
     args = ap.parse_args(argv)
-    from exo_envs.model.exo3d import Exo3DParameters
+    from exo_envs.gait.zmp_plan import START, plan_walk, table_i_model
 
-    from .generator import ZMPGait
-    from .ik import PrioritisedIK
     from .plots import com_figure, tracking_figure
-    from .walk import plan_walk, simulate
+    from .walk import simulate
 
     if not (np.isfinite(args.duration) and 0 < args.duration <= 60):
         print("python -m baselines.zmp: --duration must be in (0, 60] s", file=sys.stderr)
@@ -46,16 +39,14 @@ def main(argv=None) -> int:
     try:
         if not 0.02 <= args.hip_width <= 0.4:
             raise ValueError("--hip-width must be in [0.02, 0.4] m")
-        ik = PrioritisedIK(Exo3DParameters(hip_width=args.hip_width, foot_width=min(0.10, args.hip_width - 0.01)))
-        gait = ZMPGait.for_foot_separation(ik.params.hip_width, v_m=args.speed)
+        ik, gait = table_i_model(args.hip_width, args.speed)
     except ValueError as exc:
         print(f"python -m baselines.zmp: {exc}", file=sys.stderr)
         return 2
     args.out.mkdir(parents=True, exist_ok=True)
     wall = time.perf_counter()
-    start = gait.t_s / 2  # mid single support: the COM at rest laterally (walk.simulate)
-    plan = plan_walk(gait, ik, args.duration + start)
-    walk = simulate(plan, ik, start=start)
+    plan = plan_walk(gait, ik, args.duration + START)
+    walk = simulate(plan, ik, start=START)
     figs = [com_figure(gait, plan, args.out / "com.png", args.duration),
             tracking_figure(gait, plan, walk, args.out / "tracking.png")]
     dsp = np.array([not gait.phase(t)[1] for t in plan.t])

@@ -10,7 +10,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from .generator import ZMPGait
+from exo_envs.gait.zmp import ZMPGait
 
 
 def _save(fig, path: Path) -> Path:

@@ -7,8 +7,8 @@ import pytest
 from scipy.linalg import null_space
 
 from baselines.zmp.__main__ import main
-from baselines.zmp.generator import ZMPGait
-from baselines.zmp.ik import PrioritisedIK
+from exo_envs.gait.prioritised_ik import PrioritisedIK
+from exo_envs.gait.zmp import ZMPGait
 
 GAIT = ZMPGait()  # Table I
 T = np.linspace(0.0, 5.0, 5001)
@@ -114,11 +114,9 @@ def test_walk_cli_writes_figures_and_report(tmp_path):
 
 
 def _table_i_ik():
-    from baselines.zmp.__main__ import TABLE_I_HIP_WIDTH
-    from exo_envs.model.exo3d import Exo3DParameters
+    from exo_envs.gait.zmp_plan import table_i_model
 
-    ik = PrioritisedIK(Exo3DParameters(hip_width=TABLE_I_HIP_WIDTH, foot_width=TABLE_I_HIP_WIDTH - 0.01))
-    return ik, ZMPGait.for_foot_separation(ik.params.hip_width)
+    return table_i_model()
 
 
 def test_table_i_hip_width_gives_table_i_y_so():
@@ -143,7 +141,7 @@ def test_the_low_level_never_degrades_the_high_one(monkeypatch):
 
 def test_ik_joint_trajectories_are_smooth():
     """The damped low level (LOW_DAMPING): no sample-to-sample jumps (undamped: 1,549 rad/s^2)."""
-    from baselines.zmp.walk import plan_walk
+    from exo_envs.gait.zmp_plan import plan_walk
 
     ik, g = _table_i_ik()
     plan = plan_walk(g, ik, 2.5)
@@ -197,7 +195,8 @@ def test_pinocchio_and_pybullet_agree_on_the_soles_and_the_com():
 
 def test_pybullet_walk_with_table_i_geometry_does_not_fall():
     """From mid single support (the COM at rest sideways), 3 s of walking: 2.5 steps."""
-    from baselines.zmp.walk import plan_walk, simulate
+    from baselines.zmp.walk import simulate
+    from exo_envs.gait.zmp_plan import plan_walk
 
     ik, g = _table_i_ik()
     walk = simulate(plan_walk(g, ik, 3.5), ik, start=g.t_s / 2)

@@ -14,7 +14,7 @@ Exoskeleton (our choice, making up the 48 kg left of 123 kg): pelvis frame and b
 Geometry (our choices): hip joints 0.18 m apart, ankle 0.08 m above the sole, box feet
 0.26 x 0.10 x 0.04 m. Without ankle roll a flat foot stays under its hip, so the ZMP
 footprints are 0.18 m apart and y_so is set to match (Table I's 8.28 mm would need hips
-69 mm apart; :meth:`baselines.zmp.generator.ZMPGait.for_foot_separation`, DESIGN.md).
+69 mm apart; :meth:`exo_envs.gait.zmp.ZMPGait.for_foot_separation`, DESIGN.md).
 """
 
 from __future__ import annotations

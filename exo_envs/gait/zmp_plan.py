@@ -1,0 +1,86 @@
+"""Seed 002's planned walk: the ZMP gait (:mod:`.zmp`, eqs. 12-25) turned into joint
+trajectories by the task-prioritised IK (:mod:`.prioritised_ik`, eqs. 4-11) at the paper's
+100 Hz. The 3-D env's nominal motion and the baseline's (``baselines.zmp``) references."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+import numpy as np
+import pinocchio as pin
+
+from exo_envs.model.exo3d import Exo3DParameters
+
+from .prioritised_ik import PrioritisedIK
+from .zmp import ZMPGait
+
+TABLE_I_HIP_WIDTH = 0.0702
+"""m: the hip width (= the ZMPs' separation 2 p_y) at which the generator's y_so is Table I's
+8.28 mm (``ZMPGait.for_foot_separation``); the feet are then 60 mm wide."""
+START = 0.5
+"""s: where a walk starts, mid single support (t_s / 2 of Table I): the COM is at rest
+sideways there, so a robot put down at rest is where the plan is (at t = 0 the plan's COM
+already moves sideways at 0.18 m/s)."""
+
+
+def table_i_model(hip_width: float = TABLE_I_HIP_WIDTH, v_m: float = 0.042) -> tuple[PrioritisedIK, ZMPGait]:
+    """The IK of the lumped model with feet ``hip_width - 0.01`` m wide (at most 0.10 m) and
+    the gait whose single-support ZMPs are under the hips."""
+    ik = PrioritisedIK(Exo3DParameters(hip_width=hip_width, foot_width=min(0.10, hip_width - 0.01)))
+    return ik, ZMPGait.for_foot_separation(ik.params.hip_width, v_m=v_m)
+
+
+@dataclass
+class Plan:
+    """The IK's joint trajectories and what they were asked to do, at 100 Hz."""
+
+    t: np.ndarray
+    q: np.ndarray  # (n, 15) Pinocchio configurations
+    v: np.ndarray  # (n, 14)
+    com_des: np.ndarray  # (n, 3, 3): x, y, z rows; position, velocity, acceleration
+    zmp_des: np.ndarray  # (n, 2)
+    stance: list = field(default_factory=list)
+    high_residual: np.ndarray = None
+    low_residual: np.ndarray = None
+    com_ik: np.ndarray = None  # the IK's own COM (n, 3)
+    torso_roll_ik: np.ndarray = None  # deg
+    params: object = None
+
+
+def plan_walk(gait: ZMPGait, ik: PrioritisedIK, duration: float = 10.0) -> Plan:
+    """Run the IK along the gait from a posture on both feet at the gait's start."""
+    off = ik.sole_centre_offset()
+    T = ik.T
+    n = int(round(duration / T)) + 1
+    left, right = np.r_[gait.foothold(0), 0.0] - off, np.r_[gait.foothold(-1), 0.0] - off
+    q = ik.posture(gait.com(0.0)[:, 0], left, right)
+    qs, vs, coms, zmps, stance, hi, lo, com_ik, roll = [q], [np.zeros(14)], [gait.com(0.0)], [gait.zmp(0.0)], [], [0.0], [0.0], [], []
+    ik.update(q)
+    com_ik.append(ik.com(q))
+    roll.append(_roll(ik))
+    for i in range(n - 1):
+        t = i * T
+        k, _, _ = gait.phase(t)
+        st = gait.stance_side(t)
+        sw = "right" if st == "left" else "left"
+        feet, com = gait.feet(t + T), gait.com(t + T)
+        hold = pin.SE3(np.eye(3), np.r_[gait.foothold(k), 0.0] - off)
+        s = ik.step(q, st, com[:, :2].T, feet[sw][0] - off, feet[sw][1], stance_pose=hold)
+        q = s.q
+        ik.update(q)
+        qs.append(q), vs.append(s.v), coms.append(com), zmps.append(gait.zmp(t + T)), stance.append(st)
+        hi.append(s.high_residual), lo.append(s.low_residual), com_ik.append(ik.com(q)), roll.append(_roll(ik))
+    return Plan(T * np.arange(n), np.array(qs), np.array(vs), np.array(coms), np.array(zmps), stance, np.array(hi),
+                np.array(lo), np.array(com_ik), np.array(roll), ik.params)
+
+
+def _roll(ik: PrioritisedIK) -> float:
+    return float(np.rad2deg(pin.rpy.matrixToRpy(ik.frame("torso")[0].rotation)[0]))
+
+
+@lru_cache(maxsize=8)
+def cached_plan(hip_width: float, v_m: float, duration: float) -> Plan:
+    """:func:`plan_walk` of :func:`table_i_model`, computed once per process (the env's nominal)."""
+    ik, gait = table_i_model(hip_width, v_m)
+    return plan_walk(gait, ik, duration)

@@ -5,7 +5,12 @@
 # equals the preset's, so the two cannot drift apart.
 #
 #   python -m rl_zoo3.train --algo ppo --env exo_envs/ImpulsiveWalk-v0 --gym-packages exo_envs \
-#       -conf train/configs/rl_zoo.yml --seed 0 --device cpu -f logs
+#       -conf train/configs/rl_zoo.yml --seed 0 --device cpu -f logs --eval-freq 100000 \
+#       --eval-env-kwargs "action_mode:'velocity'" velocity_scale:0.05 "obs_mode:'relative'" fall_penalty:5000.0
+#
+# (rl_zoo3 2.9.2 gives the file's env_kwargs to the training envs only: its evaluation env
+# takes --eval-env-kwargs, or the command line's --env-kwargs; without either it evaluates on
+# the default env, whose observations do not fit the policy, and stops at the first evaluation.)
 #   python -m rl_zoo3.enjoy --algo ppo --env exo_envs/ImpulsiveWalk-v0 --gym-packages exo_envs \
 #       -f logs --exp-id 1 --no-render --deterministic -n 200
 exo_envs/ImpulsiveWalk-v0:

@@ -1,7 +1,6 @@
 """Seed 002's walk in PyBullet: the planned joint trajectories (:mod:`exo_envs.gait.zmp_plan`)
 tracked by the position-controlled motors of :class:`exo_envs.sim.exo3d_world.Exo3DWorld`
-at its physics rate, the references interpolated linearly between the IK's 100 Hz samples
-(each sample period's rate as the velocity target); the ZMP is
+at its physics rate towards :meth:`exo_envs.gait.zmp_plan.Plan.targets`; the ZMP is
 measured from the contact forces.
 """
 
@@ -51,10 +50,8 @@ def simulate(plan: Plan, ik: PrioritisedIK, rate: float = RATE, start: float = S
         fell = False
         for i in range(int(round((plan.t[-1] - plan.t[k0]) * rate)) + 1):
             t = plan.t[k0] + i / rate
-            k = min(max(int(np.ceil(t / ik.T - 1e-9)) - 1, 0), len(plan.t) - 2)  # t in (t_k, t_k+1]
-            a = (t - plan.t[k]) / ik.T
-            q_ref = (1 - a) * plan.q[k, 7:] + a * plan.q[k + 1, 7:]
-            world.step(q_ref, plan.v[k + 1, 6:])
+            q_ref, v_ref = plan.targets(t)
+            world.step(q_ref, v_ref)
             m = world.measure()
             for key, value in (("t", t), ("com", m["com"]), ("zmp", m["zmp"]), ("roll", m["rpy"][0]), ("yaw", m["rpy"][2]),
                                ("left", m["soles"]["left"]), ("right", m["soles"]["right"]), ("fz", m["normal_force"]),

@@ -46,6 +46,17 @@ class Plan:
     com_ik: np.ndarray = None  # the IK's own COM (n, 3)
     torso_roll_ik: np.ndarray = None  # deg
     params: object = None
+    gait: ZMPGait = None
+
+    def targets(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """The joints' position and rate references at time ``t`` (s): linear between the
+        100 Hz samples, the sample period's rate as the rate (``k = int(t / T)``: at a sample
+        time float rounding picks the period that ends or the one that starts there; the
+        PyBullet walk's survival depends on it, README "Seed 002")."""
+        T = self.t[1] - self.t[0]
+        k = min(int(t / T), len(self.t) - 2)
+        a = (t - self.t[k]) / T
+        return (1 - a) * self.q[k, 7:] + a * self.q[k + 1, 7:], self.v[k + 1, 6:]
 
 
 def plan_walk(gait: ZMPGait, ik: PrioritisedIK, duration: float = 10.0) -> Plan:
@@ -72,7 +83,7 @@ def plan_walk(gait: ZMPGait, ik: PrioritisedIK, duration: float = 10.0) -> Plan:
         qs.append(q), vs.append(s.v), coms.append(com), zmps.append(gait.zmp(t + T)), stance.append(st)
         hi.append(s.high_residual), lo.append(s.low_residual), com_ik.append(ik.com(q)), roll.append(_roll(ik))
     return Plan(T * np.arange(n), np.array(qs), np.array(vs), np.array(coms), np.array(zmps), stance, np.array(hi),
-                np.array(lo), np.array(com_ik), np.array(roll), ik.params)
+                np.array(lo), np.array(com_ik), np.array(roll), ik.params, gait)
 
 
 def _roll(ik: PrioritisedIK) -> float:

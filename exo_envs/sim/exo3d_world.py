@@ -154,7 +154,8 @@ class Exo3DWorld:
         """An RGB frame (PyBullet's TinyRenderer) looking at the pelvis from the side."""
         c = self.client
         pos = np.array(c.getBasePositionAndOrientation(self.body)[0])
-        view = c.computeViewMatrixFromYawPitchRoll(pos, distance=2.2, yaw=60.0, pitch=-15.0, roll=0.0, upAxisIndex=2)
+        target = [pos[0], pos[1], 0.55]
+        view = c.computeViewMatrixFromYawPitchRoll(target, distance=2.6, yaw=50.0, pitch=-12.0, roll=0.0, upAxisIndex=2)
         proj = c.computeProjectionMatrixFOV(fov=50.0, aspect=width / height, nearVal=0.05, farVal=20.0)
         _, _, rgba, _, _ = c.getCameraImage(width, height, view, proj, renderer=p.ER_TINY_RENDERER)
         return np.asarray(rgba, np.uint8).reshape(height, width, 4)[..., :3]

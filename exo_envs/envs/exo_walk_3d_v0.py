@@ -1,0 +1,215 @@
+"""ExoWalk3D-v0: seed 002's lumped human + exoskeleton (123 kg, 4 joints per leg) walking in
+PyBullet by joint-position motors at 100 Hz, around the ZMP gait + task-prioritised IK plan.
+
+Each env step is one control period of 10 ms (the IK's sampling period T of Table I): the
+action sets the 8 motors' position targets, held for ``physics_rate / 100`` physics steps
+(the motors' own rate references follow the plan).
+
+Action space
+    ``Box(-1, 1, (8,))``, joints in the Pinocchio model's order (left hip F/E, hip A/A, knee,
+    ankle, then right). ``action_mode="residual"``: target = the plan's reference +
+    ``action_scale`` x action (rad); action 0 is the ZMP + IK expert. ``"absolute"``: the
+    action spans each joint's range linearly. A NaN, an inf or a wrong shape raises
+    ``ValueError``; an action outside [-1, 1] is clipped (``info["action_clipped"]``).
+
+Observation space
+    ``Box(35,)`` float32: joint angles (8, rad) and rates (8, rad/s); torso roll, pitch, yaw
+    (3, rad); the pelvis's angular (3, rad/s) and linear (3, m/s) velocity in the world; the
+    COM minus the plan's COM at this time (3, m); the measured ZMP minus the COM (2, m; 0 in
+    the air) and its margin inside the support polygon (1, m; 0 in the air); the gait phase:
+    sin and cos of the stride's phase, 1 in single support (else 0), +1 left / -1 right
+    stance (4).
+
+Rewards
+    Per step: ``exp(-(dx / 0.05 m)^2)`` for the COM's forward position dx off the plan's
+    (``info["reward_progress"]``), minus ``energy_weight`` x the actuators' energy of the step,
+    sum |tau qdot| dt, J (non-regenerative, as in seeds 000-001; ``info["energy"]``), minus
+    ``zmp_weight`` x the ZMP's distance outside the support polygon (m), minus ``roll_weight``
+    x the torso roll beyond ``roll_tolerance`` (deg), minus ``fall_penalty`` on a fall. Each
+    term is in ``info`` (``reward_energy``, ``reward_zmp``, ``reward_roll``, ``reward_fall``).
+
+Starting state
+    The plan at mid single support (``exo_envs.gait.zmp_plan.START`` = 0.5 s: the COM at rest
+    sideways), its configuration and rates; with ``reset_noise_scale`` the joint angles get
+    ``N(0, reset_noise_scale)`` rad.
+
+Episode end
+    Terminated on a fall (pelvis below 0.5 m or |roll| above 45 deg); truncated after
+    ``duration`` s of walking.
+
+Arguments
+    {arguments}
+
+    Made from :class:`ExoWalk3DConfig` (``env.unwrapped.config``); an unknown name is a
+    ``TypeError``, a value out of range a ``ValueError`` naming the range.
+
+Version history
+    v0: initial version.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import gymnasium as gym
+import numpy as np
+
+from exo_envs.gait.zmp_plan import START, TABLE_I_HIP_WIDTH, cached_plan
+from exo_envs.sim.exo3d_world import Exo3DWorld
+
+from .action_checks import checked_action
+from .config import EnvConfig, arg
+
+CONTROL_PERIOD = 0.01
+"""s: one env step (the IK's sampling period T, Table I)."""
+PROGRESS_SCALE = 0.05
+"""m of forward COM error at which the progress reward falls to 1/e."""
+FALL_ROLL = 45.0
+"""deg of torso roll that count as a fall."""
+
+
+@dataclass(frozen=True)
+class ExoWalk3DConfig(EnvConfig):
+    """The kwargs of ExoWalk3D-v0 (all but ``render_mode``), checked."""
+
+    ENV_NAME = "ExoWalk3D-v0"
+    action_mode: str = arg("residual", "", "'residual' (around the ZMP + IK plan) or 'absolute'",
+                           choices=("residual", "absolute"))
+    action_scale: float = arg(0.1, "rad", "residual per action unit", check=lambda v, c: 0 < v <= 1, valid="in (0, 1]")
+    speed: float = arg(0.042, "m/s", "v_m of the ZMP gait (Table I)", check=lambda v, c: 0 < v <= 0.5,
+                       valid="in (0, 0.5] m/s")
+    hip_width: float = arg(TABLE_I_HIP_WIDTH, "m", "the ZMPs' separation (Table I's y_so by default)",
+                           check=lambda v, c: 0.02 <= v <= 0.4, valid="in [0.02, 0.4] m")
+    duration: float = arg(10.0, "s", "of walking per episode", check=lambda v, c: 0 < v <= 60, valid="in (0, 60] s")
+    reset_noise_scale: float = arg(0.0, "rad", "noise on the start joint angles", check=lambda v, c: 0 <= v <= 0.1,
+                                   valid="in [0, 0.1] rad")
+    energy_weight: float = arg(0.01, "1/J", "per J of actuator energy", check=lambda v, c: v >= 0, valid=">= 0")
+    zmp_weight: float = arg(100.0, "1/m", "per m of ZMP outside the support polygon", check=lambda v, c: v >= 0,
+                            valid=">= 0")
+    roll_weight: float = arg(0.1, "1/deg", "per deg of torso roll beyond roll_tolerance", check=lambda v, c: v >= 0,
+                             valid=">= 0")
+    roll_tolerance: float = arg(14.1, "deg", "the paper's roll amplitude", check=lambda v, c: 0 <= v < FALL_ROLL,
+                                valid=f"in [0, {FALL_ROLL})")
+    fall_penalty: float = arg(100.0, "", "on a fall", check=lambda v, c: v >= 0, valid=">= 0")
+    physics_rate: float = arg(1000.0, "Hz", "PyBullet's step rate (a multiple of 100)",
+                              check=lambda v, c: v >= 100 and float(v / 100).is_integer(), valid="a multiple of 100 Hz")
+
+
+class ExoWalk3DEnv(gym.Env):
+    """See the module docstring."""
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 100}
+
+    def __init__(self, render_mode: str | None = None, **kwargs):
+        if render_mode not in (None, *self.metadata["render_modes"]):
+            raise ValueError(f"unknown render_mode {render_mode!r}; valid: None, 'rgb_array'")
+        self.config = c = ExoWalk3DConfig.from_kwargs(**kwargs)
+        self.render_mode = render_mode
+        self.plan = cached_plan(float(c.hip_width), float(c.speed), float(c.duration + START + 2 * CONTROL_PERIOD))
+        self.gait = self.plan.gait
+        self.substeps = int(round(c.physics_rate * CONTROL_PERIOD))
+        from exo_envs.gait.prioritised_ik import PrioritisedIK
+
+        self.ik = PrioritisedIK(self.plan.params)
+        self.world = Exo3DWorld(self.plan.params, self.ik.model, c.physics_rate)
+        self.lo, self.hi = self.ik.lo, self.ik.hi
+        self.action_space = gym.spaces.Box(-1.0, 1.0, (8,), np.float32)
+        high = np.full(35, np.inf, np.float32)
+        self.observation_space = gym.spaces.Box(-high, high, dtype=np.float32)
+        self.k0 = int(round(START / CONTROL_PERIOD))
+        self.tick = 0
+        self.last = None
+
+    # --- the action layout ------------------------------------------------------------------
+    def action_labels(self) -> list[str]:
+        return list(self.world.joint_names)
+
+    def targets_from_action(self, action, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """The motors' position and rate targets (rad, rad/s) of ``action`` at time ``t``."""
+        q_ref, v_ref = self.plan.targets(t)
+        if self.config.action_mode == "residual":
+            return q_ref + self.config.action_scale * action, v_ref
+        return self.lo + 0.5 * (action + 1.0) * (self.hi - self.lo), np.zeros(8)
+
+    def nominal_action(self) -> np.ndarray:
+        """The action that commands the plan's references at the next step (the expert's)."""
+        if self.config.action_mode == "residual":
+            return np.zeros(8, np.float32)
+        q_ref, _ = self.plan.targets(self.time + CONTROL_PERIOD)
+        return np.clip(2 * (q_ref - self.lo) / (self.hi - self.lo) - 1, -1, 1).astype(np.float32)
+
+    @property
+    def time(self) -> float:
+        """s: the walk's time on the plan's clock (it starts at START)."""
+        return self.plan.t[self.k0] + self.tick * CONTROL_PERIOD
+
+    # --- gymnasium API ----------------------------------------------------------------------
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        q, v = self.plan.q[self.k0].copy(), self.plan.v[self.k0].copy()
+        if self.config.reset_noise_scale > 0:
+            q[7:] = np.clip(q[7:] + self.config.reset_noise_scale * self.np_random.standard_normal(8), self.lo, self.hi)
+        self.world.reset(q, v, self.plan.t[self.k0])
+        self.tick = 0
+        self.last = self.world.measure()
+        return self._observation(self.last), {}
+
+    def step(self, action):
+        if self.last is None:
+            raise RuntimeError("call reset() before step()")
+        action, clipped = checked_action(action, self.action_space)
+        c = self.config
+        energy = 0.0
+        for j in range(self.substeps):  # the clock of baselines.zmp.walk.simulate, to the last bit
+            t = self.plan.t[self.k0] + (self.tick * self.substeps + j) / c.physics_rate
+            q_ref, v_ref = self.targets_from_action(action, t)
+            energy += self.world.step(np.clip(q_ref, self.lo, self.hi), v_ref)
+        self.tick += 1
+        m = self.last = self.world.measure()
+        roll = float(m["rpy"][0])
+        fell = bool(m["fell"] or abs(roll) > FALL_ROLL)
+        k = min(int(round(self.time / CONTROL_PERIOD)), len(self.plan.t) - 1)
+        dx = float(m["com"][0] - self.plan.com_des[k, 0, 0])
+        margin = m["zmp_margin"]
+        terms = {
+            "reward_progress": float(np.exp(-(dx / PROGRESS_SCALE) ** 2)),
+            "reward_energy": -c.energy_weight * energy,
+            "reward_zmp": -c.zmp_weight * (max(0.0, -margin) if np.isfinite(margin) else 0.0),
+            "reward_roll": -c.roll_weight * max(0.0, abs(roll) - c.roll_tolerance),
+            "reward_fall": -c.fall_penalty * fell,
+        }
+        reward = float(sum(terms.values()))
+        truncated = bool(not fell and self.tick * CONTROL_PERIOD >= c.duration - 1e-9)
+        info = {**terms, "energy": energy, "W": energy, "com_error_x": dx, "zmp": m["zmp"], "zmp_margin": margin,
+                "torso_roll": roll, "torso_yaw": float(m["rpy"][2]), "fell": fell, "t": self.time,
+                "admissible": bool(np.isfinite(margin) and margin >= 0 and abs(roll) <= c.roll_tolerance),
+                "event": "fall" if fell else "step", "action_clipped": clipped}
+        return self._observation(m), reward, fell, truncated, info
+
+    def _observation(self, m: dict) -> np.ndarray:
+        k = min(int(round(self.time / CONTROL_PERIOD)), len(self.plan.t) - 1)
+        t = self.time
+        stride = 2 * self.gait.period
+        phase = 2 * np.pi * (t % stride) / stride
+        _, single, _ = self.gait.phase(t)
+        zmp = m["zmp"] - m["com"][:2] if np.isfinite(m["zmp"]).all() else np.zeros(2)
+        margin = m["zmp_margin"] if np.isfinite(m["zmp_margin"]) else 0.0
+        obs = np.concatenate([m["q"][7:], m["dq"], np.deg2rad(m["rpy"]), m["base_angular_velocity"], m["base_velocity"],
+                              m["com"] - self.plan.com_des[k, :, 0], zmp, [margin],
+                              [np.sin(phase), np.cos(phase), float(single),
+                               1.0 if self.gait.stance_side(t) == "left" else -1.0]])
+        return obs.astype(np.float32)
+
+    def render(self):
+        if self.render_mode == "rgb_array":
+            return self.world.camera_image()
+        return None
+
+    def close(self):
+        if getattr(self, "world", None) is not None:
+            self.world.close()
+            self.world = None
+
+
+__doc__ = __doc__.replace("{arguments}", ExoWalk3DConfig.arguments_table(
+    extra=(("render_mode", "str", "None", "", "None or 'rgb_array' (PyBullet's TinyRenderer)"),)).replace("\n", "\n    "))

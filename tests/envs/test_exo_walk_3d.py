@@ -1,0 +1,91 @@
+"""ExoWalk3D-v0: the Gymnasium and SB3 checks, determinism, bad input, and its expert against
+the baseline's own PyBullet walk."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from baselines.zmp.expert import ZMPTracker
+from exo_envs import EXO_WALK_3D as ID
+from exo_envs.rollout import rollout
+
+
+def test_check_env_gymnasium_and_sb3():
+    from gymnasium.utils.env_checker import check_env
+    from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+    env = gym.make(ID, duration=0.2)
+    check_env(env.unwrapped, skip_render_check=True)
+    sb3_check_env(gym.make(ID, duration=0.2), warn=True)
+
+
+def test_same_seed_same_trajectory():
+    def run():
+        env = gym.make(ID, duration=0.3, reset_noise_scale=0.01)
+        env.reset(seed=3)
+        rng = np.random.default_rng(0)
+        return [env.step(rng.uniform(-0.2, 0.2, 8).astype(np.float32))[0] for _ in range(10)]
+
+    np.testing.assert_array_equal(np.array(run()), np.array(run()))
+
+
+def test_expert_is_the_baselines_walk():
+    """Action 0 commands exactly what baselines.zmp.walk.simulate tracks: the same COM, to round-off."""
+    from baselines.zmp.walk import simulate
+
+    env = gym.make(ID, duration=1.0)
+    (episode,) = rollout(env, ZMPTracker(env))
+    assert episode.length == 100 and not episode.terminated
+    e = env.unwrapped
+    walk = simulate(e.plan, e.ik)
+    i = int(round(1.0 * e.config.physics_rate)) - 1  # the walk's sample after 1.0 s of physics
+    np.testing.assert_allclose(e.last["com"], walk.com[i], atol=1e-9)
+    info = episode.infos[-1]
+    assert info["energy"] > 0 and np.isfinite(info["zmp_margin"]) and abs(info["torso_roll"]) < 14.1
+    assert set(k for k in info if k.startswith("reward_")) == {"reward_progress", "reward_energy", "reward_zmp",
+                                                             "reward_roll", "reward_fall"}
+    assert np.isclose(sum(info[k] for k in info if k.startswith("reward_")), episode.rewards[-1])
+
+
+def test_absolute_mode_nominal_action_walks_like_the_residual_one():
+    env = gym.make(ID, action_mode="absolute", duration=0.5)
+    (episode,) = rollout(env, ZMPTracker(env))
+    assert not episode.terminated and episode.length == 50
+
+
+@pytest.mark.parametrize("kwargs,error,match", [
+    (dict(action_mode="torque"), ValueError, "action_mode"), (dict(speed=-0.1), ValueError, "speed"),
+    (dict(physics_rate=250.0), ValueError, "multiple of 100"), (dict(duration=float("nan")), ValueError, "finite"),
+    (dict(bogus=1), TypeError, "bogus")])
+def test_bad_kwargs_fail_at_make(kwargs, error, match):
+    with pytest.raises(error, match=match):
+        gym.make(ID, **kwargs)
+
+
+def test_bad_actions_fail_clearly_and_large_ones_are_clipped():
+    env = gym.make(ID, duration=0.1)
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="NaN"):
+        env.step(np.full(8, np.nan, np.float32))
+    with pytest.raises(ValueError, match="shape"):
+        env.step(np.zeros(3, np.float32))
+    assert env.step(np.full(8, 5.0, np.float32))[4]["action_clipped"]
+
+
+def test_a_large_residual_falls_and_pays():
+    env = gym.make(ID, duration=3.0)
+    env.reset(seed=0)
+    for _ in range(300):
+        obs, r, term, trunc, info = env.step(np.tile([1.0, 1.0, -1.0, 1.0], 2).astype(np.float32))
+        if term:
+            break
+    assert term and info["fell"] and info["reward_fall"] < 0 and np.all(np.isfinite(obs))
+
+
+def test_render_rgb_array():
+    env = gym.make(ID, render_mode="rgb_array", duration=0.1)
+    env.reset(seed=0)
+    frame = env.render()
+    assert frame.shape == (240, 320, 3) and frame.std() > 5

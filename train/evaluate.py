@@ -65,6 +65,12 @@ class ConstantPolicy:
 
 
 def make_policy(name: str, env):
+    """A compared policy for ``env``: ``expert`` is the env's own (the ballistic expert, or the
+    ZMP + IK tracker of ExoWalk3D-v0)."""
+    if name == "expert" and hasattr(env.unwrapped, "nominal_action"):
+        from baselines.zmp.expert import ZMPTracker
+
+        return ZMPTracker(env)
     if name == "expert":
         from baselines.expert import BallisticExpert
 
@@ -83,7 +89,7 @@ def run_episodes(env, policy, episodes: int, seed: int, label: str, verbose: boo
     trace = {"t": [], "theta": [], "t_offset": 0.0}
 
     def first_trace(k, env, info):
-        if k == 0:
+        if k == 0 and getattr(env.unwrapped, "last_trace", None) is not None:
             tr = env.unwrapped.last_trace
             trace["t"] += list(trace["t_offset"] + tr["t"])
             trace["theta"] += list(joint_variables(tr["x"]))
@@ -95,12 +101,22 @@ def run_episodes(env, policy, episodes: int, seed: int, label: str, verbose: boo
                   flush=True)
 
     done = rollout(env, policy, episodes, seed, first_trace, progress)
-    steps = [{"episode": k, "index": n + 1, "W_ss": info["W_ss"], "W_ds": info["W_ds"], "W": info["W"],
-              "admissible": info["admissible"], "reward": reward, "walked": info["event"] == "touchdown",
-              "impulses": np.concatenate([info["impulses_minus"][:4], info["impulses_plus"][:4]])}
+    steps = [_step_record(k, n, reward, info)
              for k, ep in enumerate(done) for n, (reward, info) in enumerate(zip(ep.rewards, ep.infos))]
     trace.pop("t_offset")
     return {"steps": steps, "survived": [ep.survived for ep in done], "trace": trace}
+
+
+def _step_record(episode: int, index: int, reward: float, info: dict) -> dict:
+    """One step of a report: its energy W (a gait step's, or ExoWalk3D's 10 ms control step's),
+    admissibility and whether it was walked (a touchdown, or a control step without a fall);
+    the ballistic envs' W_ss, W_ds and impulses where they exist."""
+    record = {"episode": episode, "index": index + 1, "W": info["W"], "admissible": info["admissible"],
+              "reward": reward, "walked": info["event"] in ("touchdown", "step"),
+              "W_ss": info.get("W_ss", np.nan), "W_ds": info.get("W_ds", np.nan)}
+    if "impulses_minus" in info:
+        record["impulses"] = np.concatenate([info["impulses_minus"][:4], info["impulses_plus"][:4]])
+    return record
 
 
 def summary(result: dict) -> dict:
@@ -120,11 +136,12 @@ def summary(result: dict) -> dict:
     }
 
 
-def write_report(out: Path, device: str, results: dict[str, dict], run: Path | None) -> Path:
+def write_report(out: Path, device: str, results: dict[str, dict], run: Path | None,
+                 env_name: str = "ImpulsiveWalk-v0") -> Path:
     out.mkdir(parents=True, exist_ok=True)
     rows = {k: summary(v) for k, v in results.items()}
     expert = rows.get("expert")
-    lines = [f"# ImpulsiveWalk-v0 evaluation, device `{device}`", "",
+    lines = [f"# {env_name} evaluation, device `{device}`", "",
              "| policy | mean W per walked step (J) | W_ss (J) | W_ds (J) | gap to expert (J) | gap (%) | W of step 1 (J) | walked / all steps | admissible steps | steps survived per episode |",
              "|---|---|---|---|---|---|---|---|---|---|"]
     for name, r in rows.items():
@@ -170,6 +187,8 @@ def _plots(out: Path, results: dict, run: Path | None) -> list[Path]:
     ax.set(xlabel="gait step (episode 1)", ylabel="W per step (J)")
     ax.legend()
     paths.append(_save(fig, out / "energy_per_step.png"))
+    if not all(r["trace"]["t"] for r in results.values()):
+        return paths
     fig, axes = plt.subplots(len(results), 1, figsize=(8, 2.8 * len(results)), squeeze=False)
     for ax, (name, r) in zip(axes[:, 0], results.items()):
         th = np.rad2deg(np.array(r["trace"]["theta"]))
@@ -178,6 +197,8 @@ def _plots(out: Path, results: dict, run: Path | None) -> list[Path]:
         ax.set(title=name, xlabel="t (s)", ylabel="joint angle (deg)")
     axes[0, 0].legend(fontsize=7, ncol=3)
     paths.append(_save(fig, out / "joint_angles.png"))
+    if not all("impulses" in x for r in results.values() for x in r["steps"]):
+        return paths
     fig, ax = plt.subplots(figsize=(8, 3.5))
     labels = ["I1-", "I2-", "I3-", "I4-", "I1+", "I2+", "I3+", "I4+"]
     width = 0.8 / max(1, len(results))
@@ -204,7 +225,7 @@ _INTERFACE_KWARGS = ("action_mode", "velocity_scale", "obs_mode", "relative_obs_
 
 def evaluate(out: Path, run: Path | None, policy_name: str | None, episodes: int, env_kwargs: dict,
              record: bool, expert_episodes: int, seed: int = 0, compare: tuple[str, ...] = ("expert",),
-             video_steps: int = 0) -> Path:
+             video_steps: int = 0, env_id: str = ENV_ID) -> Path:
     """Roll out the policy (and the ``compare`` policies, ``expert_episodes`` episodes each)
     and write the report; its gap columns are to the expert when it is among them. With
     ``video_steps``, each policy's first episode (at most that many steps) is also a GIF
@@ -215,6 +236,7 @@ def evaluate(out: Path, run: Path | None, policy_name: str | None, episodes: int
 
     policy_run = RunPolicy(run) if run is not None else None
     kwargs = {**(policy_run.config["env_kwargs"] if policy_run else {}), **env_kwargs}
+    env_id = policy_run.config["env_id"] if policy_run else env_id
     out.mkdir(parents=True, exist_ok=True)
     plan = [("ppo" if run is not None else policy_name, episodes)]
     if expert_episodes > 0:
@@ -224,21 +246,21 @@ def evaluate(out: Path, run: Path | None, policy_name: str | None, episodes: int
         # the compared policies act on impulses and read absolute observations: the same
         # physics, their own interface
         own = kwargs if name == "ppo" else {k: v for k, v in kwargs.items() if k not in _INTERFACE_KWARGS}
-        env = gym.make(ENV_ID, **own)
+        env = gym.make(env_id, **own)
         if name == "ppo":
             env = policy_run.wrap(env)
         policy = policy_run if name == "ppo" else make_policy(name, env)  # before the recorder: may step env
         bare = env  # the video's episode is not recorded
-        if record:
+        if record and env_id == ENV_ID:  # the MCAP channels are ImpulsiveWalk's
             env = McapRecorder(env, out / f"{name}.mcap")
         results[name] = run_episodes(env, policy, n, seed, name)
-        if video_steps:
+        if video_steps and hasattr(env.unwrapped, "step_frames"):
             from .video import frames_of_walk, write_video
 
             fps = env.unwrapped.metadata["render_fps"]
             write_video(frames_of_walk(bare, policy, video_steps, seed, fps), out / f"video_{name}.gif", fps)
         env.close()
-    return write_report(out, kwargs.get("device", "passive"), results, run)
+    return write_report(out, kwargs.get("device", "passive"), results, run, env_id.split("/")[-1])
 
 
 def main(argv=None) -> int:
@@ -254,12 +276,14 @@ def main(argv=None) -> int:
     ap.add_argument("--record", action="store_true", help="write MCAP logs into --out")
     ap.add_argument("--env-kwargs", nargs="*", default=[], metavar="K=V")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--env", default=ENV_ID, help="env id of --policy (a --run knows its own)")
     ap.add_argument("--video", type=int, default=0, metavar="STEPS",
                     help="also a GIF of each policy's first episode, at most STEPS gait steps (0: none)")
     args = ap.parse_args(argv)
     try:
         report = evaluate(args.out, args.run, args.policy, args.episodes, parse_kv(args.env_kwargs),
-                          args.record, args.expert_episodes, args.seed, tuple(args.compare), args.video)
+                          args.record, args.expert_episodes, args.seed, tuple(args.compare), args.video,
+                          args.env)
     except (ValueError, OSError) as exc:
         print(f"python -m train.evaluate: error: {exc}", file=sys.stderr)
         return 2

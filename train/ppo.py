@@ -52,7 +52,7 @@ def train(env_id: str, env_kwargs: dict, config: dict, timesteps: int, seed: int
     from stable_baselines3.common.vec_env import VecNormalize
 
     kwargs = {**config.get("env_kwargs", {}), **env_kwargs}
-    device = kwargs.get("device", "passive")
+    device = kwargs.get("device", "passive" if env_id == ENV_ID else "default")
     run = out / f"{env_id.split('/')[-1]}_{device}_s{seed}_{time.strftime('%Y%m%d-%H%M%S')}"
     n_envs = int(config.get("n_envs", 1))
     norm = dict(config.get("normalize", {}))

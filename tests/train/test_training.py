@@ -150,3 +150,19 @@ def test_evaluate_writes_a_video_per_policy_into_the_report(tmp_path):
     assert gif.n_frames >= 3 and abs(sum(durations) - 1000 * gif.n_frames / 30) <= 10  # real time
     assert "video_zero.gif" in (tmp_path / "report.md").read_text()
     assert 'src="video_zero.gif"' in (tmp_path / "report.html").read_text()
+
+
+def test_train_ppo_and_evaluate_work_unchanged_on_exo_walk_3d(tmp_path):
+    """train.ppo and train.evaluate on seed 002's env, with its ppo.yaml entry and its expert."""
+    from exo_envs import EXO_WALK_3D
+    from train.evaluate import main as evaluate_main
+    from train.ppo import main as ppo_main
+
+    assert ppo_main(["--env", EXO_WALK_3D, "--env-kwargs", "duration=0.5", "--timesteps", "256",
+                     "--hyperparams", "n_steps=128", "batch_size=64", "--eval-freq", "256", "--out", str(tmp_path),
+                     "--no-progress"]) == 0
+    (run,) = tmp_path.glob("ExoWalk3D-v0_*")
+    assert evaluate_main(["--run", str(run), "--episodes", "1", "--expert-episodes", "1", "--out",
+                          str(tmp_path / "report")]) == 0
+    text = (tmp_path / "report" / "report.md").read_text()
+    assert "# ExoWalk3D-v0 evaluation" in text and "| expert | " in text

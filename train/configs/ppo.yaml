@@ -59,3 +59,27 @@ scratch:
   # impulses cost 1509 J per step, so at the env's default 1000 J per unwalked step falling
   # at once is the cheapest policy (seen: PPO learned to fall at step 1)
   env_kwargs: {device: passive, action_mode: velocity, velocity_scale: 0.05, obs_mode: relative, fall_penalty: 5000.0}
+
+# Seed 002's 3-D exoskeleton (exo_envs/ExoWalk3D-v0): residual joint targets of at most
+# action_scale = 0.1 rad around the ZMP + IK plan, whose tracker (action 0) walks the 10 s but
+# with the ZMP on a foot edge half of the time (README, seed 002). Exploration
+# exp(-2.5) x 0.1 rad = 8 mrad; the policy's initial mean is ~0 (SB3's small-gain action
+# head), so training starts from the expert.
+exo_envs/ExoWalk3D-v0:
+  policy: MlpPolicy
+  n_envs: 2
+  vec_env: subproc
+  n_steps: 1024
+  batch_size: 256
+  n_epochs: 10
+  gamma: 0.99
+  gae_lambda: 0.95
+  learning_rate: 1.0e-4
+  clip_range: 0.2
+  ent_coef: 0.0
+  target_kl: 0.02
+  residual_scale: null
+  shaping: null
+  policy_kwargs: {net_arch: [128, 128], log_std_init: -2.5}
+  normalize: {norm_obs: true, norm_reward: true, clip_reward: 10.0, gamma: 0.99}
+  env_kwargs: {action_mode: residual}

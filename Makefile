@@ -20,6 +20,7 @@ reproduce: venv
 	$(PY) -m baselines.ballistic sweep --out $(OUT)/sweep
 	$(PY) -m baselines.ballistic sensitivity --out $(OUT)/sensitivity
 	$(PY) -m baselines.assist histogram --out $(OUT)/assist
+	$(PY) -m baselines.zmp walk --out $(OUT)/zmp
 	$(PY) -m train.ppo --env-kwargs device=passive --timesteps $(TIMESTEPS) --seed 0 --out $(OUT)/runs
 	$(PY) -m train.evaluate --run $$(ls -td $(OUT)/runs/*/ | head -n 1) --episodes $(EPISODES) --expert-episodes 2 --compare expert linear_expert --record --out $(OUT)/report
 	$(if $(FULL),$(PY) -m train.study --train --devices passive none --seeds 0 1 2 --timesteps 1000000 --runs-residual $$(ls -td $(OUT)/runs/*/ | head -n 1) --out $(OUT)/study)

@@ -1,6 +1,7 @@
 """Command line of seed 002's walk.
 
     python -m baselines.zmp walk --out results/zmp [--speed 0.042] [--duration 10] [--hip-width 0.0702]
+    python -m baselines.zmp speeds --out results/zmp_speeds [--speeds 0.042 0.1 0.2 0.4]
 
 Writes Figs. 4-8 and ``walk.md`` (how much of each IK level is met, the ZMP's margin in the
 support polygon, the torso roll, whether and when PyBullet's walk fell). Exit codes: 0
@@ -27,7 +28,12 @@ def main(argv=None) -> int:
     w.add_argument("--hip-width", type=float, default=0.0702,
                    help="m; the single-support ZMPs are as far apart. The default gives Table I's y_so = 8.28 mm "
                         "(feet 60 mm wide); 0.18 is a human pelvis (y_so = 21.5 mm, feet 100 mm wide)")
+    sp = sub.add_parser("speeds", help="where the 4-DoF gait stops being balanced: one 10 s walk per speed")
+    sp.add_argument("--out", type=Path, required=True)
+    sp.add_argument("--speeds", type=float, nargs="+", default=[0.042, 0.1, 0.2, 0.4])
     args = ap.parse_args(argv)
+    if args.command == "speeds":
+        return _speeds(args.out, args.speeds)
     from exo_envs.gait.zmp_plan import START, plan_walk, table_i_model
 
     from .plots import com_figure, tracking_figure
@@ -77,6 +83,32 @@ def main(argv=None) -> int:
     ]
     (args.out / "walk.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines[:12]))
+    return 0
+
+
+def _speeds(out: Path, speeds: list[float]) -> int:
+    from exo_envs.gait.zmp_plan import START, plan_walk, table_i_model
+
+    from .walk import simulate
+
+    if not all(0 < v <= 1.0 for v in speeds):
+        print("python -m baselines.zmp: --speeds must be in (0, 1] m/s", file=sys.stderr)
+        return 2
+    out.mkdir(parents=True, exist_ok=True)
+    lines = ["# Seed 002: the 4-DoF-per-leg gait against speed (Table I otherwise, 10 s in PyBullet)", "",
+             "| v_m (m/s) | step (mm) | IK COM error x, y, z max (mm) | IK roll (deg) | PyBullet | roll (deg) | "
+             "ZMP on an edge | energy (J/m) |", "| ---: | ---: | --- | ---: | --- | ---: | ---: | ---: |"]
+    for v in speeds:
+        ik, gait = table_i_model(v_m=v)
+        plan = plan_walk(gait, ik, 10.0 + START)
+        walk = simulate(plan, ik)
+        err = ", ".join(f"{1e3 * e:.1f}" for e in np.abs(plan.com_ik - plan.com_des[:, :, 0]).max(axis=0))
+        lines.append(f"| {v:g} | {1e3 * gait.step_length:.0f} | {err} | {np.abs(plan.torso_roll_ik).max():.1f} | "
+                     f"{'fell at %.1f s' % walk.t[-1] if walk.fell else 'walked 10 s'} | "
+                     f"{np.abs(walk.torso_roll).max():.1f} | {100 * walk.edge_fraction():.0f} % | "
+                     f"{walk.energy_per_metre():.0f} |")
+        print(lines[-1], flush=True)
+    (out / "speeds.md").write_text("\n".join(lines) + "\n")
     return 0
 
 

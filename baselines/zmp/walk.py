@@ -29,6 +29,16 @@ class Walk:
     tracking_error: np.ndarray  # max |q_ref - q| over the joints (rad)
     zmp_margin: np.ndarray = None  # (n,) the ZMP's distance inside the support polygon (m), NaN in the air
     torso_yaw: np.ndarray = None  # deg
+    energy: float = 0.0  # J: the actuators' sum |tau qdot| dt over the walk
+
+    def edge_fraction(self) -> float:
+        """Share of the samples on the ground whose ZMP is within 1 mm of the support polygon's
+        edge (or outside it): how long a foot rocks on an edge."""
+        m = self.zmp_margin[np.isfinite(self.zmp_margin)]
+        return float(np.mean(m < 1e-3)) if len(m) else float("nan")
+
+    def energy_per_metre(self) -> float:
+        return self.energy / max(self.com[-1, 0] - self.com[0, 0], 1e-9)
 
     def yaw_drift(self) -> float:
         """deg: the pelvis's heading at the end against the start."""
@@ -47,11 +57,11 @@ def simulate(plan: Plan, ik: PrioritisedIK, rate: float = RATE, start: float = S
         k0 = int(round(start / ik.T))
         world.reset(plan.q[k0], plan.v[k0], plan.t[k0])
         out = {key: [] for key in ("t", "com", "zmp", "roll", "yaw", "left", "right", "fz", "err", "margin")}
-        fell = False
+        fell, energy = False, 0.0
         for i in range(int(round((plan.t[-1] - plan.t[k0]) * rate)) + 1):
             t = plan.t[k0] + i / rate
             q_ref, v_ref = plan.targets(t)
-            world.step(q_ref, v_ref)
+            energy += world.step(q_ref, v_ref)
             m = world.measure()
             for key, value in (("t", t), ("com", m["com"]), ("zmp", m["zmp"]), ("roll", m["rpy"][0]), ("yaw", m["rpy"][2]),
                                ("left", m["soles"]["left"]), ("right", m["soles"]["right"]), ("fz", m["normal_force"]),
@@ -64,4 +74,4 @@ def simulate(plan: Plan, ik: PrioritisedIK, rate: float = RATE, start: float = S
         world.close()
     arrays = {key: np.array(v) for key, v in out.items()}
     return Walk(arrays["t"], arrays["com"], arrays["zmp"], arrays["roll"], {s: arrays[s] for s in ("left", "right")},
-                arrays["fz"], fell, arrays["err"], arrays["margin"], arrays["yaw"])
+                arrays["fz"], fell, arrays["err"], arrays["margin"], arrays["yaw"], energy)

@@ -15,6 +15,7 @@ import functools
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.interpolate import CubicHermiteSpline
 from scipy.integrate import solve_bvp
 
 from exo_envs.model.chain import PlanarChain
@@ -25,7 +26,7 @@ from exo_envs.model.geometry import joint_positions
 from exo_envs.model.parameters import BipedModel
 
 from .compiled import flow_batch, parameters
-from .integrate import MAX_STEP, hermite_resample, integrate, n_steps
+from .integrate import MAX_STEP, integrate, n_steps
 from .single_support import SingleSupport
 
 _COMPLEX_STEP = 1e-30
@@ -242,7 +243,7 @@ class BallisticBVP:
             t_steps, s_steps = integrate(dyn.rate, self.initial_state(u), self.T, self.steps, record=True)
             rates = np.stack([dyn.rate(tt, ss) for tt, ss in zip(t_steps, s_steps)])
             t = np.linspace(0.0, self.T, samples)
-            s = hermite_resample(t_steps, s_steps, rates, t)
+            s = CubicHermiteSpline(t_steps, s_steps, rates, axis=0)(t)
             s[-1] = s_steps[-1]
             x, xdot = dyn.full_state(s)
             _, reaction, brake, gamma5 = dyn.solve(t, s)

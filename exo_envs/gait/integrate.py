@@ -70,13 +70,3 @@ def integrate(rate, s0: np.ndarray, duration: float, steps: int, record: bool = 
     if record:
         return np.linspace(0.0, duration, steps + 1), np.stack(states)
     return s
-
-
-def hermite_resample(t, states, rates, t_new):
-    """Cubic Hermite interpolation of a recorded trajectory (states and their rates)."""
-    i = np.clip(np.searchsorted(t, t_new, side="right") - 1, 0, len(t) - 2)
-    h = (t[i + 1] - t[i])[:, None]
-    u = ((t_new - t[i]) / h[:, 0])[:, None]
-    h00, h10 = 2 * u**3 - 3 * u**2 + 1, u**3 - 2 * u**2 + u
-    h01, h11 = -2 * u**3 + 3 * u**2, u**3 - u**2
-    return h00 * states[i] + h10 * h * rates[i] + h01 * states[i + 1] + h11 * h * rates[i + 1]

@@ -31,6 +31,7 @@ test: venv
 bench: venv
 	$(PY) benchmarks/bench_ballistic.py
 	$(PY) benchmarks/bench_env.py
+	$(PY) benchmarks/bench_exo3d.py
 
 clean:
 	rm -rf .venv $(OUT)

@@ -16,7 +16,7 @@ import html
 import sys
 from pathlib import Path
 
-import matplotlib.pyplot as plt
+from matplotlib.figure import Figure
 import numpy as np
 import yaml
 
@@ -169,7 +169,8 @@ def _plots(out: Path, results: dict, run: Path | None) -> list[Path]:
     expert_W = summary(results["expert"])["W"] if "expert" in results else None
     if run is not None and (run / "learning_curve.csv").exists():
         data = np.atleast_2d(np.loadtxt(run / "learning_curve.csv", delimiter=",", skiprows=1))
-        fig, ax = plt.subplots(1, 3, figsize=(13, 3.5))
+        fig = Figure(figsize=(13, 3.5))
+        ax = fig.subplots(1, 3)
         ax[0].plot(data[:, 0], data[:, 1], marker="o", label="PPO (deterministic)")
         if expert_W is not None:
             ax[0].axhline(expert_W, color="k", ls="--", label="expert")
@@ -180,7 +181,8 @@ def _plots(out: Path, results: dict, run: Path | None) -> list[Path]:
         ax[2].plot(data[:, 0], 100 * data[:, 3], marker="o")
         ax[2].set(xlabel="environment steps", ylabel="admissible steps (%)", ylim=(-5, 105))
         paths.append(_save(fig, out / "learning_curve.png"))
-    fig, ax = plt.subplots(figsize=(6, 3.5))
+    fig = Figure(figsize=(6, 3.5))
+    ax = fig.subplots()
     for name, r in results.items():
         ep0 = [x["W"] for x in r["steps"] if x["episode"] == 0]
         ax.plot(range(1, len(ep0) + 1), ep0, marker="o", label=name)
@@ -189,7 +191,8 @@ def _plots(out: Path, results: dict, run: Path | None) -> list[Path]:
     paths.append(_save(fig, out / "energy_per_step.png"))
     if not all(r["trace"]["t"] for r in results.values()):
         return paths
-    fig, axes = plt.subplots(len(results), 1, figsize=(8, 2.8 * len(results)), squeeze=False)
+    fig = Figure(figsize=(8, 2.8 * len(results)))
+    axes = fig.subplots(len(results), 1, squeeze=False)
     for ax, (name, r) in zip(axes[:, 0], results.items()):
         th = np.rad2deg(np.array(r["trace"]["theta"]))
         for j in range(5):
@@ -199,7 +202,8 @@ def _plots(out: Path, results: dict, run: Path | None) -> list[Path]:
     paths.append(_save(fig, out / "joint_angles.png"))
     if not all("impulses" in x for r in results.values() for x in r["steps"]):
         return paths
-    fig, ax = plt.subplots(figsize=(8, 3.5))
+    fig = Figure(figsize=(8, 3.5))
+    ax = fig.subplots()
     labels = ["I1-", "I2-", "I3-", "I4-", "I1+", "I2+", "I3+", "I4+"]
     width = 0.8 / max(1, len(results))
     for k, (name, r) in enumerate(results.items()):
@@ -215,7 +219,6 @@ def _plots(out: Path, results: dict, run: Path | None) -> list[Path]:
 def _save(fig, path: Path) -> Path:
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)
     return path
 
 

@@ -8,7 +8,7 @@ from __future__ import annotations
 import csv
 from pathlib import Path
 
-import matplotlib.pyplot as plt
+from matplotlib.figure import Figure
 import numpy as np
 
 from exo_envs.model.impulses import ANKLE_IMPULSES
@@ -124,7 +124,8 @@ _COLORS = {"cop": "tab:red", "sole": "tab:green", "free": "tab:purple"}
 
 def figure(by_reading: dict[str, list[SweepPoint]], path: Path) -> Path:
     """W against T and L, each reading a colour, alone dashed, with the exoskeleton solid."""
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.6), sharey=True)
+    fig = Figure(figsize=(11, 4.6))
+    axes = fig.subplots(1, 2, sharey=True)
     for ax, (series, attr, label) in zip(axes, (("T", "step_period", f"T (s), L = {FIXED_LENGTH} m"),
                                                 ("L", "step_length", f"L (m), T = {FIXED_PERIOD} s"))):
         for reading, points in by_reading.items():
@@ -140,5 +141,4 @@ def figure(by_reading: dict[str, list[SweepPoint]], path: Path) -> Path:
                  "sole, or free", fontsize=10)
     fig.tight_layout(rect=(0, 0.1, 1, 1))
     fig.savefig(path, dpi=120)
-    plt.close(fig)
     return path

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib.pyplot as plt
+from matplotlib.figure import Figure
 import numpy as np
 
 from exo_envs.model.geometry import draw_stick_figure
@@ -19,7 +19,8 @@ _STYLE = {"none": dict(ls="--", color="tab:red", label="biped alone"),
 
 def energy_figure(points: list[SweepPoint], path: Path, title: str = "") -> Path:
     """3 x 2 panels: W_ss, W_ds, W against T (L = 0.5 m) and against L (T = 0.45 s)."""
-    fig, axes = plt.subplots(3, 2, figsize=(9, 9.5), sharex="col")
+    fig = Figure(figsize=(9, 9.5))
+    axes = fig.subplots(3, 2, sharex="col")
     for row, (attr, label) in enumerate((("W_ss", "W_ss (J)"), ("W_ds", "W_ds (J)"), ("W", "W (J)"))):
         for col, (series, xattr, xlabel) in enumerate(
             (("T", "step_period", f"T (s), L = {FIXED_LENGTH} m"), ("L", "step_length", f"L (m), T = {FIXED_PERIOD} s"))
@@ -38,13 +39,13 @@ def energy_figure(points: list[SweepPoint], path: Path, title: str = "") -> Path
     fig.suptitle(title or "Energy per step (seed 000, Figs. 10-12)")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
-    plt.close(fig)
     return path
 
 
 def stick_figure(solutions: list[GaitSolution], path: Path, frames: int = 10) -> Path:
     """One row per solution: the ballistic step as a sequence of stick figures (Figs. 7-8)."""
-    fig, axes = plt.subplots(len(solutions), 1, figsize=(11, 3.2 * len(solutions)), squeeze=False)
+    fig = Figure(figsize=(11, 3.2 * len(solutions)))
+    axes = fig.subplots(len(solutions), 1, squeeze=False)
     for ax, sol in zip(axes[:, 0], solutions):
         idx = np.linspace(0, len(sol.motion.t) - 1, frames).astype(int)
         for k, i in enumerate(idx):
@@ -58,5 +59,4 @@ def stick_figure(solutions: list[GaitSolution], path: Path, frames: int = 10) ->
         ax.set_yticks([0, 0.5, 1.0, 1.5])
     fig.tight_layout()
     fig.savefig(path, dpi=120)
-    plt.close(fig)
     return path

@@ -51,7 +51,7 @@ class Walk:
 def simulate(plan: Plan, ik: PrioritisedIK, rate: float = RATE, start: float = START) -> Walk:
     """Track the plan's joints in PyBullet from the plan's state at ``start`` (s: its
     configuration and rates, base included; :data:`exo_envs.gait.zmp_plan.START`); stop on a
-    fall (pelvis below 0.5 m)."""
+    fall (pelvis below 0.5 m or torso roll beyond 45 deg)."""
     world = Exo3DWorld(ik.params, ik.model, rate)
     try:
         k0 = int(round(start / ik.T))

@@ -55,7 +55,7 @@ import gymnasium as gym
 import numpy as np
 
 from exo_envs.gait.zmp_plan import START, TABLE_I_HIP_WIDTH, cached_plan
-from exo_envs.sim.exo3d_world import Exo3DWorld
+from exo_envs.sim.exo3d_world import FALL_ROLL, Exo3DWorld
 
 from .action_checks import checked_action
 from .config import EnvConfig, arg
@@ -64,8 +64,6 @@ CONTROL_PERIOD = 0.01
 """s: one env step (the IK's sampling period T, Table I)."""
 PROGRESS_SCALE = 0.05
 """m of forward COM error at which the progress reward falls to 1/e."""
-FALL_ROLL = 45.0
-"""deg of torso roll that count as a fall."""
 
 
 @dataclass(frozen=True)
@@ -167,7 +165,7 @@ class ExoWalk3DEnv(gym.Env):
         self.tick += 1
         m = self.last = self.world.measure()
         roll = float(m["rpy"][0])
-        fell = bool(m["fell"] or abs(roll) > FALL_ROLL)
+        fell = m["fell"]
         k = min(int(round(self.time / CONTROL_PERIOD)), len(self.plan.t) - 1)
         dx = float(m["com"][0] - self.plan.com_des[k, 0, 0])
         margin = m["zmp_margin"]

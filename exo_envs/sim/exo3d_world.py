@@ -35,6 +35,8 @@ ZMP_WINDOW = 0.01
 trade the load from edge to edge between physics steps)."""
 FALL_HEIGHT = 0.5
 """m: the pelvis below this is a fall."""
+FALL_ROLL = 45.0
+"""deg: a torso roll beyond this is a fall (the robot is on its side)."""
 
 
 def support_margin(point: np.ndarray, corners: np.ndarray) -> float:
@@ -148,7 +150,7 @@ class Exo3DWorld:
                 "base_velocity": np.array(lin), "base_angular_velocity": np.array(ang),
                 "soles": {s: np.array(v[0]) for s, v in soles.items()},
                 "normal_force": self.window[-1][0] if self.window else 0.0, "zmp": zmp, "zmp_margin": margin,
-                "fell": q[2] < FALL_HEIGHT}
+                "fell": bool(q[2] < FALL_HEIGHT or abs(rpy[0]) > FALL_ROLL)}
 
     def camera_image(self, width: int = 320, height: int = 240) -> np.ndarray:
         """An RGB frame (PyBullet's TinyRenderer) looking at the pelvis from the side."""

@@ -166,3 +166,8 @@ def test_train_ppo_and_evaluate_work_unchanged_on_exo_walk_3d(tmp_path):
                           str(tmp_path / "report")]) == 0
     text = (tmp_path / "report" / "report.md").read_text()
     assert "# ExoWalk3D-v0 evaluation" in text and "| expert | " in text
+    from train.study3d import main as study3d_main
+
+    assert study3d_main(["--runs", str(run), "--episodes", "1", "--out", str(tmp_path / "study3d")]) == 0
+    table = (tmp_path / "study3d" / "study3d.md").read_text()
+    assert "| expert (ZMP + IK) | 1 | 1000 | 0% |" in table and "| PPO residual | 1 |" in table

@@ -101,9 +101,7 @@ class AssistWalkEnv(gym.Env):
     metadata = {"render_modes": ["rgb_array"], "render_fps": 30}
 
     def __init__(self, render_mode: str | None = None, **kwargs):
-        if render_mode not in (None, *self.metadata["render_modes"]):
-            raise ValueError(f"unknown render_mode {render_mode!r}; valid: None, 'rgb_array'")
-        self.config = c = AssistWalkConfig.from_kwargs(**kwargs)
+        self.config = c = AssistWalkConfig.for_env(self, render_mode, **kwargs)
         self.params = AssistParameters(device_knee_flexion=float(c.device_knee_flexion))
         self.tree = AssistTree.from_parameters(self.params)
         self.motion = periodic_assist_step(self.params, float(c.step_length), float(c.step_period))  # ValueError if none

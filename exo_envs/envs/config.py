@@ -32,6 +32,15 @@ class EnvConfig:
     ENV_NAME = "env"
 
     @classmethod
+    def for_env(cls, env, render_mode: str | None, **kwargs):
+        """The config of ``kwargs``, after checking ``render_mode`` against the env's
+        ``metadata["render_modes"]`` (the envs' constructors start here)."""
+        modes = env.metadata["render_modes"]
+        if render_mode not in (None, *modes):
+            raise ValueError(f"unknown render_mode {render_mode!r}; valid: None, " + ", ".join(map(repr, modes)))
+        return cls.from_kwargs(**kwargs)
+
+    @classmethod
     def from_kwargs(cls, **kwargs):
         names = [f.name for f in dataclasses.fields(cls)]
         unknown = sorted(set(kwargs) - set(names))

@@ -99,9 +99,7 @@ class ExoWalk3DEnv(gym.Env):
     metadata = {"render_modes": ["rgb_array"], "render_fps": 100}
 
     def __init__(self, render_mode: str | None = None, **kwargs):
-        if render_mode not in (None, *self.metadata["render_modes"]):
-            raise ValueError(f"unknown render_mode {render_mode!r}; valid: None, 'rgb_array'")
-        self.config = c = ExoWalk3DConfig.from_kwargs(**kwargs)
+        self.config = c = ExoWalk3DConfig.for_env(self, render_mode, **kwargs)
         self.render_mode = render_mode
         self.plan = cached_plan(float(c.hip_width), float(c.speed), float(c.duration + START + 2 * CONTROL_PERIOD))
         self.gait = self.plan.gait

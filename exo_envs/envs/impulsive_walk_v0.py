@@ -196,10 +196,7 @@ class ImpulsiveWalkEnv(gym.Env):
     metadata = {"render_modes": ["rgb_array", "rgb_array_list"], "render_fps": 30}
 
     def __init__(self, render_mode: str | None = None, **kwargs):
-        if render_mode not in (None, *self.metadata["render_modes"]):
-            raise ValueError(f"unknown render_mode {render_mode!r}; valid: None, "
-                             + ", ".join(repr(m) for m in self.metadata["render_modes"]))
-        self.config = c = ImpulsiveWalkConfig.from_kwargs(**kwargs)
+        self.config = c = ImpulsiveWalkConfig.for_env(self, render_mode, **kwargs)
         device, assisted, step_length, step_period = c.device, c.assisted_joints, c.step_length, c.step_period
         self.model = build_model(device, payload_mass=c.payload_mass, inertia_reading=c.inertia_reading)
         check_step(self.model, step_length, step_period)

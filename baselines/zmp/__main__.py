@@ -2,6 +2,7 @@
 
     python -m baselines.zmp walk --out results/zmp [--speed 0.042] [--duration 10] [--hip-width 0.0702]
     python -m baselines.zmp speeds --out results/zmp_speeds [--speeds 0.042 0.1 0.2 0.4]
+    python -m baselines.zmp planar [--step-length 0.5] [--step-period 0.5]
 
 Writes Figs. 4-8 and ``walk.md`` (how much of each IK level is met, the ZMP's margin in the
 support polygon, the torso roll, whether and when PyBullet's walk fell). Exit codes: 0
@@ -31,7 +32,12 @@ def main(argv=None) -> int:
     sp = sub.add_parser("speeds", help="where the 4-DoF gait stops being balanced: one 10 s walk per speed")
     sp.add_argument("--out", type=Path, required=True)
     sp.add_argument("--speeds", type=float, nargs="+", default=[0.042, 0.1, 0.2, 0.4])
+    pl = sub.add_parser("planar", help="seed 002's sagittal ZMP gait on seed 000's biped against the ballistic W")
+    pl.add_argument("--step-length", type=float, default=0.5)
+    pl.add_argument("--step-period", type=float, default=0.5)
     args = ap.parse_args(argv)
+    if args.command == "planar":
+        return _planar(args.step_length, args.step_period)
     if args.command == "speeds":
         return _speeds(args.out, args.speeds)
     from exo_envs.gait.zmp_plan import START, plan_walk, table_i_model
@@ -83,6 +89,31 @@ def main(argv=None) -> int:
     ]
     (args.out / "walk.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines[:12]))
+    return 0
+
+
+def _planar(step_length: float, step_period: float) -> int:
+    from baselines.ballistic.solver import solve_gait
+    from exo_envs.model.parameters import build_model
+
+    from .planar import DOUBLE_SUPPORT, planar_zmp_step
+
+    print(f"L = {step_length} m, T = {step_period} s: ZMP gait (t_s = {step_period - DOUBLE_SUPPORT:g} s, "
+          f"t_d = {DOUBLE_SUPPORT} s, continuous torques) against the ballistic gait (eq. 31's W)")
+    print("| device | ZMP gait W (J) | of which double support (J) | ballistic W (J) | v_m (m/s) | "
+          "COP off the sole | COP range (m; sole -heel..toe) |")
+    print("| --- | ---: | ---: | ---: | ---: | ---: | --- |")
+    for device in ("none", "passive"):
+        try:
+            step = planar_zmp_step(device, step_length, step_period)
+            ballistic = solve_gait(step_length, step_period, device).W
+        except (RuntimeError, ValueError) as exc:
+            print(f"| {device} | {exc} | | | | | |")
+            continue
+        model = build_model(device)
+        print(f"| {device} | {step.W:.1f} | {step.W_double_support:.1f} | {ballistic:.1f} | "
+              f"{step.v_m:.3f} | {100 * step.cop_outside(model):.0f} % | {np.nanmin(step.cop):.3f} to "
+              f"{np.nanmax(step.cop):.3f} (-{model.foot.heel} to {model.foot.toe}) |")
     return 0
 
 

@@ -203,3 +203,22 @@ def test_pybullet_walk_with_table_i_geometry_does_not_fall():
     assert not walk.fell and walk.t[-1] == pytest.approx(3.5)
     assert np.abs(walk.torso_roll).max() < 14.1  # the paper's amplitude
     assert walk.tracking_error.max() < 0.01
+
+
+@pytest.mark.parametrize("device", ["none", "passive"])
+def test_planar_zmp_gait_on_seed_000s_biped_balances_energy(device):
+    """Seed 002's sagittal gait on seed 000's biped: the step is L, the stance foot pushes, and
+    the inverse dynamics' joint power is the rate of the biped's total energy (eq. 2)."""
+    from baselines.zmp.planar import SAMPLE, planar_zmp_step
+    from exo_envs.model.chain import PlanarChain
+    from exo_envs.model.coordinates import joint_variables
+    from exo_envs.model.parameters import build_model
+
+    step = planar_zmp_step(device)
+    chain = PlanarChain.from_model(build_model(device))
+    xd = np.gradient(step.x, SAMPLE, axis=0)
+    energy = chain.kinetic_energy(step.x, xd) + chain.potential_energy(step.x)
+    power = np.sum(step.torques * joint_variables(xd), axis=1)
+    assert np.abs(np.gradient(energy, SAMPLE) - power)[2:-2].max() < 1e-3 * np.abs(power).max()
+    assert step.reactions[:, 1].min() > 0 and step.W > 0
+    assert step.x[-1, 5] - step.x[0, 5] == pytest.approx(0.5, abs=0.05)  # the hip advances about a step

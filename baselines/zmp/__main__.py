@@ -59,7 +59,7 @@ def main(argv=None) -> int:
     wall = time.perf_counter()
     plan = plan_walk(gait, ik, args.duration + START)
     walk = simulate(plan, ik, start=START)
-    figs = [com_figure(gait, plan, args.out / "com.png", args.duration),
+    figs = [com_figure(gait, plan, args.out / "com.png", plan.t[-1]),
             tracking_figure(gait, plan, walk, args.out / "tracking.png")]
     dsp = np.array([not gait.phase(t)[1] for t in plan.t])
     err = np.abs(plan.com_ik - plan.com_des[:, :, 0])
@@ -82,7 +82,9 @@ def main(argv=None) -> int:
         f"PyBullet: {'FELL at t = %.2f s' % walk.t[-1] if walk.fell else 'walked the whole %.1f s' % walk.t[-1]}; "
         f"max joint tracking error {walk.tracking_error.max():.3f} rad; max |roll| {np.abs(walk.torso_roll).max():.1f} deg; "
         f"the measured ZMP's least margin inside the support polygon {1e3 * walk.min_margin():.1f} mm "
-        f"(5th percentile {1e3 * np.nanpercentile(walk.zmp_margin, 5):.1f} mm; feet {1e3 * ik.params.foot_width:.0f} mm wide); "
+        f"(5th percentile {1e3 * np.nanpercentile(walk.zmp_margin, 5):.1f} mm; within 1 mm of an edge "
+        f"{100 * walk.edge_fraction():.0f} % of the time on the ground; feet {1e3 * ik.params.foot_width:.0f} mm wide); "
+        f"energy {walk.energy_per_metre():.0f} J/m; "
         f"COM tracking (PyBullet - plan) max |x|, |y| {_com_error(plan, walk, ik.T)} mm; yaw drift "
         f"{walk.yaw_drift():.2f} deg.",
         f"Wall time {time.perf_counter() - wall:.1f} s.", "", *[f"![{f.stem}]({f.name})" for f in figs],

@@ -23,7 +23,8 @@ def _save(fig, path: Path) -> Path:
 def _shade_dsp(ax, gait: ZMPGait, duration: float):
     for k in range(int(duration / gait.period) + 1):
         a = k * gait.period + gait.t_s
-        ax.axvspan(a, min(a + gait.t_d, duration), color="0.9", lw=0)
+        if a < duration:
+            ax.axvspan(a, min(a + gait.t_d, duration), color="0.9", lw=0)
 
 
 def com_figure(gait: ZMPGait, plan, path: Path, duration: float) -> Path:

@@ -20,6 +20,7 @@ from matplotlib.figure import Figure
 import numpy as np
 import yaml
 
+from exo_envs import EXO_WALK_3D
 from exo_envs.model.coordinates import JOINT_NAMES, joint_variables
 from exo_envs.rollout import rollout
 
@@ -65,16 +66,9 @@ class ConstantPolicy:
 
 
 def make_policy(name: str, env):
-    """A compared policy for ``env``: ``expert`` is the env's own (the ballistic expert, or the
-    ZMP + IK tracker of ExoWalk3D-v0)."""
-    if name == "expert" and hasattr(env.unwrapped, "nominal_action"):
-        from baselines.zmp.expert import ZMPTracker
-
-        return ZMPTracker(env)
+    """A compared policy for ``env``: ``expert`` is the env's own (:data:`EXPERTS`)."""
     if name == "expert":
-        from baselines.expert import BallisticExpert
-
-        return BallisticExpert(env)
+        return EXPERTS[env.spec.id](env) if env.spec is not None and env.spec.id in EXPERTS else _ballistic_expert(env)
     if name == "linear_expert":
         from baselines.linear_expert import LinearizedExpert
 
@@ -84,16 +78,34 @@ def make_policy(name: str, env):
     raise ValueError(f"unknown policy {name!r}; valid: {', '.join(POLICIES)} (or --run)")
 
 
+def _ballistic_expert(env):
+    from baselines.expert import BallisticExpert
+
+    return BallisticExpert(env)
+
+
+def _zmp_tracker(env):
+    from baselines.zmp.expert import ZMPTracker
+
+    return ZMPTracker(env)
+
+
+EXPERTS = {ENV_ID: _ballistic_expert, EXO_WALK_3D: _zmp_tracker}
+"""Each env's expert: the ballistic solver's (ImpulsiveWalk-v0) or the ZMP + IK tracker (ExoWalk3D-v0)."""
+
+
 def run_episodes(env, policy, episodes: int, seed: int, label: str, verbose: bool = True) -> dict:
     """Roll out; per step W_ss, W_ds, W, admissible, impulses; the first episode's trace."""
-    trace = {"t": [], "theta": [], "t_offset": 0.0}
+    trace = {"t": [], "theta": []}
+    t_offset = 0.0
 
     def first_trace(k, env, info):
+        nonlocal t_offset
         if k == 0 and getattr(env.unwrapped, "last_trace", None) is not None:
             tr = env.unwrapped.last_trace
-            trace["t"] += list(trace["t_offset"] + tr["t"])
+            trace["t"] += list(t_offset + tr["t"])
             trace["theta"] += list(joint_variables(tr["x"]))
-            trace["t_offset"] += info["step_duration"]
+            t_offset += info["step_duration"]
 
     def progress(episode):
         if verbose:
@@ -103,7 +115,6 @@ def run_episodes(env, policy, episodes: int, seed: int, label: str, verbose: boo
     done = rollout(env, policy, episodes, seed, first_trace, progress)
     steps = [_step_record(k, n, reward, info)
              for k, ep in enumerate(done) for n, (reward, info) in enumerate(zip(ep.rewards, ep.infos))]
-    trace.pop("t_offset")
     return {"steps": steps, "survived": [ep.survived for ep in done], "trace": trace}
 
 

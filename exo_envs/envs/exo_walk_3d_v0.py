@@ -139,6 +139,10 @@ class ExoWalk3DEnv(gym.Env):
         """s: the walk's time on the plan's clock (it starts at START)."""
         return self.plan.t[self.k0] + self.tick * CONTROL_PERIOD
 
+    def _plan_sample(self) -> int:
+        """The plan's sample at :attr:`time`."""
+        return min(int(round(self.time / CONTROL_PERIOD)), len(self.plan.t) - 1)
+
     # --- gymnasium API ----------------------------------------------------------------------
     def reset(self, *, seed=None, options=None):
         super().reset(seed=seed)
@@ -164,8 +168,7 @@ class ExoWalk3DEnv(gym.Env):
         m = self.last = self.world.measure()
         roll = float(m["rpy"][0])
         fell = m["fell"]
-        k = min(int(round(self.time / CONTROL_PERIOD)), len(self.plan.t) - 1)
-        dx = float(m["com"][0] - self.plan.com_des[k, 0, 0])
+        dx = float(m["com"][0] - self.plan.com_des[self._plan_sample(), 0, 0])
         margin = m["zmp_margin"]
         terms = {
             "reward_progress": float(np.exp(-(dx / PROGRESS_SCALE) ** 2)),
@@ -183,8 +186,7 @@ class ExoWalk3DEnv(gym.Env):
         return self._observation(m), reward, fell, truncated, info
 
     def _observation(self, m: dict) -> np.ndarray:
-        k = min(int(round(self.time / CONTROL_PERIOD)), len(self.plan.t) - 1)
-        t = self.time
+        k, t = self._plan_sample(), self.time
         stride = 2 * self.gait.period
         phase = 2 * np.pi * (t % stride) / stride
         _, single, _ = self.gait.phase(t)

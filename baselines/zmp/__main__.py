@@ -62,7 +62,7 @@ def main(argv=None) -> int:
     figs = [com_figure(gait, plan, args.out / "com.png", plan.t[-1]),
             tracking_figure(gait, plan, walk, args.out / "tracking.png")]
     dsp = np.array([not gait.phase(t)[1] for t in plan.t])
-    err = np.abs(plan.com_ik - plan.com_des[:, :, 0])
+    err = plan.com_error()
 
     def stat(values, fmt, fn=np.mean):
         return ", ".join(fmt.format(v) for v in np.atleast_1d(fn(values, axis=0))) if len(values) else "n/a"
@@ -135,7 +135,7 @@ def _speeds(out: Path, speeds: list[float]) -> int:
         ik, gait = table_i_model(v_m=v)
         plan = plan_walk(gait, ik, 10.0 + START)
         walk = simulate(plan, ik)
-        err = ", ".join(f"{1e3 * e:.1f}" for e in np.abs(plan.com_ik - plan.com_des[:, :, 0]).max(axis=0))
+        err = ", ".join(f"{1e3 * e:.1f}" for e in plan.com_error().max(axis=0))
         lines.append(f"| {v:g} | {1e3 * gait.step_length:.0f} | {err} | {np.abs(plan.torso_roll_ik).max():.1f} | "
                      f"{'fell at %.1f s' % walk.t[-1] if walk.fell else 'walked 10 s'} | "
                      f"{np.abs(walk.torso_roll).max():.1f} | {100 * walk.edge_fraction():.0f} % | "

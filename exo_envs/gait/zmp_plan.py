@@ -48,6 +48,10 @@ class Plan:
     params: object = None
     gait: ZMPGait = None
 
+    def com_error(self) -> np.ndarray:
+        """|IK COM - generator COM| (n, 3), m: how much of the COM task the IK met."""
+        return np.abs(self.com_ik - self.com_des[:, :, 0])
+
     def targets(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """The joints' position and rate references at time ``t`` (s): linear between the
         100 Hz samples, the sample period's rate as the rate (``k = int(t / T)``: at a sample

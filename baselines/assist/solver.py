@@ -13,7 +13,7 @@ from exo_envs.gait.assist import AssistMotion
 from exo_envs.gait.assist import periodic_assist_step
 from exo_envs.model.gait import TRUNK_ANGLE
 from exo_envs.model.assist import AssistParameters, AssistTree, relabel_legs
-from exo_envs.model.assist.double_support import (CONSTRAINT_NAMES, DISTRIBUTIONS, FP, IM, IP, R2, RM, RP, XM, XP,
+from exo_envs.model.assist.double_support import (CONSTRAINT_NAMES, DISTRIBUTIONS, FP, IM, IP, R2, RM, RP,
                                                   AssistDoubleSupport)
 
 CRITERIA = ("human", "total")

@@ -38,7 +38,7 @@ def assist_urdf(p: AssistParameters, carrier_mass: float = 0.0) -> str:
                                               (p.seat.mass, -(p.seat.length - p.seat.com), p.seat.inertia)])
     carrier = inertial_xml(carrier_mass, 0.0, carrier_mass * 1e-3) if carrier_mass > 0 else MASSLESS_XML
     parts = [
-        f'<?xml version="1.0"?><robot name="exo_gym_assist">',
+        '<?xml version="1.0"?><robot name="exo_gym_assist">',
         link_xml("base", MASSLESS_XML), link_xml("carrier_x", carrier),
         joint_xml("base_x", "prismatic", "base", "carrier_x", axis="1 0 0"),
         link_xml("carrier_z", carrier), joint_xml("base_z", "prismatic", "carrier_x", "carrier_z", axis="0 0 1"),

@@ -2,7 +2,7 @@
 PY := .venv/bin/python
 OUT ?= results
 # PPO budget of `make reproduce` (gait steps); `make reproduce FULL=1` trains the full residual run and
-# the from-scratch study (3 seeds x 2 devices x 1M steps, train.study)
+# the from-scratch study (3 seeds x 1M steps, passive: the biped alone is out of PPO's reach, README; train.study)
 TIMESTEPS ?= $(if $(FULL),200000,10000)
 EPISODES ?= $(if $(FULL),20,5)
 
@@ -23,7 +23,7 @@ reproduce: venv
 	$(PY) -m baselines.zmp walk --out $(OUT)/zmp
 	$(PY) -m train.ppo --env-kwargs device=passive --timesteps $(TIMESTEPS) --seed 0 --out $(OUT)/runs
 	$(PY) -m train.evaluate --run $$(ls -td $(OUT)/runs/*/ | head -n 1) --episodes $(EPISODES) --expert-episodes 2 --compare expert linear_expert --record --out $(OUT)/report
-	$(if $(FULL),$(PY) -m train.study --train --devices passive none --seeds 0 1 2 --timesteps 1000000 --runs-residual $$(ls -td $(OUT)/runs/*/ | head -n 1) --out $(OUT)/study)
+	$(if $(FULL),$(PY) -m train.study --train --devices passive --seeds 0 1 2 --timesteps 1000000 --runs-residual $$(ls -td $(OUT)/runs/*/ | head -n 1) --out $(OUT)/study)
 
 test: venv
 	$(PY) -m pytest -n 2 -q tests

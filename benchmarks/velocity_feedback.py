@@ -10,6 +10,11 @@ BVP) and its largest singular value, then a linear policy u = u_nom + G (q0 - q0
 zero impulse targets (the least-norm impulses) walking ``--steps`` steps: steps walked,
 mean W, the largest distance of q0 from the gait. A linear policy of moderate gain that
 walks means PPO's task in this mode is a smooth, low-gain feedback.
+
+Then how precise that feedback must be: the sensitivity M = dq0(T)/du of the next
+touchdown configuration to the start rates (its singular values, rad per rad/s), and the
+linear policy with Gaussian noise of ``--noise`` rad/s on its start rates (what a policy's
+imprecision or PPO's exploration adds): steps walked in 5 episodes each.
 """
 
 from __future__ import annotations
@@ -40,6 +45,8 @@ def main():
     ap.add_argument("--devices", nargs="*", default=["passive", "none"])
     ap.add_argument("--steps", type=int, default=20)
     ap.add_argument("--h", type=float, default=1e-8, help="finite-difference step (rad)")
+    ap.add_argument("--noise", type=float, nargs="*", default=[5e-7, 5e-6, 5e-5, 5e-4, 2.5e-3],
+                    help="start-rate noise levels (rad/s); 2.5e-3 is PPO's exploration at the scratch preset")
     args = ap.parse_args()
     np.set_printoptions(precision=2, suppress=True, linewidth=140)
     for device in args.devices:
@@ -52,17 +59,41 @@ def main():
         print(G)
         n_u, worst = e.start_rates.shape[1], [0.0]
 
-        def linear_policy(obs):
+        def linear_policy(obs, noise=0.0, rng=None):
             q0 = relabel_legs(e.pre_impact_state[0])[:5]
             a = np.zeros(e.action_space.shape)
             a[:n_u] = G @ (q0 - q_nom) / e.velocity_scale
+            if noise:
+                a[:n_u] += noise * rng.standard_normal(n_u) / e.velocity_scale
             worst[0] = max(worst[0], float(np.abs(q0 - q_nom).max()))
             return a
 
         (episode,) = rollout(env, linear_policy)
-        Ws, term, worst = [info["W"] for info in episode.infos], episode.terminated, worst[0]
+        Ws, term = [info["W"] for info in episode.infos], episode.terminated
         print(f"  linear policy, least-norm impulses: walked {len(Ws) - int(term)}/{args.steps}, "
-              f"mean W {np.mean(Ws):.1f} J, max |q0 - q0_nom| {worst:.1e} rad", flush=True)
+              f"mean W {np.mean(Ws):.1f} J, max |q0 - q0_nom| {worst[0]:.1e} rad", flush=True)
+        print(f"  M = dq0(T)/du, singular values (rad per rad/s): {touchdown_sensitivity(env, args.h)}")
+        for noise in args.noise:
+            rng = np.random.default_rng(0)
+            walked = [len(ep.infos) - int(ep.terminated)
+                      for ep in rollout(env, lambda obs: linear_policy(obs, noise, rng), episodes=5)]
+            print(f"  + {noise:.1e} rad/s of start-rate noise: walked {walked} of {args.steps}", flush=True)
+        env.close()
+
+
+def touchdown_sensitivity(env, h: float) -> np.ndarray:
+    """Singular values of dq0(T)/du at the periodic gait: how one step of the ballistic flow
+    amplifies an error of the start rates u into the next touchdown configuration."""
+    e = env.unwrapped
+
+    def q0_after(du):
+        env.reset(seed=0)
+        env.step(np.r_[du / e.velocity_scale, np.zeros(env.action_space.shape[0] - len(du))])
+        return relabel_legs(e.pre_impact_state[0])[:5]
+
+    n_u = e.start_rates.shape[1]
+    M = np.stack([(q0_after(d) - q0_after(-d)) / (2 * h) for d in np.eye(n_u) * h], axis=1)
+    return np.linalg.svd(M)[1]
 
 
 if __name__ == "__main__":

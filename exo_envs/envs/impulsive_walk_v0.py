@@ -55,6 +55,14 @@ Admissibility
     it is a constraint only if ``friction_coefficient`` is set. Knee hyperextension during
     the single support is reported (``info["knee_hyperextension"]``, rad), not judged.
 
+    ``project_impulses=True`` makes the double support's checks hard instead of priced: the
+    asked impulses (or, in the velocity mode, the impulse targets' point of the solution set)
+    are replaced by the nearest ones whose double support meets (43), (44) (and the soles'
+    COP under ``"sole"``); their margins are affine in the impulses, so this is a small QP.
+    ``info["projection_distance"]`` (N m s) says how far it moved them,
+    ``info["projection_feasible"]`` whether the checks could be met (if not, the asked
+    impulses are used). The single support's checks stay graded penalties.
+
 Reward
     ``-(W_ds + W_ss)`` of the step in joules, the human's energy (eqs. 31, 33, 41; for the
     actuated device the device's is ``info["W_device"]``), minus ``penalty_weight`` times the
@@ -112,6 +120,7 @@ from exo_envs.model.double_support import I5, I6, IM, IP, DoubleSupportProblem
 from exo_envs.model.energy import JOINT_GROUPS, device_joint_masks, human_joint_masks, impulse_work, split_work
 from exo_envs.model.gait import check_step
 from exo_envs.model.geometry import STICK_FIGURE_STYLES, joint_positions, stance_state, stick_figure_lines
+from exo_envs.model.linear_equations import nearest_feasible
 from exo_envs.model.impulses import (ANKLE_IMPULSES, COP_MARGIN_NAMES, KNEE_MARGIN_NAMES, MARGIN_NAMES,
                                     MARGIN_TOLERANCE, cop_margins, DoubleSupport, double_support,
                                     impulse_margins, reaction_frictions)
@@ -178,6 +187,8 @@ class ImpulsiveWalkConfig(EnvConfig):
     velocity_scale: float = arg(0.5, "rad/s", "per action unit (velocity mode)", check=_positive, valid="> 0 rad/s")
     obs_mode: str = arg("absolute", "", "'absolute' or 'relative'", choices=OBS_MODES)
     relative_obs_scale: float = arg(100.0, "", "gain of the relative observations", check=_positive, valid="> 0")
+    project_impulses: bool = arg(False, "", "replace the asked impulses by the nearest that meet the double "
+                                 "support's checks (43), (44) (see Admissibility)", choices=(False, True))
 
     def __post_init__(self):
         super().__post_init__()
@@ -223,6 +234,7 @@ class ImpulsiveWalkEnv(gym.Env):
         n_rates = self.start_rates.shape[1] if c.action_mode == "velocity" else 0
         self.action_space = gym.spaces.Box(-1.0, 1.0, (n_rates + n_impulses,), np.float32)
         self.obs_mode, self.relative_obs_scale = c.obs_mode, float(c.relative_obs_scale)
+        self.project_impulses, self.last_projection = bool(c.project_impulses), (0.0, True)
         self.obs_low, self.obs_high = (OBS_LOW, OBS_HIGH) if c.obs_mode == "absolute" else (
             np.full(13, -1e3, np.float32), np.full(13, 1e3, np.float32))
         self.observation_space = gym.spaces.Box(self.obs_low, self.obs_high, dtype=np.float32)
@@ -264,9 +276,12 @@ class ImpulsiveWalkEnv(gym.Env):
             raise RuntimeError("call reset() before step()")
         a, clipped = checked_action(action, self.action_space)
         if self.action_mode == "velocity":
-            ds = self.double_support(*self.impulses_for_start(*self._split_velocity_action(a)))
+            impulses = self.impulses_for_start(*self._split_velocity_action(a))
         else:
-            ds = self.double_support(*self.impulses_from_action(a))
+            impulses = self.impulses_from_action(a)
+            if self.project_impulses:
+                impulses = self.admissible_impulses(a * self.impulse_scale)
+        ds = self.double_support(*impulses)
         # the front leg becomes the stance leg: relabel, move the stance foot
         self.stance_leg = 3 - self.stance_leg
         return ds, relabel_legs(self.x), relabel_legs(ds.xdot_a), clipped
@@ -309,6 +324,7 @@ class ImpulsiveWalkEnv(gym.Env):
             "admissible": touchdown and all(v >= -MARGIN_TOLERANCE for v, _ in checks.values()),
             "friction_required": friction, "knee_hyperextension": ss.knee_hyperextension,
             "action_clipped": clipped, "obs_clipped": obs_clipped,
+            "projection_distance": self.last_projection[0], "projection_feasible": self.last_projection[1],
             "event": ss.event, "reason": ss.reason, "step_duration": ss.duration, "step_length": ss.step_length,
             "impulses_minus": ds.impulses_minus, "impulses_plus": ds.impulses_plus,
             "reaction_impulses": {"I_r1^-": ds.reaction_minus, "I_r2": ds.reaction_impact, "I_r2^+": ds.reaction_plus},
@@ -397,15 +413,34 @@ class ImpulsiveWalkEnv(gym.Env):
         pre-impact state to a next single support starting with joint rates ``start_rates``
         (dq1..dq5, next step's labels, the new stance foot at rest): of the solution set of
         (21)-(29), the point whose action impulses are nearest ``impulse_target`` (N m s;
-        zero: the least-norm impulses). Raises ``ValueError`` if no impulses reach it."""
+        zero: the least-norm impulses; with ``project_impulses``, the nearest point that meets
+        the double support's checks). Raises ``ValueError`` if no impulses reach it."""
         xdot_a = self.pin.with_stance_foot_at_rest(relabel_legs(self.x), np.r_[start_rates, 0.0, 0.0])
-        u0, N, residual = self.double_support_problem(xdot_a).affine_solutions()
+        problem = self.double_support_problem(xdot_a)
+        u0, N, residual = problem.affine_solutions()
         if residual > 1e-6:
             raise ValueError(f"no impulses reach the asked start rates (residual {residual:.2e})")
         idx = self._impulse_unknowns
-        u = u0 + N @ np.linalg.lstsq(N[idx], np.asarray(impulse_target) - u0[idx], rcond=None)[0]
+        t = np.asarray(impulse_target) - u0[idx]
+        p = np.linalg.lstsq(N[idx], t, rcond=None)[0]
+        if self.project_impulses:  # the nearest point of the solution set that meets the checks
+            p_free, (p, feasible) = p, nearest_feasible(N[idx], t, lambda p: problem.constraints(u0 + N @ p))
+            self.last_projection = (float(np.linalg.norm(N[idx] @ (p - p_free))), feasible)
+        u = u0 + N @ p
         ankle = (float(u[I5][0]), float(u[I6][0])) if self.ankle_impulses != "cop" else None
         return u[IM].copy(), u[IP].copy(), ankle
+
+    def admissible_impulses(self, asked: np.ndarray):
+        """``project_impulses``: of the impulses (the action layout, N m s), those nearest
+        ``asked`` whose double support meets (43), and (44) alone, and the soles' COP under
+        ``"sole"`` (the margins are affine in the impulses: a small QP,
+        :func:`exo_envs.model.linear_equations.nearest_feasible`); the asked ones when no
+        impulses meet them. As :meth:`impulses_from_action` returns them; the distance (N m s)
+        and whether the checks could be met go to ``info``."""
+        z, feasible = nearest_feasible(np.eye(len(asked)), asked, lambda z: self.double_support_margins(
+            self.double_support(*self.impulses_from_action(z / self.impulse_scale))))
+        self.last_projection = (float(np.linalg.norm(z - asked)), feasible)
+        return self.impulses_from_action(z / self.impulse_scale)
 
     def double_support_problem(self, xdot_a: np.ndarray, x=None, xdot=None, **options) -> DoubleSupportProblem:
         """Eqs. (21)-(29) from the pre-impact state (x, xdot) (default: the current one) to
@@ -453,17 +488,23 @@ class ImpulsiveWalkEnv(gym.Env):
     def checks(self, ds: DoubleSupport, ss) -> dict[str, tuple[float, float]]:
         """The paper's a-posteriori checks of one gait step as (margin, unit scale): the
         check holds when the margin is >= 0; margin x scale is the graded violation."""
-        margins = impulse_margins(ds.J1, ds.J2, ds.xdot_minus, ds.xdot_plus, ds.reaction_minus,
-                                  ds.reaction_impact, ds.reaction_plus, knee_constraints=not self.braked)
         names = MARGIN_NAMES + (KNEE_MARGIN_NAMES if not self.braked else ())
-        out = {name: (float(v), 1.0) for name, v in zip(names, margins)}  # N s, m/s, rad/s
-        if self.ankle_impulses == "sole":  # the centres of pressure under the soles
-            cop = cop_margins(ds.impulses_minus[4], ds.reaction_minus, ds.impulses_plus[5], ds.reaction_plus,
-                              self.model.foot)
-            out.update({name: (float(v), 1.0) for name, v in zip(COP_MARGIN_NAMES, cop)})  # N m s
+        names += COP_MARGIN_NAMES if self.ankle_impulses == "sole" else ()
+        # N s, m/s, rad/s, and N m s for the centres of pressure under the soles
+        out = {name: (float(v), 1.0) for name, v in zip(names, self.double_support_margins(ds))}
         out["r1y > 0 (single support)"] = (float(ss.min_vertical_reaction), 1e-3)  # kN
         out["swing sole over the ground"] = (self.clearance_tolerance - ss.scuff_depth, 1e4)  # 0.1 mm
         return out
+
+    def double_support_margins(self, ds: DoubleSupport) -> np.ndarray:
+        """The margins of the double support's checks: (43), (44) for the biped alone, the
+        soles' centres of pressure under ``"sole"`` (>= 0 holds)."""
+        margins = impulse_margins(ds.J1, ds.J2, ds.xdot_minus, ds.xdot_plus, ds.reaction_minus,
+                                  ds.reaction_impact, ds.reaction_plus, knee_constraints=not self.braked)
+        if self.ankle_impulses != "sole":
+            return margins
+        return np.r_[margins, cop_margins(ds.impulses_minus[4], ds.reaction_minus, ds.impulses_plus[5],
+                                          ds.reaction_plus, self.model.foot)]
 
     def touchdown_height(self, x) -> float:
         """The swing sole's height above the ground in the configuration ``x`` (paper

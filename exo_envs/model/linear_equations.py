@@ -33,3 +33,26 @@ def affine_solutions(E: np.ndarray, f: np.ndarray) -> tuple[np.ndarray, np.ndarr
     rank = int(np.sum(sv > 1e-10 * sv[0]))
     u0 = Vt[:rank].T @ ((U[:, :rank].T @ f) / sv[:rank])
     return u0, Vt[rank:].T, float(np.abs(E @ u0 - f).max())
+
+
+def nearest_feasible(A: np.ndarray, t: np.ndarray, margins, margin: float = 0.0) -> tuple[np.ndarray, bool]:
+    """The p that minimises ||A p - t|| subject to ``margins(p) >= margin``, for an *affine*
+    ``margins`` (its Jacobian is probed exactly at 0 and the unit vectors): a small convex QP
+    (SLSQP, started from the unconstrained least-squares point, which is returned as it is
+    when it already holds). Returns p and whether the constraints hold at it (to 1e-9); when
+    they cannot be met, the unconstrained point and ``False``."""
+    A, t = np.asarray(A, float), np.asarray(t, float)
+    n = A.shape[1]
+    c0 = np.asarray(margins(np.zeros(n)), float)
+    C = np.stack([np.asarray(margins(e), float) - c0 for e in np.eye(n)], axis=1)
+    p_ls = np.linalg.lstsq(A, t, rcond=None)[0]
+    if np.all(c0 + C @ p_ls >= margin):
+        return p_ls, True
+    from scipy.optimize import minimize
+
+    res = minimize(lambda p: 0.5 * float(np.sum((A @ p - t) ** 2)), p_ls, jac=lambda p: A.T @ (A @ p - t),
+                   method="SLSQP", options={"ftol": 1e-14, "maxiter": 200},
+                   constraints=[{"type": "ineq", "fun": lambda p: c0 + C @ p - margin, "jac": lambda p: C}])
+    if res.success and np.all(c0 + C @ res.x >= margin - 1e-9):
+        return res.x, True
+    return p_ls, False

@@ -11,6 +11,7 @@ from exo_envs import IMPULSIVE_WALK as ID
 from baselines.expert import BallisticExpert
 from exo_envs.model.coordinates import relabel_legs
 from exo_envs.model.geometry import stance_state
+from exo_envs.model.impulses import KNEE_MARGIN_NAMES, MARGIN_NAMES
 from tests.conftest import nominal_gait
 
 KWARGS = [dict(device="none"), dict(device="passive"), dict(device="actuated", assisted_joints=("hip",)),
@@ -292,4 +293,36 @@ def test_relative_observations_vanish_on_the_gait():
     obs, _ = e.reset(seed=0)
     assert obs.shape == (13,) and np.abs(obs).max() < 1e-9
     check_env(e.unwrapped, skip_render_check=True)
+    e.close()
+
+
+@pytest.mark.parametrize("action_mode", ["impulses", "velocity"])
+@pytest.mark.parametrize("device", ["none", "passive"])
+def test_projected_impulses_meet_the_double_support_checks(device, action_mode):
+    """project_impulses=True: whatever impulses are asked, every check of (43) (and (44)
+    alone) holds after the projection when it can, and the impulses moved no further than
+    to the nearest point that meets them (the asked ones when they already do)."""
+    names = MARGIN_NAMES + (KNEE_MARGIN_NAMES if device == "none" else ())
+    e = gym.make(ID, device=device, action_mode=action_mode, project_impulses=True, max_steps=2)
+    rng, feasible, moved = np.random.default_rng(0), 0, 0
+    for seed in range(8):
+        e.reset(seed=seed)
+        obs, r, term, trunc, info = e.step(np.clip(0.1 * rng.standard_normal(e.action_space.shape), -1, 1))
+        if info["projection_feasible"]:
+            feasible += 1
+            moved += info["projection_distance"] > 1e-6
+            assert min(info["checks"][n] for n in names) >= -1e-9
+    assert feasible >= 6 and moved >= 1
+    e.close()
+
+
+def test_projection_leaves_the_experts_impulses():
+    """The optimal impulses meet the checks (on their boundary): projected, they move by
+    round-off and cost the solver's W."""
+    gait = nominal_gait("passive")
+    e = gym.make(ID, device="passive", project_impulses=True, max_steps=2)
+    obs, _ = e.reset(seed=0)
+    obs, r, term, trunc, info = e.step(BallisticExpert(e).predict(obs)[0])
+    assert info["projection_feasible"] and info["projection_distance"] < 1e-6
+    assert info["admissible"] and info["W"] == pytest.approx(gait.W, rel=1e-5)
     e.close()

@@ -83,7 +83,8 @@ def main(argv=None) -> int:
         f"max joint tracking error {walk.tracking_error.max():.3f} rad; max |roll| {np.abs(walk.torso_roll).max():.1f} deg; "
         f"the measured ZMP's least margin inside the support polygon {1e3 * walk.min_margin():.1f} mm "
         f"(5th percentile {1e3 * np.nanpercentile(walk.zmp_margin, 5):.1f} mm; within 1 mm of an edge "
-        f"{100 * walk.edge_fraction():.0f} % of the time on the ground; feet {1e3 * ik.params.foot_width:.0f} mm wide); "
+        f"{100 * walk.edge_fraction():.0f} % of the time on the ground: {_edge_by_phase(gait, walk)}; "
+        f"feet {1e3 * ik.params.foot_width:.0f} mm wide); "
         f"energy {walk.energy_per_metre():.0f} J/m; "
         f"COM tracking (PyBullet - plan) max |x|, |y| {_com_error(plan, walk, ik.T)} mm; yaw drift "
         f"{walk.yaw_drift():.2f} deg.",
@@ -92,6 +93,16 @@ def main(argv=None) -> int:
     (args.out / "walk.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines[:12]))
     return 0
+
+
+def _edge_by_phase(gait, walk) -> str:
+    """Where in the gait the ZMP sits on an edge: the first 0.2 s of single support (the swing
+    leg's lift-off), the rest of it, the double support."""
+    phases = [gait.phase(t) for t in walk.t]
+    single = np.array([s for _, s, _ in phases])
+    early = single & np.array([local < 0.2 for _, _, local in phases])
+    shares = [100 * walk.edge_fraction(m) for m in (early, single & ~early, ~single)]
+    return "{:.0f} % of the first 0.2 s of single support, {:.0f} % of its rest, {:.0f} % of double support".format(*shares)
 
 
 def _planar(step_length: float, step_period: float) -> int:

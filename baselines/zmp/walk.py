@@ -31,14 +31,18 @@ class Walk:
     torso_yaw: np.ndarray = None  # deg
     energy: float = 0.0  # J: the actuators' sum |tau qdot| dt over the walk
 
-    def edge_fraction(self) -> float:
-        """Share of the samples on the ground whose ZMP is within 1 mm of the support polygon's
-        edge (or outside it): how long a foot rocks on an edge."""
-        m = self.zmp_margin[np.isfinite(self.zmp_margin)]
+    def edge_fraction(self, where: np.ndarray | None = None) -> float:
+        """Share of the samples on the ground (of those ``where`` is true at) whose ZMP is within
+        1 mm of the support polygon's edge (or outside it): how long a foot rocks on an edge."""
+        m = self.zmp_margin if where is None else self.zmp_margin[where]
+        m = m[np.isfinite(m)]
         return float(np.mean(m < 1e-3)) if len(m) else float("nan")
 
     def energy_per_metre(self) -> float:
-        return self.energy / max(self.com[-1, 0] - self.com[0, 0], 1e-9)
+        """J per metre of forward COM travel; NaN if the COM went less than 1 cm forward (a
+        fall on the spot has no cost of transport)."""
+        progress = self.com[-1, 0] - self.com[0, 0]
+        return self.energy / progress if progress >= 0.01 else float("nan")
 
     def yaw_drift(self) -> float:
         """deg: the pelvis's heading at the end against the start."""

@@ -30,6 +30,10 @@ POSITION_GAIN, VELOCITY_GAIN = 0.3, 1.0
 """PyBullet's position-control gains (its normalised Kp, Kd)."""
 FRICTION = 1.0
 """Coulomb friction of the feet and the ground."""
+SOLE_STIFFNESS, SOLE_DAMPING = 1.0e7, 1.5e5
+"""N/m, N s/m: the soles' contact, a stiff, lossy rubber (0.12 mm under the 123 kg; damping
+ratio 2 for the whole mass). PyBullet's default rigid contact lets a foot rock from edge
+to edge: the walk then falls from 4 of 5 start times (README, seed 002); ``None``: that."""
 ZMP_WINDOW = 0.01
 """s over which the contact forces' centre of pressure is averaged (PyBullet's 4 box corners
 trade the load from edge to edge between physics steps)."""
@@ -59,7 +63,8 @@ class Exo3DWorld:
     Pinocchio model's (``pin_model.names[2:]``)."""
 
     def __init__(self, params: Exo3DParameters, pin_model, rate: float = RATE, position_gain: float = POSITION_GAIN,
-                 velocity_gain: float = VELOCITY_GAIN, friction: float = FRICTION):
+                 velocity_gain: float = VELOCITY_GAIN, friction: float = FRICTION,
+                 sole_contact: tuple[float, float] | None = (SOLE_STIFFNESS, SOLE_DAMPING)):
         self.params, self.pin_model, self.pin_data = params, pin_model, pin_model.createData()
         self.rate, self.gains = float(rate), (float(position_gain), float(velocity_gain))
         with quiet(1):
@@ -83,6 +88,9 @@ class Exo3DWorld:
         for j in range(-1, c.getNumJoints(self.body)):
             c.changeDynamics(self.body, j, lateralFriction=friction)
         c.changeDynamics(self.plane, -1, lateralFriction=friction)
+        if sole_contact is not None:
+            for link in self.foot_links:
+                c.changeDynamics(self.body, link, contactStiffness=sole_contact[0], contactDamping=sole_contact[1])
         self.forces = [EFFORT[n.split("_", 1)[1]] for n in self.joint_names]
         self.com_local = np.array([0.0, 0.0, params.segments["upper_body"].com])  # PyBullet's base is the pelvis COM
         self.window = collections.deque(maxlen=max(1, int(round(ZMP_WINDOW * self.rate))))
@@ -135,7 +143,7 @@ class Exo3DWorld:
     def measure(self) -> dict:
         """What the sensors read now: configuration, joint rates, COM, torso roll/pitch/yaw
         (deg), base rates (world), soles, the ZMP over the last ``ZMP_WINDOW`` and its margin
-        inside the support polygon of the feet in contact (NaN in the air)."""
+        inside the support polygon of the feet in contact during that window (NaN in the air)."""
         c = self.client
         q, dq = self.configuration()
         rpy = np.rad2deg(pin.rpy.matrixToRpy(pin.Quaternion(q[6], *q[3:6]).toRotationMatrix()))
@@ -143,7 +151,8 @@ class Exo3DWorld:
         soles = {side: c.getLinkState(self.body, link)[4:6] for side, link in self.sole_links.items()}
         fz = sum(w[0] for w in self.window)
         zmp = sum((w[1] for w in self.window), np.zeros(2)) / fz if fz > 1e-6 else np.full(2, np.nan)
-        touching = self.window[-1][2] if self.window else frozenset()
+        # the feet in contact at any step of the window: the averaged CoP lies in their hull
+        touching = frozenset().union(*(w[2] for w in self.window))
         margin = (support_margin(zmp, np.vstack([sole_corners(self.params, *soles[s]) for s in sorted(touching)]))
                   if touching and np.isfinite(zmp).all() else np.nan)
         return {"q": q, "dq": dq, "com": pin.centerOfMass(self.pin_model, self.pin_data, q).copy(), "rpy": rpy,

@@ -193,16 +193,24 @@ def test_pinocchio_and_pybullet_agree_on_the_soles_and_the_com():
         c.disconnect()
 
 
-def test_pybullet_walk_with_table_i_geometry_does_not_fall():
-    """From mid single support (the COM at rest sideways), 3 s of walking: 2.5 steps."""
+@pytest.mark.parametrize("start", [0.3, 0.5, 0.7])
+def test_pybullet_walk_with_table_i_geometry_keeps_the_zmp_in_the_polygon(start):
+    """From three instants of the first single support, 3 s of walking (2.5 steps): no fall,
+    the measured ZMP never outside the support polygon (1 mm: the CoP's resolution on the
+    polygon's edge), and off the edges but in the single supports' first 0.2 s. (With
+    PyBullet's rigid contact instead of the damped soles the ZMP sat on an edge 41-60 % of
+    that time, and the 10 s walks from 0.3 and 0.7 fell at 6.8 and 9.0 s.)"""
     from baselines.zmp.walk import simulate
     from exo_envs.gait.zmp_plan import plan_walk
 
     ik, g = _table_i_ik()
-    walk = simulate(plan_walk(g, ik, 3.5), ik, start=g.t_s / 2)
+    walk = simulate(plan_walk(g, ik, 3.5), ik, start=start)
     assert not walk.fell and walk.t[-1] == pytest.approx(3.5)
     assert np.abs(walk.torso_roll).max() < 14.1  # the paper's amplitude
     assert walk.tracking_error.max() < 0.01
+    assert walk.min_margin() > -1e-3
+    later = np.array([g.phase(t)[2] >= 0.2 for t in walk.t])
+    assert walk.edge_fraction(later) < 0.05
 
 
 @pytest.mark.parametrize("device", ["none", "passive"])

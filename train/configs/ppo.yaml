@@ -62,7 +62,8 @@ scratch:
 
 # Seed 002's 3-D exoskeleton (exo_envs/ExoWalk3D-v0): residual joint targets of at most
 # action_scale = 0.1 rad around the ZMP + IK plan, whose tracker (action 0) walks the 10 s but
-# with the ZMP on a foot edge half of the time (README, seed 002). Exploration
+# open loop: 2 mrad of target noise, or a constant 2 mrad on one joint, topple it within 3-10 s
+# (README, seed 002). Exploration
 # exp(-2.5) x 0.1 rad = 8 mrad; the policy's initial mean is ~0 (SB3's small-gain action
 # head), so training starts from the expert.
 exo_envs/ExoWalk3D-v0:

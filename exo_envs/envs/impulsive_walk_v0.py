@@ -277,10 +277,10 @@ class ImpulsiveWalkEnv(gym.Env):
         a, clipped = checked_action(action, self.action_space)
         if self.action_mode == "velocity":
             impulses = self.impulses_for_start(*self._split_velocity_action(a))
+        elif self.project_impulses:
+            impulses = self.admissible_impulses(a * self.impulse_scale)
         else:
             impulses = self.impulses_from_action(a)
-            if self.project_impulses:
-                impulses = self.admissible_impulses(a * self.impulse_scale)
         ds = self.double_support(*impulses)
         # the front leg becomes the stance leg: relabel, move the stance foot
         self.stance_leg = 3 - self.stance_leg
@@ -424,7 +424,7 @@ class ImpulsiveWalkEnv(gym.Env):
         t = np.asarray(impulse_target) - u0[idx]
         p = np.linalg.lstsq(N[idx], t, rcond=None)[0]
         if self.project_impulses:  # the nearest point of the solution set that meets the checks
-            p_free, (p, feasible) = p, nearest_feasible(N[idx], t, lambda p: problem.constraints(u0 + N @ p))
+            p_free, (p, feasible) = p, nearest_feasible(N[idx], t, lambda r: problem.constraints(u0 + N @ r))
             self.last_projection = (float(np.linalg.norm(N[idx] @ (p - p_free))), feasible)
         u = u0 + N @ p
         ankle = (float(u[I5][0]), float(u[I6][0])) if self.ankle_impulses != "cop" else None

@@ -188,7 +188,8 @@ def _plots(out: Path, results: dict, run: Path | None) -> list[Path]:
         ax[0].set(xlabel="environment steps", ylabel="mean W per walked step (J)")
         ax[0].legend()
         ax[1].plot(data[:, 0], data[:, 2], marker="o")
-        ax[1].set(xlabel="environment steps", ylabel="steps survived per episode")
+        ax[1].set(xlabel="environment steps", ylabel="steps survived per episode",
+                  ylim=(0, 1.05 * max(1.0, float(data[:, 2].max()))))  # from 0: a flat 20 reads as 20
         ax[2].plot(data[:, 0], 100 * data[:, 3], marker="o")
         ax[2].set(xlabel="environment steps", ylabel="admissible steps (%)", ylim=(-5, 105))
         paths.append(_save(fig, out / "learning_curve.png"))

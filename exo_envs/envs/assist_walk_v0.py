@@ -11,7 +11,7 @@ Action space
     n_a actuated joints, first sub-phase 1 (I^-, before the impact) then sub-phase 3 (I^+,
     after it). The actuated joints are the six human ones theta_1..theta_6 (stance ankle,
     knee, hip, swing hip, knee, ankle) and the device's of ``assisted_joints``
-    (:data:`exo_envs.model.assist.double_support.DISTRIBUTIONS`); :meth:`action_labels`
+    (:data:`exo_envs.model.assist.double_support.DISTRIBUTIONS`); :attr:`action_labels`
     names them. float64: the ballistic step is a knife edge (see ImpulsiveWalk-v0).
 
 Observation space
@@ -124,7 +124,9 @@ class AssistWalkEnv(gym.Env):
         self.k = 0
 
     # --- the action layout -------------------------------------------------------------------
+    @property
     def action_labels(self) -> list[str]:
+        """A name for each action entry."""
         return [f"{phase} theta_{j + 1} {JOINT_NAMES[j]}" for phase in ("I^-", "I^+") for j in self.actuated]
 
     def impulses_from_action(self, action) -> tuple[np.ndarray, np.ndarray]:

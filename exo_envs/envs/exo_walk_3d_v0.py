@@ -117,7 +117,9 @@ class ExoWalk3DEnv(gym.Env):
         self.last = None
 
     # --- the action layout ------------------------------------------------------------------
+    @property
     def action_labels(self) -> list[str]:
+        """The joint each action entry moves."""
         return list(self.world.joint_names)
 
     def targets_from_action(self, action, t: float) -> tuple[np.ndarray, np.ndarray]:

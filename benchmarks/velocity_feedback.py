@@ -69,14 +69,12 @@ def main():
             return a
 
         (episode,) = rollout(env, linear_policy)
-        Ws, term = [info["W"] for info in episode.infos], episode.terminated
-        print(f"  linear policy, least-norm impulses: walked {len(Ws) - int(term)}/{args.steps}, "
-              f"mean W {np.mean(Ws):.1f} J, max |q0 - q0_nom| {worst[0]:.1e} rad", flush=True)
+        print(f"  linear policy, least-norm impulses: walked {episode.survived}/{args.steps}, "
+              f"mean W {np.mean([info['W'] for info in episode.infos]):.1f} J, max |q0 - q0_nom| {worst[0]:.1e} rad", flush=True)
         print(f"  M = dq0(T)/du, singular values (rad per rad/s): {touchdown_sensitivity(env, args.h)}")
         for noise in args.noise:
             rng = np.random.default_rng(0)
-            walked = [len(ep.infos) - int(ep.terminated)
-                      for ep in rollout(env, lambda obs: linear_policy(obs, noise, rng), episodes=5)]
+            walked = [ep.survived for ep in rollout(env, lambda obs: linear_policy(obs, noise, rng), episodes=5)]
             print(f"  + {noise:.1e} rad/s of start-rate noise: walked {walked} of {args.steps}", flush=True)
         env.close()
 

@@ -1,9 +1,10 @@
 """The analytic expert: the reference solver's impulses as a policy for ImpulsiveWalk-v0.
 
-From the observed pre-impact state it replans the next ballistic step (the BVP of section
-3.3 from the actual configuration, relabelled, to the nominal x(T) in the nominal period)
-and returns the impulses of sub-phases 1 and 3 that minimise W_ds (eq. 33 or 41) under
-(43)/(44) between the actual pre-impact velocity and that step's initial velocity.
+From the observed pre-impact state it replans the next ballistic step (the BVP of [AF17,
+sec. 3.3] from the actual configuration, relabelled, to the nominal x(T) in the nominal
+period) and returns the impulses of sub-phases 1 and 3 that minimise W_ds (eq. 33 or 41)
+under (43)/(44) between the actual pre-impact velocity and that step's initial velocity. It
+reads the env through ``pre_impact_state`` and the step object (``env.unwrapped.gait_step``).
 """
 
 from __future__ import annotations
@@ -24,33 +25,34 @@ class BallisticExpert:
         Off by default, as in the paper, whose optimum can need any coefficient: with the
         exoskeleton at L = 0.5 m, T = 0.5 s no impulses satisfy (43) and mu = 0.8 at once."""
         self.env = env.unwrapped
-        e = self.env
-        self.nominal = BallisticBVP(e.model, e.step_length, e.step_period).solve()  # the continuation seed
-        self.friction = e.friction_coefficient if respect_friction else None
+        step = self.step = self.env.gait_step
+        self.nominal = BallisticBVP(step.model, step.step_length, step.step_period).solve()  # the continuation seed
+        self.friction = step.friction_coefficient if respect_friction else None
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
-        e = self.env
-        x, xdot = e.pre_impact_state  # the observation's state, in full precision
+        step = self.step
+        x, xdot = self.env.pre_impact_state  # the observation's state, in full precision
         start = relabel_legs(x)  # the next step starts from this configuration, legs swapped
-        bvp = BallisticBVP(e.model, e.step_length, e.step_period, start=start[:5], shooting="compiled")
+        bvp = BallisticBVP(step.model, step.step_length, step.step_period, start=start[:5], shooting="compiled")
         motion = bvp.solve(warm_start=self.nominal)
         # cannot replan onto the human-like branch: aim at the nominal start velocity
         ok = motion.converged and motion.checks["swing_knee_bends_forward"].ok
-        xdot_a = motion.initial_velocity if ok else e.nominal_xdot_a
-        action, _ = optimal_action(e, x, xdot, xdot_a, self.friction)
+        xdot_a = motion.initial_velocity if ok else step.nominal.xdot_a
+        action, _ = optimal_action(step, x, xdot, xdot_a, self.friction)
         return action, None
 
 
-def optimal_action(env, x, xdot, xdot_a, friction_coefficient=None):
-    """The env action of the impulses that take the pre-impact state (x, xdot) to the next
-    step's initial velocity ``xdot_a`` at least cost (eqs. 21-29, 33/41 under 43/44)."""
-    e = env.unwrapped
-    problem = e.double_support_problem(xdot_a, x, xdot, friction_coefficient=friction_coefficient)
-    sol = solve_double_support(problem, e.human_masks)
-    return e.action_from_impulses(sol.impulses_minus, sol.impulses_plus), sol
+def optimal_action(step, x, xdot, xdot_a, friction_coefficient=None):
+    """The action of the impulses that take the pre-impact state (x, xdot) to the next step's
+    initial velocity ``xdot_a`` at least cost (eqs. 21-29, 33/41 under 43/44), for the step
+    object ``step`` (:class:`exo_envs.task.BallisticStep`)."""
+    problem = step.double_support_problem(xdot_a, x, xdot, friction_coefficient=friction_coefficient)
+    sol = solve_double_support(problem, step.human_masks)
+    return step.action_from_impulses(sol.impulses_minus, sol.impulses_plus), sol
 
 
 def nominal_action(env) -> np.ndarray:
     """The action of the periodic gait: its optimal impulses at its own pre-impact state."""
-    e = env.unwrapped
-    return optimal_action(e, e.nominal_x, e.nominal_xdot_b, e.nominal_xdot_a)[0]
+    step = env.unwrapped.gait_step
+    n = step.nominal
+    return optimal_action(step, n.x, n.xdot_b, n.xdot_a)[0]

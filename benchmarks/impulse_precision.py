@@ -31,7 +31,7 @@ def main():
     args = ap.parse_args()
     env = gym.make(ID, device=args.device, max_steps=args.steps)
     expert = BallisticExpert(env)
-    scale = env.unwrapped.impulse_scale
+    scale = env.unwrapped.gait_step.impulse_scale
     walked_mean = []
     for sigma in args.sigmas:
         walked, W = [], []

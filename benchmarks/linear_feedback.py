@@ -30,7 +30,7 @@ def main():
     policy = LinearizedExpert(env, warmup=args.warmup)
     np.set_printoptions(precision=1, suppress=True, linewidth=140)
     print("K (N m s per rad for q1..q5, per rad/s for dq1..dq5); rows: actions", env.unwrapped.action_labels)
-    print(policy.K * env.unwrapped.impulse_scale)
+    print(policy.K * env.unwrapped.gait_step.impulse_scale)
 
     def show(k, env, info):
         print(f"step {len(shown) + 1:2d}: {info['event']:9s} W {info['W']:7.1f} J   |s - s*| "

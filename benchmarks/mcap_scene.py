@@ -93,7 +93,7 @@ def main():
     for _ in range(args.steps):
         env.step(np.zeros(env.action_space.shape, np.float32))
         states += list(env.unwrapped.last_trace["x"])
-    model = env.unwrapped.model
+    model = env.unwrapped.gait_step.model
     with tempfile.TemporaryDirectory() as tmp:
         rows = {}
         for name, write in (("JSON + mcap (baseline)", write_json), ("foxglove-sdk typed", write_sdk)):

@@ -73,7 +73,7 @@ def main():
     env = gym.make(ID, action_mode="velocity")
     env.reset(seed=0)
     env.step(np.zeros(env.action_space.shape, np.float32))
-    model, trace = env.unwrapped.model, env.unwrapped.last_trace["x"]
+    model, trace = env.unwrapped.gait_step.model, env.unwrapped.last_trace["x"]
     states = trace[np.linspace(0, len(trace) - 1, args.frames).astype(int)]
     styles = [dict(lw=2, **s) for s in STICK_FIGURE_STYLES]
     fast, plain = PolylineRenderer(styles, size=SIZE), PolylineRenderer(styles, size=SIZE, blit=False)

@@ -36,10 +36,10 @@ def main():
         print(f"{device:8s} exact engine:     joints {joint:.1e} deg, touchdown at {run.duration:.12f} s, "
               f"W_ss {100 * (run.W_ss / g.W_ss - 1):+.4f} %, wall {wall * 1e3:6.2f} ms", flush=True)
         for dt in args.time_steps:
-            world = BipedWorld(g.model, time_step=dt)
+            world = BipedWorld(g.model, 0.45, 0.45, time_step=dt)
             world.set_state(g.motion.x[0], g.motion.initial_velocity, stance_leg=1)
             t0 = time.perf_counter()
-            run = world.single_support(0.45, 0.45, record_every=1, detect_touchdown=False)
+            run = world.simulate(record_every=1, detect_touchdown=False)
             wall = time.perf_counter() - t0
             world.close()
             tr = run.trace

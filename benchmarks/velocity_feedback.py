@@ -31,9 +31,9 @@ from exo_envs.model.coordinates import relabel_legs
 
 
 def start_rates(env, q0: np.ndarray) -> np.ndarray:
-    e = env.unwrapped
-    bvp = BallisticBVP(e.model, e.step_length, e.step_period, start=q0, shooting="compiled")
-    u0 = np.linalg.lstsq(bvp.S, e.nominal_xdot_a[:5], rcond=None)[0]
+    step = env.unwrapped.gait_step
+    bvp = BallisticBVP(step.model, step.step_length, step.step_period, start=q0, shooting="compiled")
+    u0 = np.linalg.lstsq(bvp.S, step.nominal.xdot_a[:5], rcond=None)[0]
     u, norm, _ = bvp.newton(u0)
     if norm > 1e-8:
         raise RuntimeError(f"BVP did not converge from q0 (residual {norm:.1e})")
@@ -51,20 +51,20 @@ def main():
     np.set_printoptions(precision=2, suppress=True, linewidth=140)
     for device in args.devices:
         env = gym.make(ID, device=device, action_mode="velocity", max_steps=args.steps)
-        e = env.unwrapped
-        q_nom = relabel_legs(e.nominal_x)[:5]
+        e, step = env.unwrapped, env.unwrapped.gait_step
+        q_nom = relabel_legs(step.nominal.x)[:5]
         G = np.stack([(start_rates(env, q_nom + d) - start_rates(env, q_nom - d)) / (2 * args.h)
                       for d in np.eye(5) * args.h], axis=1)
         print(f"{device}: G = du*/dq0 (rad/s per rad), largest singular value {np.linalg.svd(G)[1][0]:.1f}")
         print(G)
-        n_u, worst = e.start_rates.shape[1], [0.0]
+        n_u, worst = step.start_rate_basis.shape[1], [0.0]
 
         def linear_policy(obs, noise=0.0, rng=None):
             q0 = relabel_legs(e.pre_impact_state[0])[:5]
             a = np.zeros(e.action_space.shape)
-            a[:n_u] = G @ (q0 - q_nom) / e.velocity_scale
+            a[:n_u] = G @ (q0 - q_nom) / step.velocity_scale
             if noise:
-                a[:n_u] += noise * rng.standard_normal(n_u) / e.velocity_scale
+                a[:n_u] += noise * rng.standard_normal(n_u) / step.velocity_scale
             worst[0] = max(worst[0], float(np.abs(q0 - q_nom).max()))
             return a
 
@@ -82,14 +82,14 @@ def main():
 def touchdown_sensitivity(env, h: float) -> np.ndarray:
     """Singular values of dq0(T)/du at the periodic gait: how one step of the ballistic flow
     amplifies an error of the start rates u into the next touchdown configuration."""
-    e = env.unwrapped
+    e, step = env.unwrapped, env.unwrapped.gait_step
 
     def q0_after(du):
         env.reset(seed=0)
-        env.step(np.r_[du / e.velocity_scale, np.zeros(env.action_space.shape[0] - len(du))])
+        env.step(np.r_[du / step.velocity_scale, np.zeros(env.action_space.shape[0] - len(du))])
         return relabel_legs(e.pre_impact_state[0])[:5]
 
-    n_u = e.start_rates.shape[1]
+    n_u = step.start_rate_basis.shape[1]
     M = np.stack([(q0_after(d) - q0_after(-d)) / (2 * h) for d in np.eye(n_u) * h], axis=1)
     return np.linalg.svd(M)[1]
 

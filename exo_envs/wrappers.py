@@ -80,7 +80,7 @@ class McapRecorder(gym.Wrapper):
         return obs, reward, terminated, truncated, info
 
     def _write_scene(self, t_ns: int, x, stance_leg: int):
-        self.scene.log(scene_update(self.env.unwrapped.model, x, stance_leg, t_ns), log_time=t_ns)
+        self.scene.log(scene_update(self.env.unwrapped.gait_step.model, x, stance_leg, t_ns), log_time=t_ns)
 
     def close(self):
         if self.writer is not None:

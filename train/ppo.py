@@ -91,7 +91,7 @@ def train(env_id: str, env_kwargs: dict, config: dict, timesteps: int, seed: int
         curve; the training steps' W would include the exploration noise)."""
 
         def _on_training_start(self):
-            from .evaluate import run_episodes, summary
+            from .metrics import run_episodes, summary
 
             self.rollout, self.summarise = run_episodes, summary
             self.env = build_env(env_id, kwargs, residual, None, base)

@@ -39,7 +39,7 @@ class ResidualAction(gym.ActionWrapper):
         else:
             controller = LinearizedExpert(env)
             self.base = lambda: controller.predict()[0].astype(np.float64)
-        self.gain = self.residual_scale / env.unwrapped.impulse_scale
+        self.gain = self.residual_scale / env.unwrapped.gait_step.impulse_scale
         self.action_space = gym.spaces.Box(-1.0, 1.0, env.action_space.shape, np.float32)
 
     def action(self, action):

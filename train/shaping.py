@@ -21,8 +21,8 @@ class GaitPotentialShaping(gym.Wrapper):
     def __init__(self, env: gym.Env, weight: float, gamma: float, angle_scale: float = 0.01,
                  rate_scale: float = 0.1, cap: float = 100.0):
         super().__init__(env)
-        u = env.unwrapped
-        self.nominal = np.concatenate([u.nominal_x[:5], u.nominal_xdot_b[:5]])
+        nominal = env.unwrapped.gait_step.nominal
+        self.nominal = np.concatenate([nominal.x[:5], nominal.xdot_b[:5]])
         self.scale = np.array([angle_scale] * 5 + [rate_scale] * 5)
         self.weight, self.gamma, self.cap = float(weight), float(gamma), float(cap)
         self._phi = 0.0

@@ -23,7 +23,8 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from .common import ENV_ID
-from .evaluate import RunPolicy, make_policy, run_episodes, summary
+from .metrics import run_episodes, summary
+from .policies import RunPolicy, make_policy
 
 CONDITIONS = {
     "exact": {},

@@ -20,7 +20,7 @@ import numpy as np
 from exo_envs import EXO_WALK_3D
 from exo_envs.rollout import rollout
 
-from .evaluate import RunPolicy, make_policy
+from .policies import RunPolicy, make_policy
 
 
 def walk_metrics(env, policy, episodes: int) -> dict:

@@ -16,12 +16,13 @@ class AssistExpert:
     """``predict(obs) -> (action, None)`` with the nominal optimal action."""
 
     def __init__(self, env):
-        env = env.unwrapped
-        self.solution = solve_assist(env.assisted_joints, env.criterion, env.params, env.step_length, env.engine.T)
-        self.action = env.action_from_impulses(self.solution.u[IM], self.solution.u[IP])
+        step = env.unwrapped.gait_step
+        self.solution = solve_assist(step.assisted_joints, step.criterion, step.params, step.step_length,
+                                     step.step_period)
+        self.action = step.action_from_impulses(self.solution.u[IM], self.solution.u[IP])
         if np.abs(self.action).max() > 1.0:
-            raise ValueError(f"the optimal impulses exceed impulse_scale={env.impulse_scale} N m s "
-                             f"(largest {env.impulse_scale * np.abs(self.action).max():.1f}); raise it")
+            raise ValueError(f"the optimal impulses exceed impulse_scale={step.impulse_scale} N m s "
+                             f"(largest {step.impulse_scale * np.abs(self.action).max():.1f}); raise it")
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
         return self.action.copy(), None

@@ -4,7 +4,7 @@ are made.
 
     @dataclass(frozen=True)
     class MyConfig(EnvConfig):
-        step_period: float = arg(0.5, "s", "T", check=lambda v, c: v > 0, valid="> 0 s")
+        step_period: float = arg(0.5, "s", "T", within="(0, 2]", why="the BVP converges there")
 """
 
 from __future__ import annotations
@@ -12,15 +12,56 @@ from __future__ import annotations
 import dataclasses
 import math
 import numbers
+import operator
+import re
 from typing import Any, Callable
 
+_COMPARISONS = {">": operator.gt, ">=": operator.ge, "<": operator.lt, "<=": operator.le}
 
-def arg(default: Any, unit: str, meaning: str, *, choices: tuple | None = None,
-        check: Callable[[Any, Any], bool] | None = None, valid: str = "", optional: bool = False):
-    """One argument: ``choices`` for a name among fixed options; ``check(value, config)`` for a
-    number (``valid`` says the range in the error); ``optional`` numbers may also be None."""
+
+def interval(spec: str) -> Callable[[float], bool]:
+    """The test of a number against ``spec``: an interval such as ``"(0, 1]"`` or ``"[1, inf)"``,
+    or a bound such as ``"> 0"`` or ``">= 0"``."""
+    m = re.fullmatch(r"([\[(])\s*(\S+)\s*,\s*(\S+)\s*([\])])", spec.strip())
+    if m:
+        lo, hi = float(m[2]), float(m[3])
+        low = operator.le if m[1] == "[" else operator.lt
+        high = operator.le if m[4] == "]" else operator.lt
+        return lambda v: low(lo, v) and high(v, hi)
+    m = re.fullmatch(r"(>=|>|<=|<)\s*(\S+)", spec.strip())
+    if not m:
+        raise ValueError(f"not an interval: {spec!r}")
+    op, bound = _COMPARISONS[m[1]], float(m[2])
+    return lambda v: op(v, bound)
+
+
+PYBULLET_TIME_STEP = dict(check=lambda v, c: 0 < v <= c.step_period / 50, valid="in (0, step_period / 50]")
+"""The range of a PyBullet time step: at least 50 physics steps per gait step."""
+OPTIONAL_POSITIVE = dict(within="> 0", valid="None or > 0", optional=True)
+"""A number that may be left unset (None)."""
+
+
+def arg(default: Any, unit: str, meaning: str, *, choices: tuple | None = None, within: str | None = None,
+        whole: bool = False, check: Callable[[Any, Any], bool] | None = None, valid: str = "",
+        optional: bool = False, why: str = ""):
+    """One argument: ``choices`` for a name among fixed options; for a number, ``within`` its
+    interval (:func:`interval`), ``whole`` if it must be an integer, and ``check(value,
+    config)`` for a range that depends on other fields (``valid`` says it in the error).
+    ``optional`` numbers may also be None; ``why`` gives the range's reason in the error."""
+    tests = []
+    if within is not None:
+        inside = interval(within)
+        tests.append(lambda v, c: inside(v))
+        valid = valid or (f"in {within}" if within[0] in "[(" else within) + (f" {unit}" if unit else "")
+    if whole:
+        tests.append(lambda v, c: float(v).is_integer())
+        valid = "a whole number " + valid if valid else "a whole number"
+    if check is not None:
+        tests.append(check)
+    full = (lambda v, c: all(t(v, c) for t in tests)) if tests else None
     return dataclasses.field(default=default, metadata={
-        "unit": unit, "meaning": meaning, "choices": choices, "check": check, "valid": valid, "optional": optional})
+        "unit": unit, "meaning": meaning, "choices": choices, "check": full, "valid": valid, "optional": optional,
+        "why": why})
 
 
 @dataclasses.dataclass(frozen=True)
@@ -66,7 +107,15 @@ class EnvConfig:
                 if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
                     raise ValueError(f"{f.name} must be a finite number, got {value!r}")
                 if not meta["check"](value, self):
-                    raise ValueError(f"{f.name} must be {meta['valid']}, got {value!r}")
+                    why = f" ({meta['why']})" if meta["why"] else ""
+                    raise ValueError(f"{f.name} must be {meta['valid']}{why}, got {value!r}")
+
+    @classmethod
+    def document(cls, doc: str, render_modes: str) -> str:
+        """``doc`` with its ``{arguments}`` placeholder replaced by the Arguments table, a
+        ``render_mode`` row (``render_modes``, the valid values) included, indented as a section."""
+        table = cls.arguments_table(extra=(("render_mode", "str", "None", "", render_modes),))
+        return doc.replace("{arguments}", table.replace("\n", "\n    "))
 
     @classmethod
     def arguments_table(cls, extra: tuple = ()) -> str:

@@ -211,5 +211,4 @@ class ExoWalk3DEnv(gym.Env):
             self.world = None
 
 
-__doc__ = __doc__.replace("{arguments}", ExoWalk3DConfig.arguments_table(
-    extra=(("render_mode", "str", "None", "", "None or 'rgb_array' (PyBullet's TinyRenderer)"),)).replace("\n", "\n    "))
+__doc__ = ExoWalk3DConfig.document(__doc__, "None or 'rgb_array' (PyBullet's TinyRenderer)")

@@ -43,7 +43,7 @@ class ImpulsiveWalkVectorEnv(VectorEnv):
         self.envs = [ImpulsiveWalkEnv(**kwargs) for _ in range(num_envs)]
         self.num_envs = int(num_envs)
         first = self.envs[0]
-        self.engine = first.sim
+        self.engine = first.engine
         self.single_observation_space, self.single_action_space = first.observation_space, first.action_space
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)

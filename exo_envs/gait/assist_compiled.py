@@ -13,7 +13,7 @@ import numpy as np
 from exo_envs.model.assist import AssistTree
 from exo_envs.model.assist.parameters import Q6, Q91, Q92, Q101, Q102
 
-from .compiled import _solve
+from .compiled import solve_pivoted
 from .integrate import TABLEAU
 
 _A, _B, _C = (np.ascontiguousarray(a, dtype=np.float64) for a in TABLEAU)
@@ -65,17 +65,10 @@ def _point(U, V, hip, e, f, w, J, drift):
 
 
 @nb.njit(cache=True)
-def _rate(s, Uc, Vc, m, rot, Us, Vs, Ul, Vl, g, out):
-    """ds/dt of (x, xdot): the KKT solve [A, -C^T; C, 0] of eqs. (7)-(8). False if singular."""
-    q, w = s[:13], s[15:28]
-    e, f = np.empty((13, 2)), np.empty((13, 2))
-    for j in range(13):
-        e[j, 0], e[j, 1] = -np.sin(q[j]), np.cos(q[j])
-        f[j, 0], f[j, 1] = np.cos(q[j]), np.sin(q[j])
-    K = np.zeros((24, 24))
-    rhs = np.zeros(24)
-    J, dr = np.empty((2, 15)), np.empty(2)
-    for b in range(Uc.shape[0]):  # A = sum m J^T J, h = sum m J^T (Jdot xdot + g)
+def _inertia_rows(Uc, Vc, m, rot, g, e, f, w, K, rhs, J, dr):
+    """The mass matrix A into K[:15, :15] and -h into rhs[:15] (eq. 7): A = sum m J^T J plus
+    the links' rotational inertias, h = sum m J^T (Jdot xdot + g)."""
+    for b in range(Uc.shape[0]):
         _point(Uc[b], Vc[b], 1.0, e, f, w, J, dr)
         dr[1] += g
         for i in range(15):
@@ -86,7 +79,12 @@ def _rate(s, Uc, Vc, m, rot, Us, Vs, Ul, Vl, g, out):
                 K[i, k] += m[b] * (J[0, i] * J[0, k] + J[1, i] * J[1, k])
     for i in range(15):
         K[i, i] += rot[i]
-    # C = [J_r1 (sole point, foot angle); J_1; J_2] and -Cdot xdot
+
+
+@nb.njit(cache=True)
+def _constraint_rows(Us, Vs, Ul, Vl, e, f, w, K, rhs, J, dr):
+    """The constraint rows of the KKT matrix (eq. 8): C = [J_r1 (sole point, foot angle);
+    J_1; J_2] into K[15:24, :15], -C^T beside them, -Cdot xdot into rhs[15:24]."""
     _point(Us, Vs, 1.0, e, f, w, J, dr)
     for k in range(2):
         for i in range(15):
@@ -105,7 +103,22 @@ def _rate(s, Uc, Vc, m, rot, Us, Vs, Ul, Vl, g, out):
     for r in range(15, 24):
         for i in range(15):
             K[i, r] = -K[r, i]
-    if not _solve(K, rhs, 24):
+
+
+@nb.njit(cache=True)
+def _rate(s, Uc, Vc, m, rot, Us, Vs, Ul, Vl, g, out):
+    """ds/dt of (x, xdot): the KKT solve [A, -C^T; C, 0] of eqs. (7)-(8). False if singular."""
+    q, w = s[:13], s[15:28]
+    e, f = np.empty((13, 2)), np.empty((13, 2))
+    for j in range(13):
+        e[j, 0], e[j, 1] = -np.sin(q[j]), np.cos(q[j])
+        f[j, 0], f[j, 1] = np.cos(q[j]), np.sin(q[j])
+    K = np.zeros((24, 24))
+    rhs = np.zeros(24)
+    J, dr = np.empty((2, 15)), np.empty(2)
+    _inertia_rows(Uc, Vc, m, rot, g, e, f, w, K, rhs, J, dr)
+    _constraint_rows(Us, Vs, Ul, Vl, e, f, w, K, rhs, J, dr)
+    if not solve_pivoted(K, rhs, 24):
         return False
     for i in range(15):
         out[i] = s[15 + i]

@@ -3,12 +3,14 @@ Dormand-Prince 8 integrator, compiled with numba: the fast twin of
 :class:`exo_envs.gait.SingleSupport` and :func:`exo_envs.gait.integrate.integrate`.
 
 The state is ``(q1..q5, dq1..dq5, W_ss)``: W_ss (eq. 31) is integrated with the motion. The
-KKT system of ``SingleSupport.solve`` is reduced by hand (see :func:`_rate`); ``tests/gait``
+KKT system of ``SingleSupport.solve`` is reduced by hand (see :func:`rate_into`); ``tests/gait``
 check rate and flow against the plain twin (1e-12; the biped alone's unstable stance knee
 amplifies round-off to about 1e-9 rad over a step).
 """
 
 from __future__ import annotations
+
+from enum import IntEnum
 
 import numba as nb
 import numpy as np
@@ -18,14 +20,34 @@ from exo_envs.model.parameters import BipedModel
 
 from .integrate import TABLEAU
 
-_STAGES = len(TABLEAU[1])
-_NS = 11  # q1..q5, dq1..dq5, W_ss
+STAGES = len(TABLEAU[1])
+"""Stages of the integrator's tableau (DOP853)."""
+STATE_SIZE = 11
+"""The compiled state: q1..q5, dq1..dq5, W_ss."""
 
-# the flat parameter vector P: chain coefficients, lengths, the step period, the tableau
-_P_C, _P_B, _P_J = 0, 25, 30
-_P_M, _P_G, _P_LS, _P_LT, _P_LY, _P_HEEL, _P_TOE, _P_T, _P_LOCKED = range(35, 44)
-_P_A, _P_BW, _P_CT = 44, 44 + _STAGES**2, 44 + _STAGES**2 + _STAGES
-P_SIZE = _P_CT + _STAGES
+
+class Param(IntEnum):
+    """Layout of the flat parameter vector P of the compiled dynamics (:func:`parameters`):
+    where each block or scalar starts."""
+
+    C = 0  # the chain's coefficient matrix C (5 x 5, row-major)
+    B = 25  # the chain's b (5)
+    J = 30  # the links' inertias (5)
+    M = 35  # total mass, kg
+    G = 36  # gravity, m/s^2
+    LS = 37  # shin length l_s
+    LT = 38  # thigh length l_t
+    LY = 39  # ankle height l_y
+    HEEL = 40  # l_f
+    TOE = 41  # L_f
+    T = 42  # step period T
+    LOCKED = 43  # 1.0 if the stance knee is braked
+    A = 44  # the tableau's A (STAGES x STAGES)
+    BW = 44 + STAGES**2  # its weights b (STAGES)
+    CT = 44 + STAGES**2 + STAGES  # its nodes c (STAGES)
+
+
+P_SIZE = Param.CT + STAGES
 """Length of :func:`parameters`' vector (a caller may append its own entries)."""
 
 
@@ -33,19 +55,19 @@ def parameters(model: BipedModel, step_period: float) -> np.ndarray:
     """The flat parameter vector P of the compiled dynamics for ``model`` and period T."""
     chain = PlanarChain.from_model(model)
     P = np.zeros(P_SIZE)
-    P[_P_C:_P_C + 25] = chain.C.ravel()
-    P[_P_B:_P_B + 5] = chain.b
-    P[_P_J:_P_J + 5] = chain.inertias
-    P[_P_M:_P_LOCKED + 1] = [chain.total_mass, model.gravity, model.shin.length, model.thigh.length,
+    P[Param.C:Param.C + 25] = chain.C.ravel()
+    P[Param.B:Param.B + 5] = chain.b
+    P[Param.J:Param.J + 5] = chain.inertias
+    P[Param.M:Param.LOCKED + 1] = [chain.total_mass, model.gravity, model.shin.length, model.thigh.length,
                              model.foot.ankle_height, model.foot.heel, model.foot.toe, step_period,
                              float(model.has_exoskeleton)]
     A, b, c = TABLEAU
-    P[_P_A:_P_BW], P[_P_BW:_P_CT], P[_P_CT:] = A.ravel(), b, c
+    P[Param.A:Param.BW], P[Param.BW:Param.CT], P[Param.CT:] = A.ravel(), b, c
     return P
 
 
 @nb.njit(cache=True)
-def _solve(K, r, n):
+def solve_pivoted(K, r, n):
     """Gaussian elimination with partial pivoting (on the real parts), in place (r becomes
     the solution)."""
     for col in range(n):
@@ -76,7 +98,34 @@ def _solve(K, r, n):
 
 
 @nb.njit(cache=True)
-def _rate(t, s, P, K, rhs, ds, aux):
+def _braked_accelerations(K, f, qdd):
+    """The reduced system of :func:`rate_into` with the stance knee braked (eq. 14): unknowns
+    (qdd1 = qdd2, qdd3, qdd4, qdd5), rows q1 + q2, q3, q4, q5 of K[:5, :5] qdd = f, solved in
+    the workspace K[5:9, 5:9]; then the brake torque Gamma_1 from row q1 of (18) (K0 qdd +
+    Gamma_1 = f0, D_1 = (-1, 1, 0, ...)). Returns (solvable, Gamma_1)."""
+    L = K[5:9, 5:9]
+    y = f[5:9]
+    y[0] = f[0] + f[1]
+    L[0, 0] = K[0, 0] + K[0, 1] + K[1, 0] + K[1, 1]
+    for j in range(2, 5):
+        L[0, j - 1] = K[0, j] + K[1, j]
+    for i in range(2, 5):
+        y[i - 1] = f[i]
+        L[i - 1, 0] = K[i, 0] + K[i, 1]
+        for j in range(2, 5):
+            L[i - 1, j - 1] = K[i, j]
+    if not solve_pivoted(L, y, 4):
+        return False, 0.0
+    qdd[0] = qdd[1] = y[0]
+    qdd[2], qdd[3], qdd[4] = y[1], y[2], y[3]
+    brake = f[0]
+    for j in range(5):
+        brake -= K[0, j] * qdd[j]
+    return True, brake
+
+
+@nb.njit(cache=True)
+def rate_into(t, s, P, K, rhs, ds, aux):
     """ds/dt of (q, dq, W_ss) and aux = (r1x, r1y, Gamma_1, Gamma_5): eqs. (12), (13)/(14),
     (15)-(18), (31). Returns False if the dynamics are singular.
 
@@ -84,42 +133,42 @@ def _rate(t, s, P, K, rhs, ds, aux):
     acceleration follows from (12), the reaction r1 from the hip rows of (18), and with the
     brake (14) the stance-knee rows are summed (Gamma_1 drops out, qdd1 = qdd2), leaving a
     5x5 (4x4 braked) system in the angular accelerations."""
-    locked = P[_P_LOCKED] > 0.5
-    ls, lt, ly, M, g = P[_P_LS], P[_P_LT], P[_P_LY], P[_P_M], P[_P_G]
+    locked = P[Param.LOCKED] > 0.5
+    ls, lt, ly, M, g = P[Param.LS], P[Param.LT], P[Param.LY], P[Param.M], P[Param.G]
     # K is the (10, 10) workspace: the reduced matrix in K[:5, :5] (K[5:9, 5:9] braked), the
     # trigonometric terms and lever arms in its other blocks (no allocation per call)
     c, sn, w2, Tx, Ty = K[5, :5], K[6, :5], K[7, :5], K[8, :5], K[9, :5]
     Rx, Ry = K[:5, 5], K[:5, 6]
     for i in range(5):
         c[i], sn[i], w2[i] = np.cos(s[i]), np.sin(s[i]), s[5 + i] * s[5 + i]
-    u = min(max(t / P[_P_T], 0.0), 1.0)
-    lx = -P[_P_HEEL] + (3 * u * u - 2 * u * u * u) * (P[_P_TOE] + P[_P_HEEL])  # eqs. (15), (16)
+    u = min(max(t / P[Param.T], 0.0), 1.0)
+    lx = -P[Param.HEEL] + (3 * u * u - 2 * u * u * u) * (P[Param.TOE] + P[Param.HEEL])  # eqs. (15), (16)
     # hip acceleration a = d + T qdd (12); reaction r = r0 + R qdd (hip rows of 18)
     dx = ls * sn[0] * w2[0] + lt * sn[1] * w2[1]
     dy = -(ls * c[0] * w2[0] + lt * c[1] * w2[1])
     hx, hy = 0.0, M * g
     for i in range(5):
-        hx += P[_P_B + i] * sn[i] * w2[i]
-        hy -= P[_P_B + i] * c[i] * w2[i]
+        hx += P[Param.B + i] * sn[i] * w2[i]
+        hy -= P[Param.B + i] * c[i] * w2[i]
     for j in range(5):
         Tx[j] = Ty[j] = 0.0
     Tx[0], Tx[1], Ty[0], Ty[1] = -ls * c[0], -lt * c[1], -ls * sn[0], -lt * sn[1]
     for j in range(5):
-        Rx[j] = M * Tx[j] - P[_P_B + j] * c[j]
-        Ry[j] = M * Ty[j] - P[_P_B + j] * sn[j]
+        Rx[j] = M * Tx[j] - P[Param.B + j] * c[j]
+        Ry[j] = M * Ty[j] - P[Param.B + j] * sn[j]
     rx0, ry0 = M * dx + hx, M * dy + hy
     # generalised forces of r1 with the COP ankle torque (17) on the rows q1 and q2
     gx0, gx1 = ls * c[0] + ly, lt * c[1]
     gy0, gy1 = ls * sn[0] + lx, lt * sn[1]
     f = rhs
     for i in range(5):
-        b = P[_P_B + i]
+        b = P[Param.B + i]
         hi = -g * b * sn[i]
         for j in range(5):
-            Cij = P[_P_C + 5 * i + j]
+            Cij = P[Param.C + 5 * i + j]
             K[i, j] = Cij * (c[i] * c[j] + sn[i] * sn[j]) - b * c[i] * Tx[j] - b * sn[i] * Ty[j]
             hi += Cij * (sn[i] * c[j] - c[i] * sn[j]) * w2[j]
-        K[i, i] += P[_P_J + i]
+        K[i, i] += P[Param.J + i]
         f[i] = -hi + b * c[i] * dx + b * sn[i] * dy
     for j in range(5):
         K[0, j] -= gx0 * Rx[j] + gy0 * Ry[j]
@@ -127,31 +176,14 @@ def _rate(t, s, P, K, rhs, ds, aux):
     f[0] += gx0 * rx0 + gy0 * ry0
     f[1] += gx1 * rx0 + gy1 * ry0
     qdd = ds[5:10]
-    brake = 0.0
-    if locked:  # unknowns (qdd1 = qdd2, qdd3, qdd4, qdd5); rows q1 + q2, q3, q4, q5
-        L = K[5:9, 5:9]
-        y = f[5:9]
-        y[0] = f[0] + f[1]
-        L[0, 0] = K[0, 0] + K[0, 1] + K[1, 0] + K[1, 1]
-        for j in range(2, 5):
-            L[0, j - 1] = K[0, j] + K[1, j]
-        for i in range(2, 5):
-            y[i - 1] = f[i]
-            L[i - 1, 0] = K[i, 0] + K[i, 1]
-            for j in range(2, 5):
-                L[i - 1, j - 1] = K[i, j]
-        if not _solve(L, y, 4):
-            return False
-        qdd[0] = qdd[1] = y[0]
-        qdd[2], qdd[3], qdd[4] = y[1], y[2], y[3]
-        brake = f[0]  # row q1 of (18): K0 qdd + Gamma_1 = f0 (D_1 = (-1, 1, 0, ...))
-        for j in range(5):
-            brake -= K[0, j] * qdd[j]
+    if locked:
+        ok, brake = _braked_accelerations(K, f, qdd)
     else:
-        if not _solve(K, f, 5):
-            return False
+        ok, brake = solve_pivoted(K, f, 5), 0.0
         for j in range(5):
             qdd[j] = f[j]
+    if not ok:
+        return False
     rx, ry = rx0, ry0
     for j in range(5):
         rx += Rx[j] * qdd[j]
@@ -165,23 +197,23 @@ def _rate(t, s, P, K, rhs, ds, aux):
 
 
 @nb.njit(cache=True)
-def _rk_step(t, s, h, k0, P, K, rhs, k, sj, aux, out):
-    """One Dormand-Prince 8 step of size h from (t, s), its first stage k0 = rate(t, s)
+def rk_step(t, s, h, k0, P, K, rhs, k, sj, aux, out):
+    """One Dormand-Prince 8 step of size h from (t, s), its first stage k0 = rate_into(t, s)
     given. Returns False on a singular KKT matrix."""
-    for m in range(_NS):
+    for m in range(STATE_SIZE):
         k[0, m] = k0[m]
-    for j in range(1, _STAGES):
-        for m in range(_NS):
+    for j in range(1, STAGES):
+        for m in range(STATE_SIZE):
             acc = 0.0
             for l in range(j):
-                acc += P[_P_A + _STAGES * j + l] * k[l, m]
+                acc += P[Param.A + STAGES * j + l] * k[l, m]
             sj[m] = s[m] + h * acc
-        if not _rate(t + P[_P_CT + j] * h, sj, P, K, rhs, k[j], aux):
+        if not rate_into(t + P[Param.CT + j] * h, sj, P, K, rhs, k[j], aux):
             return False
-    for m in range(_NS):
+    for m in range(STATE_SIZE):
         acc = 0.0
-        for j in range(_STAGES):
-            acc += P[_P_BW + j] * k[j, m]
+        for j in range(STAGES):
+            acc += P[Param.BW + j] * k[j, m]
         out[m] = s[m] + h * acc
     return True
 
@@ -189,8 +221,8 @@ def _rk_step(t, s, h, k0, P, K, rhs, k, sj, aux, out):
 @nb.njit(cache=True)
 def rate(t, s, P):
     """ds/dt of (q, dq, W_ss) and (r1x, r1y, Gamma_1, Gamma_5), allocating (for tests)."""
-    ds, aux = np.empty(_NS), np.empty(4)
-    ok = _rate(t, s, P, np.empty((10, 10)), np.empty(10), ds, aux)
+    ds, aux = np.empty(STATE_SIZE), np.empty(4)
+    ok = rate_into(t, s, P, np.empty((10, 10)), np.empty(10), ds, aux)
     if not ok:
         ds[:] = np.nan
     return ds, aux
@@ -203,10 +235,10 @@ def flow(s0, P, h, steps):
     s0 gives complex-step derivatives of q and dq (not of W_ss, whose integrand is |.|)."""
     dt = s0.dtype  # real, or complex for complex-step derivatives (the dynamics are analytic)
     K, rhs = np.empty((10, 10), dtype=dt), np.empty(10, dtype=dt)
-    k, sj, aux = np.empty((_STAGES, _NS), dtype=dt), np.empty(_NS, dtype=dt), np.empty(4, dtype=dt)
-    s, out, k0 = s0.copy(), np.empty(_NS, dtype=dt), np.empty(_NS, dtype=dt)
+    k, sj, aux = np.empty((STAGES, STATE_SIZE), dtype=dt), np.empty(STATE_SIZE, dtype=dt), np.empty(4, dtype=dt)
+    s, out, k0 = s0.copy(), np.empty(STATE_SIZE, dtype=dt), np.empty(STATE_SIZE, dtype=dt)
     for i in range(steps):
-        if not (_rate(i * h, s, P, K, rhs, k0, aux) and _rk_step(i * h, s, h, k0, P, K, rhs, k, sj, aux, out)):
+        if not (rate_into(i * h, s, P, K, rhs, k0, aux) and rk_step(i * h, s, h, k0, P, K, rhs, k, sj, aux, out)):
             s[:] = np.nan
             break
         s[:] = out

@@ -35,7 +35,12 @@ class AssistEngine:
         self.T = step_period
         self.steps = n_steps(step_period, max_step)
 
-    def single_support(self, x: np.ndarray, xdot: np.ndarray) -> SingleSupportResult:
+    def close(self) -> None:
+        """Nothing to free (the engine protocol's call)."""
+
+    def single_support(self, x: np.ndarray, xdot: np.ndarray, stance_leg: int = 1) -> SingleSupportResult:
+        """From (x, xdot) for T (or to a fall or a blow-up); ``stance_leg`` changes nothing
+        (the engine protocol's call)."""
         h = self.T / self.steps
         s = np.concatenate([x, xdot])
         p = self.tree.params

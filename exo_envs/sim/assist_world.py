@@ -83,8 +83,9 @@ class AssistWorld:
         q, v = np.array([s[0] for s in js]), np.array([s[1] for s in js])
         return np.linalg.solve(self.M, q), np.linalg.solve(self.M, v)
 
-    def single_support(self, x: np.ndarray, xdot: np.ndarray) -> SingleSupportResult:
-        """From (x, xdot) for T (or to a fall or a blow-up); the trace holds the states."""
+    def single_support(self, x: np.ndarray, xdot: np.ndarray, stance_leg: int = 1) -> SingleSupportResult:
+        """From (x, xdot) for T (or to a fall or a blow-up); the trace holds the states. The
+        tree's stance leg is always URDF leg 1 (``stance_leg`` changes nothing)."""
         self.set_state(x, xdot)
         c, dt = self.client, self.time_step
         n = int(round(self.T / dt))

@@ -27,7 +27,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-from exo_envs.gait.compiled import _NS, _P_LOCKED, _P_LS, _P_LT, _P_LY, _P_T, _STAGES, P_SIZE, _rate, _rk_step, parameters
+from exo_envs.gait.compiled import P_SIZE, STAGES, STATE_SIZE, Param, parameters, rate_into, rk_step
 from exo_envs.gait.integrate import MAX_STEP, n_steps
 from exo_envs.model.geometry import joint_positions, stance_state
 from exo_envs.model.parameters import BipedModel
@@ -52,7 +52,7 @@ def kernel_parameters(model: BipedModel, step_period: float, ground_tolerance: f
 @nb.njit(cache=True)
 def _geometry(s, P):
     """Hip height, swing ankle abscissa (stance ankle at 0) and swing sole height."""
-    ls, lt, ly = P[_P_LS], P[_P_LT], P[_P_LY]
+    ls, lt, ly = P[Param.LS], P[Param.LT], P[Param.LY]
     hip_x = -ls * np.sin(s[0]) - lt * np.sin(s[1])
     hip_y = ly + ls * np.cos(s[0]) + lt * np.cos(s[1])
     ankle_x = hip_x + lt * np.sin(s[2]) + ls * np.sin(s[3])
@@ -75,7 +75,7 @@ def _locate(t, s, k0, h, mode, P, K, rhs, k, sj, aux, out, out_rate):
     ``out_rate`` its rate; returns the sub-step size."""
     a, fa = 0.0, _event_value(s, P, mode)
     b = h
-    _rk_step(t, s, b, k0, P, K, rhs, k, sj, aux, out)
+    rk_step(t, s, b, k0, P, K, rhs, k, sj, aux, out)
     fb = _event_value(out, P, mode)
     side = 0
     for _ in range(60):
@@ -84,7 +84,7 @@ def _locate(t, s, k0, h, mode, P, K, rhs, k, sj, aux, out, out_rate):
         tau = b - fb * (b - a) / (fb - fa)
         if not (a < tau < b):
             tau = 0.5 * (a + b)
-        _rk_step(t, s, tau, k0, P, K, rhs, k, sj, aux, out)
+        rk_step(t, s, tau, k0, P, K, rhs, k, sj, aux, out)
         ft = _event_value(out, P, mode)
         if ft > 0:
             a, fa = tau, ft
@@ -96,9 +96,37 @@ def _locate(t, s, k0, h, mode, P, K, rhs, k, sj, aux, out, out_rate):
             if side == 1:
                 fa *= 0.5
             side = 1
-    _rk_step(t, s, b, k0, P, K, rhs, k, sj, aux, out)
-    _rate(t + b, out, P, K, rhs, out_rate, aux)
+    rk_step(t, s, b, k0, P, K, rhs, k, sj, aux, out)
+    rate_into(t + b, out, P, K, rhs, out_rate, aux)
     return b
+
+
+@nb.njit(cache=True)
+def _within_rates(s, P):
+    """Every entry of the state finite and every joint rate within the blow-up limit."""
+    for m in range(STATE_SIZE):
+        v = s[m]
+        if not np.isfinite(v) or (5 <= m < 10 and abs(v) > P[_P_RATE]):
+            return False
+    return True
+
+
+@nb.njit(cache=True)
+def _record_stats(states, auxes, rows, event, scuff, locked, stats):
+    """The checks on the recorded trajectory up to the event, into ``stats``: the event,
+    rows, scuff depth, the least r1y, the largest |r1x| / r1y, the knees' hyperextension."""
+    min_ry, fric, hyper = np.inf, 0.0, 0.0
+    for i in range(rows + 1 if event != 3 else rows):
+        ry = auxes[i, 1]
+        min_ry = min(min_ry, ry)
+        if ry > 0:
+            fric = max(fric, abs(auxes[i, 0]) / ry)
+        if i > 0:
+            hyper = max(hyper, -(states[i, 2] - states[i, 3]))
+            if not locked:
+                hyper = max(hyper, -(states[i, 1] - states[i, 0]))
+    stats[_S_EVENT], stats[_S_ROWS], stats[_S_SCUFF] = event, rows, scuff
+    stats[_S_MIN_RY], stats[_S_FRICTION], stats[_S_HYPER] = min_ry, fric, hyper
 
 
 @nb.njit(cache=True)
@@ -110,31 +138,26 @@ def single_support_kernel(s0, P, h, n_max, times, states, auxes, stats):
     min r1y, max |r1x| / r1y, knee hyperextension)."""
     K = np.empty((10, 10))
     rhs = np.empty(10)
-    k = np.empty((_STAGES, _NS))
-    sj = np.empty(_NS)
-    rates = np.empty((2, _NS))
-    k0 = np.empty(_NS)
-    T, tol = P[_P_T], P[_P_TOL]
-    locked = P[_P_LOCKED] > 0.5
+    k = np.empty((STAGES, STATE_SIZE))
+    sj = np.empty(STATE_SIZE)
+    rates = np.empty((2, STATE_SIZE))
+    k0 = np.empty(STATE_SIZE)
+    T, tol = P[Param.T], P[_P_TOL]
+    locked = P[Param.LOCKED] > 0.5
     for m in range(10):
         states[0, m] = s0[m]
     states[0, 10] = 0.0
     times[0] = 0.0
     event, rows, scuff, dip = 0, n_max, 0.0, -1
-    if not _rate(0.0, states[0], P, K, rhs, rates[0], auxes[0]):
+    if not rate_into(0.0, states[0], P, K, rhs, rates[0], auxes[0]):
         event, rows = 3, 0
     else:
         for i in range(n_max):
             cur, nxt = i % 2, (i + 1) % 2
             t = i * h
-            ok = _rk_step(t, states[i], h, rates[cur], P, K, rhs, k, sj, auxes[i + 1], states[i + 1])
-            ok = ok and _rate(t + h, states[i + 1], P, K, rhs, rates[nxt], auxes[i + 1])
-            finite = ok
-            for m in range(_NS):
-                v = states[i + 1, m]
-                if not np.isfinite(v) or (5 <= m < 10 and abs(v) > P[_P_RATE]):
-                    finite = False
-            if not finite:
+            ok = rk_step(t, states[i], h, rates[cur], P, K, rhs, k, sj, auxes[i + 1], states[i + 1])
+            ok = ok and rate_into(t + h, states[i + 1], P, K, rhs, rates[nxt], auxes[i + 1])
+            if not (ok and _within_rates(states[i + 1], P)):
                 event, rows = 3, i
                 break
             times[i + 1] = t + h
@@ -156,7 +179,7 @@ def single_support_kernel(s0, P, h, n_max, times, states, auxes, stats):
                 dip = i + 1  # first downward crossing of the ground
             if sole < -tol:  # a real landing: touchdown at the first crossing
                 j = dip - 1
-                _rate(times[j], states[j], P, K, rhs, k0, auxes[dip])
+                rate_into(times[j], states[j], P, K, rhs, k0, auxes[dip])
                 tau = _locate(times[j], states[j], k0, h, 1, P, K, rhs, k, sj, auxes[dip], states[dip], rates[nxt])
                 times[dip] = times[j] + tau
                 event, rows = 1, dip
@@ -168,19 +191,7 @@ def single_support_kernel(s0, P, h, n_max, times, states, auxes, stats):
                     times[i + 1] = t + tau
                 event, rows = 1, i + 1
                 break
-    # checks on the recorded trajectory, up to the event
-    min_ry, fric, hyper = np.inf, 0.0, 0.0
-    for i in range(rows + 1 if event != 3 else rows):
-        ry = auxes[i, 1]
-        min_ry = min(min_ry, ry)
-        if ry > 0:
-            fric = max(fric, abs(auxes[i, 0]) / ry)
-        if i > 0:
-            hyper = max(hyper, -(states[i, 2] - states[i, 3]))
-            if not locked:
-                hyper = max(hyper, -(states[i, 1] - states[i, 0]))
-    stats[_S_EVENT], stats[_S_ROWS], stats[_S_SCUFF] = event, rows, scuff
-    stats[_S_MIN_RY], stats[_S_FRICTION], stats[_S_HYPER] = min_ry, fric, hyper
+    _record_stats(states, auxes, rows, event, scuff, locked, stats)
 
 
 @nb.njit(cache=True, parallel=True)
@@ -201,13 +212,18 @@ class ExactEngine:
         self.P = kernel_parameters(model, step_period, ground_tolerance)
 
     def _buffers(self, n):
-        return (np.zeros((n, self.n_max + 2)), np.zeros((n, self.n_max + 2, _NS)),
+        return (np.zeros((n, self.n_max + 2)), np.zeros((n, self.n_max + 2, STATE_SIZE)),
                 np.zeros((n, self.n_max + 2, 4)), np.zeros((n, 6)))
 
-    def single_support(self, x: np.ndarray, xdot: np.ndarray, record: bool = True) -> SingleSupportResult:
+    def single_support(self, x: np.ndarray, xdot: np.ndarray, stance_leg: int = 1, record: bool = True
+                       ) -> SingleSupportResult:
         """From paper state (x, xdot), leg 1 the stance leg with its foot at rest on the
-        ground, to the event."""
+        ground, to the event (the engine protocol's call; the planar model's legs are alike,
+        so ``stance_leg`` changes nothing)."""
         return self.single_support_batch(x[None], xdot[None], record)[0]
+
+    def close(self) -> None:
+        """Nothing to free (the protocol's call)."""
 
     def single_support_batch(self, X: np.ndarray, XD: np.ndarray, record: bool = True) -> list[SingleSupportResult]:
         X, XD = np.asarray(X, float), np.asarray(XD, float)

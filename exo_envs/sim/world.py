@@ -72,9 +72,14 @@ with quiet(2):
 class BipedWorld:
     """One PyBullet client (DIRECT by default) with the biped loaded."""
 
-    def __init__(self, model: BipedModel, time_step: float = 5e-4, sensor_window: float = 2e-3,
-                 ground_tolerance: float = 1e-2, connection_mode: int = p.DIRECT):
+    def __init__(self, model: BipedModel, step_period: float, max_duration: float, time_step: float = 5e-4,
+                 sensor_window: float = 2e-3, ground_tolerance: float = 1e-2, record_every: int = 0,
+                 connection_mode: int = p.DIRECT):
+        """``step_period`` T (it times the COP's progression, eq. 17); ``max_duration`` ends a
+        single support without touchdown; ``record_every`` > 0 records every n-th physics step
+        in the result's trace."""
         self.model = model
+        self.step_period, self.max_duration, self.record_every = float(step_period), float(max_duration), record_every
         self.time_step = time_step
         self.ground_tolerance = ground_tolerance
         self.window = max(1, int(round(sensor_window / time_step)))
@@ -134,8 +139,13 @@ class BipedWorld:
         return x, v
 
     # --- one ballistic single support --------------------------------------------------------
-    def single_support(self, step_period: float, max_duration: float, record_every: int = 0,
-                       detect_touchdown: bool = True) -> SingleSupportResult:
+    def single_support(self, x: np.ndarray, xdot: np.ndarray, stance_leg: int = 1) -> SingleSupportResult:
+        """The engine protocol's call (:class:`exo_envs.sim.engine.SingleSupportEngine`):
+        :meth:`set_state`, then :meth:`simulate`."""
+        self.set_state(x, xdot, stance_leg)
+        return self.simulate(self.record_every)
+
+    def simulate(self, record_every: int = 0, detect_touchdown: bool = True) -> SingleSupportResult:
         """Simulate from the current state until touchdown, a fall, a blow-up or
         ``max_duration``; ``record_every`` > 0 records every n-th physics step.
 
@@ -143,6 +153,7 @@ class BipedWorld:
         fall, scuff, touchdown) on PyBullet's own coordinates; the rest (paper coordinates,
         sensor means, W_ss, knee hyperextension, trace) is computed on the whole history."""
         cid, body, m, dt = self.client._client, self.body, self.model, self.time_step
+        step_period, max_duration = self.step_period, self.max_duration
         ly = m.foot.ankle_height
         stance, swing = self.stance_leg, 3 - self.stance_leg
         shin, swing_ankle = _SHIN[stance], _ANKLE[swing]

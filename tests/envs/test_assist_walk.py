@@ -34,8 +34,8 @@ def test_the_expert_s_first_step_is_the_solver_s_and_returns_to_the_periodic_sta
     assert info["W_ad"] == pytest.approx(expert.solution.W_ad, rel=1e-7, abs=1e-9)  # the forward map against the SVD of the affine set
     assert r == pytest.approx(-(info["W_b"] + (info["W_ad"] if criterion == "total" else 0.0)), abs=1e-3)
     u = e.unwrapped
-    assert np.abs(u.x - u.nominal_x)[:13].max() < 1e-7  # periodic: back at x(T), one step ahead
-    assert np.abs(u.xdot - u.nominal_xdot).max() < 1e-6
+    assert np.abs(u.x - u.gait_step.nominal_x)[:13].max() < 1e-7  # periodic: back at x(T), one step ahead
+    assert np.abs(u.xdot - u.gait_step.nominal_xdot).max() < 1e-6
 
 
 def test_same_seed_same_trajectory():
@@ -90,7 +90,7 @@ def test_pybullet_engine_follows_the_exact_one_within_its_drift():
         obs, r, term, trunc, info = e.step(AssistExpert(e).predict(obs)[0])
         ends[engine] = (e.unwrapped.x.copy(), info["W"])
         if engine == "pybullet":
-            assert np.abs(e.unwrapped.tree.loop_residuals(e.unwrapped.x)).max() < 1e-4
+            assert np.abs(e.unwrapped.gait_step.tree.loop_residuals(e.unwrapped.x)).max() < 1e-4
         e.close()
     assert ends["exact"][1] == pytest.approx(ends["pybullet"][1], rel=1e-12)  # same double support
     assert np.rad2deg(np.abs(ends["exact"][0][:13] - ends["pybullet"][0][:13]).max()) < 5.0

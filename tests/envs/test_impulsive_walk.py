@@ -31,7 +31,7 @@ def test_gymnasium_and_sb3_check_env(env):
 
 
 def test_spaces(env):
-    n = 8 if env.unwrapped.device == "none" else 6
+    n = 8 if env.unwrapped.config.device == "none" else 6
     assert env.action_space.shape == (n,)
     obs, info = env.reset(seed=1)
     assert env.observation_space.contains(obs) and np.all(np.isfinite(obs))
@@ -98,7 +98,7 @@ def test_config_is_frozen_and_documented():
 
     env = gym.make(ID, step_period=0.52)
     config = env.unwrapped.config
-    assert config.step_period == 0.52 and env.unwrapped.step_period == 0.52
+    assert config.step_period == 0.52 and env.unwrapped.gait_step.step_period == 0.52
     with pytest.raises(dataclasses.FrozenInstanceError):
         config.step_period = 0.6
     table = impulsive_walk_v0.__doc__
@@ -116,8 +116,9 @@ def test_expert_first_step_reproduces_the_solver(device):
     obs, _ = e.reset(seed=0)
     expert = BallisticExpert(e)
     action, _ = expert.predict(obs, deterministic=True)
-    ds = e.unwrapped.double_support(*e.unwrapped.impulses_from_action(action))
-    assert e.unwrapped.energy(ds)[0] == pytest.approx(gait.W_ds, rel=1e-6)
+    step, (x, xdot) = e.unwrapped.gait_step, e.unwrapped.pre_impact_state
+    ds = step.double_support(x, xdot, step.impulses_from_action(action))
+    assert step.energy(xdot, ds)[0] == pytest.approx(gait.W_ds, rel=1e-6)
     np.testing.assert_allclose(relabel_legs(ds.xdot_a), gait.motion.initial_velocity, atol=1e-5)
     obs, r, term, trunc, info = e.step(action)
     assert info["event"] == "touchdown" and info["admissible"]
@@ -149,9 +150,8 @@ def test_touchdown_off_the_ground_pays_by_its_height():
     """The swing sole's height at touchdown is zero at the paper's x(T); a stance leg
     1 deg more upright raises the hip, and the straight swing leg with it, by
     L_leg (cos q1' - cos q1)."""
-    e = gym.make(ID, device="passive").unwrapped
-    e.reset(seed=0)
-    q = e.nominal_x[:5].copy()
+    e = gym.make(ID, device="passive").unwrapped.gait_step
+    q = e.nominal.x[:5].copy()
     assert e.touchdown_height(stance_state(e.model, q, np.zeros(5))[0]) == pytest.approx(0.0, abs=1e-12)
     raised = q.copy()
     raised[:2] += np.deg2rad(1.0)
@@ -260,8 +260,8 @@ def test_expert_under_relaxed_ankle_readings(device):
 
 
 def test_action_layout_round_trip():
-    e = gym.make(ID, device="none", ankle_impulses="free").unwrapped
-    a = np.linspace(-0.9, 0.9, e.action_space.shape[0])
+    e = gym.make(ID, device="none", ankle_impulses="free").unwrapped.gait_step
+    a = np.linspace(-0.9, 0.9, e.action_size)
     Im, Ip, ankle = e.impulses_from_action(a)
     full_m, full_p = np.r_[Im, ankle[0], 0.0], np.r_[Ip, 0.0, ankle[1]]
     np.testing.assert_allclose(e.action_from_impulses(full_m, full_p), a)
@@ -276,11 +276,12 @@ def test_velocity_actions_round_trip(device):
     gait = nominal_gait(device)
     e = gym.make(ID, device=device, action_mode="velocity", max_steps=2)
     e.reset(seed=0)
-    u = e.unwrapped
-    rates = u.start_rates.shape[1]
+    u, (x, xdot) = e.unwrapped.gait_step, e.unwrapped.pre_impact_state
+    rates = u.start_rate_basis.shape[1]
     target = np.r_[gait.impulses.impulses_minus[:4], gait.impulses.impulses_plus[:4]][u.action_joints]
     action = np.r_[np.zeros(rates), target / u.impulse_scale]
-    ds = u.double_support(*u.impulses_for_start(*u._split_velocity_action(action)))
+    impulses, _ = u.impulses(x, xdot, action)
+    ds = u.double_support(x, xdot, impulses)
     np.testing.assert_allclose(relabel_legs(ds.xdot_a), gait.motion.initial_velocity, atol=1e-9)
     np.testing.assert_allclose(ds.impulses_minus[:4], gait.impulses.impulses_minus[:4], atol=1e-6)
     obs, r, term, trunc, info = e.step(action)

@@ -19,8 +19,8 @@ def test_blit_frames_equal_full_redraws():
     styles = [dict(lw=2, **s) for s in STICK_FIGURE_STYLES]
     fast, plain = PolylineRenderer(styles, blit=True), PolylineRenderer(styles, blit=False)
     for x in trace[:: max(1, len(trace) // 5)]:
-        a = fast.frame(stick_figure_lines(env.unwrapped.model, x), float(x[5]), "caption")
-        b = plain.frame(stick_figure_lines(env.unwrapped.model, x), float(x[5]), "caption")
+        a = fast.frame(stick_figure_lines(env.unwrapped.gait_step.model, x), float(x[5]), "caption")
+        b = plain.frame(stick_figure_lines(env.unwrapped.gait_step.model, x), float(x[5]), "caption")
         assert a.shape == b.shape == (320, 320, 3)
         assert np.mean(np.abs(a.astype(int) - b.astype(int))) < 0.5  # grey levels, over all pixels
         assert (a < 250).any(axis=-1).sum() > 500  # the figure is drawn, not a blank frame

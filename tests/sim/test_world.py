@@ -11,9 +11,9 @@ from tests.conftest import nominal_gait
 @pytest.fixture(scope="module")
 def passive_run():
     g = nominal_gait("passive", 0.5, 0.45)
-    world = BipedWorld(g.model, time_step=5e-4)
+    world = BipedWorld(g.model, 0.45, 0.45, time_step=5e-4)
     world.set_state(g.motion.x[0], g.motion.initial_velocity, stance_leg=1)
-    run = world.single_support(0.45, 0.45, record_every=1, detect_touchdown=False)
+    run = world.simulate(record_every=1, detect_touchdown=False)
     world.close()
     return g, run
 
@@ -44,9 +44,9 @@ def test_same_state_same_trajectory():
     g = nominal_gait("passive", 0.5, 0.45)
     runs = []
     for _ in range(2):
-        world = BipedWorld(g.model)
+        world = BipedWorld(g.model, 0.45, 0.9)
         world.set_state(g.motion.x[0], g.motion.initial_velocity, stance_leg=2)
-        runs.append(world.single_support(0.45, 0.9))
+        runs.append(world.simulate())
         world.close()
     np.testing.assert_array_equal(runs[0].x, runs[1].x)
     assert runs[0].event == "touchdown" and runs[0].duration == pytest.approx(0.45, abs=0.01)
@@ -56,9 +56,9 @@ def test_touchdown_is_the_instant_of_full_swing_knee_extension():
     """The event state is interpolated to theta4 = 0 within the last physics step, so the
     nominal step ends at x(T)'s full extension without a spurious hyperextension."""
     g = nominal_gait("passive", 0.5, 0.45)
-    world = BipedWorld(g.model, time_step=5e-4)
+    world = BipedWorld(g.model, 0.45, 0.9, time_step=5e-4)
     world.set_state(g.motion.x[0], g.motion.initial_velocity, stance_leg=1)
-    run = world.single_support(0.45, 0.9)
+    run = world.simulate()
     world.close()
     assert run.event == "touchdown"
     assert abs(joint_variables(run.x)[3]) < 1e-9
@@ -72,9 +72,9 @@ def test_either_leg_as_stance_gives_the_same_step():
     g = nominal_gait("passive", 0.5, 0.45)
     runs = []
     for leg in (1, 2):
-        world = BipedWorld(g.model, time_step=5e-4)
+        world = BipedWorld(g.model, 0.45, 0.9, time_step=5e-4)
         world.set_state(g.motion.x[0], g.motion.initial_velocity, stance_leg=leg)
-        runs.append(world.single_support(0.45, 0.9))
+        runs.append(world.simulate())
         world.close()
     assert np.abs(runs[0].x[:5] - runs[1].x[:5]).max() < 1e-3
     assert runs[0].duration == pytest.approx(runs[1].duration, abs=1e-4)
@@ -84,7 +84,7 @@ def test_either_leg_as_stance_gives_the_same_step():
 @pytest.mark.parametrize("leg", [1, 2])
 def test_state_reads_back_what_set_state_placed(leg):
     g = nominal_gait("passive", 0.5, 0.45)
-    world = BipedWorld(g.model)
+    world = BipedWorld(g.model, 0.45, 0.9)
     world.set_state(g.motion.x[0], g.motion.initial_velocity, stance_leg=leg)
     x, xdot = world.state()
     world.close()

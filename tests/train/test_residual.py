@@ -26,7 +26,7 @@ def test_zero_residual_walks_the_nominal_step_at_the_solver_cost(env):
 
 
 def test_residual_range_is_residual_scale(env):
-    u = env.unwrapped
+    u = env.unwrapped.gait_step
     full = env.action(np.ones(env.action_space.shape))
     np.testing.assert_allclose((full - env.base()) * u.impulse_scale, 4.0, rtol=1e-6)
     np.testing.assert_allclose(env.action(5 * np.ones(env.action_space.shape)), full)  # clipped to [-1, 1]

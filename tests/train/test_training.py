@@ -5,7 +5,9 @@ import pytest
 from PIL import Image
 
 from train.common import parse_kv
-from train.evaluate import RunPolicy, run_episodes, write_report
+from train.metrics import run_episodes
+from train.policies import RunPolicy
+from train.report import write_report
 from train.ppo import load_config, train
 from exo_envs import IMPULSIVE_WALK as ID
 
@@ -44,7 +46,7 @@ def test_reloaded_run_reproduces_its_evaluation(run):
 def test_report_and_plots(run, tmp_path):
     import gymnasium as gym
 
-    from train.evaluate import make_policy
+    from train.policies import make_policy
 
     policy = RunPolicy(run)
     env = policy.wrap(gym.make(ID, max_steps=2))
@@ -95,7 +97,7 @@ def test_smoke_training_from_scratch_on_the_native_vector_env(tmp_path):
 
     policy = RunPolicy(run)
     env = gym.make(env_id, **policy.config["env_kwargs"])
-    assert env.unwrapped.action_mode == "velocity"
+    assert env.unwrapped.config.action_mode == "velocity"
     assert len(run_episodes(env, policy, 1, seed=0, label="ppo")["steps"]) >= 1
     # the expert, compared in the report, acts on impulses in the same physics
     from train.evaluate import evaluate
@@ -109,8 +111,8 @@ def test_video_of_a_walk(tmp_path):
     import gymnasium as gym
     from PIL import Image
 
-    from train.evaluate import make_policy
-    from train.video import frames_of_walk, write_video
+    from train.policies import make_policy
+    from train.media import frames_of_walk, write_video
 
     for engine in ("exact", "pybullet"):
         env = gym.make(ID, engine=engine, max_steps=1)

@@ -41,6 +41,6 @@ def test_adapter_carries_vecnormalize_and_attributes():
     vec = VecNormalize(make_vector(ID, 2, dict(device="none")))
     obs = vec.reset()
     assert obs.shape == (2, 14)
-    assert vec.get_attr("device") == ["none", "none"]
+    assert [c.device for c in vec.get_attr("config")] == ["none", "none"]
     obs, r, d, infos = vec.step(np.zeros((2, 8)))
     assert np.all(np.isfinite(obs)) and len(infos) == 2

@@ -1,0 +1,10 @@
+"""One gait step as a domain object, under the envs: seed 000's :class:`BallisticStep` and
+seed 001's :class:`AssistStep` (action codec, double support, checks, energy, target
+terms), and the one reward composition they share (:mod:`exo_envs.task.reward`)."""
+
+from .assist_step import AssistOutcome, AssistStep
+from .ballistic_step import NO_PROJECTION, BallisticStep, Impulses, NominalGait, Projection, StepOutcome
+from .reward import TERMS, RewardWeights, admissible, compose_reward, dead_band, graded_violation, violations
+
+__all__ = ["NO_PROJECTION", "TERMS", "AssistOutcome", "AssistStep", "BallisticStep", "Impulses", "NominalGait", "Projection", "RewardWeights",
+           "StepOutcome", "admissible", "compose_reward", "dead_band", "graded_violation", "violations"]

@@ -1,0 +1,67 @@
+"""One reward composition for the impulsive envs (ImpulsiveWalk-v0, its vector twin,
+AssistWalk-v0): a table of terms, each a small function, and their weights.
+
+    reward = -energy - penalty_weight * sum(violations) - penalty_weight * sum(target offsets)
+             - fall_penalty * steps left unwalked (a fall only)
+
+``violations`` are the graded violations of the paper's a-posteriori checks
+(:func:`graded_violation`), ``target offsets`` how far the step lands from the task's
+(:func:`dead_band`). Each term goes to ``info`` (:data:`TERMS`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from exo_envs.model.impulses import MARGIN_TOLERANCE
+
+TERMS = ("reward_energy", "reward_penalty", "reward_target", "reward_fall")
+"""The ``info`` keys of the reward's terms; they sum to the reward."""
+
+
+def graded_violation(margin: float, scale: float) -> float:
+    """The violation of a check whose margin must be >= 0, in units of ``1 / scale`` (round-off
+    up to ``MARGIN_TOLERANCE`` forgiven; a margin that is not finite is not graded)."""
+    return scale * max(0.0, -margin - MARGIN_TOLERANCE) if np.isfinite(margin) else 0.0
+
+
+def violations(checks: dict[str, tuple[float, float]]) -> dict[str, float]:
+    """:func:`graded_violation` of each check given as (margin, scale)."""
+    return {name: graded_violation(v, scale) for name, (v, scale) in checks.items()}
+
+
+def admissible(checks: dict[str, tuple[float, float]]) -> bool:
+    """Every check's margin >= 0, round-off forgiven."""
+    return all(v >= -MARGIN_TOLERANCE for v, _ in checks.values())
+
+
+def dead_band(value: float, target: float, tolerance: float, scale: float) -> float:
+    """``scale * max(0, |value - target| - tolerance)``: a target term with a dead band."""
+    return scale * max(0.0, abs(value - target) - tolerance)
+
+
+@dataclass(frozen=True)
+class RewardWeights:
+    """The weights of the reward's terms (env kwargs of the same names)."""
+
+    penalty_weight: float  # J per unit of graded violation or target offset
+    fall_penalty: float  # J per step a fall leaves unwalked
+    max_steps: int  # steps of an episode
+
+
+def compose_reward(energy: float, penalties: dict[str, float], target: dict[str, float], weights: RewardWeights,
+                   fell: bool, steps_walked: int) -> tuple[float, dict[str, float], bool]:
+    """The reward of one gait step, its terms (:data:`TERMS`) and whether the episode ends
+    by it. A fall at step ``steps_walked`` is charged the steps it leaves unwalked, itself
+    included, so that falling early never pays; a reward that is not finite (a blow-up) is
+    replaced by the fall of the whole episode."""
+    reward_penalty = -weights.penalty_weight * float(sum(penalties.values()))
+    reward_target = -weights.penalty_weight * float(sum(target.values()))
+    reward_fall = -weights.fall_penalty * (weights.max_steps - steps_walked + 1) if fell else 0.0
+    reward = -energy + reward_penalty + reward_target + reward_fall
+    terms = dict(zip(TERMS, (-energy, reward_penalty, reward_target, reward_fall)))
+    if not np.isfinite(reward):
+        reward, fell = -weights.fall_penalty * (weights.max_steps + 1), True
+    return reward, terms, fell

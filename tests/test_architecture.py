@@ -1,0 +1,88 @@
+"""The house's rules, checked on the source: imports point down the layers only
+(model -> gait -> sim -> task -> envs -> the package's wrappers and logs -> baselines -> train),
+no module imports another's private names, and no import cycle exists."""
+
+import ast
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+LAYERS = ["exo_envs.model", "exo_envs.gait", "exo_envs.sim", "exo_envs.task", "exo_envs.envs", "exo_envs",
+          "baselines", "train", "benchmarks", "tests"]
+"""Lowest first; a module belongs to the first prefix it starts with, read from the most specific."""
+
+
+def _modules() -> dict[str, Path]:
+    out = {}
+    for top in ("exo_envs", "baselines", "train", "benchmarks", "tests"):
+        for path in (ROOT / top).rglob("*.py"):
+            parts = path.relative_to(ROOT).with_suffix("").parts
+            out[".".join(parts[:-1] if parts[-1] == "__init__" else parts)] = path
+    return out
+
+
+MODULES = _modules()
+
+
+def _imports(name: str, path: Path):
+    """(imported module, imported names) of every import statement, lazy ones included."""
+    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            for alias in node.names:
+                yield alias.name, ()
+        elif isinstance(node, ast.ImportFrom):
+            base = package.split(".")[: len(package.split(".")) - node.level + 1] if node.level else []
+            module = ".".join(base + ([node.module] if node.module else []))
+            yield module, tuple(a.name for a in node.names)
+
+
+def _layer(module: str) -> int:
+    for i in sorted(range(len(LAYERS)), key=lambda i: -len(LAYERS[i])):
+        if module == LAYERS[i] or module.startswith(LAYERS[i] + "."):
+            return i
+    return -1  # a third-party module
+
+
+def _project_targets(module: str, names: tuple) -> list[str]:
+    """The project's modules an import statement loads (a ``from package import module`` too)."""
+    found = [module] if module in MODULES else []
+    return found + [f"{module}.{n}" for n in names if f"{module}.{n}" in MODULES]
+
+
+@pytest.mark.parametrize("name", sorted(MODULES))
+def test_imports_point_down_the_layers(name):
+    own = _layer(name)
+    for module, names in _imports(name, MODULES[name]):
+        for target in _project_targets(module, names):
+            assert _layer(target) <= own, f"{name} (layer {LAYERS[own]}) imports {target} from above"
+
+
+@pytest.mark.parametrize("name", sorted(MODULES))
+def test_no_private_name_crosses_a_module(name):
+    for module, names in _imports(name, MODULES[name]):
+        if module in MODULES and module != name:
+            private = [n for n in names if n.startswith("_") and f"{module}.{n}" not in MODULES]
+            assert not private, f"{name} imports private {private} from {module}"
+
+
+def test_no_import_cycle():
+    graph = {name: {t for m, ns in _imports(name, path) for t in _project_targets(m, ns)} - {name}
+             for name, path in MODULES.items()}
+    # a package's __init__ re-exporting its own submodules is not a cycle of the code's ideas
+    for name in graph:
+        graph[name] = {t for t in graph[name] if not t.startswith(name + ".")}
+    state: dict[str, int] = {}
+
+    def visit(node, stack):
+        state[node] = 1
+        for nxt in sorted(graph[node]):
+            assert state.get(nxt) != 1, "import cycle: " + " -> ".join(stack[stack.index(nxt):] + [node, nxt])
+            if nxt not in state:
+                visit(nxt, stack + [node])
+        state[node] = 2
+
+    for name in sorted(graph):
+        if name not in state:
+            visit(name, [])

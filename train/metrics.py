@@ -1,0 +1,64 @@
+"""Rollout summaries of a report: the per-step records of a policy's episodes and their
+means (W per walked step split W_ss / W_ds, admissible-step rate, steps survived)."""
+
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+
+from exo_envs.model.coordinates import joint_variables
+from exo_envs.rollout import rollout
+
+
+def run_episodes(env, policy, episodes: int, seed: int, label: str, verbose: bool = True) -> dict:
+    """Roll out; per step W_ss, W_ds, W, admissible, impulses; the first episode's trace."""
+    trace = {"t": [], "theta": []}
+    t_offset = 0.0
+
+    def first_trace(k, env, info):
+        nonlocal t_offset
+        if k == 0 and getattr(env.unwrapped, "last_trace", None) is not None:
+            tr = env.unwrapped.last_trace
+            trace["t"] += list(t_offset + tr["t"])
+            trace["theta"] += list(joint_variables(tr["x"]))
+            t_offset += info["step_duration"]
+
+    def progress(episode):
+        if verbose:
+            print(f"  {label}: episode {episode.seed - seed + 1}/{episodes}: {episode.length} steps", file=sys.stderr,
+                  flush=True)
+
+    done = rollout(env, policy, episodes, seed, first_trace, progress)
+    steps = [_step_record(k, n, reward, info)
+             for k, ep in enumerate(done) for n, (reward, info) in enumerate(zip(ep.rewards, ep.infos))]
+    return {"steps": steps, "survived": [ep.survived for ep in done], "trace": trace}
+
+
+def _step_record(episode: int, index: int, reward: float, info: dict) -> dict:
+    """One step of a report: its energy W (a gait step's, or ExoWalk3D's 10 ms control step's),
+    admissibility and whether it was walked (a touchdown, or a control step without a fall);
+    the ballistic envs' W_ss, W_ds and impulses where they exist."""
+    record = {"episode": episode, "index": index + 1, "W": info["W"], "admissible": info["admissible"],
+              "reward": reward, "walked": info["event"] in ("touchdown", "step"),
+              "W_ss": info.get("W_ss", np.nan), "W_ds": info.get("W_ds", np.nan)}
+    if "impulses_minus" in info:
+        record["impulses"] = np.concatenate([info["impulses_minus"][:4], info["impulses_plus"][:4]])
+    return record
+
+
+def summary(result: dict) -> dict:
+    """Energies per walked step (a step that ends in a touchdown); rates over all steps."""
+    s = result["steps"]
+    walked = [x for x in s if x["walked"]]
+
+    def mean(key):
+        return float(np.mean([x[key] for x in walked])) if walked else float("nan")
+
+    first = [x["W"] for x in walked if x["index"] == 1]
+    return {
+        "W": mean("W"), "W_ss": mean("W_ss"), "W_ds": mean("W_ds"),
+        "W_first": float(np.mean(first)) if first else float("nan"),
+        "admissible": float(np.mean([x["admissible"] for x in s])), "walked": len(walked), "steps": len(s),
+        "survived": float(np.mean(result["survived"])),
+    }

@@ -1,0 +1,91 @@
+"""The policies a report compares, by name: a saved PPO run (:class:`RunPolicy`), each env's
+expert (:data:`EXPERTS`), the linearised expert, and the zero and random baselines. Each has
+SB3's ``predict(obs, deterministic=True) -> (action, state)``."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from exo_envs import ASSIST_WALK, EXO_WALK_3D
+
+from .common import ENV_ID, make_vec
+from .residual import ResidualAction
+
+
+class RunPolicy:
+    """A saved PPO run: the model, its VecNormalize observation statistics, and
+    :meth:`wrap`, which gives an env the run's action wrapper (residual runs)."""
+
+    def __init__(self, run: Path):
+        from stable_baselines3 import PPO
+        from stable_baselines3.common.vec_env import VecNormalize
+
+        self.config = yaml.safe_load((run / "config.yaml").read_text())
+        self.model = PPO.load(run / "model.zip", device="cpu")
+        self.norm = VecNormalize.load(str(run / "vecnormalize.pkl"), make_vec(self.config["env_id"], self.config["env_kwargs"]))
+        self.norm.training = False
+
+    def wrap(self, env):
+        hyper = self.config["hyperparams"]
+        if hyper.get("residual_scale") is None:
+            return env
+        return ResidualAction(env, hyper["residual_scale"], hyper.get("residual_base", "nominal"))
+
+    def predict(self, obs, deterministic=True):
+        return self.model.predict(self.norm.normalize_obs(obs), deterministic=deterministic)
+
+
+POLICIES = ("expert", "linear_expert", "zero", "random")
+
+
+class ConstantPolicy:
+    def __init__(self, env, kind: str, seed: int = 0):
+        self.env, self.kind, self.rng = env, kind, np.random.default_rng(seed)
+
+    def predict(self, obs, deterministic=True):
+        shape = self.env.action_space.shape
+        if self.kind == "zero":
+            return np.zeros(shape, np.float32), None
+        return self.rng.uniform(-1, 1, shape).astype(np.float32), None
+
+
+def make_policy(name: str, env):
+    """A compared policy for ``env``: ``expert`` is the env's own (:data:`EXPERTS`)."""
+    if name == "expert":
+        env_id = env.spec.id if env.spec is not None else ENV_ID
+        if env_id not in EXPERTS:
+            raise ValueError(f"no expert for {env_id}; the experts are of: {', '.join(EXPERTS)}")
+        return EXPERTS[env_id](env)
+    if name == "linear_expert":
+        from baselines.linear_expert import LinearizedExpert
+
+        return LinearizedExpert(env)
+    if name in ("zero", "random"):
+        return ConstantPolicy(env, name)
+    raise ValueError(f"unknown policy {name!r}; valid: {', '.join(POLICIES)} (or --run)")
+
+
+def _ballistic_expert(env):
+    from baselines.expert import BallisticExpert
+
+    return BallisticExpert(env)
+
+
+def _zmp_tracker(env):
+    from baselines.zmp.expert import ZMPTracker
+
+    return ZMPTracker(env)
+
+
+def _assist_expert(env):
+    from baselines.assist.expert import AssistExpert
+
+    return AssistExpert(env)
+
+
+EXPERTS = {ENV_ID: _ballistic_expert, ASSIST_WALK: _assist_expert, EXO_WALK_3D: _zmp_tracker}
+"""Each env's expert: the ballistic solver's (ImpulsiveWalk-v0), the assist solver's
+(AssistWalk-v0) or the ZMP + IK tracker (ExoWalk3D-v0)."""

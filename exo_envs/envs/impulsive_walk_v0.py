@@ -190,10 +190,10 @@ class ImpulsiveWalkEnv(gym.Env):
     def end_step(self, ds, ss, clipped: bool):
         """The rest of :meth:`step` once the single support ``ss`` is simulated: the new
         state, the energy, the checks, the reward and ``info``."""
+        out = self.gait_step.outcome(self.xdot, ds, ss, self.last_projection)  # from this step's xdot^b
         self.last_trace = ss.trace
         self.x, self.xdot, self.last_duration = ss.x, ss.xdot, ss.duration
         self.k += 1
-        out = self.gait_step.outcome(self.xdot, ds, ss, self.last_projection)
         reward, terms, terminated = compose_reward(out.W, out.penalties, out.target, self.reward_weights,
                                                    not out.touchdown, self.k)
         truncated = (not terminated) and self.k >= self.max_steps

@@ -327,3 +327,18 @@ def test_projection_leaves_the_experts_impulses():
     assert info["projection_feasible"] and info["projection_distance"] < 1e-6
     assert info["admissible"] and info["W"] == pytest.approx(gait.W, rel=1e-5)
     e.close()
+
+
+@pytest.mark.parametrize("device", ["none", "passive"])
+def test_double_support_work_starts_from_the_pre_impact_velocity(device):
+    """W_ds's sub-phase-1 works (eqs. 34-38) run from the pre-impact velocity xdot^b to xdot^-.
+    On the periodic gait the velocity at the next touchdown equals xdot^b, so a mix-up only
+    shows off the gait: with reset noise the info's W_ds is the one of the step's own xdot^b."""
+    e = gym.make(ID, device=device, reset_noise_scale=0.05, max_steps=3)
+    e.reset(seed=1)
+    step, (x, xdot) = e.unwrapped.gait_step, e.unwrapped.pre_impact_state
+    a = np.full(e.action_space.shape, 0.1)
+    W_ds, _ = step.energy(xdot, step.double_support(x, xdot, step.impulses_from_action(a)))
+    info = e.step(a)[4]
+    assert info["W_ds"] == pytest.approx(W_ds, rel=1e-12)
+    e.close()

@@ -26,6 +26,8 @@ reproduce: venv
 	$(if $(FULL),$(PY) -m train.study --train --devices passive --seeds 0 1 2 --timesteps 1000000 --runs-residual $$(ls -td $(OUT)/runs/*/ | head -n 1) --out $(OUT)/study)
 
 test: venv
+	.venv/bin/ruff check .
+	.venv/bin/ruff format --check .
 	$(PY) -m pytest -n 2 -q tests
 
 bench: venv

@@ -25,9 +25,13 @@ STEP_PERIOD = 0.5
 def report(name, tree, motion, result, wall, base_wall):
     X, Xd = result.trace["x"], result.trace["xdot"]
     E = tree.energy(X, Xd)
-    print(f"{name:22s} {result.event:9s} angles at T off x(T) {np.rad2deg(np.abs(result.x[:13] - motion.xT[:13]).max()):9.2e} deg, "
-          f"loops {np.abs(tree.loop_residuals(X)).max():8.1e} m, energy drift {np.ptp(E):8.1e} J, "
-          f"wall {1e3 * wall:7.1f} ms (x{wall / base_wall:5.1f} the exact engine's)", flush=True)
+    print(
+        f"{name:22s} {result.event:9s} "
+        f"angles at T off x(T) {np.rad2deg(np.abs(result.x[:13] - motion.xT[:13]).max()):9.2e} deg, "
+        f"loops {np.abs(tree.loop_residuals(X)).max():8.1e} m, energy drift {np.ptp(E):8.1e} J, "
+        f"wall {1e3 * wall:7.1f} ms (x{wall / base_wall:5.1f} the exact engine's)",
+        flush=True,
+    )
 
 
 def main(argv=None):

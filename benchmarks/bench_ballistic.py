@@ -15,9 +15,9 @@ import time
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from exo_envs.gait.bvp import BallisticBVP
 from baselines.ballistic.solver import solve_gait
 from baselines.ballistic.sweep import run_sweep
+from exo_envs.gait.bvp import BallisticBVP
 from exo_envs.model.parameters import build_model
 
 
@@ -35,7 +35,9 @@ def straightforward_residual(bvp: BallisticBVP, u: np.ndarray):
 
     def F(u):
         with np.errstate(all="ignore"):
-            sol = solve_ivp(bvp.dynamics.rate, (0, bvp.T), bvp.initial_state(u), method="DOP853", rtol=1e-10, atol=1e-10)
+            sol = solve_ivp(
+                bvp.dynamics.rate, (0, bvp.T), bvp.initial_state(u), method="DOP853", rtol=1e-10, atol=1e-10
+            )
         return sol.y[bvp.free, -1] - bvp.xT[bvp.free] if sol.success else np.full(len(bvp.free), np.inf)
 
     f = F(u)
@@ -63,16 +65,20 @@ def main():
         u_seed = bvp.collocation_guess()
         t_newton, (u, res, it) = timed(lambda: bvp.newton(u_seed), repeat=3)
         t_eval, _ = timed(lambda: bvp.residual(u_seed), repeat=3)
-        print(f"  {device:8s} solve (BVP + impulses) {t_solve:6.2f} s; shooting Newton from the seed {t_newton:6.3f} s "
-              f"({it} iterations, residual {res:.1e} rad); one residual + exact Jacobian {t_eval * 1e3:6.1f} ms")
+        print(
+            f"  {device:8s} solve (BVP + impulses) {t_solve:6.2f} s; shooting Newton from the seed {t_newton:6.3f} s "
+            f"({it} iterations, residual {res:.1e} rad); one residual + exact Jacobian {t_eval * 1e3:6.1f} ms"
+        )
         if not args.skip_baseline:
             t_base_eval, (fb, Jb) = timed(lambda: straightforward_residual(bvp, u_seed))
             t_base, (ub, rb, itb) = timed(lambda: straightforward_newton(bvp, u_seed))
             _, J = bvp.residual(u_seed)
-            print(f"  {'':8s} baseline (adaptive DOP853 + forward differences): residual + Jacobian "
-                  f"{t_base_eval * 1e3:6.1f} ms (ratio {t_base_eval / t_eval:4.1f}x, Jacobian differs by "
-                  f"{np.abs(Jb - J).max() / np.abs(J).max():.1e} relative); Newton {t_base:6.2f} s "
-                  f"({itb} iterations, residual {rb:.1e} rad)")
+            print(
+                f"  {'':8s} baseline (adaptive DOP853 + forward differences): residual + Jacobian "
+                f"{t_base_eval * 1e3:6.1f} ms (ratio {t_base_eval / t_eval:4.1f}x, Jacobian differs by "
+                f"{np.abs(Jb - J).max() / np.abs(J).max():.1e} relative); Newton {t_base:6.2f} s "
+                f"({itb} iterations, residual {rb:.1e} rad)"
+            )
     t_sweep, points = timed(lambda: run_sweep("text"))
     n = len(points)
     print(f"  full sweep ({n} solves, both devices, warm starts): {t_sweep:6.1f} s ({t_sweep / n:.2f} s per point)")

@@ -24,9 +24,8 @@ import time
 import gymnasium as gym
 import numpy as np
 
-from exo_envs import IMPULSIVE_WALK as ID
 from baselines.expert import BallisticExpert, nominal_action
-
+from exo_envs import IMPULSIVE_WALK as ID
 
 
 def rate(step, seconds: float) -> tuple[float, float]:
@@ -43,6 +42,7 @@ def full_nominal(env, action):
     def step():
         env.reset(seed=0)
         return 1, env.step(action)[4]["step_duration"]
+
     return step
 
 
@@ -56,6 +56,7 @@ def policy_steps(env, policy):
             state["episode"] += 1
             state["obs"] = env.reset(seed=state["episode"])[0]
         return 1, info["step_duration"]
+
     return step
 
 
@@ -63,6 +64,7 @@ def vector_full_nominal(vec, actions):
     def step():
         vec.reset(seed=0)
         return vec.num_envs, float(vec.step(actions)[4]["step_duration"].sum())
+
     return step
 
 
@@ -81,8 +83,13 @@ def main():
             env.step(action)  # compile / warm up
             rng = np.random.default_rng(0)
             rows.append((engine, "full nominal steps", rate(full_nominal(env, action), args.seconds)))
-            rows.append((engine, "random policy", rate(policy_steps(
-                env, lambda o: rng.uniform(-0.2, 0.2, env.action_space.shape)), args.seconds)))
+            rows.append(
+                (
+                    engine,
+                    "random policy",
+                    rate(policy_steps(env, lambda o: rng.uniform(-0.2, 0.2, env.action_space.shape)), args.seconds),
+                )
+            )
             expert = BallisticExpert(env)
             rows.append((engine, "expert", rate(policy_steps(env, lambda o: expert.predict(o)[0]), args.seconds)))
             env.close()
@@ -90,8 +97,13 @@ def main():
         vec.reset(seed=0)
         actions = np.tile(nominal_action(vec.unwrapped.envs[0]), (args.num_envs, 1))
         vec.step(actions)
-        rows.append((f"exact x{args.num_envs}", "full nominal steps (vector env)",
-                     rate(vector_full_nominal(vec, actions), args.seconds)))
+        rows.append(
+            (
+                f"exact x{args.num_envs}",
+                "full nominal steps (vector env)",
+                rate(vector_full_nominal(vec, actions), args.seconds),
+            )
+        )
         vec.close()
         baseline = {what: r[0] for engine, what, r in rows if engine == "pybullet"}
         print(f"\n{device}: gait steps/s (simulated s/s), ratio to PyBullet at 0.5 ms measured in this run")

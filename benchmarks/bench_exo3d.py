@@ -15,10 +15,10 @@ import argparse
 import time
 
 import gymnasium as gym
+from bench_env import rate
 
 from exo_envs import EXO_WALK_3D
 from exo_envs.gait.zmp_plan import plan_walk, table_i_model
-from bench_env import rate
 
 
 def main():
@@ -29,8 +29,10 @@ def main():
     t0 = time.perf_counter()
     plan = plan_walk(gait, ik, 5.0)
     per_tick = (time.perf_counter() - t0) / (len(plan.t) - 1)
-    print(f"generator + prioritised IK: {1e3 * per_tick:.2f} ms per 10 ms tick ({len(plan.t) - 1} ticks, "
-          f"the starting posture included): x{0.01 / per_tick:.1f} real time")
+    print(
+        f"generator + prioritised IK: {1e3 * per_tick:.2f} ms per 10 ms tick ({len(plan.t) - 1} ticks, "
+        f"the starting posture included): x{0.01 / per_tick:.1f} real time"
+    )
     env = gym.make(EXO_WALK_3D)
     env.reset(seed=0)
 

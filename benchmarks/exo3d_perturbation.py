@@ -55,8 +55,10 @@ def main():
             a = np.zeros(env.action_space.shape)
             a[j] = offset / scale
             steps.append(rollout(env, lambda obs: a)[0].length)
-        print(f"constant {1e3 * offset:.0f} mrad on joint ({', '.join(env.unwrapped.action_labels)}): steps {steps}",
-              flush=True)
+        print(
+            f"constant {1e3 * offset:.0f} mrad on joint ({', '.join(env.unwrapped.action_labels)}): steps {steps}",
+            flush=True,
+        )
     env.close()
 
 

@@ -16,9 +16,9 @@ import argparse
 import gymnasium as gym
 import numpy as np
 
+from baselines.expert import BallisticExpert
 from exo_envs import IMPULSIVE_WALK as ID
 from exo_envs.rollout import rollout
-from baselines.expert import BallisticExpert
 
 
 def main():
@@ -39,14 +39,19 @@ def main():
             rng = np.random.default_rng(seed)
 
             def noisy(obs):
-                return (expert.predict(obs)[0] + rng.normal(0.0, sigma / scale, env.action_space.shape)).astype(np.float32)
+                return (expert.predict(obs)[0] + rng.normal(0.0, sigma / scale, env.action_space.shape)).astype(
+                    np.float32
+                )
 
             (episode,) = rollout(env, noisy, seed=seed)
             W += [info["W"] for info in episode.infos if info["event"] == "touchdown"]
             walked.append(sum(info["event"] == "touchdown" for info in episode.infos))
         walked_mean.append(np.mean(walked))
-        print(f"sigma {sigma:5.2f} N m s: steps walked {np.mean(walked):5.1f} of {args.steps} "
-              f"(per seed {walked}), W per walked step {np.mean(W) if W else np.nan:7.1f} J", flush=True)
+        print(
+            f"sigma {sigma:5.2f} N m s: steps walked {np.mean(walked):5.1f} of {args.steps} "
+            f"(per seed {walked}), W per walked step {np.mean(W) if W else np.nan:7.1f} J",
+            flush=True,
+        )
     if args.plot:
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.figure import Figure
@@ -55,8 +60,11 @@ def main():
         FigureCanvasAgg(fig)
         ax = fig.add_subplot()
         ax.semilogx(np.maximum(args.sigmas, 1e-3), walked_mean, marker="o")
-        ax.set(xlabel="impulse noise sigma (N m s; 0 plotted at 1e-3)", ylabel=f"steps walked (of {args.steps})",
-               title=f"expert + action noise, device {args.device}")
+        ax.set(
+            xlabel="impulse noise sigma (N m s; 0 plotted at 1e-3)",
+            ylabel=f"steps walked (of {args.steps})",
+            title=f"expert + action noise, device {args.device}",
+        )
         fig.tight_layout()
         fig.savefig(args.plot, dpi=110)
         print(f"wrote {args.plot}")

@@ -15,9 +15,9 @@ import argparse
 import gymnasium as gym
 import numpy as np
 
+from baselines.linear_expert import LinearizedExpert, pre_impact_state
 from exo_envs import IMPULSIVE_WALK as ID
 from exo_envs.rollout import rollout
-from baselines.linear_expert import LinearizedExpert, pre_impact_state
 
 
 def main():
@@ -33,8 +33,11 @@ def main():
     print(policy.K * env.unwrapped.gait_step.impulse_scale)
 
     def show(k, env, info):
-        print(f"step {len(shown) + 1:2d}: {info['event']:9s} W {info['W']:7.1f} J   |s - s*| "
-              f"{np.abs(pre_impact_state(env) - policy.s_star).max():.1e}", flush=True)
+        print(
+            f"step {len(shown) + 1:2d}: {info['event']:9s} W {info['W']:7.1f} J   |s - s*| "
+            f"{np.abs(pre_impact_state(env) - policy.s_star).max():.1e}",
+            flush=True,
+        )
         shown.append(info)
 
     shown = []

@@ -24,8 +24,11 @@ from exo_envs import IMPULSIVE_WALK as ID
 from exo_envs.model.geometry import joint_positions
 from exo_envs.wrappers import scene_update
 
-JSON_SCENE_SCHEMA = {"title": "foxglove.SceneUpdate", "type": "object",
-                     "properties": {"deletions": {"type": "array"}, "entities": {"type": "array"}}}
+JSON_SCENE_SCHEMA = {
+    "title": "foxglove.SceneUpdate",
+    "type": "object",
+    "properties": {"deletions": {"type": "array"}, "entities": {"type": "array"}},
+}
 
 
 def json_scene(model, x, t_ns: int) -> bytes:
@@ -34,16 +37,36 @@ def json_scene(model, x, t_ns: int) -> bytes:
     pose = {"position": {"x": 0, "y": 0, "z": 0}, "orientation": {"x": 0, "y": 0, "z": 0, "w": 1}}
 
     def line(points, rgb):
-        return {"type": 0, "pose": pose, "thickness": 0.03, "scale_invariant": False,
-                "points": [{"x": float(q[0]), "y": 0.0, "z": float(q[1])} for q in points],
-                "color": dict(zip("rgba", (*rgb, 1.0))), "colors": [], "indices": []}
+        return {
+            "type": 0,
+            "pose": pose,
+            "thickness": 0.03,
+            "scale_invariant": False,
+            "points": [{"x": float(q[0]), "y": 0.0, "z": float(q[1])} for q in points],
+            "color": dict(zip("rgba", (*rgb, 1.0))),
+            "colors": [],
+            "indices": [],
+        }
 
     lines = [line([p["hip"], p["head"]], (0.1, 0.1, 0.1))]
     lines += [line([p[f"ankle_{k}"], p[f"knee_{k}"], p["hip"]], (0.12, 0.47, 0.71)) for k in (1, 2)]
     sec, nsec = divmod(t_ns, 1_000_000_000)
-    entity = {"timestamp": {"sec": sec, "nsec": nsec}, "frame_id": "world", "id": "biped", "lifetime": {"sec": 0, "nsec": 0},
-              "frame_locked": False, "metadata": [], "lines": lines, "spheres": [], "arrows": [], "cubes": [],
-              "cylinders": [], "triangles": [], "texts": [], "models": []}
+    entity = {
+        "timestamp": {"sec": sec, "nsec": nsec},
+        "frame_id": "world",
+        "id": "biped",
+        "lifetime": {"sec": 0, "nsec": 0},
+        "frame_locked": False,
+        "metadata": [],
+        "lines": lines,
+        "spheres": [],
+        "arrows": [],
+        "cubes": [],
+        "cylinders": [],
+        "triangles": [],
+        "texts": [],
+        "models": [],
+    }
     return json.dumps({"deletions": [], "entities": [entity]}).encode()
 
 
@@ -78,9 +101,11 @@ def encodings(path: str) -> str:
 
     with open(path, "rb") as f:
         summary = make_reader(f).get_summary()
-    return ", ".join(f"{summary.schemas[c.schema_id].name} ({summary.schemas[c.schema_id].encoding} schema, "
-                     f"{c.message_encoding} messages, {summary.statistics.message_count} messages)"
-                     for c in summary.channels.values())
+    return ", ".join(
+        f"{summary.schemas[c.schema_id].name} ({summary.schemas[c.schema_id].encoding} schema, "
+        f"{c.message_encoding} messages, {summary.statistics.message_count} messages)"
+        for c in summary.channels.values()
+    )
 
 
 def main():
@@ -104,8 +129,10 @@ def main():
     base_t, base_size, _ = rows["JSON + mcap (baseline)"]
     print(f"{len(states)} scene messages ({args.steps} single supports)")
     for name, (t, size, enc) in rows.items():
-        print(f"  {name:24s} {1e6 * t:7.1f} us/message (x{base_t / t:4.1f} vs baseline)  "
-              f"{size / 1024:7.1f} KiB ({100 * size / base_size:3.0f} %)  {enc}")
+        print(
+            f"  {name:24s} {1e6 * t:7.1f} us/message (x{base_t / t:4.1f} vs baseline)  "
+            f"{size / 1024:7.1f} KiB ({100 * size / base_size:3.0f} %)  {enc}"
+        )
 
 
 if __name__ == "__main__":

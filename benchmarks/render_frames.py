@@ -41,8 +41,9 @@ class TinyRendererFigure:
         c.createMultiBody(baseVisualShapeIndex=ground, basePosition=[0, 0, -0.005])
         self.bodies = []
         for length in lengths:
-            shape = c.createVisualShape(p.GEOM_CAPSULE, radius=CAPSULE_RADIUS, length=max(length, 1e-3),
-                                        rgbaColor=[0.1, 0.3, 0.8, 1])
+            shape = c.createVisualShape(
+                p.GEOM_CAPSULE, radius=CAPSULE_RADIUS, length=max(length, 1e-3), rgbaColor=[0.1, 0.3, 0.8, 1]
+            )
             self.bodies.append(c.createMultiBody(baseVisualShapeIndex=shape))
         self.projection = c.computeProjectionMatrixFOV(fov=40, aspect=1.0, nearVal=0.1, farVal=10.0)
 
@@ -77,8 +78,13 @@ def main():
     states = trace[np.linspace(0, len(trace) - 1, args.frames).astype(int)]
     styles = [dict(lw=2, **s) for s in STICK_FIGURE_STYLES]
     fast, plain = PolylineRenderer(styles, size=SIZE), PolylineRenderer(styles, size=SIZE, blit=False)
-    tiny = TinyRendererFigure([float(np.hypot(*(b - a))) for line in stick_figure_lines(model, states[0])
-                               for a, b in zip(line[:-1], line[1:])])
+    tiny = TinyRendererFigure(
+        [
+            float(np.hypot(*(b - a)))
+            for line in stick_figure_lines(model, states[0])
+            for a, b in zip(line[:-1], line[1:])
+        ]
+    )
     times = {
         "Agg, full redraw (plain twin)": per_frame(lambda x: plain.frame(stick_figure_lines(model, x), x[5]), states),
         "Agg, blitting (the env's)": per_frame(lambda x: fast.frame(stick_figure_lines(model, x), x[5]), states),

@@ -33,8 +33,11 @@ def main():
         run = engine.single_support(g.motion.x[0], g.motion.initial_velocity)
         wall = time.perf_counter() - t0
         joint = np.rad2deg(np.abs(joint_variables(run.x)[:5] - joint_variables(g.motion.x[-1])[:5])).max()
-        print(f"{device:8s} exact engine:     joints {joint:.1e} deg, touchdown at {run.duration:.12f} s, "
-              f"W_ss {100 * (run.W_ss / g.W_ss - 1):+.4f} %, wall {wall * 1e3:6.2f} ms", flush=True)
+        print(
+            f"{device:8s} exact engine:     joints {joint:.1e} deg, touchdown at {run.duration:.12f} s, "
+            f"W_ss {100 * (run.W_ss / g.W_ss - 1):+.4f} %, wall {wall * 1e3:6.2f} ms",
+            flush=True,
+        )
         for dt in args.time_steps:
             world = BipedWorld(g.model, 0.45, 0.45, time_step=dt)
             world.set_state(g.motion.x[0], g.motion.initial_velocity, stance_leg=1)
@@ -46,10 +49,15 @@ def main():
             i = np.clip(np.searchsorted(g.motion.t, tr["t"] - dt), 0, len(g.motion.t) - 1)
             late = tr["t"] > 0.01
             joint = np.rad2deg(np.abs(joint_variables(run.x)[:5] - joint_variables(g.motion.x[-1])[:5])).max()
-            r_err = 100 * np.abs(tr["reaction"][late] - g.motion.reaction[i][late]).max() / np.abs(g.motion.reaction).max()
+            r_err = (
+                100 * np.abs(tr["reaction"][late] - g.motion.reaction[i][late]).max() / np.abs(g.motion.reaction).max()
+            )
             line = f"{device:8s} dt {dt * 1e3:5.2f} ms: joints {joint:7.3f} deg, reaction {r_err:6.2f} %"
             if g.model.has_exoskeleton:
-                b = np.abs(tr["brake_torque"][late] - g.motion.brake_torque[i][late]) / np.abs(g.motion.brake_torque).max()
+                b = (
+                    np.abs(tr["brake_torque"][late] - g.motion.brake_torque[i][late])
+                    / np.abs(g.motion.brake_torque).max()
+                )
                 line += f", brake max {100 * b.max():5.1f} % rms {100 * np.sqrt(np.mean(b**2)):4.2f} %"
             line += f", W_ss {100 * (run.W_ss / g.W_ss - 1):+6.2f} %, wall {wall * 1e3:6.1f} ms"
             print(line, flush=True)

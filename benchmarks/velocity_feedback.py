@@ -25,9 +25,9 @@ import gymnasium as gym
 import numpy as np
 
 from exo_envs import IMPULSIVE_WALK as ID
-from exo_envs.rollout import rollout
 from exo_envs.gait.bvp import BallisticBVP
 from exo_envs.model.coordinates import relabel_legs
+from exo_envs.rollout import rollout
 
 
 def start_rates(env, q0: np.ndarray) -> np.ndarray:
@@ -45,16 +45,23 @@ def main():
     ap.add_argument("--devices", nargs="*", default=["passive", "none"])
     ap.add_argument("--steps", type=int, default=20)
     ap.add_argument("--h", type=float, default=1e-8, help="finite-difference step (rad)")
-    ap.add_argument("--noise", type=float, nargs="*", default=[5e-7, 5e-6, 5e-5, 5e-4, 2.5e-3],
-                    help="start-rate noise levels (rad/s); 2.5e-3 is PPO's exploration at the scratch preset")
+    ap.add_argument(
+        "--noise",
+        type=float,
+        nargs="*",
+        default=[5e-7, 5e-6, 5e-5, 5e-4, 2.5e-3],
+        help="start-rate noise levels (rad/s); 2.5e-3 is PPO's exploration at the scratch preset",
+    )
     args = ap.parse_args()
     np.set_printoptions(precision=2, suppress=True, linewidth=140)
     for device in args.devices:
         env = gym.make(ID, device=device, action_mode="velocity", max_steps=args.steps)
         e, step = env.unwrapped, env.unwrapped.gait_step
         q_nom = relabel_legs(step.nominal.x)[:5]
-        G = np.stack([(start_rates(env, q_nom + d) - start_rates(env, q_nom - d)) / (2 * args.h)
-                      for d in np.eye(5) * args.h], axis=1)
+        G = np.stack(
+            [(start_rates(env, q_nom + d) - start_rates(env, q_nom - d)) / (2 * args.h) for d in np.eye(5) * args.h],
+            axis=1,
+        )
         print(f"{device}: G = du*/dq0 (rad/s per rad), largest singular value {np.linalg.svd(G)[1][0]:.1f}")
         print(G)
         n_u, worst = step.start_rate_basis.shape[1], [0.0]
@@ -69,8 +76,11 @@ def main():
             return a
 
         (episode,) = rollout(env, linear_policy)
-        print(f"  linear policy, least-norm impulses: walked {episode.survived}/{args.steps}, "
-              f"mean W {np.mean([info['W'] for info in episode.infos]):.1f} J, max |q0 - q0_nom| {worst[0]:.1e} rad", flush=True)
+        print(
+            f"  linear policy, least-norm impulses: walked {episode.survived}/{args.steps}, "
+            f"mean W {np.mean([info['W'] for info in episode.infos]):.1f} J, max |q0 - q0_nom| {worst[0]:.1e} rad",
+            flush=True,
+        )
         print(f"  M = dq0(T)/du, singular values (rad per rad/s): {touchdown_sensitivity(env, args.h)}")
         for noise in args.noise:
             rng = np.random.default_rng(0)

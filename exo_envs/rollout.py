@@ -34,9 +34,14 @@ def act(policy, obs):
     return policy(obs)
 
 
-def rollout(env, policy, episodes: int = 1, seed: int = 0,
-            on_step: Callable[[int, Any, dict], None] | None = None,
-            on_episode: Callable[[Episode], None] | None = None) -> list[Episode]:
+def rollout(
+    env,
+    policy,
+    episodes: int = 1,
+    seed: int = 0,
+    on_step: Callable[[int, Any, dict], None] | None = None,
+    on_episode: Callable[[Episode], None] | None = None,
+) -> list[Episode]:
     """Run ``episodes`` episodes, episode k reset with ``seed + k``; ``on_step(k, env, info)`` is
     called after each step (e.g. to collect the step's trace or frames), ``on_episode(episode)``
     after each episode (e.g. to show progress)."""

@@ -7,9 +7,9 @@ import json
 import gymnasium as gym
 import numpy as np
 
+from exo_envs.logs.schemas import CHANNELS
 from exo_envs.model.coordinates import joint_variables
 from exo_envs.model.geometry import joint_positions
-from exo_envs.logs.schemas import CHANNELS
 
 _LEG_COLORS = {1: (0.12, 0.47, 0.71), 2: (1.0, 0.5, 0.05)}
 
@@ -35,9 +35,15 @@ class McapRecorder(gym.Wrapper):
         self.path, self.stride = str(path), int(state_stride)
         self.context = foxglove.Context()  # this file's channels only
         self.writer = foxglove.open_mcap(self.path, allow_overwrite=True, context=self.context)
-        self.channels = {topic: foxglove.Channel(topic, schema=foxglove.Schema(
-            name=schema["title"], encoding="jsonschema", data=json.dumps(schema).encode()), message_encoding="json",
-            context=self.context) for topic, schema in CHANNELS.items()}
+        self.channels = {
+            topic: foxglove.Channel(
+                topic,
+                schema=foxglove.Schema(name=schema["title"], encoding="jsonschema", data=json.dumps(schema).encode()),
+                message_encoding="json",
+                context=self.context,
+            )
+            for topic, schema in CHANNELS.items()
+        }
         self.scene = SceneUpdateChannel("/exo/scene", context=self.context)
         self.episode, self.step_index, self.time_ns = -1, 0, 0
 
@@ -56,25 +62,57 @@ class McapRecorder(gym.Wrapper):
         obs, reward, terminated, truncated, info = self.env.step(action)
         env = self.env.unwrapped
         base = {"episode": self.episode, "step": self.step_index}
-        self._write("/exo/impulses", self.time_ns, {**base, "I_minus": info["impulses_minus"],
-                                                    "I_plus": info["impulses_plus"],
-                                                    "reaction_impulses": info["reaction_impulses"]})
+        self._write(
+            "/exo/impulses",
+            self.time_ns,
+            {
+                **base,
+                "I_minus": info["impulses_minus"],
+                "I_plus": info["impulses_plus"],
+                "reaction_impulses": info["reaction_impulses"],
+            },
+        )
         trace = env.last_trace or {}
         t0 = self.time_ns
         for i in range(0, len(trace.get("t", [])), self.stride):
             t_ns = t0 + int(round(trace["t"][i] * 1e9))
             x, xd = trace["x"][i], trace["xdot"][i]
-            self._write("/exo/joint_states", t_ns, {
-                **base, "t": trace["t"][i], "q": x[:5], "dq": xd[:5], "theta": joint_variables(x),
-                "dtheta": joint_variables(xd), "hip": x[5:7], "ankle_torque": trace["ankle_torque"][i],
-                "brake_torque": trace["brake_torque"][i], "reaction": trace["reaction"][i],
-                "stance_leg": env.stance_leg})
+            self._write(
+                "/exo/joint_states",
+                t_ns,
+                {
+                    **base,
+                    "t": trace["t"][i],
+                    "q": x[:5],
+                    "dq": xd[:5],
+                    "theta": joint_variables(x),
+                    "dtheta": joint_variables(xd),
+                    "hip": x[5:7],
+                    "ankle_torque": trace["ankle_torque"][i],
+                    "brake_torque": trace["brake_torque"][i],
+                    "reaction": trace["reaction"][i],
+                    "stance_leg": env.stance_leg,
+                },
+            )
             self._write_scene(t_ns, x, env.stance_leg)
         self.time_ns = t0 + int(round(info["step_duration"] * 1e9))
-        self._write("/exo/energy", self.time_ns, {
-            **base, "W_ss": info["W_ss"], "W_ds": info["W_ds"], "W": info["W"], "W_device": info["W_device"],
-            "reward": reward, "reward_energy": info["reward_energy"], "reward_penalty": info["reward_penalty"],
-            "penalties": info["penalties"], "admissible": info["admissible"], "event": info["event"]})
+        self._write(
+            "/exo/energy",
+            self.time_ns,
+            {
+                **base,
+                "W_ss": info["W_ss"],
+                "W_ds": info["W_ds"],
+                "W": info["W"],
+                "W_device": info["W_device"],
+                "reward": reward,
+                "reward_energy": info["reward_energy"],
+                "reward_penalty": info["reward_penalty"],
+                "penalties": info["penalties"],
+                "admissible": info["admissible"],
+                "event": info["event"],
+            },
+        )
         self.writer.flush()  # close the chunk: a crash loses at most the next step
         self.step_index += 1
         return obs, reward, terminated, truncated, info
@@ -92,21 +130,33 @@ class McapRecorder(gym.Wrapper):
 def scene_update(model, x, stance_leg: int, t_ns: int):
     """The stick figure of configuration ``x`` as a typed ``foxglove.SceneUpdate`` (trunk, then
     the paper's legs 1 and 2 coloured by physical leg, in the world's x-z plane)."""
-    from foxglove.messages import Color, LinePrimitive, LinePrimitiveLineType, Point3, SceneEntity, SceneUpdate, Timestamp
+    from foxglove.messages import (
+        Color,
+        LinePrimitive,
+        LinePrimitiveLineType,
+        Point3,
+        SceneEntity,
+        SceneUpdate,
+        Timestamp,
+    )
 
     p = joint_positions(model, x)
     physical = {1: stance_leg, 2: 3 - stance_leg}  # paper leg -> physical leg (colour)
 
     def line(points, rgb):
-        return LinePrimitive(type=LinePrimitiveLineType.LineStrip, thickness=0.03,
-                             color=Color(r=rgb[0], g=rgb[1], b=rgb[2], a=1.0),
-                             points=[Point3(x=float(q[0]), y=0.0, z=float(q[1])) for q in points])
+        return LinePrimitive(
+            type=LinePrimitiveLineType.LineStrip,
+            thickness=0.03,
+            color=Color(r=rgb[0], g=rgb[1], b=rgb[2], a=1.0),
+            points=[Point3(x=float(q[0]), y=0.0, z=float(q[1])) for q in points],
+        )
 
     lines = [line([p["hip"], p["head"]], (0.1, 0.1, 0.1))]
     lines += [line([p[f"ankle_{leg}"], p[f"knee_{leg}"], p["hip"]], _LEG_COLORS[physical[leg]]) for leg in (1, 2)]
     sec, nsec = divmod(t_ns, 1_000_000_000)
-    return SceneUpdate(entities=[SceneEntity(timestamp=Timestamp(sec=sec, nsec=nsec), frame_id="world", id="biped",
-                                             lines=lines)])
+    return SceneUpdate(
+        entities=[SceneEntity(timestamp=Timestamp(sec=sec, nsec=nsec), frame_id="world", id="biped", lines=lines)]
+    )
 
 
 def _to_json(value):

@@ -8,8 +8,18 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-LAYERS = ["exo_envs.model", "exo_envs.gait", "exo_envs.sim", "exo_envs.task", "exo_envs.envs", "exo_envs",
-          "baselines", "train", "benchmarks", "tests"]
+LAYERS = [
+    "exo_envs.model",
+    "exo_envs.gait",
+    "exo_envs.sim",
+    "exo_envs.task",
+    "exo_envs.envs",
+    "exo_envs",
+    "baselines",
+    "train",
+    "benchmarks",
+    "tests",
+]
 """Lowest first; a module belongs to the first prefix it starts with, read from the most specific."""
 
 
@@ -68,8 +78,10 @@ def test_no_private_name_crosses_a_module(name):
 
 
 def test_no_import_cycle():
-    graph = {name: {t for m, ns in _imports(name, path) for t in _project_targets(m, ns)} - {name}
-             for name, path in MODULES.items()}
+    graph = {
+        name: {t for m, ns in _imports(name, path) for t in _project_targets(m, ns)} - {name}
+        for name, path in MODULES.items()
+    }
     # a package's __init__ re-exporting its own submodules is not a cycle of the code's ideas
     for name in graph:
         graph[name] = {t for t in graph[name] if not t.startswith(name + ".")}
@@ -78,7 +90,7 @@ def test_no_import_cycle():
     def visit(node, stack):
         state[node] = 1
         for nxt in sorted(graph[node]):
-            assert state.get(nxt) != 1, "import cycle: " + " -> ".join(stack[stack.index(nxt):] + [node, nxt])
+            assert state.get(nxt) != 1, "import cycle: " + " -> ".join(stack[stack.index(nxt) :] + [node, nxt])
             if nxt not in state:
                 visit(nxt, stack + [node])
         state[node] = 2

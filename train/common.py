@@ -31,8 +31,13 @@ MONITOR_KEYWORDS = ("W", "admissible")
 """Info entries that SB3's Monitor keeps at each episode's end (the last step's W and admissibility)."""
 
 
-def build_env(env_id: str, env_kwargs: dict, residual_scale: float | None = None, shaping: dict | None = None,
-              residual_base: str = "nominal") -> gym.Env:
+def build_env(
+    env_id: str,
+    env_kwargs: dict,
+    residual_scale: float | None = None,
+    shaping: dict | None = None,
+    residual_base: str = "nominal",
+) -> gym.Env:
     """The env with the training layer's wrappers: with ``residual_scale`` (N m s) its actions
     are residuals around ``residual_base`` (:class:`train.residual.ResidualAction`); with
     ``shaping`` (kwargs of :class:`train.shaping.GaitPotentialShaping`) its reward is shaped
@@ -49,13 +54,25 @@ def build_env(env_id: str, env_kwargs: dict, residual_scale: float | None = None
     return env
 
 
-def make_vec(env_id: str, env_kwargs: dict, n_envs: int = 1, seed: int | None = None, subproc: bool = False,
-             residual_scale: float | None = None, shaping: dict | None = None, residual_base: str = "nominal"):
+def make_vec(
+    env_id: str,
+    env_kwargs: dict,
+    n_envs: int = 1,
+    seed: int | None = None,
+    subproc: bool = False,
+    residual_scale: float | None = None,
+    shaping: dict | None = None,
+    residual_base: str = "nominal",
+):
     """``n_envs`` monitored copies of :func:`build_env` in an SB3 VecEnv (SB3's ``make_vec_env``:
     env i is seeded ``seed + i``)."""
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
-    return make_vec_env(partial(build_env, env_id, env_kwargs, residual_scale, shaping, residual_base), n_envs=n_envs,
-                        seed=seed, vec_env_cls=SubprocVecEnv if subproc and n_envs > 1 else DummyVecEnv,
-                        monitor_kwargs={"info_keywords": MONITOR_KEYWORDS})
+    return make_vec_env(
+        partial(build_env, env_id, env_kwargs, residual_scale, shaping, residual_base),
+        n_envs=n_envs,
+        seed=seed,
+        vec_env_cls=SubprocVecEnv if subproc and n_envs > 1 else DummyVecEnv,
+        monitor_kwargs={"info_keywords": MONITOR_KEYWORDS},
+    )

@@ -21,14 +21,23 @@ from .metrics import run_episodes
 from .policies import POLICIES, RunPolicy, make_policy
 from .report import write_report
 
-
 _INTERFACE_KWARGS = ("action_mode", "velocity_scale", "obs_mode", "relative_obs_scale")
 """Env kwargs that change what a policy sees and does, not the physics."""
 
 
-def evaluate(out: Path, run: Path | None, policy_name: str | None, episodes: int, env_kwargs: dict,
-             record: bool, expert_episodes: int, seed: int = 0, compare: tuple[str, ...] = ("expert",),
-             video_steps: int = 0, env_id: str = ENV_ID) -> Path:
+def evaluate(
+    out: Path,
+    run: Path | None,
+    policy_name: str | None,
+    episodes: int,
+    env_kwargs: dict,
+    record: bool,
+    expert_episodes: int,
+    seed: int = 0,
+    compare: tuple[str, ...] = ("expert",),
+    video_steps: int = 0,
+    env_id: str = ENV_ID,
+) -> Path:
     """Roll out the policy (and the ``compare`` policies, ``expert_episodes`` episodes each)
     and write the report; its gap columns are to the expert when it is among them. With
     ``video_steps``, each policy's first episode (at most that many steps) is also a GIF
@@ -71,20 +80,40 @@ def main(argv=None) -> int:
     who.add_argument("--policy", choices=POLICIES)
     ap.add_argument("--episodes", type=int, default=20)
     ap.add_argument("--expert-episodes", type=int, default=3, help="episodes of each compared policy")
-    ap.add_argument("--compare", nargs="*", default=["expert"], choices=POLICIES,
-                    help="policies to compare with (default: the expert)")
+    ap.add_argument(
+        "--compare",
+        nargs="*",
+        default=["expert"],
+        choices=POLICIES,
+        help="policies to compare with (default: the expert)",
+    )
     ap.add_argument("--out", type=Path, required=True)
     ap.add_argument("--record", action="store_true", help="write MCAP logs into --out")
     ap.add_argument("--env-kwargs", nargs="*", default=[], metavar="K=V")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--env", default=ENV_ID, help="env id of --policy (a --run knows its own)")
-    ap.add_argument("--video", type=int, default=0, metavar="STEPS",
-                    help="also a GIF of each policy's first episode, at most STEPS gait steps (0: none)")
+    ap.add_argument(
+        "--video",
+        type=int,
+        default=0,
+        metavar="STEPS",
+        help="also a GIF of each policy's first episode, at most STEPS gait steps (0: none)",
+    )
     args = ap.parse_args(argv)
     try:
-        report = evaluate(args.out, args.run, args.policy, args.episodes, parse_kv(args.env_kwargs),
-                          args.record, args.expert_episodes, args.seed, tuple(args.compare), args.video,
-                          args.env)
+        report = evaluate(
+            args.out,
+            args.run,
+            args.policy,
+            args.episodes,
+            parse_kv(args.env_kwargs),
+            args.record,
+            args.expert_episodes,
+            args.seed,
+            tuple(args.compare),
+            args.video,
+            args.env,
+        )
     except (ValueError, OSError) as exc:
         print(f"python -m train.evaluate: error: {exc}", file=sys.stderr)
         return 2

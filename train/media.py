@@ -31,8 +31,9 @@ def write_video(frames: list[np.ndarray], path: Path, fps: float) -> Path:
         # GIF delays are whole centiseconds: frame k lasts from round(k / fps) to round((k+1) / fps)
         # in 10 ms units, so the video keeps real time on average (30 fps: 30, 30, 40, ... ms)
         ends = np.round(np.arange(len(frames) + 1) * 100.0 / fps) * 10
-        images[0].save(path, save_all=True, append_images=images[1:], duration=np.diff(ends).astype(int).tolist(),
-                       loop=0)
+        images[0].save(
+            path, save_all=True, append_images=images[1:], duration=np.diff(ends).astype(int).tolist(), loop=0
+        )
     else:
         import imageio.v3 as iio
 

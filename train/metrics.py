@@ -26,12 +26,18 @@ def run_episodes(env, policy, episodes: int, seed: int, label: str, verbose: boo
 
     def progress(episode):
         if verbose:
-            print(f"  {label}: episode {episode.seed - seed + 1}/{episodes}: {episode.length} steps", file=sys.stderr,
-                  flush=True)
+            print(
+                f"  {label}: episode {episode.seed - seed + 1}/{episodes}: {episode.length} steps",
+                file=sys.stderr,
+                flush=True,
+            )
 
     done = rollout(env, policy, episodes, seed, first_trace, progress)
-    steps = [_step_record(k, n, reward, info)
-             for k, ep in enumerate(done) for n, (reward, info) in enumerate(zip(ep.rewards, ep.infos))]
+    steps = [
+        _step_record(k, n, reward, info)
+        for k, ep in enumerate(done)
+        for n, (reward, info) in enumerate(zip(ep.rewards, ep.infos))
+    ]
     return {"steps": steps, "survived": [ep.survived for ep in done], "trace": trace}
 
 
@@ -39,9 +45,16 @@ def _step_record(episode: int, index: int, reward: float, info: dict) -> dict:
     """One step of a report: its energy W (a gait step's, or ExoWalk3D's 10 ms control step's),
     admissibility and whether it was walked (a touchdown, or a control step without a fall);
     the ballistic envs' W_ss, W_ds and impulses where they exist."""
-    record = {"episode": episode, "index": index + 1, "W": info["W"], "admissible": info["admissible"],
-              "reward": reward, "walked": info["event"] in ("touchdown", "step"),
-              "W_ss": info.get("W_ss", np.nan), "W_ds": info.get("W_ds", np.nan)}
+    record = {
+        "episode": episode,
+        "index": index + 1,
+        "W": info["W"],
+        "admissible": info["admissible"],
+        "reward": reward,
+        "walked": info["event"] in ("touchdown", "step"),
+        "W_ss": info.get("W_ss", np.nan),
+        "W_ds": info.get("W_ds", np.nan),
+    }
     if "impulses_minus" in info:
         record["impulses"] = np.concatenate([info["impulses_minus"][:4], info["impulses_plus"][:4]])
     return record
@@ -57,8 +70,12 @@ def summary(result: dict) -> dict:
 
     first = [x["W"] for x in walked if x["index"] == 1]
     return {
-        "W": mean("W"), "W_ss": mean("W_ss"), "W_ds": mean("W_ds"),
+        "W": mean("W"),
+        "W_ss": mean("W_ss"),
+        "W_ds": mean("W_ds"),
         "W_first": float(np.mean(first)) if first else float("nan"),
-        "admissible": float(np.mean([x["admissible"] for x in s])), "walked": len(walked), "steps": len(s),
+        "admissible": float(np.mean([x["admissible"] for x in s])),
+        "walked": len(walked),
+        "steps": len(s),
         "survived": float(np.mean(result["survived"])),
     }

@@ -25,7 +25,9 @@ class RunPolicy:
 
         self.config = yaml.safe_load((run / "config.yaml").read_text())
         self.model = PPO.load(run / "model.zip", device="cpu")
-        self.norm = VecNormalize.load(str(run / "vecnormalize.pkl"), make_vec(self.config["env_id"], self.config["env_kwargs"]))
+        self.norm = VecNormalize.load(
+            str(run / "vecnormalize.pkl"), make_vec(self.config["env_id"], self.config["env_kwargs"])
+        )
         self.norm.training = False
 
     def wrap(self, env):

@@ -5,9 +5,9 @@
 
 Writes ``runs/<env>_<device>_s<seed>_<time>/`` with ``model.zip``, ``vecnormalize.pkl``
 (VecNormalize statistics), ``learning_curve.csv`` (the deterministic policy's mean W per
-walked step, steps survived and admissible-step rate against environment steps), ``config.yaml`` (the hyper-parameters and kwargs actually used,
-with the seed), ``evaluations.npz`` (EvalCallback), ``checkpoints/`` and ``tb/``
-(TensorBoard).
+walked step, steps survived and admissible-step rate against environment steps),
+``config.yaml`` (the hyper-parameters and kwargs actually used, with the seed),
+``evaluations.npz`` (EvalCallback), ``checkpoints/`` and ``tb/`` (TensorBoard).
 """
 
 from __future__ import annotations
@@ -38,14 +38,44 @@ def load_config(path: Path, key: str, overrides: dict) -> dict:
 
 
 VEC_ENVS = ("dummy", "subproc", "native")
-_TRAINING_LAYER_KEYS = {"policy", "n_envs", "normalize", "env_kwargs", "vec_env", "residual_scale", "residual_base", "env_id",
-                        "shaping"}  # ours, not PPO's constructor's
-_PPO_KEYS = {"n_steps", "batch_size", "n_epochs", "gamma", "gae_lambda", "learning_rate", "clip_range", "ent_coef",
-             "vf_coef", "max_grad_norm", "target_kl", "policy_kwargs"} | _TRAINING_LAYER_KEYS
+_TRAINING_LAYER_KEYS = {
+    "policy",
+    "n_envs",
+    "normalize",
+    "env_kwargs",
+    "vec_env",
+    "residual_scale",
+    "residual_base",
+    "env_id",
+    "shaping",
+}  # ours, not PPO's constructor's
+_PPO_KEYS = {
+    "n_steps",
+    "batch_size",
+    "n_epochs",
+    "gamma",
+    "gae_lambda",
+    "learning_rate",
+    "clip_range",
+    "ent_coef",
+    "vf_coef",
+    "max_grad_norm",
+    "target_kl",
+    "policy_kwargs",
+} | _TRAINING_LAYER_KEYS
 
 
-def train(env_id: str, env_kwargs: dict, config: dict, timesteps: int, seed: int, out: Path,
-          eval_freq: int = 1000, eval_episodes: int = 3, progress_bar: bool = True) -> Path:
+def train(
+    env_id: str,
+    env_kwargs: dict,
+    config: dict,
+    timesteps: int,
+    seed: int,
+    out: Path,
+    eval_freq: int = 1000,
+    eval_episodes: int = 3,
+    progress_bar: bool = True,
+) -> Path:
     """Train and save a run; returns the run folder."""
     from stable_baselines3 import PPO
     from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback, EvalCallback
@@ -62,16 +92,19 @@ def train(env_id: str, env_kwargs: dict, config: dict, timesteps: int, seed: int
     residual, base = config.get("residual_scale"), config.get("residual_base", "nominal")
     shaping = {"gamma": config.get("gamma", 0.99), **config["shaping"]} if config.get("shaping") else None
     if vec_kind == "native" and (residual is not None or shaping):
-        raise ValueError("vec_env 'native' batches the env itself: residual actions and shaping (gym wrappers) "
-                         "need vec_env 'dummy' or 'subproc'")
+        raise ValueError(
+            "vec_env 'native' batches the env itself: residual actions and shaping (gym wrappers) "
+            "need vec_env 'dummy' or 'subproc'"
+        )
     # the eval env first, in this process: a bad kwarg fails here with a clear message
     eval_inner = make_vec(env_id, kwargs, 1, seed + 1000, residual_scale=residual, residual_base=base)
     if vec_kind == "native":  # the same wrapper depth as the training env, for the statistics' sync
         from stable_baselines3.common.vec_env import VecMonitor
 
         eval_inner = VecMonitor(eval_inner)
-    eval_env = VecNormalize(eval_inner, training=False, norm_reward=False,
-                            **{k: v for k, v in norm.items() if k not in ("norm_reward",)})
+    eval_env = VecNormalize(
+        eval_inner, training=False, norm_reward=False, **{k: v for k, v in norm.items() if k not in ("norm_reward",)}
+    )
     run.mkdir(parents=True, exist_ok=False)
     if vec_kind == "native":  # one process, the single supports of all envs in one compiled batch
         from .vec_env import make_vector
@@ -80,10 +113,19 @@ def train(env_id: str, env_kwargs: dict, config: dict, timesteps: int, seed: int
         inner.seed(seed)
         venv = VecNormalize(inner, **norm)
     else:
-        venv = VecNormalize(make_vec(env_id, kwargs, n_envs, seed, vec_kind == "subproc", residual, shaping, base), **norm)
+        venv = VecNormalize(
+            make_vec(env_id, kwargs, n_envs, seed, vec_kind == "subproc", residual, shaping, base), **norm
+        )
     ppo_kwargs = {k: v for k, v in config.items() if k not in _TRAINING_LAYER_KEYS}
-    model = PPO(config.get("policy", "MlpPolicy"), venv, seed=seed, verbose=0, tensorboard_log=str(run / "tb"),
-                device="cpu", **ppo_kwargs)
+    model = PPO(
+        config.get("policy", "MlpPolicy"),
+        venv,
+        seed=seed,
+        verbose=0,
+        tensorboard_log=str(run / "tb"),
+        device="cpu",
+        **ppo_kwargs,
+    )
 
     class _GreedyCurve(BaseCallback):
         """Every ``eval_freq`` env steps, the deterministic policy's mean W per walked step,
@@ -107,16 +149,29 @@ def train(env_id: str, env_kwargs: dict, config: dict, timesteps: int, seed: int
                 self.rows.append((self.num_timesteps, s["W"], s["survived"], s["admissible"]))
                 for key in ("W", "survived", "admissible"):  # also in TensorBoard, beside SB3's own
                     self.logger.record(f"greedy/{key}", s[key])
-                np.savetxt(run / "learning_curve.csv", np.array(self.rows), delimiter=",", comments="",
-                           header="timesteps,mean_W_per_walked_step_J,steps_survived,admissible_rate")
+                np.savetxt(
+                    run / "learning_curve.csv",
+                    np.array(self.rows),
+                    delimiter=",",
+                    comments="",
+                    header="timesteps,mean_W_per_walked_step_J,steps_survived,admissible_rate",
+                )
             return True
 
     callbacks = [
         _GreedyCurve(),
-        EvalCallback(eval_env, n_eval_episodes=eval_episodes, eval_freq=max(1, eval_freq // n_envs),
-                  log_path=str(run), best_model_save_path=str(run / "best"), deterministic=True, verbose=0),
-        CheckpointCallback(save_freq=max(1, 5 * eval_freq // n_envs), save_path=str(run / "checkpoints"),
-                           save_vecnormalize=True),
+        EvalCallback(
+            eval_env,
+            n_eval_episodes=eval_episodes,
+            eval_freq=max(1, eval_freq // n_envs),
+            log_path=str(run),
+            best_model_save_path=str(run / "best"),
+            deterministic=True,
+            verbose=0,
+        ),
+        CheckpointCallback(
+            save_freq=max(1, 5 * eval_freq // n_envs), save_path=str(run / "checkpoints"), save_vecnormalize=True
+        ),
     ]
     used = {"env_id": env_id, "env_kwargs": kwargs, "seed": seed, "timesteps": timesteps, "hyperparams": config}
     (run / "config.yaml").write_text(yaml.safe_dump(used, sort_keys=False))
@@ -147,8 +202,16 @@ def main(argv=None) -> int:
     try:
         config = load_config(args.config, args.preset or args.env, parse_kv(args.hyperparams))
         env_id = config.pop("env_id", args.env)
-        run = train(env_id, parse_kv(args.env_kwargs), config, args.timesteps, args.seed, args.out,
-                    args.eval_freq, progress_bar=not args.no_progress)
+        run = train(
+            env_id,
+            parse_kv(args.env_kwargs),
+            config,
+            args.timesteps,
+            args.seed,
+            args.out,
+            args.eval_freq,
+            progress_bar=not args.no_progress,
+        )
     except (ValueError, TypeError) as exc:
         print(f"python -m train.ppo: error: {exc}", file=sys.stderr)
         return 2

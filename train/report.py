@@ -14,30 +14,46 @@ from exo_envs.model.coordinates import JOINT_NAMES
 from .metrics import summary
 
 
-def write_report(out: Path, device: str, results: dict[str, dict], run: Path | None,
-                 env_name: str = "ImpulsiveWalk-v0") -> Path:
+def write_report(
+    out: Path, device: str, results: dict[str, dict], run: Path | None, env_name: str = "ImpulsiveWalk-v0"
+) -> Path:
     out.mkdir(parents=True, exist_ok=True)
     rows = {k: summary(v) for k, v in results.items()}
     expert = rows.get("expert")
-    lines = [f"# {env_name} evaluation, device `{device}`", "",
-             "| policy | mean W per walked step (J) | W_ss (J) | W_ds (J) | gap to expert (J) | gap (%) | W of step 1 (J) | walked / all steps | admissible steps | steps survived per episode |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+    lines = [
+        f"# {env_name} evaluation, device `{device}`",
+        "",
+        "| policy | mean W per walked step (J) | W_ss (J) | W_ds (J) | gap to expert (J) | gap (%) | W of step 1 (J) "
+        "| walked / all steps | admissible steps | steps survived per episode |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
     for name, r in rows.items():
         gap = (r["W"] - expert["W"], 100 * (r["W"] / expert["W"] - 1)) if expert else (np.nan, np.nan)
-        lines.append(f"| {name} | {r['W']:.1f} | {r['W_ss']:.1f} | {r['W_ds']:.1f} | {gap[0]:.1f} | {gap[1]:.1f} | "
-                     f"{r['W_first']:.1f} | "
-                     f"{r['walked']} / {r['steps']} | {100 * r['admissible']:.0f} % | {r['survived']:.1f} |")
+        lines.append(
+            f"| {name} | {r['W']:.1f} | {r['W_ss']:.1f} | {r['W_ds']:.1f} | {gap[0]:.1f} | {gap[1]:.1f} | "
+            f"{r['W_first']:.1f} | "
+            f"{r['walked']} / {r['steps']} | {100 * r['admissible']:.0f} % | {r['survived']:.1f} |"
+        )
     plots = _plots(out, results, run)
-    lines += ["", "W per walked step: mean over the steps that end in a touchdown (a fall's partial step is",
-              "not a step of walking); the admissible rate counts every step. A policy that falls early is",
-              "averaged over its first steps only, and the first step starts from the exact nominal state",
-              "(the cheapest): compare it with the expert on 'W of step 1'.", ""]
+    lines += [
+        "",
+        "W per walked step: mean over the steps that end in a touchdown (a fall's partial step is",
+        "not a step of walking); the admissible rate counts every step. A policy that falls early is",
+        "averaged over its first steps only, and the first step starts from the exact nominal state",
+        "(the cheapest): compare it with the expert on 'W of step 1'.",
+        "",
+    ]
     lines += [f"![{p.stem}]({p.name})" for p in plots]
     lines += [f"![walk of {name}](video_{name}.gif)" for name in results if (out / f"video_{name}.gif").exists()]
     md = "\n".join(lines) + "\n"
     (out / "report.md").write_text(md)
-    body = "".join(f"<p>{html.escape(line)}</p>" if not line.startswith("![") else
-                   f'<img src="{line[line.index("(") + 1:-1]}" width="640">' for line in lines if line)
+    body = "".join(
+        f"<p>{html.escape(line)}</p>"
+        if not line.startswith("![")
+        else f'<img src="{line[line.index("(") + 1 : -1]}" width="640">'
+        for line in lines
+        if line
+    )
     (out / "report.html").write_text(f"<html><body><pre>{html.escape(md)}</pre>{body}</body></html>")
     return out / "report.md"
 
@@ -55,8 +71,11 @@ def _plots(out: Path, results: dict, run: Path | None) -> list[Path]:
         ax[0].set(xlabel="environment steps", ylabel="mean W per walked step (J)")
         ax[0].legend()
         ax[1].plot(data[:, 0], data[:, 2], marker="o")
-        ax[1].set(xlabel="environment steps", ylabel="steps survived per episode",
-                  ylim=(0, 1.05 * max(1.0, float(data[:, 2].max()))))  # from 0: a flat 20 reads as 20
+        ax[1].set(
+            xlabel="environment steps",
+            ylabel="steps survived per episode",
+            ylim=(0, 1.05 * max(1.0, float(data[:, 2].max()))),
+        )  # from 0: a flat 20 reads as 20
         ax[2].plot(data[:, 0], 100 * data[:, 3], marker="o")
         ax[2].set(xlabel="environment steps", ylabel="admissible steps (%)", ylim=(-5, 105))
         paths.append(_save(fig, out / "learning_curve.png"))
@@ -89,7 +108,10 @@ def _plots(out: Path, results: dict, run: Path | None) -> list[Path]:
         ep0 = np.array([x["impulses"] for x in r["steps"] if x["episode"] == 0])
         ax.bar(np.arange(8) + k * width, ep0.mean(0), width, label=name)
     ax.set_xticks(np.arange(8) + 0.4 - width / 2, labels)
-    ax.set(ylabel="mean impulse, episode 1 (N m s)", title="impulses by joint (with the exoskeleton I1- and I4+ are the brakes)")
+    ax.set(
+        ylabel="mean impulse, episode 1 (N m s)",
+        title="impulses by joint (with the exoskeleton I1- and I4+ are the brakes)",
+    )
     ax.legend()
     paths.append(_save(fig, out / "impulses.png"))
     return paths

@@ -18,8 +18,15 @@ import numpy as np
 
 
 class GaitPotentialShaping(gym.Wrapper):
-    def __init__(self, env: gym.Env, weight: float, gamma: float, angle_scale: float = 0.01,
-                 rate_scale: float = 0.1, cap: float = 100.0):
+    def __init__(
+        self,
+        env: gym.Env,
+        weight: float,
+        gamma: float,
+        angle_scale: float = 0.01,
+        rate_scale: float = 0.1,
+        cap: float = 100.0,
+    ):
         super().__init__(env)
         nominal = env.unwrapped.gait_step.nominal
         self.nominal = np.concatenate([nominal.x[:5], nominal.xdot_b[:5]])

@@ -71,8 +71,13 @@ def evaluate_baselines(device: str, episodes: int, conditions: dict, seed: int =
             if name == "linear_expert" and extra.get("engine") == "pybullet":
                 continue  # it linearises the exact engine's flow
             kwargs = {"device": device, **extra}
-            out[name][cond] = _rollout(lambda env, n=name: (make_policy(n, env), env), kwargs,
-                                       episodes if name not in ("zero", "random") else 3, seed, name)
+            out[name][cond] = _rollout(
+                lambda env, n=name: (make_policy(n, env), env),
+                kwargs,
+                episodes if name not in ("zero", "random") else 3,
+                seed,
+                name,
+            )
             progress(f"  {name} {cond}: W {out[name][cond]['W']:.1f} J, survived {out[name][cond]['survived']:.1f}")
     return out
 
@@ -87,17 +92,23 @@ def _fmt(values, key, scale=1.0, digits=1):
 
 
 def table(device: str, optimum: float, groups: dict[str, dict], baselines: dict) -> list[str]:
-    lines = [f"### device `{device}`: solver optimum W = {optimum:.1f} J per step", "",
-             "| policy | condition | W per walked step (J) | gap to the optimum (J) | gap (%) | steps survived (of 20) | admissible |",
-             "| --- | --- | ---: | ---: | ---: | ---: | ---: |",
-             f"| solver's optimum | - | {optimum:.1f} | 0 | 0 | 20 | 100 % |"]
+    lines = [
+        f"### device `{device}`: solver optimum W = {optimum:.1f} J per step",
+        "",
+        "| policy | condition | W per walked step (J) | gap to the optimum (J) | gap (%) | steps survived (of 20) "
+        "| admissible |",
+        "| --- | --- | ---: | ---: | ---: | ---: | ---: |",
+        f"| solver's optimum | - | {optimum:.1f} | 0 | 0 | 20 | 100 % |",
+    ]
     rows = [(name, cond, vals) for name, per in groups.items() for cond, vals in per.items()]
     rows += [(name, cond, [s]) for name, per in baselines.items() for cond, s in per.items()]
     for name, cond, vals in rows:
         W = np.array([v["W"] for v in vals])
         gap = [{"g": w - optimum, "p": 100 * (w / optimum - 1)} for w in W]
-        lines.append(f"| {name} | {cond} | {_fmt(vals, 'W')} | {_fmt(gap, 'g')} | {_fmt(gap, 'p')} | "
-                     f"{_fmt(vals, 'survived')} | {_fmt(vals, 'admissible', 100, 0)} % |")
+        lines.append(
+            f"| {name} | {cond} | {_fmt(vals, 'W')} | {_fmt(gap, 'g')} | {_fmt(gap, 'p')} | "
+            f"{_fmt(vals, 'survived')} | {_fmt(vals, 'admissible', 100, 0)} % |"
+        )
     return lines
 
 
@@ -150,8 +161,18 @@ def main(argv=None) -> int:
         env_id = cfg.pop("env_id")
         for device in args.devices:
             for seed in args.seeds:
-                runs.append(train(env_id, {"device": device}, dict(cfg), args.timesteps, seed, args.out / "runs",
-                                  eval_freq=50_000, progress_bar=False))
+                runs.append(
+                    train(
+                        env_id,
+                        {"device": device},
+                        dict(cfg),
+                        args.timesteps,
+                        seed,
+                        args.out / "runs",
+                        eval_freq=50_000,
+                        progress_bar=False,
+                    )
+                )
     if not runs and not args.runs_residual:
         print("python -m train.study: error: no runs (give --runs or --train)", file=sys.stderr)
         return 2
@@ -175,19 +196,35 @@ def main(argv=None) -> int:
             groups["PPO residual"] = evaluate_runs(residual, args.episodes, conditions)
         baselines = evaluate_baselines(device, args.episodes, conditions)
         lines += table(device, optimum[device], groups, baselines) + [""]
-    figure = learning_curves_figure({f"scratch, {d}": [r for r in runs if device_of(r) == d] for d in optimum
-                                     if any(device_of(r) == d for r in runs)}, optimum,
-                                    args.out / "learning_curves.png") if runs else None
-    lines += ["W per walked step: mean over the steps that end in a touchdown; +- is the sd over seeds.",
-              "PPO from scratch: the `scratch` preset (velocity actions, relative observations, no expert).",
-              f"Runs: {', '.join(r.name for r in runs + args.runs_residual)}.",
-              f"Wall time of this command: {time.perf_counter() - start:.0f} s.", ""]
+    figure = (
+        learning_curves_figure(
+            {
+                f"scratch, {d}": [r for r in runs if device_of(r) == d]
+                for d in optimum
+                if any(device_of(r) == d for r in runs)
+            },
+            optimum,
+            args.out / "learning_curves.png",
+        )
+        if runs
+        else None
+    )
+    lines += [
+        "W per walked step: mean over the steps that end in a touchdown; +- is the sd over seeds.",
+        "PPO from scratch: the `scratch` preset (velocity actions, relative observations, no expert).",
+        f"Runs: {', '.join(r.name for r in runs + args.runs_residual)}.",
+        f"Wall time of this command: {time.perf_counter() - start:.0f} s.",
+        "",
+    ]
     if figure:
         lines.append(f"![learning curves]({figure.name})")
     md = "\n".join(lines) + "\n"
     (args.out / "study.md").write_text(md)
-    (args.out / "study.html").write_text(f"<html><body><pre>{html.escape(md)}</pre>"
-                                         + (f'<img src="{figure.name}" width="900">' if figure else "") + "</body></html>")
+    (args.out / "study.html").write_text(
+        f"<html><body><pre>{html.escape(md)}</pre>"
+        + (f'<img src="{figure.name}" width="900">' if figure else "")
+        + "</body></html>"
+    )
     print(md)
     return 0
 

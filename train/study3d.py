@@ -32,11 +32,16 @@ def walk_metrics(env, policy, episodes: int) -> dict:
         on_ground = margins[np.isfinite(margins)]
         x0 = env.unwrapped.plan.com_des[env.unwrapped.k0, 0, 0]
         distance = env.unwrapped.last["com"][0] - x0
-        rows.append({"steps": ep.length, "fell": ep.terminated,
-                     "roll": max(abs(i["torso_roll"]) for i in ep.infos),
-                     "edge": float(np.mean(on_ground < 1e-3)) if len(on_ground) else np.nan,
-                     "J_per_m": sum(i["energy"] for i in ep.infos) / max(distance, 1e-9),
-                     "reward": float(np.mean(ep.rewards))})
+        rows.append(
+            {
+                "steps": ep.length,
+                "fell": ep.terminated,
+                "roll": max(abs(i["torso_roll"]) for i in ep.infos),
+                "edge": float(np.mean(on_ground < 1e-3)) if len(on_ground) else np.nan,
+                "J_per_m": sum(i["energy"] for i in ep.infos) / max(distance, 1e-9),
+                "reward": float(np.mean(ep.rewards)),
+            }
+        )
     return {k: float(np.mean([r[k] for r in rows])) for k in rows[0]}
 
 
@@ -59,16 +64,22 @@ def main(argv=None) -> int:
     except (ValueError, OSError) as exc:
         print(f"python -m train.study3d: error: {exc}", file=sys.stderr)
         return 2
-    lines = ["| policy | runs | steps walked (of 1000) | falls | max roll (deg) | ZMP on an edge | energy (J/m) | "
-             "mean reward |", "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"]
+    lines = [
+        "| policy | runs | steps walked (of 1000) | falls | max roll (deg) | ZMP on an edge | energy (J/m) | "
+        "mean reward |",
+        "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
+    ]
     for name, runs in results.items():
+
         def cell(key, fmt):
             v = np.array([r[key] for r in runs])
             return fmt.format(v.mean()) + (f" +- {fmt.format(v.std())}" if len(v) > 1 else "")
 
-        lines.append(f"| {name} | {len(runs)} | {cell('steps', '{:.0f}')} | {cell('fell', '{:.0%}')} | "
-                     f"{cell('roll', '{:.1f}')} | {cell('edge', '{:.0%}')} | {cell('J_per_m', '{:.0f}')} | "
-                     f"{cell('reward', '{:.3f}')} |")
+        lines.append(
+            f"| {name} | {len(runs)} | {cell('steps', '{:.0f}')} | {cell('fell', '{:.0%}')} | "
+            f"{cell('roll', '{:.1f}')} | {cell('edge', '{:.0%}')} | {cell('J_per_m', '{:.0f}')} | "
+            f"{cell('reward', '{:.3f}')} |"
+        )
     text = "\n".join(lines) + "\n"
     print(text)
     if args.out:

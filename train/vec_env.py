@@ -21,8 +21,13 @@ import exo_envs  # noqa: F401  (registers the ids)
 
 def make_vector(env_id: str, num_envs: int, env_kwargs: dict) -> "SB3VecEnv":
     """``num_envs`` envs of ``env_id`` in one native vector env, as an SB3 ``VecEnv``."""
-    vec = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point",
-                       autoreset_mode=AutoresetMode.SAME_STEP, **env_kwargs)
+    vec = gym.make_vec(
+        env_id,
+        num_envs=num_envs,
+        vectorization_mode="vector_entry_point",
+        autoreset_mode=AutoresetMode.SAME_STEP,
+        **env_kwargs,
+    )
     return SB3VecEnv(vec)
 
 

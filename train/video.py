@@ -34,8 +34,9 @@ def main(argv=None) -> int:
     try:
         if args.run:
             policy = RunPolicy(args.run)
-            env = policy.wrap(gym.make(policy.config["env_id"], **{**policy.config["env_kwargs"],
-                                                                  **parse_kv(args.env_kwargs)}))
+            env = policy.wrap(
+                gym.make(policy.config["env_id"], **{**policy.config["env_kwargs"], **parse_kv(args.env_kwargs)})
+            )
         else:
             env = gym.make(ENV_ID, **parse_kv(args.env_kwargs))
             policy = make_policy(args.policy, env)

@@ -51,8 +51,10 @@ def _parser():
     s.add_argument("--step-length", type=float, default=0.45, help="L (m)")
     s.add_argument("--step-period", type=float, default=0.5, help="T (s)")
     s.add_argument("--json", action="store_true", help="print a JSON object")
-    for name, help_ in (("histogram", "every distribution under (17) and (19): table, Figs. 5-12"),
-                        ("sensitivity", "what the readings of the text move")):
+    for name, help_ in (
+        ("histogram", "every distribution under (17) and (19): table, Figs. 5-12"),
+        ("sensitivity", "what the readings of the text move"),
+    ):
         h = sub.add_parser(name, help=help_)
         h.add_argument("--out", type=Path, required=True)
     return p
@@ -66,11 +68,15 @@ def _params(changes: dict) -> AssistParameters:
 
 
 def _table(results: dict) -> str:
-    rows = ["| distribution | min (17): W^b (J) | W^ad (J) | min (19): W^b (J) | W^ad (J) | W (J) | free parameters |",
-            "| --- | ---: | ---: | ---: | ---: | ---: | ---: |"]
+    rows = [
+        "| distribution | min (17): W^b (J) | W^ad (J) | min (19): W^b (J) | W^ad (J) | W (J) | free parameters |",
+        "| --- | ---: | ---: | ---: | ---: | ---: | ---: |",
+    ]
     for d in DISTRIBUTIONS:
         h, t = results[d, "human"], results[d, "total"]
-        rows.append(f"| {d} | {h.W_b:.4f} | {h.W_ad:.4f} | {t.W_b:.4f} | {t.W_ad:.4f} | {t.W:.4f} | {t.free_dimension} |")
+        rows.append(
+            f"| {d} | {h.W_b:.4f} | {h.W_ad:.4f} | {t.W_b:.4f} | {t.W_ad:.4f} | {t.W:.4f} | {t.free_dimension} |"
+        )
     return "\n".join(rows)
 
 
@@ -83,18 +89,26 @@ def _claims(results: dict) -> list[tuple[str, bool, str]]:
     per_joint = {d: (results["none", "total"].W - total[d]) / len(DISTRIBUTIONS[d]) for d in assisted}
     best = max(per_joint, key=per_joint.get)
     return [
-        ("minimising (17), every distribution except ankles-only keeps W^b below the unassisted biped's",
-         all(below[d] for d in assisted if d != "ankles") and not below["ankles"],
-         ", ".join(f"{d} {results[d, 'human'].W_b:.2f}" for d in assisted) + f" J vs {none_b:.2f} J"),
-        ("hips-only is the best compromise (the largest (19) saving per actuated device joint, to 1 mJ)",
-         per_joint["hips"] >= per_joint[best] - 1e-3,
-         ", ".join(f"{d} {v:.3f}" for d, v in per_joint.items()) + " J per joint"),
-        ("the fully actuated device helps the biped most (least W^b under (17))",
-         results["full", "human"].W_b <= min(results[d, "human"].W_b for d in assisted) + 1e-9,
-         f"full {results['full', 'human'].W_b:.3f} J"),
-        ("minimising (19) gives a smaller W^ad than minimising (17), for every distribution",
-         all(results[d, "total"].W_ad <= results[d, "human"].W_ad + 1e-9 for d in assisted),
-         ", ".join(f"{d} {results[d, 'total'].W_ad:.2f}/{results[d, 'human'].W_ad:.2f}" for d in assisted)),
+        (
+            "minimising (17), every distribution except ankles-only keeps W^b below the unassisted biped's",
+            all(below[d] for d in assisted if d != "ankles") and not below["ankles"],
+            ", ".join(f"{d} {results[d, 'human'].W_b:.2f}" for d in assisted) + f" J vs {none_b:.2f} J",
+        ),
+        (
+            "hips-only is the best compromise (the largest (19) saving per actuated device joint, to 1 mJ)",
+            per_joint["hips"] >= per_joint[best] - 1e-3,
+            ", ".join(f"{d} {v:.3f}" for d, v in per_joint.items()) + " J per joint",
+        ),
+        (
+            "the fully actuated device helps the biped most (least W^b under (17))",
+            results["full", "human"].W_b <= min(results[d, "human"].W_b for d in assisted) + 1e-9,
+            f"full {results['full', 'human'].W_b:.3f} J",
+        ),
+        (
+            "minimising (19) gives a smaller W^ad than minimising (17), for every distribution",
+            all(results[d, "total"].W_ad <= results[d, "human"].W_ad + 1e-9 for d in assisted),
+            ", ".join(f"{d} {results[d, 'total'].W_ad:.2f}/{results[d, 'human'].W_ad:.2f}" for d in assisted),
+        ),
     ]
 
 
@@ -108,20 +122,32 @@ def _histogram(args) -> int:
     params = AssistParameters()
     tree = AssistTree.from_parameters(params)
     checks = assist_checks(tree, motion)
-    figures = [histogram_figure(results, args.out / "histogram.png"),
-               joint_angle_figure(motion, args.out / "joint_angles.png"),
-               zmp_and_wrench_figure(motion, params, args.out / "zmp_loop_wrenches.png"),
-               stick_figure(motion, tree, args.out / "step.png")]
+    figures = [
+        histogram_figure(results, args.out / "histogram.png"),
+        joint_angle_figure(motion, args.out / "joint_angles.png"),
+        zmp_and_wrench_figure(motion, params, args.out / "zmp_loop_wrenches.png"),
+        stick_figure(motion, tree, args.out / "step.png"),
+    ]
     knees = results["knees", "total"]
-    lines = ["# Seed 001: optimal impulse distributions (L = 0.45 m, T = 0.5 s)", "", _table(results), "",
-             f"Paper, knees only minimising (19): W^b = {PAPER_KNEES_TOTAL[0]} J, W^ad = {PAPER_KNEES_TOTAL[1]} J; "
-             f"ours {knees.W_b:.4f} J and {knees.W_ad:.4f} J.", "", "## The paper's claims", ""]
+    lines = [
+        "# Seed 001: optimal impulse distributions (L = 0.45 m, T = 0.5 s)",
+        "",
+        _table(results),
+        "",
+        f"Paper, knees only minimising (19): W^b = {PAPER_KNEES_TOTAL[0]} J, W^ad = {PAPER_KNEES_TOTAL[1]} J; "
+        f"ours {knees.W_b:.4f} J and {knees.W_ad:.4f} J.",
+        "",
+        "## The paper's claims",
+        "",
+    ]
     lines += [f"- {'holds' if ok else 'FAILS'}: {claim} ({detail})" for claim, ok, detail in _claims(results)]
     lines += ["", "## The ballistic step's checks", ""]
     lines += [f"- {'ok' if c.ok else 'FAILS'}: {c.description}: {c.value:.4g} {c.unit}" for c in checks.values()]
     lines += ["", f"Wall time {time.perf_counter() - start:.0f} s.", ""] + [f"![{f.stem}]({f.name})" for f in figures]
     (args.out / "histogram.md").write_text("\n".join(lines) + "\n")
-    (args.out / "histogram.json").write_text(json.dumps({f"{d}/{c}": s.summary() for (d, c), s in results.items()}, indent=1))
+    (args.out / "histogram.json").write_text(
+        json.dumps({f"{d}/{c}": s.summary() for (d, c), s in results.items()}, indent=1)
+    )
     print(_table(results))
     print(f"wrote {args.out / 'histogram.md'} and {len(figures)} figures")
     return 0
@@ -129,8 +155,10 @@ def _histogram(args) -> int:
 
 def _sensitivity(args) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
-    rows = ["| reading | none: W^b (J) | knees (19): W^b (J) | W^ad (J) | hips (19): W (J) | swing knee peak (deg) |",
-            "| --- | ---: | ---: | ---: | ---: | ---: |"]
+    rows = [
+        "| reading | none: W^b (J) | knees (19): W^b (J) | W^ad (J) | hips (19): W (J) | swing knee peak (deg) |",
+        "| --- | ---: | ---: | ---: | ---: | ---: |",
+    ]
     for name, changes in SENSITIVITY.items():
         changes = dict(changes)
         trunk = {"trunk_angle": changes.pop("trunk_angle")} if "trunk_angle" in changes else {}
@@ -146,8 +174,9 @@ def _sensitivity(args) -> int:
         peak = float(np.rad2deg(np.abs(none.motion.joint_angles()[:, 4]).max()))
         rows.append(f"| {name} | {none.W_b:.3f} | {knees.W_b:.3f} | {knees.W_ad:.3f} | {hips.W:.3f} | {peak:.1f} |")
         print(rows[-1], flush=True)
-    (args.out / "sensitivity.md").write_text("# Seed 001: what the readings move (L = 0.45 m, T = 0.5 s)\n\n"
-                                             + "\n".join(rows) + "\n")
+    (args.out / "sensitivity.md").write_text(
+        "# Seed 001: what the readings move (L = 0.45 m, T = 0.5 s)\n\n" + "\n".join(rows) + "\n"
+    )
     return 0
 
 
@@ -165,8 +194,10 @@ def main(argv=None) -> int:
     if args.json:
         print(json.dumps(sol.summary(), indent=1))
     else:
-        print(f"{args.assist} minimising {'(17) W^b' if args.criterion == 'human' else '(19) W^b + W^ad'}: "
-              f"W^b = {sol.W_b:.4f} J, W^ad = {sol.W_ad:.4f} J, admissible {sol.admissible}")
+        print(
+            f"{args.assist} minimising {'(17) W^b' if args.criterion == 'human' else '(19) W^b + W^ad'}: "
+            f"W^b = {sol.W_b:.4f} J, W^ad = {sol.W_ad:.4f} J, admissible {sol.admissible}"
+        )
     return 0
 
 

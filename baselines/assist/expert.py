@@ -17,12 +17,15 @@ class AssistExpert:
 
     def __init__(self, env):
         step = env.unwrapped.gait_step
-        self.solution = solve_assist(step.assisted_joints, step.criterion, step.params, step.step_length,
-                                     step.step_period)
+        self.solution = solve_assist(
+            step.assisted_joints, step.criterion, step.params, step.step_length, step.step_period
+        )
         self.action = step.action_from_impulses(self.solution.u[IM], self.solution.u[IP])
         if np.abs(self.action).max() > 1.0:
-            raise ValueError(f"the optimal impulses exceed impulse_scale={step.impulse_scale} N m s "
-                             f"(largest {step.impulse_scale * np.abs(self.action).max():.1f}); raise it")
+            raise ValueError(
+                f"the optimal impulses exceed impulse_scale={step.impulse_scale} N m s "
+                f"(largest {step.impulse_scale * np.abs(self.action).max():.1f}); raise it"
+            )
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
         return self.action.copy(), None

@@ -65,8 +65,9 @@ def histogram_figure(results: dict, path: Path) -> Path:
     """Figs. 11-12: W^b and W^ad stacked per distribution, minimising (17) and (19)."""
     fig = Figure(figsize=(11, 4.2))
     names = list(DISTRIBUTIONS)
-    for k, (criterion, title) in enumerate((("human", "Fig. 11: minimising W^b (17)"),
-                                            ("total", "Fig. 12: minimising W^b + W^ad (19)"))):
+    for k, (criterion, title) in enumerate(
+        (("human", "Fig. 11: minimising W^b (17)"), ("total", "Fig. 12: minimising W^b + W^ad (19)"))
+    ):
         ax = fig.add_subplot(1, 2, k + 1)
         Wb = np.array([results[d, criterion].W_b for d in names])
         Wad = np.array([results[d, criterion].W_ad for d in names])
@@ -102,6 +103,5 @@ def stick_figure(motion: AssistMotion, tree, path: Path, frames: int = 6) -> Pat
         ax.plot(*np.array([pt["stance_seat_joint"], pt["head"]]).T, color="k", alpha=a, lw=2)
     ax.axhline(0, color="0.5", lw=1)
     ax.set_aspect("equal")
-    ax.set(title="The step: biped (black), device (blue)\nstance solid, swing dashed", xlabel="x (m)",
-           ylabel="y (m)")
+    ax.set(title="The step: biped (black), device (blue)\nstance solid, swing dashed", xlabel="x (m)", ylabel="y (m)")
     return _save(fig, path)

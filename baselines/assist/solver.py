@@ -9,12 +9,20 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from baselines.ballistic.double_support import minimise_on_affine_set
-from exo_envs.gait.assist import AssistMotion
-from exo_envs.gait.assist import periodic_assist_step
-from exo_envs.model.gait import TRUNK_ANGLE
+from exo_envs.gait.assist import AssistMotion, periodic_assist_step
 from exo_envs.model.assist import AssistParameters, AssistTree, relabel_legs
-from exo_envs.model.assist.double_support import (CONSTRAINT_NAMES, DISTRIBUTIONS, FP, IM, IP, R2, RM, RP,
-                                                  AssistDoubleSupport)
+from exo_envs.model.assist.double_support import (
+    CONSTRAINT_NAMES,
+    DISTRIBUTIONS,
+    FP,
+    IM,
+    IP,
+    R2,
+    RM,
+    RP,
+    AssistDoubleSupport,
+)
+from exo_envs.model.gait import TRUNK_ANGLE
 
 CRITERIA = ("human", "total")
 """``"human"``: eq. (17), W^b; ``"total"``: eq. (19), W^b + W^ad."""
@@ -59,11 +67,18 @@ class AssistSolution:
     def summary(self) -> dict:
         w1, w3 = self.problem.joint_works(self.u)
         return {
-            "distribution": self.distribution, "criterion": self.criterion,
-            "W_b_J": self.W_b, "W_ad_J": self.W_ad, "W_J": self.W, "admissible": self.admissible,
-            "free_dimension": self.free_dimension, "equation_residual": self.equation_residual,
-            "impulses_minus_Nms": self.u[IM].tolist(), "impulses_plus_Nms": self.u[IP].tolist(),
-            "joint_works_J": (w1 + w3).tolist(), "constraints": self.constraint_values(),
+            "distribution": self.distribution,
+            "criterion": self.criterion,
+            "W_b_J": self.W_b,
+            "W_ad_J": self.W_ad,
+            "W_J": self.W,
+            "admissible": self.admissible,
+            "free_dimension": self.free_dimension,
+            "equation_residual": self.equation_residual,
+            "impulses_minus_Nms": self.u[IM].tolist(),
+            "impulses_plus_Nms": self.u[IP].tolist(),
+            "joint_works_J": (w1 + w3).tolist(),
+            "constraints": self.constraint_values(),
             "reactions_Ns": {"I_r1^-": self.u[RM].tolist(), "I_r2": self.u[R2].tolist(), "I_r2^+": self.u[RP].tolist()},
             "loop_impulses_plus_Ns": self.u[FP].tolist(),
             "kinetic_energy_J": self.problem.kinetic_energies(self.u),
@@ -78,13 +93,22 @@ def double_support_problem(motion: AssistMotion, tree: AssistTree, distribution:
     Jr1, _ = tree.foot_constraint(x, xb, 1)
     Jr2, _ = tree.foot_constraint(x, xb, 2)
     Jl, _ = tree.loop_constraints(x, xb)
-    return AssistDoubleSupport(tree.mass_matrix(x), Jr1, Jr2, Jl, xb, relabel_legs(motion.initial_velocity),
-                               DISTRIBUTIONS[distribution])
+    return AssistDoubleSupport(
+        tree.mass_matrix(x), Jr1, Jr2, Jl, xb, relabel_legs(motion.initial_velocity), DISTRIBUTIONS[distribution]
+    )
 
 
-def solve_assist(distribution: str = "none", criterion: str = "human", params: AssistParameters | None = None,
-                 step_length: float = 0.45, step_period: float = 0.5, scan_points: int = 2048,
-                 seed: int = 0, starts=(), trunk_angle: float = TRUNK_ANGLE) -> AssistSolution:
+def solve_assist(
+    distribution: str = "none",
+    criterion: str = "human",
+    params: AssistParameters | None = None,
+    step_length: float = 0.45,
+    step_period: float = 0.5,
+    scan_points: int = 2048,
+    seed: int = 0,
+    starts=(),
+    trunk_angle: float = TRUNK_ANGLE,
+) -> AssistSolution:
     """The optimal double support of ``distribution`` under ``criterion`` (:data:`CRITERIA`).
     ``starts``: solutions u of other problems at the same step that lie in this one's set
     (a sub-distribution's, or the other criterion's) as extra starting points. Without
@@ -95,8 +119,11 @@ def solve_assist(distribution: str = "none", criterion: str = "human", params: A
         raise ValueError(f"unknown criterion {criterion!r}; valid: {', '.join(CRITERIA)}")
     params = params or AssistParameters()
     if criterion == "human" and not starts:
-        starts = [solve_assist(distribution, "total", params, step_length, step_period, scan_points, seed,
-                               trunk_angle=trunk_angle).u]
+        starts = [
+            solve_assist(
+                distribution, "total", params, step_length, step_period, scan_points, seed, trunk_angle=trunk_angle
+            ).u
+        ]
     motion = periodic_assist_step(params, step_length, step_period, trunk_angle)
     problem = double_support_problem(motion, AssistTree.from_parameters(params), distribution)
     u0, N, residual = problem.affine_solutions()
@@ -106,15 +133,21 @@ def solve_assist(distribution: str = "none", criterion: str = "human", params: A
         W_b, W_ad = problem.works(u)
         return W_b + weight * W_ad
 
-    p = minimise_on_affine_set(u0, N, cost, problem.constraints, scan_points, seed,
-                               [N.T @ (np.asarray(u) - u0) for u in starts])
+    p = minimise_on_affine_set(
+        u0, N, cost, problem.constraints, scan_points, seed, [N.T @ (np.asarray(u) - u0) for u in starts]
+    )
     u = u0 + N @ p
     W_b, W_ad = problem.works(u)
     return AssistSolution(distribution, criterion, float(W_b), float(W_ad), motion, problem, u, N.shape[1], residual)
 
 
-def solve_histogram(params: AssistParameters | None = None, step_length: float = 0.45, step_period: float = 0.5,
-                    scan_points: int = 2048, progress=None) -> dict[tuple[str, str], AssistSolution]:
+def solve_histogram(
+    params: AssistParameters | None = None,
+    step_length: float = 0.45,
+    step_period: float = 0.5,
+    scan_points: int = 2048,
+    progress=None,
+) -> dict[tuple[str, str], AssistSolution]:
     """Every distribution under both criteria (Figs. 11-12). Each optimisation also starts
     from the same criterion's optima of the distributions it contains and from its own
     distribution's optima (all lie in its solution set), so a larger distribution never reports a worse optimum than a
@@ -124,8 +157,9 @@ def solve_histogram(params: AssistParameters | None = None, step_length: float =
 
     def starts(d, c):
         subsets = [k for k in DISTRIBUTIONS if set(DISTRIBUTIONS[k]) < set(DISTRIBUTIONS[d])]
-        return [found[k, c].u for k in subsets if (k, c) in found] + [found[k].u for k in ((d, "total"), (d, "human"))
-                                                                        if k in found]
+        return [found[k, c].u for k in subsets if (k, c) in found] + [
+            found[k].u for k in ((d, "total"), (d, "human")) if k in found
+        ]
 
     for sweep in range(2):
         for d in DISTRIBUTIONS:
@@ -134,7 +168,10 @@ def solve_histogram(params: AssistParameters | None = None, step_length: float =
                 if (d, c) not in found or _cost(sol) < _cost(found[d, c]) - 1e-12:
                     found[d, c] = sol
                 if progress:
-                    progress(f"pass {sweep + 1}/2 {d:13s} {c:5s}: W^b {found[d, c].W_b:8.4f} J, W^ad {found[d, c].W_ad:8.4f} J")
+                    progress(
+                        f"pass {sweep + 1}/2 {d:13s} {c:5s}: "
+                        f"W^b {found[d, c].W_b:8.4f} J, W^ad {found[d, c].W_ad:8.4f} J"
+                    )
     return found
 
 

@@ -8,6 +8,12 @@ from .double_support import DoubleSupportSolution, solve_double_support
 from .solver import GaitSolution, double_support_problem, solve_gait
 
 __all__ = [
-    "BallisticBVP", "BallisticMotion", "DoubleSupportProblem", "DoubleSupportSolution",
-    "GaitSolution", "double_support_problem", "solve_double_support", "solve_gait",
+    "BallisticBVP",
+    "BallisticMotion",
+    "DoubleSupportProblem",
+    "DoubleSupportSolution",
+    "GaitSolution",
+    "double_support_problem",
+    "solve_double_support",
+    "solve_gait",
 ]

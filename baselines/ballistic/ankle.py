@@ -8,8 +8,8 @@ from __future__ import annotations
 import csv
 from pathlib import Path
 
-from matplotlib.figure import Figure
 import numpy as np
+from matplotlib.figure import Figure
 
 from exo_envs.model.impulses import ANKLE_IMPULSES
 
@@ -32,12 +32,16 @@ def reread(points: list[SweepPoint], readings=ANKLE_IMPULSES, progress=None) -> 
         done, out[reading] = list(out.values()), []
         for i, p in enumerate(points):
             stricter = [pts[i].solution.impulses.u for pts in done if pts[i].solution.impulses is not None]
-            out[reading].append(SweepPoint(p.series, with_double_support(p.solution, starts=stricter,
-                                                                          ankle_impulses=reading)))
+            out[reading].append(
+                SweepPoint(p.series, with_double_support(p.solution, starts=stricter, ankle_impulses=reading))
+            )
             if progress:
                 s = out[reading][-1].solution
-                progress(i + 1, len(points), f"{reading:4s} {s.model.device:8s} L={s.step_length:.2f} m "
-                                             f"T={s.step_period:.2f} s W={s.W:8.2f} J")
+                progress(
+                    i + 1,
+                    len(points),
+                    f"{reading:4s} {s.model.device:8s} L={s.step_length:.2f} m T={s.step_period:.2f} s W={s.W:8.2f} J",
+                )
     return out
 
 
@@ -57,20 +61,38 @@ def headline_rows(by_reading: dict[str, list[SweepPoint]], L: float = ECONOMY_PO
         alone, exo = _at(points, L, T, "none"), _at(points, L, T, "passive")
         for s in (alone, exo):
             ds = s.impulses
-            rows.append(dict(
-                ankle_impulses=reading, device=s.model.device, W_ss_J=s.W_ss, W_ds_J=s.W_ds, W_J=s.W,
-                economy_pct=100 * (1 - exo.W / alone.W),
-                **{f"KE_{k}_J": ds.kinetic_energy[k] for k in KE_STAGES},
-                **{f"friction_{k}": v for k, v in ds.friction_needed().items()},
-                I5_minus_Nms=ds.impulses_minus[4], I6_plus_Nms=ds.impulses_plus[5],
-            ))
+            rows.append(
+                dict(
+                    ankle_impulses=reading,
+                    device=s.model.device,
+                    W_ss_J=s.W_ss,
+                    W_ds_J=s.W_ds,
+                    W_J=s.W,
+                    economy_pct=100 * (1 - exo.W / alone.W),
+                    **{f"KE_{k}_J": ds.kinetic_energy[k] for k in KE_STAGES},
+                    **{f"friction_{k}": v for k, v in ds.friction_needed().items()},
+                    I5_minus_Nms=ds.impulses_minus[4],
+                    I6_plus_Nms=ds.impulses_plus[5],
+                )
+            )
     return rows
 
 
 def sweep_rows(by_reading: dict[str, list[SweepPoint]]):
-    return [dict(ankle_impulses=reading, series=p.series, device=p.solution.model.device, L_m=p.solution.step_length,
-                 T_s=p.solution.step_period, W_ss_J=p.solution.W_ss, W_ds_J=p.solution.W_ds, W_J=p.solution.W)
-            for reading, points in by_reading.items() for p in points]
+    return [
+        dict(
+            ankle_impulses=reading,
+            series=p.series,
+            device=p.solution.model.device,
+            L_m=p.solution.step_length,
+            T_s=p.solution.step_period,
+            W_ss_J=p.solution.W_ss,
+            W_ds_J=p.solution.W_ds,
+            W_J=p.solution.W,
+        )
+        for reading, points in by_reading.items()
+        for p in points
+    ]
 
 
 def _fmt(v):
@@ -87,33 +109,64 @@ def write(by_reading: dict[str, list[SweepPoint]], out: Path) -> list[Path]:
         w.writeheader()
         w.writerows(rows)
     L, T = ECONOMY_POINT
-    lines = [f"# Ankle impulses of the double support: three readings (L = {L} m, T = {T} s)", "",
-             "Kinetic energy (J) before and after each sub-phase; friction: |I_x| / I_y each impulsive "
-             "reaction needs (inf: zero vertical impulse, nonzero horizontal).", "",
-             "| ankle impulses | device | W_ss (J) | W_ds (J) | W (J) | economy (%) | KE before | after sub-phase 1 "
-             "| after impact | after sub-phase 3 | friction I_r1^- | I_r2 | I_r2^+ | I5^- (N m s) | I6^+ (N m s) |",
-             "|" + "---|" * 15]
+    lines = [
+        f"# Ankle impulses of the double support: three readings (L = {L} m, T = {T} s)",
+        "",
+        "Kinetic energy (J) before and after each sub-phase; friction: |I_x| / I_y each impulsive "
+        "reaction needs (inf: zero vertical impulse, nonzero horizontal).",
+        "",
+        "| ankle impulses | device | W_ss (J) | W_ds (J) | W (J) | economy (%) | KE before | after sub-phase 1 "
+        "| after impact | after sub-phase 3 | friction I_r1^- | I_r2 | I_r2^+ | I5^- (N m s) | I6^+ (N m s) |",
+        "|" + "---|" * 15,
+    ]
     for r in head:
-        cells = [r["ankle_impulses"], r["device"], r["W_ss_J"], r["W_ds_J"], r["W_J"], r["economy_pct"],
-                 *(r[f"KE_{k}_J"] for k in KE_STAGES), *(r[f"friction_{k}"] for k in REACTIONS),
-                 r["I5_minus_Nms"], r["I6_plus_Nms"]]
+        cells = [
+            r["ankle_impulses"],
+            r["device"],
+            r["W_ss_J"],
+            r["W_ds_J"],
+            r["W_J"],
+            r["economy_pct"],
+            *(r[f"KE_{k}_J"] for k in KE_STAGES),
+            *(r[f"friction_{k}"] for k in REACTIONS),
+            r["I5_minus_Nms"],
+            r["I6_plus_Nms"],
+        ]
         lines.append("| " + " | ".join(_fmt(c) for c in cells) + " |")
     for series, label in (("T", f"against T, L = {FIXED_LENGTH} m"), ("L", f"against L, T = {FIXED_PERIOD} s")):
-        lines += ["", f"## W (J) {label}", "",
-                  "| " + ("T (s)" if series == "T" else "L (m)") + " | " + " | ".join(
-                      f"{a} {d}" for a in by_reading for d in ("alone", "exo")) + " | " + " | ".join(
-                      f"economy {a} (%)" for a in by_reading) + " |",
-                  "|" + "---|" * (1 + 3 * len(by_reading))]
-        cop = [p.solution for p in by_reading[next(iter(by_reading))] if p.series == series
-               and p.solution.model.device == "none"]
+        lines += [
+            "",
+            f"## W (J) {label}",
+            "",
+            "| "
+            + ("T (s)" if series == "T" else "L (m)")
+            + " | "
+            + " | ".join(f"{a} {d}" for a in by_reading for d in ("alone", "exo"))
+            + " | "
+            + " | ".join(f"economy {a} (%)" for a in by_reading)
+            + " |",
+            "|" + "---|" * (1 + 3 * len(by_reading)),
+        ]
+        cop = [
+            p.solution
+            for p in by_reading[next(iter(by_reading))]
+            if p.series == series and p.solution.model.device == "none"
+        ]
         for s0 in cop:
             Ls, Ts = s0.step_length, s0.step_period
-            Ws = {(a, d): _at([p for p in pts if p.series == series], Ls, Ts, d).W
-                  for a, pts in by_reading.items() for d in ("none", "passive")}
+            Ws = {
+                (a, d): _at([p for p in pts if p.series == series], Ls, Ts, d).W
+                for a, pts in by_reading.items()
+                for d in ("none", "passive")
+            }
             x = Ts if series == "T" else Ls
-            lines.append(f"| {x:.2f} | " + " | ".join(_fmt(Ws[a, d]) for a in by_reading for d in ("none", "passive"))
-                         + " | " + " | ".join(_fmt(100 * (1 - Ws[a, "passive"] / Ws[a, "none"])) for a in by_reading)
-                         + " |")
+            lines.append(
+                f"| {x:.2f} | "
+                + " | ".join(_fmt(Ws[a, d]) for a in by_reading for d in ("none", "passive"))
+                + " | "
+                + " | ".join(_fmt(100 * (1 - Ws[a, "passive"] / Ws[a, "none"])) for a in by_reading)
+                + " |"
+            )
     md_path = out / "ankle_impulses.md"
     md_path.write_text("\n".join(lines) + "\n")
     return [csv_path, md_path, figure(by_reading, out / "ankle_impulses.png")]
@@ -126,19 +179,30 @@ def figure(by_reading: dict[str, list[SweepPoint]], path: Path) -> Path:
     """W against T and L, each reading a colour, alone dashed, with the exoskeleton solid."""
     fig = Figure(figsize=(11, 4.6))
     axes = fig.subplots(1, 2, sharey=True)
-    for ax, (series, attr, label) in zip(axes, (("T", "step_period", f"T (s), L = {FIXED_LENGTH} m"),
-                                                ("L", "step_length", f"L (m), T = {FIXED_PERIOD} s"))):
+    for ax, (series, attr, label) in zip(
+        axes,
+        (("T", "step_period", f"T (s), L = {FIXED_LENGTH} m"), ("L", "step_length", f"L (m), T = {FIXED_PERIOD} s")),
+    ):
         for reading, points in by_reading.items():
             for device, ls, name in (("none", "--", "alone"), ("passive", "-", "with exoskeleton")):
                 sols = [p.solution for p in points if p.series == series and p.solution.model.device == device]
-                ax.plot([getattr(s, attr) for s in sols], [s.W for s in sols], ls, marker="o", ms=3,
-                        color=_COLORS.get(reading, "k"), label=f"{reading}, {name}")
+                ax.plot(
+                    [getattr(s, attr) for s in sols],
+                    [s.W for s in sols],
+                    ls,
+                    marker="o",
+                    ms=3,
+                    color=_COLORS.get(reading, "k"),
+                    label=f"{reading}, {name}",
+                )
         ax.set_xlabel(label)
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("W per step (J)")
     fig.legend(*axes[0].get_legend_handles_labels(), loc="lower center", ncol=3, fontsize=8)
-    fig.suptitle("Where the joules come from: ankle impulses by the COP rule (22)/(29), COP anywhere under the "
-                 "sole, or free", fontsize=10)
+    fig.suptitle(
+        "Where the joules come from: ankle impulses by the COP rule (22)/(29), COP anywhere under the sole, or free",
+        fontsize=10,
+    )
     fig.tight_layout(rect=(0, 0.1, 1, 1))
     fig.savefig(path, dpi=120)
     return path

@@ -87,13 +87,31 @@ def solve_double_support(
     def cost(u):
         return split_work(*problem.joint_works(u), human_masks)
 
-    best_p = minimise_on_affine_set(u0, N, cost, problem.constraints, scan_points, seed, extra, n_local_starts,
-                                    SLSQP_STARTS_PER_DIMENSION if N.shape[1] > 3 else 0)
+    best_p = minimise_on_affine_set(
+        u0,
+        N,
+        cost,
+        problem.constraints,
+        scan_points,
+        seed,
+        extra,
+        n_local_starts,
+        SLSQP_STARTS_PER_DIMENSION if N.shape[1] > 3 else 0,
+    )
     return _solution(problem, u0 + N @ best_p, human_masks, residual, N.shape[1])
 
 
-def minimise_on_affine_set(u0, N, cost, constraints, scan_points: int = 4096, seed: int = 0, extra_starts=(),
-                           n_local_starts: int = 3, slsqp_starts_per_dimension: int = 0) -> np.ndarray:
+def minimise_on_affine_set(
+    u0,
+    N,
+    cost,
+    constraints,
+    scan_points: int = 4096,
+    seed: int = 0,
+    extra_starts=(),
+    n_local_starts: int = 3,
+    slsqp_starts_per_dimension: int = 0,
+) -> np.ndarray:
     """The p minimising ``cost(u0 + N p)`` (batched over leading axes) under
     ``constraints(u) >= 0``: a Halton scan of the null-space box ranks start points by an
     exact-penalty merit; with ``slsqp_starts_per_dimension``, SLSQP first runs from that many
@@ -121,28 +139,46 @@ def minimise_on_affine_set(u0, N, cost, constraints, scan_points: int = 4096, se
     extra = list(extra_starts)
     if slsqp_starts_per_dimension:  # many local minima: SLSQP from many scan points first
         found = []
-        for p in ranked[:slsqp_starts_per_dimension * k]:
+        for p in ranked[: slsqp_starts_per_dimension * k]:
             q = _slsqp(cost_p, constraints, u0, N, p)
             if violation(q) <= 1e-9:
                 found.append((cost_p(q), q))
         extra += [q for _, q in sorted(found, key=lambda f: f[0])[:2]]
-    best_p, _ = _polish(cost_p, constraints, merit, violation, u0, N, np.vstack([ranked[:n_local_starts]] + extra),
-                        np.zeros(k), merit(np.zeros(k)))
+    best_p, _ = _polish(
+        cost_p,
+        constraints,
+        merit,
+        violation,
+        u0,
+        N,
+        np.vstack([ranked[:n_local_starts]] + extra),
+        np.zeros(k),
+        merit(np.zeros(k)),
+    )
     return best_p
 
 
 def _slsqp(cost, constraints, u0, N, p):
     """SQP from p on ``constraints`` (in null-space coordinates)."""
-    return minimize(cost, p, method="SLSQP", constraints=[{"type": "ineq", "fun": lambda q: constraints(u0 + N @ q)}],
-                    options={"ftol": 1e-12, "maxiter": 200}).x
+    return minimize(
+        cost,
+        p,
+        method="SLSQP",
+        constraints=[{"type": "ineq", "fun": lambda q: constraints(u0 + N @ q)}],
+        options={"ftol": 1e-12, "maxiter": 200},
+    ).x
 
 
 def _polish(cost, constraints, merit, violation, u0, N, starts, best_p, best_val):
     """Nelder-Mead on the exact-penalty merit, then SLSQP on the constraints, from each
     start; the best feasible point (or the least infeasible) wins."""
     for p_start in starts:
-        res = minimize(merit, p_start, method="Nelder-Mead",
-                       options={"xatol": 1e-10, "fatol": 1e-12, "maxiter": 2000, "adaptive": True})
+        res = minimize(
+            merit,
+            p_start,
+            method="Nelder-Mead",
+            options={"xatol": 1e-10, "fatol": 1e-12, "maxiter": 2000, "adaptive": True},
+        )
         p = res.x
         for cand in (p, _slsqp(cost, constraints, u0, N, p)):
             if violation(cand) <= 1e-9 and cost(cand) < best_val - 1e-12:
@@ -178,7 +214,9 @@ def _solution(problem, u, masks, residual, k) -> DoubleSupportSolution:
         equation_residual=residual,
         free_dimension=k,
         kinetic_energy={
-            "before": ke(problem.xdot_before), "after_sub1": ke(u[XM]),
-            "after_impact": ke(u[XP]), "after_sub3": ke(problem.xdot_after),
+            "before": ke(problem.xdot_before),
+            "after_sub1": ke(u[XM]),
+            "after_impact": ke(u[XP]),
+            "after_sub3": ke(problem.xdot_after),
         },
     )

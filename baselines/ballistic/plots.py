@@ -5,16 +5,18 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from matplotlib.figure import Figure
 import numpy as np
+from matplotlib.figure import Figure
 
 from exo_envs.model.geometry import draw_stick_figure
 
 from .solver import GaitSolution
 from .sweep import FIXED_LENGTH, FIXED_PERIOD, SweepPoint
 
-_STYLE = {"none": dict(ls="--", color="tab:red", label="biped alone"),
-          "passive": dict(ls="-", color="tab:blue", label="with exoskeleton")}
+_STYLE = {
+    "none": dict(ls="--", color="tab:red", label="biped alone"),
+    "passive": dict(ls="-", color="tab:blue", label="with exoskeleton"),
+}
 
 
 def energy_figure(points: list[SweepPoint], path: Path, title: str = "") -> Path:
@@ -54,8 +56,10 @@ def stick_figure(solutions: list[GaitSolution], path: Path, frames: int = 10) ->
         ax.axhline(0.0, color="0.4", lw=0.8)
         ax.set_aspect("equal")
         ax.set_ylim(-0.12, 1.9)
-        ax.set_title(f"{'biped alone' if sol.model.device == 'none' else 'with exoskeleton'}: "
-                     f"L = {sol.step_length} m, T = {sol.step_period} s (x in m, frames shifted for clarity)")
+        ax.set_title(
+            f"{'biped alone' if sol.model.device == 'none' else 'with exoskeleton'}: "
+            f"L = {sol.step_length} m, T = {sol.step_period} s (x in m, frames shifted for clarity)"
+        )
         ax.set_yticks([0, 0.5, 1.0, 1.5])
     fig.tight_layout()
     fig.savefig(path, dpi=120)

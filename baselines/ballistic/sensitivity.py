@@ -14,9 +14,8 @@ import dataclasses
 import numpy as np
 
 from exo_envs.model.gait import TRUNK_ANGLE
-from exo_envs.model.parameters import build_model, human_parameters
-
 from exo_envs.model.impulses import ANKLE_IMPULSES
+from exo_envs.model.parameters import build_model, human_parameters
 
 from .solver import solve_gait, with_double_support
 
@@ -58,13 +57,17 @@ def run_variant(spec: dict) -> dict:
     economies, a, e = {}, alone, exo
     for reading in ANKLE_IMPULSES:  # each relaxed reading seeded by the stricter one's optimum
         if reading != "cop":
-            a, e = (with_double_support(g, ankle_impulses=reading, knee_constraints=solve_kwargs.get("knee_constraints"))
-                    for g in (a, e))
+            a, e = (
+                with_double_support(g, ankle_impulses=reading, knee_constraints=solve_kwargs.get("knee_constraints"))
+                for g in (a, e)
+            )
         economies[reading] = 1 - e.W / a.W if a.converged and e.converged else np.nan
     return {
         "economy_by_ankle_impulses": economies,
-        "W_none": alone.W, "W_passive": exo.W,
-        "W_ds_none": alone.W_ds, "W_ds_passive": exo.W_ds,
+        "W_none": alone.W,
+        "W_passive": exo.W,
+        "W_ds_none": alone.W_ds,
+        "W_ds_passive": exo.W_ds,
         "economy": 1 - exo.W / alone.W if alone.converged and exo.converged else np.nan,
         "converged": alone.converged and exo.converged,
     }
@@ -80,12 +83,19 @@ def run_study(progress=None) -> dict[str, dict]:
 
 
 def markdown(results: dict[str, dict]) -> str:
-    lines = [f"Energy economy 1 - W_passive / W_none at L = {L} m, T = {T} s (paper: about 28 %)", "",
-             "| variant | W alone (J) | W exo (J) | W_ds alone (J) | W_ds exo (J) | economy (%) | "
-             + " | ".join(f"economy, ankle {a} (%)" for a in ANKLE_IMPULSES[1:]) + " |",
-             "|" + "---|" * (6 + len(ANKLE_IMPULSES) - 1)]
+    lines = [
+        f"Energy economy 1 - W_passive / W_none at L = {L} m, T = {T} s (paper: about 28 %)",
+        "",
+        "| variant | W alone (J) | W exo (J) | W_ds alone (J) | W_ds exo (J) | economy (%) | "
+        + " | ".join(f"economy, ankle {a} (%)" for a in ANKLE_IMPULSES[1:])
+        + " |",
+        "|" + "---|" * (6 + len(ANKLE_IMPULSES) - 1),
+    ]
     for name, r in results.items():
-        lines.append(f"| {name} | {r['W_none']:.1f} | {r['W_passive']:.1f} | {r['W_ds_none']:.1f} | "
-                     f"{r['W_ds_passive']:.1f} | {100 * r['economy']:.1f} | "
-                     + " | ".join(f"{100 * r['economy_by_ankle_impulses'][a]:.1f}" for a in ANKLE_IMPULSES[1:]) + " |")
+        lines.append(
+            f"| {name} | {r['W_none']:.1f} | {r['W_passive']:.1f} | {r['W_ds_none']:.1f} | "
+            f"{r['W_ds_passive']:.1f} | {100 * r['economy']:.1f} | "
+            + " | ".join(f"{100 * r['economy_by_ankle_impulses'][a]:.1f}" for a in ANKLE_IMPULSES[1:])
+            + " |"
+        )
     return "\n".join(lines) + "\n"

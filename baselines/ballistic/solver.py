@@ -5,16 +5,14 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
-
+from exo_envs.gait.bvp import BallisticBVP, BallisticMotion
 from exo_envs.model.coordinates import relabel_legs
+from exo_envs.model.double_support import DoubleSupportProblem
 from exo_envs.model.energy import human_joint_masks
 from exo_envs.model.gait import TRUNK_ANGLE, check_step
 from exo_envs.model.impulses import ANKLE_IMPULSES, MARGIN_TOLERANCE
 from exo_envs.model.parameters import BipedModel, build_model
 from exo_envs.model.pinocchio_model import PinocchioBiped
-
-from exo_envs.gait.bvp import BallisticBVP, BallisticMotion
-from exo_envs.model.double_support import DoubleSupportProblem
 
 from .double_support import DoubleSupportSolution, solve_double_support
 
@@ -106,8 +104,9 @@ class GaitSolution:
         return out
 
 
-def double_support_problem(model: BipedModel, motion: BallisticMotion, pin_model: PinocchioBiped | None = None,
-                           **options) -> DoubleSupportProblem:
+def double_support_problem(
+    model: BipedModel, motion: BallisticMotion, pin_model: PinocchioBiped | None = None, **options
+) -> DoubleSupportProblem:
     """Eqs. (21)-(29) at the end of ``motion``, towards the start of the same motion on the
     other leg (periodic gait); A, J_r1, J_r2 from Pinocchio. ``options``: the problem's
     ``knee_constraints``, ``friction_coefficient``, ``ankle_impulses``."""
@@ -128,7 +127,9 @@ def double_support_problem(model: BipedModel, motion: BallisticMotion, pin_model
     )
 
 
-def with_double_support(gait: GaitSolution, assisted_joints: tuple[str, ...] = (), starts=(), **options) -> GaitSolution:
+def with_double_support(
+    gait: GaitSolution, assisted_joints: tuple[str, ...] = (), starts=(), **options
+) -> GaitSolution:
     """The same ballistic step with the optimal impulses of its double support under
     ``options`` (see :func:`double_support_problem`); the BVP is not solved again. The
     step's current optimum and ``starts`` (unknown vectors u) seed the optimiser: a
@@ -138,8 +139,9 @@ def with_double_support(gait: GaitSolution, assisted_joints: tuple[str, ...] = (
     problem = double_support_problem(gait.model, gait.motion, **options)
     starts = list(starts) + ([gait.impulses.u] if gait.impulses is not None else [])
     impulses = solve_double_support(problem, human_joint_masks(gait.model.device, assisted_joints), starts=starts)
-    return dataclasses.replace(gait, impulses=impulses, constraint_names=problem.constraint_names(),
-                               ankle_impulses=problem.ankle_impulses)
+    return dataclasses.replace(
+        gait, impulses=impulses, constraint_names=problem.constraint_names(), ankle_impulses=problem.ankle_impulses
+    )
 
 
 def solve_gait(
@@ -167,6 +169,10 @@ def solve_gait(
     if ankle_impulses not in ANKLE_IMPULSES:  # before the BVP's seconds
         raise ValueError(f"unknown ankle_impulses {ankle_impulses!r}; valid: {', '.join(ANKLE_IMPULSES)}")
     motion = BallisticBVP(model, step_length, step_period, trunk_angle=trunk_angle).solve(warm_start=warm_start)
-    return with_double_support(GaitSolution(model, step_length, step_period, motion, None), assisted_joints,
-                               knee_constraints=knee_constraints, friction_coefficient=friction_coefficient,
-                               ankle_impulses=ankle_impulses)
+    return with_double_support(
+        GaitSolution(model, step_length, step_period, motion, None),
+        assisted_joints,
+        knee_constraints=knee_constraints,
+        friction_coefficient=friction_coefficient,
+        ankle_impulses=ankle_impulses,
+    )

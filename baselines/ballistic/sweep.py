@@ -70,9 +70,16 @@ def table_rows(points: list[SweepPoint]) -> list[dict]:
             failed += [k for k, c in s.double_support_checks().items() if not c["ok"]]
         rows.append(
             dict(
-                series=p.series, device=s.model.device, L_m=s.step_length, T_s=s.step_period,
-                W_ss_J=s.W_ss, W_ds_J=s.W_ds, W_J=s.W, converged=s.converged,
-                admissible=s.admissible, failed_checks=";".join(failed),
+                series=p.series,
+                device=s.model.device,
+                L_m=s.step_length,
+                T_s=s.step_period,
+                W_ss_J=s.W_ss,
+                W_ds_J=s.W_ds,
+                W_J=s.W,
+                converged=s.converged,
+                admissible=s.admissible,
+                failed_checks=";".join(failed),
             )
         )
     return rows
@@ -112,6 +119,10 @@ def qualitative_findings(points: list[SweepPoint]) -> list[tuple[str, bool, str]
     }
     out = []
     for name, test in claims.items():
-        failing = [f"{s}: L={L:.2f} T={T:.2f}" for (s, L, T) in keys if not test(by[(s, L, T, "none")], by[(s, L, T, "passive")])]
+        failing = [
+            f"{s}: L={L:.2f} T={T:.2f}"
+            for (s, L, T) in keys
+            if not test(by[(s, L, T, "none")], by[(s, L, T, "passive")])
+        ]
         out.append((name, not failing, ", ".join(failing) if failing else "holds at every point"))
     return out

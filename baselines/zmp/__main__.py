@@ -26,9 +26,13 @@ def main(argv=None) -> int:
     w.add_argument("--out", type=Path, required=True)
     w.add_argument("--speed", type=float, default=0.042, help="v_m, mean COM speed in single support (m/s)")
     w.add_argument("--duration", type=float, default=10.0, help="s")
-    w.add_argument("--hip-width", type=float, default=0.0702,
-                   help="m; the single-support ZMPs are as far apart. The default gives Table I's y_so = 8.28 mm "
-                        "(feet 60 mm wide); 0.18 is a human pelvis (y_so = 21.5 mm, feet 100 mm wide)")
+    w.add_argument(
+        "--hip-width",
+        type=float,
+        default=0.0702,
+        help="m; the single-support ZMPs are as far apart. The default gives Table I's y_so = 8.28 mm "
+        "(feet 60 mm wide); 0.18 is a human pelvis (y_so = 21.5 mm, feet 100 mm wide)",
+    )
     sp = sub.add_parser("speeds", help="where the 4-DoF gait stops being balanced: one 10 s walk per speed")
     sp.add_argument("--out", type=Path, required=True)
     sp.add_argument("--speeds", type=float, nargs="+", default=[0.042, 0.1, 0.2, 0.4])
@@ -59,8 +63,10 @@ def main(argv=None) -> int:
     wall = time.perf_counter()
     plan = plan_walk(gait, ik, args.duration + START)
     walk = simulate(plan, ik, start=START)
-    figs = [com_figure(gait, plan, args.out / "com.png", plan.t[-1]),
-            tracking_figure(gait, plan, walk, args.out / "tracking.png")]
+    figs = [
+        com_figure(gait, plan, args.out / "com.png", plan.t[-1]),
+        tracking_figure(gait, plan, walk, args.out / "tracking.png"),
+    ]
     dsp = np.array([not gait.phase(t)[1] for t in plan.t])
     err = plan.com_error()
 
@@ -68,19 +74,24 @@ def main(argv=None) -> int:
         return ", ".join(fmt.format(v) for v in np.atleast_1d(fn(values, axis=0))) if len(values) else "n/a"
 
     lines = [
-        f"# Seed 002: ZMP gait + task-prioritised IK, tracked in PyBullet ({args.duration:g} s)", "",
+        f"# Seed 002: ZMP gait + task-prioritised IK, tracked in PyBullet ({args.duration:g} s)",
+        "",
         f"Gait: v_m = {gait.v_m} m/s, t_s = {gait.t_s} s, t_d = {gait.t_d} s, z_b = {gait.z_b} m, y_so = "
-        f"{1e3 * gait.y_so:.2f} mm (ZMPs {2e3 * gait.p_y:.0f} mm apart), step {1e3 * gait.step_length:.1f} mm.", "",
-        "| | single support | double support |", "| --- | ---: | ---: |",
+        f"{1e3 * gait.y_so:.2f} mm (ZMPs {2e3 * gait.p_y:.0f} mm apart), step {1e3 * gait.step_length:.1f} mm.",
+        "",
+        "| | single support | double support |",
+        "| --- | ---: | ---: |",
         f"| IK high level residual, mean (m/s) | {stat(plan.high_residual[~dsp], '{:.4f}')} | "
         f"{stat(plan.high_residual[dsp], '{:.4f}')} |",
         f"| IK low level residual, mean | {stat(plan.low_residual[~dsp], '{:.3f}')} | "
         f"{stat(plan.low_residual[dsp], '{:.3f}')} |",
         f"| IK COM error x, y, z, max (mm) | {stat(1e3 * err[~dsp], '{:.1f}', np.max)} | "
-        f"{stat(1e3 * err[dsp], '{:.1f}', np.max)} |", "",
+        f"{stat(1e3 * err[dsp], '{:.1f}', np.max)} |",
+        "",
         f"IK torso roll: max |roll| {np.abs(plan.torso_roll_ik).max():.1f} deg (paper: within +-14.1 deg).",
         f"PyBullet: {'FELL at t = %.2f s' % walk.t[-1] if walk.fell else 'walked the whole %.1f s' % walk.t[-1]}; "
-        f"max joint tracking error {walk.tracking_error.max():.3f} rad; max |roll| {np.abs(walk.torso_roll).max():.1f} deg; "
+        f"max joint tracking error {walk.tracking_error.max():.3f} rad; "
+        f"max |roll| {np.abs(walk.torso_roll).max():.1f} deg; "
         f"the measured ZMP's least margin inside the support polygon {1e3 * walk.min_margin():.1f} mm "
         f"(5th percentile {1e3 * np.nanpercentile(walk.zmp_margin, 5):.1f} mm; within 1 mm of an edge "
         f"{100 * walk.edge_fraction():.0f} % of the time on the ground: {_edge_by_phase(gait, walk)}; "
@@ -88,7 +99,9 @@ def main(argv=None) -> int:
         f"energy {walk.energy_per_metre():.0f} J/m; "
         f"COM tracking (PyBullet - plan) max |x|, |y| {_com_error(plan, walk, ik.T)} mm; yaw drift "
         f"{walk.yaw_drift():.2f} deg.",
-        f"Wall time {time.perf_counter() - wall:.1f} s.", "", *[f"![{f.stem}]({f.name})" for f in figs],
+        f"Wall time {time.perf_counter() - wall:.1f} s.",
+        "",
+        *[f"![{f.stem}]({f.name})" for f in figs],
     ]
     (args.out / "walk.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines[:12]))
@@ -102,7 +115,9 @@ def _edge_by_phase(gait, walk) -> str:
     single = np.array([s for _, s, _ in phases])
     early = single & np.array([local < 0.2 for _, _, local in phases])
     shares = [100 * walk.edge_fraction(m) for m in (early, single & ~early, ~single)]
-    return "{:.0f} % of the first 0.2 s of single support, {:.0f} % of its rest, {:.0f} % of double support".format(*shares)
+    return "{:.0f} % of the first 0.2 s of single support, {:.0f} % of its rest, {:.0f} % of double support".format(
+        *shares
+    )
 
 
 def _planar(step_length: float, step_period: float) -> int:
@@ -111,10 +126,14 @@ def _planar(step_length: float, step_period: float) -> int:
 
     from .planar import DOUBLE_SUPPORT, planar_zmp_step
 
-    print(f"L = {step_length} m, T = {step_period} s: ZMP gait (t_s = {step_period - DOUBLE_SUPPORT:g} s, "
-          f"t_d = {DOUBLE_SUPPORT} s, continuous torques) against the ballistic gait (eq. 31's W)")
-    print("| device | ZMP gait W (J) | of which double support (J) | ballistic W (J) | v_m (m/s) | "
-          "COP off the sole | COP range (m; sole -heel..toe) |")
+    print(
+        f"L = {step_length} m, T = {step_period} s: ZMP gait (t_s = {step_period - DOUBLE_SUPPORT:g} s, "
+        f"t_d = {DOUBLE_SUPPORT} s, continuous torques) against the ballistic gait (eq. 31's W)"
+    )
+    print(
+        "| device | ZMP gait W (J) | of which double support (J) | ballistic W (J) | v_m (m/s) | "
+        "COP off the sole | COP range (m; sole -heel..toe) |"
+    )
     print("| --- | ---: | ---: | ---: | ---: | ---: | --- |")
     for device in ("none", "passive"):
         try:
@@ -124,9 +143,11 @@ def _planar(step_length: float, step_period: float) -> int:
             print(f"| {device} | {exc} | | | | | |")
             continue
         model = build_model(device)
-        print(f"| {device} | {step.W:.1f} | {step.W_double_support:.1f} | {ballistic:.1f} | "
-              f"{step.v_m:.3f} | {100 * step.cop_outside(model):.0f} % | {np.nanmin(step.cop):.3f} to "
-              f"{np.nanmax(step.cop):.3f} (-{model.foot.heel} to {model.foot.toe}) |")
+        print(
+            f"| {device} | {step.W:.1f} | {step.W_double_support:.1f} | {ballistic:.1f} | "
+            f"{step.v_m:.3f} | {100 * step.cop_outside(model):.0f} % | {np.nanmin(step.cop):.3f} to "
+            f"{np.nanmax(step.cop):.3f} (-{model.foot.heel} to {model.foot.toe}) |"
+        )
     return 0
 
 
@@ -139,18 +160,24 @@ def _speeds(out: Path, speeds: list[float]) -> int:
         print("python -m baselines.zmp: --speeds must be in (0, 1] m/s", file=sys.stderr)
         return 2
     out.mkdir(parents=True, exist_ok=True)
-    lines = ["# Seed 002: the 4-DoF-per-leg gait against speed (Table I otherwise, 10 s in PyBullet)", "",
-             "| v_m (m/s) | step (mm) | IK COM error x, y, z max (mm) | IK roll (deg) | PyBullet | roll (deg) | "
-             "ZMP on an edge | energy (J/m) |", "| ---: | ---: | --- | ---: | --- | ---: | ---: | ---: |"]
+    lines = [
+        "# Seed 002: the 4-DoF-per-leg gait against speed (Table I otherwise, 10 s in PyBullet)",
+        "",
+        "| v_m (m/s) | step (mm) | IK COM error x, y, z max (mm) | IK roll (deg) | PyBullet | roll (deg) | "
+        "ZMP on an edge | energy (J/m) |",
+        "| ---: | ---: | --- | ---: | --- | ---: | ---: | ---: |",
+    ]
     for v in speeds:
         ik, gait = table_i_model(v_m=v)
         plan = plan_walk(gait, ik, 10.0 + START)
         walk = simulate(plan, ik)
         err = ", ".join(f"{1e3 * e:.1f}" for e in plan.com_error().max(axis=0))
-        lines.append(f"| {v:g} | {1e3 * gait.step_length:.0f} | {err} | {np.abs(plan.torso_roll_ik).max():.1f} | "
-                     f"{'fell at %.1f s' % walk.t[-1] if walk.fell else 'walked 10 s'} | "
-                     f"{np.abs(walk.torso_roll).max():.1f} | {100 * walk.edge_fraction():.0f} % | "
-                     f"{walk.energy_per_metre():.0f} |")
+        lines.append(
+            f"| {v:g} | {1e3 * gait.step_length:.0f} | {err} | {np.abs(plan.torso_roll_ik).max():.1f} | "
+            f"{'fell at %.1f s' % walk.t[-1] if walk.fell else 'walked 10 s'} | "
+            f"{np.abs(walk.torso_roll).max():.1f} | {100 * walk.edge_fraction():.0f} % | "
+            f"{walk.energy_per_metre():.0f} |"
+        )
         print(lines[-1], flush=True)
     (out / "speeds.md").write_text("\n".join(lines) + "\n")
     return 0

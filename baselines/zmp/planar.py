@@ -52,7 +52,9 @@ class PlanarZMPStep:
     W: float  # J: integral of sum |Gamma_i thetadot_i|
     W_by_joint: np.ndarray  # (6,)
     W_double_support: float  # J: the part of W in the double support
-    cop: np.ndarray  # (n,) m: the stance foot's centre of pressure ahead of the ankle in single support, l_x of eq. (17)
+    cop: (
+        np.ndarray
+    )  # (n,) m: the stance foot's centre of pressure ahead of the ankle in single support, l_x of eq. (17)
     v_m: float
 
     def cop_outside(self, model) -> float:
@@ -105,8 +107,10 @@ def planar_zmp_step(device: str, step_length: float = 0.5, step_period: float = 
             step = np.linalg.solve(J.T @ J + 1e-10 * np.eye(4), J.T @ r)
             q = q - step * min(1.0, 0.1 / np.abs(step).max())
         else:
-            raise RuntimeError(f"the planar ZMP gait's kinematics did not converge at t = {tk:.3f} s "
-                               f"(residual {np.abs(r).max():.1e} m): the COM height or the step is out of reach")
+            raise RuntimeError(
+                f"the planar ZMP gait's kinematics did not converge at t = {tk:.3f} s "
+                f"(residual {np.abs(r).max():.1e} m): the COM height or the step is out of reach"
+            )
         xs.append(stance_state(model, np.r_[q, TRUNK_ANGLE], np.zeros(5))[0])
     x = np.array(xs)
     xd, xdd = np.gradient(x, SAMPLE, axis=0), np.gradient(np.gradient(x, SAMPLE, axis=0), SAMPLE, axis=0)
@@ -126,5 +130,4 @@ def planar_zmp_step(device: str, step_length: float = 0.5, step_period: float = 
     W_by_joint = np.trapezoid(power, t, axis=0)
     W_ds = float(np.trapezoid(power[~single].sum(axis=1), t[~single]))
     cop = np.where(single, (torques[:, 4] - ly * reactions[:, 0]) / reactions[:, 1], np.nan)  # eq. (17) for l_x
-    return PlanarZMPStep(device, t - t0, x, torques, reactions, float(W_by_joint.sum()), W_by_joint, W_ds, cop,
-                         v_m)
+    return PlanarZMPStep(device, t - t0, x, torques, reactions, float(W_by_joint.sum()), W_by_joint, W_ds, cop, v_m)

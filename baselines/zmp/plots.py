@@ -63,9 +63,8 @@ def tracking_figure(gait: ZMPGait, plan, walk, path: Path) -> Path:
         ax = fig.add_subplot(2, 2, 2 + k)
         for side, color in (("left", "tab:blue"), ("right", "k")):
             sole = walk.feet[side][:, axis]
-            half = (gait_half_extent(plan, axis))
-            ax.fill_between(walk.t, sole + half[0], sole + half[1], color=color, alpha=0.15, lw=0,
-                            label=f"{side} foot")
+            half = gait_half_extent(plan, axis)
+            ax.fill_between(walk.t, sole + half[0], sole + half[1], color=color, alpha=0.15, lw=0, label=f"{side} foot")
         ax.plot(walk.t, walk.zmp[:, axis], color="tab:red", lw=1, label="measured ZMP")
         ax.plot(plan.t, plan.zmp_des[:, axis], color="k", ls=":", lw=1, label="reference ZMP")
         ax.set(title=f"Fig. 7{'ab'[k]}: {name} ZMP and the feet", xlabel="t (s)", ylabel=f"{name} (m)")

@@ -67,9 +67,18 @@ def simulate(plan: Plan, ik: PrioritisedIK, rate: float = RATE, start: float = S
             q_ref, v_ref = plan.targets(t)
             energy += world.step(q_ref, v_ref)
             m = world.measure()
-            for key, value in (("t", t), ("com", m["com"]), ("zmp", m["zmp"]), ("roll", m["rpy"][0]), ("yaw", m["rpy"][2]),
-                               ("left", m["soles"]["left"]), ("right", m["soles"]["right"]), ("fz", m["normal_force"]),
-                               ("err", np.abs(q_ref - m["q"][7:]).max()), ("margin", m["zmp_margin"])):
+            for key, value in (
+                ("t", t),
+                ("com", m["com"]),
+                ("zmp", m["zmp"]),
+                ("roll", m["rpy"][0]),
+                ("yaw", m["rpy"][2]),
+                ("left", m["soles"]["left"]),
+                ("right", m["soles"]["right"]),
+                ("fz", m["normal_force"]),
+                ("err", np.abs(q_ref - m["q"][7:]).max()),
+                ("margin", m["zmp_margin"]),
+            ):
                 out[key].append(value)
             if m["fell"]:
                 fell = True
@@ -77,5 +86,16 @@ def simulate(plan: Plan, ik: PrioritisedIK, rate: float = RATE, start: float = S
     finally:
         world.close()
     arrays = {key: np.array(v) for key, v in out.items()}
-    return Walk(arrays["t"], arrays["com"], arrays["zmp"], arrays["roll"], {s: arrays[s] for s in ("left", "right")},
-                arrays["fz"], fell, arrays["err"], arrays["margin"], arrays["yaw"], energy)
+    return Walk(
+        arrays["t"],
+        arrays["com"],
+        arrays["zmp"],
+        arrays["roll"],
+        {s: arrays[s] for s in ("left", "right")},
+        arrays["fz"],
+        fell,
+        arrays["err"],
+        arrays["margin"],
+        arrays["yaw"],
+        energy,
+    )

@@ -28,8 +28,9 @@ Reward
     the ground at T as in x(T): the swing sole's height (0.1 mm), its foot's angle (deg),
     the step length beyond ``step_length_tolerance`` (cm); the step lasts T by
     construction, so there is no period term. A fall pays ``fall_penalty`` J per step it
-    leaves unwalked. The composition is ImpulsiveWalk-v0's (:mod:`exo_envs.task.reward`). Terms: ``info["reward_energy"]``, ``["reward_penalty"]``,
-    ``["reward_target"]``, ``["reward_fall"]``.
+    leaves unwalked. The composition is ImpulsiveWalk-v0's (:mod:`exo_envs.task.reward`).
+    Terms: ``info["reward_energy"]``, ``["reward_penalty"]``, ``["reward_target"]``,
+    ``["reward_fall"]``.
 
 Starting state
     The periodic step's pre-impact state, its rates times ``1 + reset_noise_scale N(0, 1)``
@@ -89,8 +90,13 @@ class AssistWalkConfig(EnvConfig):
     penalty_weight: float = arg(100.0, "J", "per unit of graded violation", within=">= 0")
     fall_penalty: float = arg(1000.0, "J", "per unwalked step", within=">= 0")
     step_length_tolerance: float = arg(0.01, "m", "dead band of the step-length term", within=">= 0")
-    device_knee_flexion: float = arg(float(np.deg2rad(15.0)), "rad", "the device-leg reading (AssistParameters)",
-                                     within="(0, 1.5707963267948966)", valid="in (0, pi/2) rad")
+    device_knee_flexion: float = arg(
+        float(np.deg2rad(15.0)),
+        "rad",
+        "the device-leg reading (AssistParameters)",
+        within="(0, 1.5707963267948966)",
+        valid="in (0, pi/2) rad",
+    )
     engine: str = arg("exact", "", "'exact' or 'pybullet' (the tree, welded loops)", choices=ENGINES)
     time_step: float = arg(5e-4, "s", "PyBullet's physics step", **PYBULLET_TIME_STEP)
 
@@ -102,8 +108,11 @@ class AssistWalkEnv(gym.Env):
         self.config = c = AssistWalkConfig.for_env(self, render_mode, **kwargs)
         self.render_mode = render_mode
         self.gait_step = step = AssistStep(c)
-        self.engine = (AssistEngine(step.tree, step.step_period) if c.engine == "exact"
-                       else AssistWorld(step.tree, step.step_period, float(c.time_step)))
+        self.engine = (
+            AssistEngine(step.tree, step.step_period)
+            if c.engine == "exact"
+            else AssistWorld(step.tree, step.step_period, float(c.time_step))
+        )
         self.max_steps = int(c.max_steps)
         self.reward_weights = RewardWeights(float(c.penalty_weight), float(c.fall_penalty), self.max_steps)
         self.action_space = gym.spaces.Box(-1.0, 1.0, (step.action_size,), np.float64)
@@ -136,15 +145,24 @@ class AssistWalkEnv(gym.Env):
         ss = self.engine.single_support(relabel_legs(self.x), relabel_legs(problem.xdot_after))
         self.x, self.xdot, self.k = ss.x, ss.xdot, self.k + 1
         out = step.outcome(problem, u, ss)
-        reward, terms, terminated = compose_reward(out.cost, out.penalties, out.target, self.reward_weights,
-                                                   not out.touchdown, self.k)
+        reward, terms, terminated = compose_reward(
+            out.cost, out.penalties, out.target, self.reward_weights, not out.touchdown, self.k
+        )
         truncated = (not terminated) and self.k >= self.max_steps
         info = {
-            "W_b": out.W_b, "W_ad": out.W_ad, "W": out.W_b + out.W_ad, **terms,
-            "penalties": {**out.penalties, **out.target}, "checks": {name: v for name, (v, _) in out.checks.items()},
+            "W_b": out.W_b,
+            "W_ad": out.W_ad,
+            "W": out.W_b + out.W_ad,
+            **terms,
+            "penalties": {**out.penalties, **out.target},
+            "checks": {name: v for name, (v, _) in out.checks.items()},
             "admissible": out.touchdown and admissible(out.checks),
-            "event": ss.event, "reason": ss.reason, "step_length": ss.step_length, "action_clipped": clipped,
-            "impulses_minus": u[IM].copy(), "impulses_plus": u[IP].copy(),
+            "event": ss.event,
+            "reason": ss.reason,
+            "step_length": ss.step_length,
+            "action_clipped": clipped,
+            "impulses_minus": u[IM].copy(),
+            "impulses_plus": u[IP].copy(),
         }
         return self._observation(), float(reward), terminated, truncated, info
 
@@ -162,14 +180,21 @@ class AssistWalkEnv(gym.Env):
         if self.render_mode != "rgb_array" or self.x is None:
             return None
         if getattr(self, "_renderer", None) is None:
-            self._renderer = PolylineRenderer([dict(ls=ls, color=color, lw=lw) for ls in ("-", "--")
-                                               for color, lw in (("k", 2), ("tab:blue", 3))] + [dict(color="k", lw=3)],
-                                              ylim=(-0.1, 1.7))
+            self._renderer = PolylineRenderer(
+                [dict(ls=ls, color=color, lw=lw) for ls in ("-", "--") for color, lw in (("k", 2), ("tab:blue", 3))]
+                + [dict(color="k", lw=3)],
+                ylim=(-0.1, 1.7),
+            )
         tree = self.gait_step.tree
         pt = {n: tree.point(self.x, n) for n in tree.landmarks}
-        lines = [np.array([pt[f"{side}_{n}"] for n in names] + ([pt["hip"]] if human else []))
-                 for side in ("stance", "swing")
-                 for human, names in ((True, ("toe", "heel", "ankle", "knee")), (False, ("ankle", "device_knee", "seat_joint")))]
+        lines = [
+            np.array([pt[f"{side}_{n}"] for n in names] + ([pt["hip"]] if human else []))
+            for side in ("stance", "swing")
+            for human, names in (
+                (True, ("toe", "heel", "ankle", "knee")),
+                (False, ("ankle", "device_knee", "seat_joint")),
+            )
+        ]
         lines.append(np.array([pt["stance_seat_joint"], pt["head"]]))
         return self._renderer.frame(lines, float(pt["hip"][0]), f"step {self.k}")
 

@@ -41,9 +41,19 @@ OPTIONAL_POSITIVE = dict(within="> 0", valid="None or > 0", optional=True)
 """A number that may be left unset (None)."""
 
 
-def arg(default: Any, unit: str, meaning: str, *, choices: tuple | None = None, within: str | None = None,
-        whole: bool = False, check: Callable[[Any, Any], bool] | None = None, valid: str = "",
-        optional: bool = False, why: str = ""):
+def arg(
+    default: Any,
+    unit: str,
+    meaning: str,
+    *,
+    choices: tuple | None = None,
+    within: str | None = None,
+    whole: bool = False,
+    check: Callable[[Any, Any], bool] | None = None,
+    valid: str = "",
+    optional: bool = False,
+    why: str = "",
+):
     """One argument: ``choices`` for a name among fixed options; for a number, ``within`` its
     interval (:func:`interval`), ``whole`` if it must be an integer, and ``check(value,
     config)`` for a range that depends on other fields (``valid`` says it in the error).
@@ -59,9 +69,18 @@ def arg(default: Any, unit: str, meaning: str, *, choices: tuple | None = None, 
     if check is not None:
         tests.append(check)
     full = (lambda v, c: all(t(v, c) for t in tests)) if tests else None
-    return dataclasses.field(default=default, metadata={
-        "unit": unit, "meaning": meaning, "choices": choices, "check": full, "valid": valid, "optional": optional,
-        "why": why})
+    return dataclasses.field(
+        default=default,
+        metadata={
+            "unit": unit,
+            "meaning": meaning,
+            "choices": choices,
+            "check": full,
+            "valid": valid,
+            "optional": optional,
+            "why": why,
+        },
+    )
 
 
 @dataclasses.dataclass(frozen=True)
@@ -99,8 +118,10 @@ class EnvConfig:
                         raise ValueError(f"unknown {f.name} {bad}; valid: {', '.join(map(str, meta['choices']))}")
                     object.__setattr__(self, f.name, tuple(value))
                 elif value not in meta["choices"]:
-                    raise ValueError(f"unknown {f.name} {value!r}; valid: "
-                                     + ", ".join(repr(c) if c is None else str(c) for c in meta["choices"]))
+                    raise ValueError(
+                        f"unknown {f.name} {value!r}; valid: "
+                        + ", ".join(repr(c) if c is None else str(c) for c in meta["choices"])
+                    )
             elif meta["check"] is not None:
                 if value is None and meta["optional"]:
                     continue
@@ -121,8 +142,16 @@ class EnvConfig:
     def arguments_table(cls, extra: tuple = ()) -> str:
         """The Arguments table (reStructuredText simple table) of the fields, plus ``extra`` rows
         (name, type, default, unit, meaning) for arguments the config does not hold."""
-        rows = [(f.name, f.type if isinstance(f.type, str) else f.type.__name__, repr(f.default),
-                 f.metadata["unit"], f.metadata["meaning"]) for f in dataclasses.fields(cls)] + list(extra)
+        rows = [
+            (
+                f.name,
+                f.type if isinstance(f.type, str) else f.type.__name__,
+                repr(f.default),
+                f.metadata["unit"],
+                f.metadata["meaning"],
+            )
+            for f in dataclasses.fields(cls)
+        ] + list(extra)
         head = ("name", "type", "default", "unit", "meaning")
         widths = [max(len(str(r[i])) for r in rows + [head]) for i in range(5)]
         rule = "  ".join("=" * w for w in widths)

@@ -71,26 +71,42 @@ class ExoWalk3DConfig(EnvConfig):
     """The kwargs of ExoWalk3D-v0 (all but ``render_mode``), checked."""
 
     ENV_NAME = "ExoWalk3D-v0"
-    action_mode: str = arg("residual", "", "'residual' (around the ZMP + IK plan) or 'absolute'",
-                           choices=("residual", "absolute"))
+    action_mode: str = arg(
+        "residual", "", "'residual' (around the ZMP + IK plan) or 'absolute'", choices=("residual", "absolute")
+    )
     action_scale: float = arg(0.1, "rad", "residual per action unit", check=lambda v, c: 0 < v <= 1, valid="in (0, 1]")
-    speed: float = arg(0.042, "m/s", "v_m of the ZMP gait (Table I)", check=lambda v, c: 0 < v <= 0.5,
-                       valid="in (0, 0.5] m/s")
-    hip_width: float = arg(TABLE_I_HIP_WIDTH, "m", "the ZMPs' separation (Table I's y_so by default)",
-                           check=lambda v, c: 0.02 <= v <= 0.4, valid="in [0.02, 0.4] m")
+    speed: float = arg(
+        0.042, "m/s", "v_m of the ZMP gait (Table I)", check=lambda v, c: 0 < v <= 0.5, valid="in (0, 0.5] m/s"
+    )
+    hip_width: float = arg(
+        TABLE_I_HIP_WIDTH,
+        "m",
+        "the ZMPs' separation (Table I's y_so by default)",
+        check=lambda v, c: 0.02 <= v <= 0.4,
+        valid="in [0.02, 0.4] m",
+    )
     duration: float = arg(10.0, "s", "of walking per episode", check=lambda v, c: 0 < v <= 60, valid="in (0, 60] s")
-    reset_noise_scale: float = arg(0.0, "rad", "noise on the start joint angles", check=lambda v, c: 0 <= v <= 0.1,
-                                   valid="in [0, 0.1] rad")
+    reset_noise_scale: float = arg(
+        0.0, "rad", "noise on the start joint angles", check=lambda v, c: 0 <= v <= 0.1, valid="in [0, 0.1] rad"
+    )
     energy_weight: float = arg(0.01, "1/J", "per J of actuator energy", check=lambda v, c: v >= 0, valid=">= 0")
-    zmp_weight: float = arg(100.0, "1/m", "per m of ZMP outside the support polygon", check=lambda v, c: v >= 0,
-                            valid=">= 0")
-    roll_weight: float = arg(0.1, "1/deg", "per deg of torso roll beyond roll_tolerance", check=lambda v, c: v >= 0,
-                             valid=">= 0")
-    roll_tolerance: float = arg(14.1, "deg", "the paper's roll amplitude", check=lambda v, c: 0 <= v < FALL_ROLL,
-                                valid=f"in [0, {FALL_ROLL})")
+    zmp_weight: float = arg(
+        100.0, "1/m", "per m of ZMP outside the support polygon", check=lambda v, c: v >= 0, valid=">= 0"
+    )
+    roll_weight: float = arg(
+        0.1, "1/deg", "per deg of torso roll beyond roll_tolerance", check=lambda v, c: v >= 0, valid=">= 0"
+    )
+    roll_tolerance: float = arg(
+        14.1, "deg", "the paper's roll amplitude", check=lambda v, c: 0 <= v < FALL_ROLL, valid=f"in [0, {FALL_ROLL})"
+    )
     fall_penalty: float = arg(100.0, "", "on a fall", check=lambda v, c: v >= 0, valid=">= 0")
-    physics_rate: float = arg(1000.0, "Hz", "PyBullet's step rate (a multiple of 100)",
-                              check=lambda v, c: v >= 100 and float(v / 100).is_integer(), valid="a multiple of 100 Hz")
+    physics_rate: float = arg(
+        1000.0,
+        "Hz",
+        "PyBullet's step rate (a multiple of 100)",
+        check=lambda v, c: v >= 100 and float(v / 100).is_integer(),
+        valid="a multiple of 100 Hz",
+    )
 
 
 class ExoWalk3DEnv(gym.Env):
@@ -173,7 +189,7 @@ class ExoWalk3DEnv(gym.Env):
         dx = float(m["com"][0] - self.plan.com_des[self._plan_sample(), 0, 0])
         margin = m["zmp_margin"]
         terms = {
-            "reward_progress": float(np.exp(-(dx / PROGRESS_SCALE) ** 2)),
+            "reward_progress": float(np.exp(-((dx / PROGRESS_SCALE) ** 2))),
             "reward_energy": -c.energy_weight * energy,
             "reward_zmp": -c.zmp_weight * (max(0.0, -margin) if np.isfinite(margin) else 0.0),
             "reward_roll": -c.roll_weight * max(0.0, abs(roll) - c.roll_tolerance),
@@ -181,10 +197,21 @@ class ExoWalk3DEnv(gym.Env):
         }
         reward = float(sum(terms.values()))
         truncated = bool(not fell and self.tick * CONTROL_PERIOD >= c.duration - 1e-9)
-        info = {**terms, "energy": energy, "W": energy, "com_error_x": dx, "zmp": m["zmp"], "zmp_margin": margin,
-                "torso_roll": roll, "torso_yaw": float(m["rpy"][2]), "fell": fell, "t": self.time,
-                "admissible": bool(np.isfinite(margin) and margin >= 0 and abs(roll) <= c.roll_tolerance),
-                "event": "fall" if fell else "step", "action_clipped": clipped}
+        info = {
+            **terms,
+            "energy": energy,
+            "W": energy,
+            "com_error_x": dx,
+            "zmp": m["zmp"],
+            "zmp_margin": margin,
+            "torso_roll": roll,
+            "torso_yaw": float(m["rpy"][2]),
+            "fell": fell,
+            "t": self.time,
+            "admissible": bool(np.isfinite(margin) and margin >= 0 and abs(roll) <= c.roll_tolerance),
+            "event": "fall" if fell else "step",
+            "action_clipped": clipped,
+        }
         return self._observation(m), reward, fell, truncated, info
 
     def _observation(self, m: dict) -> np.ndarray:
@@ -194,10 +221,19 @@ class ExoWalk3DEnv(gym.Env):
         _, single, _ = self.gait.phase(t)
         zmp = m["zmp"] - m["com"][:2] if np.isfinite(m["zmp"]).all() else np.zeros(2)
         margin = m["zmp_margin"] if np.isfinite(m["zmp_margin"]) else 0.0
-        obs = np.concatenate([m["q"][7:], m["dq"], np.deg2rad(m["rpy"]), m["base_angular_velocity"], m["base_velocity"],
-                              m["com"] - self.plan.com_des[k, :, 0], zmp, [margin],
-                              [np.sin(phase), np.cos(phase), float(single),
-                               1.0 if self.gait.stance_side(t) == "left" else -1.0]])
+        obs = np.concatenate(
+            [
+                m["q"][7:],
+                m["dq"],
+                np.deg2rad(m["rpy"]),
+                m["base_angular_velocity"],
+                m["base_velocity"],
+                m["com"] - self.plan.com_des[k, :, 0],
+                zmp,
+                [margin],
+                [np.sin(phase), np.cos(phase), float(single), 1.0 if self.gait.stance_side(t) == "left" else -1.0],
+            ]
+        )
         return obs.astype(np.float32)
 
     def render(self):

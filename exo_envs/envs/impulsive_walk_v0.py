@@ -145,15 +145,24 @@ class ImpulsiveWalkEnv(gym.Env):
         self.max_steps = int(c.max_steps)
         self.reward_weights = RewardWeights(float(c.penalty_weight), float(c.fall_penalty), self.max_steps)
         self.action_space = gym.spaces.Box(-1.0, 1.0, (step.action_size,), np.float32)
-        self.obs_low, self.obs_high = (OBS_LOW, OBS_HIGH) if c.obs_mode == "absolute" else (
-            np.full(13, -1e3, np.float32), np.full(13, 1e3, np.float32))
+        self.obs_low, self.obs_high = (
+            (OBS_LOW, OBS_HIGH)
+            if c.obs_mode == "absolute"
+            else (np.full(13, -1e3, np.float32), np.full(13, 1e3, np.float32))
+        )
         self.observation_space = gym.spaces.Box(self.obs_low, self.obs_high, dtype=np.float32)
         max_step_time = c.max_step_time_factor * c.step_period
         if c.engine == "exact":
             self.engine = ExactEngine(step.model, step.step_period, max_step_time, c.ground_tolerance)
         else:
-            self.engine = BipedWorld(step.model, step.step_period, max_step_time, time_step=c.time_step,
-                                     ground_tolerance=c.ground_tolerance, record_every=4)
+            self.engine = BipedWorld(
+                step.model,
+                step.step_period,
+                max_step_time,
+                time_step=c.time_step,
+                ground_tolerance=c.ground_tolerance,
+                record_every=4,
+            )
         self.x = self.xdot = None
         self.stance_leg, self.k, self.last_duration = 1, 0, step.step_period
         self.last_trace, self.last_projection = None, NO_PROJECTION
@@ -194,12 +203,18 @@ class ImpulsiveWalkEnv(gym.Env):
         self.last_trace = ss.trace
         self.x, self.xdot, self.last_duration = ss.x, ss.xdot, ss.duration
         self.k += 1
-        reward, terms, terminated = compose_reward(out.W, out.penalties, out.target, self.reward_weights,
-                                                   not out.touchdown, self.k)
+        reward, terms, terminated = compose_reward(
+            out.W, out.penalties, out.target, self.reward_weights, not out.touchdown, self.k
+        )
         truncated = (not terminated) and self.k >= self.max_steps
         obs, obs_clipped = self._observation()
-        info = {**out.info(), **terms, "action_clipped": clipped, "obs_clipped": obs_clipped,
-                "stance_leg": self.stance_leg}
+        info = {
+            **out.info(),
+            **terms,
+            "action_clipped": clipped,
+            "obs_clipped": obs_clipped,
+            "stance_leg": self.stance_leg,
+        }
         return obs, float(reward), terminated, truncated, info
 
     def render(self):
@@ -220,8 +235,10 @@ class ImpulsiveWalkEnv(gym.Env):
             return []
         t = np.asarray(trace["t"])
         picks = np.searchsorted(t, np.arange(0.0, t[-1], 1.0 / fps))
-        return [self.draw(trace["x"][min(i, len(t) - 1)], f"step {self.k}, t = {t[min(i, len(t) - 1)]:.2f} s")
-                for i in picks]
+        return [
+            self.draw(trace["x"][min(i, len(t) - 1)], f"step {self.k}, t = {t[min(i, len(t) - 1)]:.2f} s")
+            for i in picks
+        ]
 
     def draw(self, x: np.ndarray, title: str = "") -> np.ndarray:
         """An RGB image of configuration ``x`` (paper coordinates, leg 1 the stance leg), the
@@ -262,7 +279,9 @@ class ImpulsiveWalkEnv(gym.Env):
         else:
             nominal = self.gait_step.nominal
             ref = np.concatenate([nominal.x[:5], nominal.xdot_b[:5], nominal.xdot_b[5:7]])
-            obs = np.r_[float(c.relative_obs_scale) * (state - ref), self.last_duration / self.gait_step.step_period - 1.0]
+            obs = np.r_[
+                float(c.relative_obs_scale) * (state - ref), self.last_duration / self.gait_step.step_period - 1.0
+            ]
         obs = obs.astype(np.float32)
         low, high = self.obs_low, self.obs_high
         clipped = bool(np.any(obs < low) or np.any(obs > high) or not np.all(np.isfinite(obs)))

@@ -22,6 +22,7 @@ from gymnasium.vector.utils import batch_space
 
 from .impulsive_walk_v0 import ImpulsiveWalkEnv
 
+
 class ImpulsiveWalkVectorEnv(VectorEnv):
     """See the module docstring."""
 
@@ -35,8 +36,10 @@ class ImpulsiveWalkVectorEnv(VectorEnv):
         if not (isinstance(num_envs, (int, np.integer)) and num_envs >= 1):
             raise ValueError(f"num_envs must be a whole number >= 1, got {num_envs!r}")
         if kwargs.get("engine", "exact") != "exact":
-            raise ValueError("the vector env batches the exact engine: engine must be 'exact' "
-                             "(use gymnasium.make_vec(..., vectorization_mode='sync') for PyBullet)")
+            raise ValueError(
+                "the vector env batches the exact engine: engine must be 'exact' "
+                "(use gymnasium.make_vec(..., vectorization_mode='sync') for PyBullet)"
+            )
         if kwargs.get("render_mode") is not None:
             raise ValueError("the vector env does not render; use a single env")
         kwargs.pop("max_episode_steps", None)  # the env truncates itself at max_steps
@@ -51,8 +54,11 @@ class ImpulsiveWalkVectorEnv(VectorEnv):
         self.last_infos: list[dict] = [{} for _ in range(self.num_envs)]
 
     def reset(self, *, seed=None, options=None):
-        seeds = [None] * self.num_envs if seed is None else (
-            [seed + i for i in range(self.num_envs)] if isinstance(seed, int) else list(seed))
+        seeds = (
+            [None] * self.num_envs
+            if seed is None
+            else ([seed + i for i in range(self.num_envs)] if isinstance(seed, int) else list(seed))
+        )
         if len(seeds) != self.num_envs:
             raise ValueError(f"expected {self.num_envs} seeds, got {len(seeds)}")
         super().reset(seed=seeds[0])  # the vector env's own generator (unused by the physics)
@@ -69,7 +75,9 @@ class ImpulsiveWalkVectorEnv(VectorEnv):
         if actions.shape != self.action_space.shape:
             raise ValueError(f"actions must have shape {self.action_space.shape}, got {actions.shape}")
         if not np.all(np.isfinite(actions)):  # before any sub-env moves
-            raise ValueError(f"actions contain NaN or inf in sub-env(s) {np.where(~np.isfinite(actions).all(1))[0].tolist()}")
+            raise ValueError(
+                f"actions contain NaN or inf in sub-env(s) {np.where(~np.isfinite(actions).all(1))[0].tolist()}"
+            )
         n = self.num_envs
         obs = np.zeros((n,) + self.single_observation_space.shape, np.float32)
         rewards, terminated, truncated = np.zeros(n), np.zeros(n, bool), np.zeros(n, bool)
@@ -83,8 +91,9 @@ class ImpulsiveWalkVectorEnv(VectorEnv):
         same_step = self.metadata["autoreset_mode"] == AutoresetMode.SAME_STEP
         if started:
             idx = list(started)
-            runs = self.engine.single_support_batch(np.stack([started[i][1] for i in idx]),
-                                                    np.stack([started[i][2] for i in idx]))
+            runs = self.engine.single_support_batch(
+                np.stack([started[i][1] for i in idx]), np.stack([started[i][2] for i in idx])
+            )
             for i, run in zip(idx, runs):
                 ds, _, _, clipped = started[i]
                 obs[i], rewards[i], terminated[i], truncated[i], info = self.envs[i].end_step(ds, run, clipped)

@@ -22,8 +22,7 @@ class PolylineRenderer:
     ``styles``: one dict of matplotlib line properties per polyline; ``ylim``: the vertical
     view (m)."""
 
-    def __init__(self, styles: list[dict], ylim: tuple[float, float] = (-0.1, 1.9), size: int = 320,
-                 blit: bool = True):
+    def __init__(self, styles: list[dict], ylim: tuple[float, float] = (-0.1, 1.9), size: int = 320, blit: bool = True):
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.figure import Figure
 

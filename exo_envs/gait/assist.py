@@ -130,8 +130,14 @@ class AssistMotion:
 class AssistBVP:
     """Shooting on the six free initial rates of the ballistic step at (L, T)."""
 
-    def __init__(self, params: AssistParameters | None = None, step_length: float = 0.45, step_period: float = 0.5,
-                 max_step: float = MAX_STEP, trunk_angle: float = TRUNK_ANGLE):
+    def __init__(
+        self,
+        params: AssistParameters | None = None,
+        step_length: float = 0.45,
+        step_period: float = 0.5,
+        max_step: float = MAX_STEP,
+        trunk_angle: float = TRUNK_ANGLE,
+    ):
         if not np.isfinite(step_period) or step_period <= 0:
             raise ValueError(f"step period must be > 0 s, got {step_period}")
         self.tree = AssistTree.from_parameters(params or AssistParameters())
@@ -195,8 +201,9 @@ class AssistBVP:
         t, s = integrate(self.dynamics.rate, self.initial_state(u), self.T, self.steps, record=True)
         x, xdot = s[:, :15], s[:, 15:]
         _, lam = self.dynamics.solve(x, xdot)
-        return AssistMotion(converged, float(residual), iterations, self.x0, self.xT, t, x, xdot, lam,
-                            self.dynamics.zmp(lam))
+        return AssistMotion(
+            converged, float(residual), iterations, self.x0, self.xT, t, x, xdot, lam, self.dynamics.zmp(lam)
+        )
 
 
 def assist_checks(tree: AssistTree, motion: AssistMotion) -> dict[str, Check]:
@@ -212,28 +219,59 @@ def assist_checks(tree: AssistTree, motion: AssistMotion) -> dict[str, Check]:
     zmp_margin = min(motion.zmp.min() + foot.heel, foot.toe - motion.zmp.max())
     loops = float(np.abs(tree.loop_residuals(motion.x)).max())
     checks = [
-        Check("vertical_reaction_positive", bool(motion.reaction[:, 1].min() > 0), float(motion.reaction[:, 1].min()),
-              "N", "min r_1y over the step"),
-        Check("swing_sole_over_ground", bool(sole.min() >= -1e-6), float(sole.min()), "m",
-              "lowest swing sole point under the ankle (the paper's leg tip) for 0 < t < T"),
-        Check("swing_foot_edges_over_ground", bool(edges.min() >= -1e-6), float(edges.min()), "m",
-              "lowest heel or toe of the swing foot for 0 < t < T (not the paper's check)"),
-        Check("zmp_inside_sole", bool(zmp_margin > 0), float(zmp_margin), "m",
-              "ZMP's least distance inside the stance sole (Fig. 9)"),
-        Check("stance_knee_within_half_degree", bool(knee < 0.5), float(knee), "deg",
-              "largest |theta_2| of the stance knee (section 5.1)"),
+        Check(
+            "vertical_reaction_positive",
+            bool(motion.reaction[:, 1].min() > 0),
+            float(motion.reaction[:, 1].min()),
+            "N",
+            "min r_1y over the step",
+        ),
+        Check(
+            "swing_sole_over_ground",
+            bool(sole.min() >= -1e-6),
+            float(sole.min()),
+            "m",
+            "lowest swing sole point under the ankle (the paper's leg tip) for 0 < t < T",
+        ),
+        Check(
+            "swing_foot_edges_over_ground",
+            bool(edges.min() >= -1e-6),
+            float(edges.min()),
+            "m",
+            "lowest heel or toe of the swing foot for 0 < t < T (not the paper's check)",
+        ),
+        Check(
+            "zmp_inside_sole",
+            bool(zmp_margin > 0),
+            float(zmp_margin),
+            "m",
+            "ZMP's least distance inside the stance sole (Fig. 9)",
+        ),
+        Check(
+            "stance_knee_within_half_degree",
+            bool(knee < 0.5),
+            float(knee),
+            "deg",
+            "largest |theta_2| of the stance knee (section 5.1)",
+        ),
         Check("loops_closed", bool(loops < 1e-9), loops, "m or rad", "largest loop residual (20)-(21) along the step"),
     ]
     return {c.name: c for c in checks}
 
 
 @functools.lru_cache(maxsize=16)
-def periodic_assist_step(params: AssistParameters = AssistParameters(), step_length: float = 0.45,
-                         step_period: float = 0.5, trunk_angle: float = TRUNK_ANGLE) -> AssistMotion:
+def periodic_assist_step(
+    params: AssistParameters = AssistParameters(),
+    step_length: float = 0.45,
+    step_period: float = 0.5,
+    trunk_angle: float = TRUNK_ANGLE,
+) -> AssistMotion:
     """The periodic ballistic single support at (L, T) (cached: the solver's and the env's).
     Raises ``ValueError`` if the BVP does not converge."""
     motion = AssistBVP(params, step_length, step_period, trunk_angle=trunk_angle).solve()
     if not motion.converged:
-        raise ValueError(f"the assist BVP did not converge at L={step_length} m, T={step_period} s "
-                         f"(residual {motion.residual:.2e} rad)")
+        raise ValueError(
+            f"the assist BVP did not converge at L={step_length} m, T={step_period} s "
+            f"(residual {motion.residual:.2e} rad)"
+        )
     return motion

@@ -26,9 +26,15 @@ class CompiledAssist:
     def __init__(self, tree: AssistTree):
         sole = tree.landmarks["stance_sole"]
         self.args = (
-            np.ascontiguousarray(tree.centres.U), np.ascontiguousarray(tree.centres.V), tree.masses.copy(),
-            self._rotation(tree), tree.marks.U[sole].copy(), tree.marks.V[sole].copy(),
-            np.ascontiguousarray(tree.loops.U), np.ascontiguousarray(tree.loops.V), float(tree.params.gravity),
+            np.ascontiguousarray(tree.centres.U),
+            np.ascontiguousarray(tree.centres.V),
+            tree.masses.copy(),
+            self._rotation(tree),
+            tree.marks.U[sole].copy(),
+            tree.marks.V[sole].copy(),
+            np.ascontiguousarray(tree.loops.U),
+            np.ascontiguousarray(tree.loops.V),
+            float(tree.params.gravity),
         )
 
     @staticmethod

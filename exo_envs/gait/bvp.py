@@ -15,8 +15,8 @@ import functools
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.interpolate import CubicHermiteSpline
 from scipy.integrate import solve_bvp
+from scipy.interpolate import CubicHermiteSpline
 
 from exo_envs.model.chain import PlanarChain
 from exo_envs.model.coordinates import joint_variables
@@ -113,8 +113,13 @@ class BallisticBVP:
     """Shooting on the initial joint velocities for one model, step length and period."""
 
     def __init__(
-        self, model: BipedModel, step_length: float, step_period: float,
-        max_step: float = MAX_STEP, trunk_angle: float = TRUNK_ANGLE, start: np.ndarray | None = None,
+        self,
+        model: BipedModel,
+        step_length: float,
+        step_period: float,
+        max_step: float = MAX_STEP,
+        trunk_angle: float = TRUNK_ANGLE,
+        start: np.ndarray | None = None,
         shooting: str = "complex_step",
     ):
         """``start`` replaces the angles of x(0) (an off-nominal start: the expert's replanning).
@@ -213,13 +218,16 @@ class BallisticBVP:
         """Solve the BVP on the human-like branch.
 
         Seeds, in order: the initial rates of a neighbouring solution ``warm_start`` and
-        their continuation (along a sweep, or the expert's replanning), then human-like guesses with several knee bends. The first converged
+        their continuation (along a sweep, or the expert's replanning), then human-like
+        guesses with several knee bends. The first converged
         solution whose swing knee bends forward is kept; otherwise the last converged one
         (its checks say what is wrong), otherwise the best failure."""
         seeds = []
         if warm_start is not None:  # its own initial rates (cheap, enough near it), then its continuation
-            seeds += [lambda: np.linalg.lstsq(self.S, warm_start.initial_velocity[:5], rcond=None)[0],
-                      lambda: self.continuation_guess(warm_start)]
+            seeds += [
+                lambda: np.linalg.lstsq(self.S, warm_start.initial_velocity[:5], rcond=None)[0],
+                lambda: self.continuation_guess(warm_start),
+            ]
         seeds += [lambda kb=kb: self.collocation_guess(kb) for kb in SEED_KNEE_BENDS]
         best, iterations = None, 0
         for seed in seeds:
@@ -282,16 +290,41 @@ def gait_checks(model: BipedModel, motion: BallisticMotion) -> dict[str, Check]:
     swing_floor = min(0.0, swing_knee[0], swing_knee[-1]) - 1e-6
     stance_floor = min(0.0, stance_knee[0]) - 1e-6
     checks = [
-        Check("reaction_upward", motion.reaction[:, 1].min() > 0, motion.reaction[:, 1].min(), "N",
-              "vertical ground reaction r1y > 0 over the step (min shown)"),
-        Check("swing_sole_above_ground", sole.min() >= -1e-9, sole.min(), "m",
-              "swing sole (ankle height - l_y) >= 0 for 0 < t < T (min shown)"),
-        Check("swing_knee_bends_forward", swing_knee.min() >= swing_floor and swing_knee.max() > 5, swing_knee.max(), "deg",
-              "swing knee flexion theta4 >= 0 and peaks above 5 deg (peak shown)"),
-        Check("stance_leg_nearly_straight", stance_knee.min() >= stance_floor and stance_knee.max() < 15, stance_knee.max(), "deg",
-              "stance knee flexion theta1 in [0, 15] deg, no hyperextension (max shown)"),
-        Check("trunk_one_small_oscillation", np.abs(trunk).max() < 10 and reversals <= 2, np.abs(trunk).max(), "deg",
-              "trunk within 10 deg of its start with at most two reversals (amplitude shown)"),
+        Check(
+            "reaction_upward",
+            motion.reaction[:, 1].min() > 0,
+            motion.reaction[:, 1].min(),
+            "N",
+            "vertical ground reaction r1y > 0 over the step (min shown)",
+        ),
+        Check(
+            "swing_sole_above_ground",
+            sole.min() >= -1e-9,
+            sole.min(),
+            "m",
+            "swing sole (ankle height - l_y) >= 0 for 0 < t < T (min shown)",
+        ),
+        Check(
+            "swing_knee_bends_forward",
+            swing_knee.min() >= swing_floor and swing_knee.max() > 5,
+            swing_knee.max(),
+            "deg",
+            "swing knee flexion theta4 >= 0 and peaks above 5 deg (peak shown)",
+        ),
+        Check(
+            "stance_leg_nearly_straight",
+            stance_knee.min() >= stance_floor and stance_knee.max() < 15,
+            stance_knee.max(),
+            "deg",
+            "stance knee flexion theta1 in [0, 15] deg, no hyperextension (max shown)",
+        ),
+        Check(
+            "trunk_one_small_oscillation",
+            np.abs(trunk).max() < 10 and reversals <= 2,
+            np.abs(trunk).max(),
+            "deg",
+            "trunk within 10 deg of its start with at most two reversals (amplitude shown)",
+        ),
     ]
     return {c.name: c for c in checks}
 

@@ -55,14 +55,22 @@ def parameters(model: BipedModel, step_period: float) -> np.ndarray:
     """The flat parameter vector P of the compiled dynamics for ``model`` and period T."""
     chain = PlanarChain.from_model(model)
     P = np.zeros(P_SIZE)
-    P[Param.C:Param.C + 25] = chain.C.ravel()
-    P[Param.B:Param.B + 5] = chain.b
-    P[Param.J:Param.J + 5] = chain.inertias
-    P[Param.M:Param.LOCKED + 1] = [chain.total_mass, model.gravity, model.shin.length, model.thigh.length,
-                             model.foot.ankle_height, model.foot.heel, model.foot.toe, step_period,
-                             float(model.has_exoskeleton)]
+    P[Param.C : Param.C + 25] = chain.C.ravel()
+    P[Param.B : Param.B + 5] = chain.b
+    P[Param.J : Param.J + 5] = chain.inertias
+    P[Param.M : Param.LOCKED + 1] = [
+        chain.total_mass,
+        model.gravity,
+        model.shin.length,
+        model.thigh.length,
+        model.foot.ankle_height,
+        model.foot.heel,
+        model.foot.toe,
+        step_period,
+        float(model.has_exoskeleton),
+    ]
     A, b, c = TABLEAU
-    P[Param.A:Param.BW], P[Param.BW:Param.CT], P[Param.CT:] = A.ravel(), b, c
+    P[Param.A : Param.BW], P[Param.BW : Param.CT], P[Param.CT :] = A.ravel(), b, c
     return P
 
 
@@ -243,8 +251,6 @@ def flow(s0, P, h, steps):
             break
         s[:] = out
     return s
-
-
 
 
 @nb.njit(cache=True, parallel=True)

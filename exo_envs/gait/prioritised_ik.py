@@ -54,8 +54,14 @@ class IKStep:
 class PrioritisedIK:
     """The kinematics of the lumped model and the two-level IK."""
 
-    def __init__(self, params: Exo3DParameters | None = None, omega: float = OMEGA, alpha: float = ALPHA,
-                 sampling: float = SAMPLING, low_damping: float = None):
+    def __init__(
+        self,
+        params: Exo3DParameters | None = None,
+        omega: float = OMEGA,
+        alpha: float = ALPHA,
+        sampling: float = SAMPLING,
+        low_damping: float = None,
+    ):
         self.params = params or Exo3DParameters()
         self.model = pin.buildModelFromXML(exo3d_urdf(self.params), pin.JointModelFreeFlyer())
         self.data = self.model.createData()
@@ -94,8 +100,10 @@ class PrioritisedIK:
         if stance_pose is None:
             stance_pose = M_st.copy()
         # the support foot held where it is (its CLIK keeps the finite steps from drifting)
-        v0 = np.linalg.pinv(Js) @ (self.omega * np.r_[stance_pose.translation - M_st.translation,
-                                                      pin.log3(stance_pose.rotation @ M_st.rotation.T)])
+        v0 = np.linalg.pinv(Js) @ (
+            self.omega
+            * np.r_[stance_pose.translation - M_st.translation, pin.log3(stance_pose.rotation @ M_st.rotation.T)]
+        )
         N = null_space(Js)  # (14, 8): the 8 actuated joints' room
         Jc_full = pin.jacobianCenterOfMass(self.model, self.data, q)
         M_sw, Jsw_full = self.frame(swing)
@@ -103,14 +111,18 @@ class PrioritisedIK:
         Jc, Jsw, Jt = Jc_full @ N, Jsw_full @ N, Jt_full @ N
         c = self.data.com[0]
         # high level: COM x, y and the swing sole's position (CLIK, eq. 10)
-        X1 = np.r_[com_des[1, :2] + self.omega * (com_des[0, :2] - c[:2]),
-                   swing_rate_des + self.omega * (swing_des - M_sw.translation)]
+        X1 = np.r_[
+            com_des[1, :2] + self.omega * (com_des[0, :2] - c[:2]),
+            swing_rate_des + self.omega * (swing_des - M_sw.translation),
+        ]
         X1 -= np.vstack([Jc_full[:2], Jsw_full[:3]]) @ v0
         J1 = np.vstack([Jc[:2], Jsw[:3]])
         # low level: COM z, the torso's and the swing foot's orientation (flat, upright)
-        X2 = np.r_[com_des[1, 2] + self.omega * (com_des[0, 2] - c[2]),
-                   self.omega * pin.log3(torso_rot @ M_t.rotation.T),
-                   self.omega * pin.log3(M_sw.rotation.T)]
+        X2 = np.r_[
+            com_des[1, 2] + self.omega * (com_des[0, 2] - c[2]),
+            self.omega * pin.log3(torso_rot @ M_t.rotation.T),
+            self.omega * pin.log3(M_sw.rotation.T),
+        ]
         X2 -= np.vstack([Jc_full[2:3], Jt_full[3:], Jsw_full[3:]]) @ v0
         J2 = np.vstack([Jc[2:3], Jt[3:], Jsw[3:]])
         U, sv, Vt = np.linalg.svd(J1, full_matrices=False)
@@ -122,8 +134,12 @@ class PrioritisedIK:
         rates = np.clip(v0[6:] + (N @ z)[6:], (self.lo - qa) / self.T, (self.hi - qa) / self.T)  # the ROM, exactly
         z = np.linalg.solve(N[6:], rates - v0[6:])
         v = v0 + N @ z
-        return IKStep(pin.integrate(self.model, q, v * self.T), v, float(np.linalg.norm(X1 - J1 @ z)),
-                      float(np.linalg.norm(X2 - J2 @ z)))
+        return IKStep(
+            pin.integrate(self.model, q, v * self.T),
+            v,
+            float(np.linalg.norm(X1 - J1 @ z)),
+            float(np.linalg.norm(X2 - J2 @ z)),
+        )
 
     def _low_level(self, q, N, z1, P1, J2, X2, iterations: int = 8):
         """b* of eq. (11) by damped Newton steps on the quadratic plus alpha psi."""

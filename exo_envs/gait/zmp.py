@@ -123,8 +123,11 @@ class ZMPGait:
         out = np.zeros((3, 3))
         for row, (z0, kk, s0, v0) in enumerate(((zx, kx, x0, vx0), (zy, ky, y0, vy0))):
             u0, du0 = s0 - z0, v0 - kk
-            out[row] = [z0 + kk * tau + u0 * ch + du0 / w * sh, kk + u0 * w * sh + du0 * ch,
-                        w * w * (u0 * ch + du0 / w * sh)]
+            out[row] = [
+                z0 + kk * tau + u0 * ch + du0 / w * sh,
+                kk + u0 * w * sh + du0 * ch,
+                w * w * (u0 * ch + du0 / w * sh),
+            ]
         out[2, 0] = self.z_b
         return out
 
@@ -150,7 +153,10 @@ class ZMPGait:
         a, b = self.foothold(k - 1), self.foothold(k + 1)
         s = tau / self.t_s
         blend, dblend = 10 * s**3 - 15 * s**4 + 6 * s**5, (30 * s**2 - 60 * s**3 + 30 * s**4) / self.t_s
-        h, dh = 16 * self.swing_height * s**2 * (1 - s) ** 2, 16 * self.swing_height * (2 * s - 6 * s**2 + 4 * s**3) / self.t_s
+        h, dh = (
+            16 * self.swing_height * s**2 * (1 - s) ** 2,
+            16 * self.swing_height * (2 * s - 6 * s**2 + 4 * s**3) / self.t_s,
+        )
         out[swing] = (np.r_[a + (b - a) * blend, h], np.r_[(b - a) * dblend, dh])
         return out
 

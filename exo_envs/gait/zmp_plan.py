@@ -70,7 +70,17 @@ def plan_walk(gait: ZMPGait, ik: PrioritisedIK, duration: float = 10.0) -> Plan:
     n = int(round(duration / T)) + 1
     left, right = np.r_[gait.foothold(0), 0.0] - off, np.r_[gait.foothold(-1), 0.0] - off
     q = ik.posture(gait.com(0.0)[:, 0], left, right)
-    qs, vs, coms, zmps, stance, hi, lo, com_ik, roll = [q], [np.zeros(14)], [gait.com(0.0)], [gait.zmp(0.0)], [], [0.0], [0.0], [], []
+    qs, vs, coms, zmps, stance, hi, lo, com_ik, roll = (
+        [q],
+        [np.zeros(14)],
+        [gait.com(0.0)],
+        [gait.zmp(0.0)],
+        [],
+        [0.0],
+        [0.0],
+        [],
+        [],
+    )
     ik.update(q)
     com_ik.append(ik.com(q))
     roll.append(_roll(ik))
@@ -86,8 +96,20 @@ def plan_walk(gait: ZMPGait, ik: PrioritisedIK, duration: float = 10.0) -> Plan:
         ik.update(q)
         qs.append(q), vs.append(s.v), coms.append(com), zmps.append(gait.zmp(t + T)), stance.append(st)
         hi.append(s.high_residual), lo.append(s.low_residual), com_ik.append(ik.com(q)), roll.append(_roll(ik))
-    return Plan(T * np.arange(n), np.array(qs), np.array(vs), np.array(coms), np.array(zmps), stance, np.array(hi),
-                np.array(lo), np.array(com_ik), np.array(roll), ik.params, gait)
+    return Plan(
+        T * np.arange(n),
+        np.array(qs),
+        np.array(vs),
+        np.array(coms),
+        np.array(zmps),
+        stance,
+        np.array(hi),
+        np.array(lo),
+        np.array(com_ik),
+        np.array(roll),
+        ik.params,
+        gait,
+    )
 
 
 def _roll(ik: PrioritisedIK) -> float:

@@ -10,23 +10,48 @@ _INT = {"type": "integer"}
 
 def _per_step(title: str, description: str, **properties) -> dict:
     """An object schema of one gait step's message (``episode`` and ``step`` indices first)."""
-    return {"title": title, "description": description, "type": "object",
-            "properties": {"episode": _INT, "step": _INT, **properties}}
+    return {
+        "title": title,
+        "description": description,
+        "type": "object",
+        "properties": {"episode": _INT, "step": _INT, **properties},
+    }
 
 
 JOINT_STATE = _per_step(
-    "exo_gym.JointState", "Single-support state at a fixed rate (SI units, paper coordinates, leg 1 = stance)",
-    t=_NUM, q=_VEC, dq=_VEC, theta=_VEC, dtheta=_VEC, hip=_VEC, ankle_torque=_NUM, brake_torque=_NUM,
-    reaction=_VEC, stance_leg=_INT,
+    "exo_gym.JointState",
+    "Single-support state at a fixed rate (SI units, paper coordinates, leg 1 = stance)",
+    t=_NUM,
+    q=_VEC,
+    dq=_VEC,
+    theta=_VEC,
+    dtheta=_VEC,
+    hip=_VEC,
+    ankle_torque=_NUM,
+    brake_torque=_NUM,
+    reaction=_VEC,
+    stance_leg=_INT,
 )
 IMPULSES = _per_step(
-    "exo_gym.Impulses", "Impulses of one double support (N m s) and the impulsive ground reactions (N s)",
-    I_minus=_VEC, I_plus=_VEC, reaction_impulses={"type": "object"},
+    "exo_gym.Impulses",
+    "Impulses of one double support (N m s) and the impulsive ground reactions (N s)",
+    I_minus=_VEC,
+    I_plus=_VEC,
+    reaction_impulses={"type": "object"},
 )
 ENERGY = _per_step(
-    "exo_gym.StepEnergy", "Energies (J), reward terms and admissibility penalties of one gait step",
-    W_ss=_NUM, W_ds=_NUM, W=_NUM, W_device=_NUM, reward=_NUM, reward_energy=_NUM, reward_penalty=_NUM,
-    penalties={"type": "object"}, admissible={"type": "boolean"}, event={"type": "string"},
+    "exo_gym.StepEnergy",
+    "Energies (J), reward terms and admissibility penalties of one gait step",
+    W_ss=_NUM,
+    W_ds=_NUM,
+    W=_NUM,
+    W_device=_NUM,
+    reward=_NUM,
+    reward_energy=_NUM,
+    reward_penalty=_NUM,
+    penalties={"type": "object"},
+    admissible={"type": "boolean"},
+    event={"type": "string"},
 )
 CHANNELS = {
     "/exo/joint_states": JOINT_STATE,

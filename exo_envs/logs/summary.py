@@ -41,8 +41,10 @@ def summarize(path: str) -> str:
     for ep, steps in sorted(energy.items()):
         W = [s["W"] for s in steps]
         adm = sum(s["admissible"] for s in steps)
-        lines.append(f"  episode {ep}: {len(steps)} steps, total W {sum(W):.1f} J, mean W {sum(W) / len(W):.1f} J/step, "
-                     f"admissible {adm}/{len(steps)}")
+        lines.append(
+            f"  episode {ep}: {len(steps)} steps, total W {sum(W):.1f} J, mean W {sum(W) / len(W):.1f} J/step, "
+            f"admissible {adm}/{len(steps)}"
+        )
     return "\n".join(lines)
 
 

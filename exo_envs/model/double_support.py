@@ -16,8 +16,8 @@ import numpy as np
 
 from .coordinates import D
 from .energy import impulse_work
-from .linear_equations import LinearEquations, affine_solutions
 from .impulses import ANKLE_IMPULSES, COP_MARGIN_NAMES, KNEE_MARGIN_NAMES, MARGIN_NAMES, cop_margins, impulse_margins
+from .linear_equations import LinearEquations, affine_solutions
 from .parameters import FootGeometry
 
 # layout of the unknown vector u
@@ -117,8 +117,18 @@ class DoubleSupportProblem:
         """Left-hand sides that must be >= 0: (43), (44) for the biped alone, the centres of
         pressure under the soles for ``"sole"``, friction cones if ``friction_coefficient``
         is set."""
-        c = [impulse_margins(self.J1, self.J2, u[..., XM], u[..., XP], u[..., RM], u[..., R2], u[..., RP],
-                             self.knee_constraints_apply)]
+        c = [
+            impulse_margins(
+                self.J1,
+                self.J2,
+                u[..., XM],
+                u[..., XP],
+                u[..., RM],
+                u[..., R2],
+                u[..., RP],
+                self.knee_constraints_apply,
+            )
+        ]
         if self.ankle_impulses == "sole":
             c.append(cop_margins(u[..., 29], u[..., RM], u[..., 30], u[..., RP], self.foot))
         if self.friction_coefficient is not None:  # friction cones of section 3.4
@@ -129,4 +139,6 @@ class DoubleSupportProblem:
         return np.concatenate(c, axis=-1)
 
 
-FRICTION_CONSTRAINT_NAMES = tuple(f"|{r}x| <= mu {r}y ({side})" for r in ("I_r1^-", "I_r2", "I_r2^+") for side in ("+", "-"))
+FRICTION_CONSTRAINT_NAMES = tuple(
+    f"|{r}x| <= mu {r}y ({side})" for r in ("I_r1^-", "I_r2", "I_r2^+") for side in ("+", "-")
+)

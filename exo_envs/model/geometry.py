@@ -31,10 +31,17 @@ def stance_state(model: BipedModel, q: np.ndarray, dq: np.ndarray, stance_ankle_
     where the stance leg puts it, its ankle at rest at (stance_ankle_x, l_y) (eq. 12)."""
     ls, lt = model.shin.length, model.thigh.length
     c, s = np.cos(q[..., :2]), np.sin(q[..., :2])
-    hip = np.stack([stance_ankle_x - ls * s[..., 0] - lt * s[..., 1],
-                    model.foot.ankle_height + ls * c[..., 0] + lt * c[..., 1]], -1)
-    hip_rate = np.stack([-ls * c[..., 0] * dq[..., 0] - lt * c[..., 1] * dq[..., 1],
-                         -ls * s[..., 0] * dq[..., 0] - lt * s[..., 1] * dq[..., 1]], -1)
+    hip = np.stack(
+        [stance_ankle_x - ls * s[..., 0] - lt * s[..., 1], model.foot.ankle_height + ls * c[..., 0] + lt * c[..., 1]],
+        -1,
+    )
+    hip_rate = np.stack(
+        [
+            -ls * c[..., 0] * dq[..., 0] - lt * c[..., 1] * dq[..., 1],
+            -ls * s[..., 0] * dq[..., 0] - lt * s[..., 1] * dq[..., 1],
+        ],
+        -1,
+    )
     return np.concatenate([q, hip], axis=-1), np.concatenate([dq, hip_rate], axis=-1)
 
 
@@ -52,8 +59,9 @@ def stick_figure_lines(model: BipedModel, x: np.ndarray) -> list[np.ndarray]:
     def leg(i):
         ankle = p[f"ankle_{i}"]
         sole = ankle[1] - ly
-        return np.array([[ankle[0] + toe + 0.03, sole], [ankle[0] - lf, sole], [ankle[0], sole], ankle,
-                         p[f"knee_{i}"], p["hip"]])
+        return np.array(
+            [[ankle[0] + toe + 0.03, sole], [ankle[0] - lf, sole], [ankle[0], sole], ankle, p[f"knee_{i}"], p["hip"]]
+        )
 
     return [leg(1), leg(2), np.array([p["hip"], p["head"]])]
 

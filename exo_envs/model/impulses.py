@@ -33,8 +33,7 @@ def cop_reaction_columns(J, ankle_column, cop_x, foot: FootGeometry):
     return J.T + np.outer(D[:, ankle_column], [foot.ankle_height, cop_x])
 
 
-def _actuated_sub_phase(A, J, xdot, joint_impulses, braked, brake_joint, ankle_column, cop_x, foot,
-                        ankle_impulse=None):
+def _actuated_sub_phase(A, J, xdot, joint_impulses, braked, brake_joint, ankle_column, cop_x, foot, ankle_impulse=None):
     """A sub-phase with joint impulses I_1..4, the brake at ``brake_joint`` if ``braked``
     and the stance foot's reaction with its ankle impulse by the COP rule at ``cop_x``, or
     the given ``ankle_impulse`` (ankle readings "sole", "free")."""
@@ -98,8 +97,9 @@ class DoubleSupport:
     J2: np.ndarray
 
 
-def double_support(A, J1, J2, xdot_b, I_minus_1to4, I_plus_1to4, braked: bool, foot: FootGeometry,
-                   ankle_impulses=None) -> DoubleSupport:
+def double_support(
+    A, J1, J2, xdot_b, I_minus_1to4, I_plus_1to4, braked: bool, foot: FootGeometry, ankle_impulses=None
+) -> DoubleSupport:
     """Sub-phase 1 (eqs. 21-24), the impact (25-27) and sub-phase 3 (28-29) in turn, from
     the pre-impact velocity ``xdot_b`` with the joint impulses I_1..4 of each sub-phase;
     the ankle impulses by the COP rule (22)/(29), or given as ``ankle_impulses`` (I5^-, I6^+)."""
@@ -113,6 +113,7 @@ def double_support(A, J1, J2, xdot_b, I_minus_1to4, I_plus_1to4, braked: bool, f
 NEGLIGIBLE_IMPULSE = 1e-8
 """N s: a reaction impulse below this is zero (its direction is round-off)."""
 
+
 def friction_required(reaction) -> float:
     """|I_x| / I_y of an impulsive ground reaction: the friction coefficient it needs (0 if
     it vanishes, infinite if it pulls)."""
@@ -123,8 +124,11 @@ def friction_required(reaction) -> float:
 
 def reaction_frictions(reaction_minus, reaction_impact, reaction_plus) -> dict[str, float]:
     """:func:`friction_required` of the three impulsive reactions of a double support."""
-    return {"I_r1^-": friction_required(reaction_minus), "I_r2": friction_required(reaction_impact),
-            "I_r2^+": friction_required(reaction_plus)}
+    return {
+        "I_r1^-": friction_required(reaction_minus),
+        "I_r2": friction_required(reaction_impact),
+        "I_r2^+": friction_required(reaction_plus),
+    }
 
 
 MARGIN_TOLERANCE = 1e-9
@@ -155,8 +159,9 @@ def cop_margins(ankle_minus, reaction_minus, ankle_plus, reaction_plus, foot: Fo
     return np.stack(out, axis=-1)
 
 
-def impulse_margins(J1, J2, xdot_minus, xdot_plus, reaction_minus, reaction_impact, reaction_plus,
-                    knee_constraints: bool) -> np.ndarray:
+def impulse_margins(
+    J1, J2, xdot_minus, xdot_plus, reaction_minus, reaction_impact, reaction_plus, knee_constraints: bool
+) -> np.ndarray:
     """Left-hand sides of (43), and of (44) with ``knee_constraints``, that hold when >= 0
     (batched over leading axes): positive vertical reaction impulses, the landing foot
     moving down before the impact and the rear foot up after it, knees not hyperextending."""

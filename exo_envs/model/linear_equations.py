@@ -50,9 +50,14 @@ def nearest_feasible(A: np.ndarray, t: np.ndarray, margins, margin: float = 0.0)
         return p_ls, True
     from scipy.optimize import minimize
 
-    res = minimize(lambda p: 0.5 * float(np.sum((A @ p - t) ** 2)), p_ls, jac=lambda p: A.T @ (A @ p - t),
-                   method="SLSQP", options={"ftol": 1e-14, "maxiter": 200},
-                   constraints=[{"type": "ineq", "fun": lambda p: c0 + C @ p - margin, "jac": lambda p: C}])
+    res = minimize(
+        lambda p: 0.5 * float(np.sum((A @ p - t) ** 2)),
+        p_ls,
+        jac=lambda p: A.T @ (A @ p - t),
+        method="SLSQP",
+        options={"ftol": 1e-14, "maxiter": 200},
+        constraints=[{"type": "ineq", "fun": lambda p: c0 + C @ p - margin, "jac": lambda p: C}],
+    )
     if res.success and np.all(c0 + C @ res.x >= margin - 1e-9):
         return res.x, True
     return p_ls, False

@@ -185,6 +185,4 @@ def build_model(
 
 def _check_reading(reading: str) -> None:
     if reading not in INERTIA_READINGS:
-        raise ValueError(
-            f"unknown inertia reading {reading!r}; valid: {', '.join(INERTIA_READINGS)}"
-        )
+        raise ValueError(f"unknown inertia reading {reading!r}; valid: {', '.join(INERTIA_READINGS)}")

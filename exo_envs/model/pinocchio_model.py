@@ -49,9 +49,7 @@ class PinocchioBiped:
         """[J_r1, J_r2] of eq. (2), each 2 x 7."""
         pin.computeJointJacobians(self.pin_model, self.data, P @ x)
         pin.updateFramePlacements(self.pin_model, self.data)
-        return [
-            pin.getFrameJacobian(self.pin_model, self.data, f, _WORLD)[_XZ] @ P for f in self.ankle_frames
-        ]
+        return [pin.getFrameJacobian(self.pin_model, self.data, f, _WORLD)[_XZ] @ P for f in self.ankle_frames]
 
     def with_stance_foot_at_rest(self, x: np.ndarray, xdot: np.ndarray) -> np.ndarray:
         """``xdot`` with its hip velocity set so that the stance ankle does not move,

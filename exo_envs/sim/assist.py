@@ -66,11 +66,23 @@ class AssistEngine:
         foot = p.foot
         end = X[-1]
         return SingleSupportResult(
-            event=event, duration=float(ts[-1]), x=end, xdot=Xd[-1], W_ss=0.0,
+            event=event,
+            duration=float(ts[-1]),
+            x=end,
+            xdot=Xd[-1],
+            W_ss=0.0,
             step_length=float(self.tree.point(end, "swing_sole")[0] - self.tree.point(end, "stance_sole")[0]),
-            scuff_depth=float(max(0.0, -sole.min())), min_vertical_reaction=float(lam[:, 1].min()),
+            scuff_depth=float(max(0.0, -sole.min())),
+            min_vertical_reaction=float(lam[:, 1].min()),
             max_friction_ratio=float(np.max(np.abs(lam[:, 0]) / np.maximum(lam[:, 1], 1e-9))),
-            knee_hyperextension=0.0, reason=reason,
-            trace={"t": np.array(ts), "x": X, "xdot": Xd, "reaction": lam, "zmp": zmp,
-                   "zmp_margin": float(min((zmp + foot.heel).min(), (foot.toe - zmp).min()))},
+            knee_hyperextension=0.0,
+            reason=reason,
+            trace={
+                "t": np.array(ts),
+                "x": X,
+                "xdot": Xd,
+                "reaction": lam,
+                "zmp": zmp,
+                "zmp_margin": float(min((zmp + foot.heel).min(), (foot.toe - zmp).min())),
+            },
         )

@@ -55,8 +55,16 @@ class AssistWorld:
         c.setTimeStep(time_step)
         c.setPhysicsEngineParameter(solverResidualThreshold=1e-12, globalCFM=0.0, numSolverIterations=200)
         for i in (1, 2):  # the cuts, welded
-            cid = c.createConstraint(self.body, self.link[f"cut_up_{i}"], self.body, self.link[f"cut_low_{i}"],
-                                     p.JOINT_FIXED, [0, 0, 0], [0, 0, 0], [0, 0, 0])
+            cid = c.createConstraint(
+                self.body,
+                self.link[f"cut_up_{i}"],
+                self.body,
+                self.link[f"cut_low_{i}"],
+                p.JOINT_FIXED,
+                [0, 0, 0],
+                [0, 0, 0],
+                [0, 0, 0],
+            )
             c.changeConstraint(cid, maxForce=1e7)
         self.foot = None
 
@@ -74,8 +82,17 @@ class AssistWorld:
             c.removeConstraint(self.foot)
         sole = self.tree.point(x, "stance_sole")
         orn = c.getLinkState(self.body, self.link["sole_1"], computeForwardKinematics=1)[5]
-        self.foot = c.createConstraint(self.body, self.link["sole_1"], -1, -1, p.JOINT_FIXED, [0, 0, 0], [0, 0, 0],
-                                       [sole[0], 0.0, sole[1]], childFrameOrientation=orn)
+        self.foot = c.createConstraint(
+            self.body,
+            self.link["sole_1"],
+            -1,
+            -1,
+            p.JOINT_FIXED,
+            [0, 0, 0],
+            [0, 0, 0],
+            [sole[0], 0.0, sole[1]],
+            childFrameOrientation=orn,
+        )
         c.changeConstraint(self.foot, maxForce=1e7)
 
     def state(self) -> tuple[np.ndarray, np.ndarray]:
@@ -109,9 +126,21 @@ class AssistWorld:
         sole = self.tree.point(X[1:-1], "swing_sole")[:, 1] if len(X) > 2 else np.zeros(1)
         end = X[-1]
         return SingleSupportResult(
-            event=event, duration=(len(X) - 1) * dt, x=end, xdot=Xd[-1], W_ss=0.0,
+            event=event,
+            duration=(len(X) - 1) * dt,
+            x=end,
+            xdot=Xd[-1],
+            W_ss=0.0,
             step_length=float(self.tree.point(end, "swing_sole")[0] - self.tree.point(end, "stance_sole")[0]),
-            scuff_depth=float(max(0.0, -sole.min())), min_vertical_reaction=float(min(ry) if ry else 0.0),
-            max_friction_ratio=float("nan"), knee_hyperextension=0.0, reason=reason,
-            trace={"t": dt * np.arange(len(X)), "x": X, "xdot": Xd, "loop_residual": np.abs(self.tree.loop_residuals(X)).max(-1)},
+            scuff_depth=float(max(0.0, -sole.min())),
+            min_vertical_reaction=float(min(ry) if ry else 0.0),
+            max_friction_ratio=float("nan"),
+            knee_hyperextension=0.0,
+            reason=reason,
+            trace={
+                "t": dt * np.arange(len(X)),
+                "x": X,
+                "xdot": Xd,
+                "loop_residual": np.abs(self.tree.loop_residuals(X)).max(-1),
+            },
         )

@@ -35,7 +35,12 @@ from exo_envs.model.parameters import BipedModel
 from .result import BLOWUP_RATE, FALL_HIP_HEIGHT, FALL_TRUNK_ANGLE, TOUCHDOWN_AFTER, SingleSupportResult
 
 EVENTS = ("timeout", "touchdown", "fall", "blowup")
-REASONS = ("", "", "hip too low or trunk past the fall angle", "singular dynamics, state not finite or joint rate too high")
+REASONS = (
+    "",
+    "",
+    "hip too low or trunk past the fall angle",
+    "singular dynamics, state not finite or joint rate too high",
+)
 # the event limits, appended to the dynamics' parameter vector
 _P_TOL, _P_HIPMIN, _P_TRUNK, _P_RATE, _P_AFTER = range(P_SIZE, P_SIZE + 5)
 # statistics returned by the kernel
@@ -45,9 +50,19 @@ _S_EVENT, _S_ROWS, _S_SCUFF, _S_MIN_RY, _S_FRICTION, _S_HYPER = range(6)
 def kernel_parameters(model: BipedModel, step_period: float, ground_tolerance: float) -> np.ndarray:
     """The compiled dynamics' parameters (:func:`exo_envs.gait.compiled.parameters`) and the
     event limits."""
-    return np.concatenate([parameters(model, step_period), [
-        ground_tolerance, FALL_HIP_HEIGHT * model.leg_length + model.foot.ankle_height, FALL_TRUNK_ANGLE,
-        BLOWUP_RATE, TOUCHDOWN_AFTER]])
+    return np.concatenate(
+        [
+            parameters(model, step_period),
+            [
+                ground_tolerance,
+                FALL_HIP_HEIGHT * model.leg_length + model.foot.ankle_height,
+                FALL_TRUNK_ANGLE,
+                BLOWUP_RATE,
+                TOUCHDOWN_AFTER,
+            ],
+        ]
+    )
+
 
 @nb.njit(cache=True)
 def _geometry(s, P):
@@ -186,8 +201,9 @@ def single_support_kernel(s0, P, h, n_max, times, states, auxes, stats):
                 break
             if s1[2] - s1[3] <= 0 and abs(sole) < tol:  # swing knee fully extended (theta4 = 0), sole at the ground
                 if states[i, 2] - states[i, 3] > 0:
-                    tau = _locate(t, states[i], rates[cur], h, 0, P, K, rhs, k, sj, auxes[i + 1], states[i + 1],
-                                  rates[nxt])
+                    tau = _locate(
+                        t, states[i], rates[cur], h, 0, P, K, rhs, k, sj, auxes[i + 1], states[i + 1], rates[nxt]
+                    )
                     times[i + 1] = t + tau
                 event, rows = 1, i + 1
                 break
@@ -212,11 +228,16 @@ class ExactEngine:
         self.P = kernel_parameters(model, step_period, ground_tolerance)
 
     def _buffers(self, n):
-        return (np.zeros((n, self.n_max + 2)), np.zeros((n, self.n_max + 2, STATE_SIZE)),
-                np.zeros((n, self.n_max + 2, 4)), np.zeros((n, 6)))
+        return (
+            np.zeros((n, self.n_max + 2)),
+            np.zeros((n, self.n_max + 2, STATE_SIZE)),
+            np.zeros((n, self.n_max + 2, 4)),
+            np.zeros((n, 6)),
+        )
 
-    def single_support(self, x: np.ndarray, xdot: np.ndarray, stance_leg: int = 1, record: bool = True
-                       ) -> SingleSupportResult:
+    def single_support(
+        self, x: np.ndarray, xdot: np.ndarray, stance_leg: int = 1, record: bool = True
+    ) -> SingleSupportResult:
         """From paper state (x, xdot), leg 1 the stance leg with its foot at rest on the
         ground, to the event (the engine protocol's call; the planar model's legs are alike,
         so ``stance_leg`` changes nothing)."""
@@ -244,11 +265,25 @@ class ExactEngine:
         swing_ankle_x = joint_positions(self.model, x)["ankle_2"][0]
         trace = {}
         if record:
-            trace = {"t": times[sl].copy(), "x": x_hist, "xdot": xd_hist, "reaction": auxes[sl, :2].copy(),
-                     "ankle_torque": auxes[sl, 3].copy(), "brake_torque": auxes[sl, 2].copy()}
+            trace = {
+                "t": times[sl].copy(),
+                "x": x_hist,
+                "xdot": xd_hist,
+                "reaction": auxes[sl, :2].copy(),
+                "ankle_torque": auxes[sl, 3].copy(),
+                "brake_torque": auxes[sl, 2].copy(),
+            }
         return SingleSupportResult(
-            event=EVENTS[event], duration=float(times[rows]), x=x, xdot=xd, W_ss=float(states[rows, 10]),
-            step_length=float(swing_ankle_x - stance_x), scuff_depth=float(stats[_S_SCUFF]),
-            min_vertical_reaction=float(stats[_S_MIN_RY]), max_friction_ratio=float(stats[_S_FRICTION]),
-            knee_hyperextension=float(stats[_S_HYPER]), reason=REASONS[event], trace=trace)
-
+            event=EVENTS[event],
+            duration=float(times[rows]),
+            x=x,
+            xdot=xd,
+            W_ss=float(states[rows, 10]),
+            step_length=float(swing_ankle_x - stance_x),
+            scuff_depth=float(stats[_S_SCUFF]),
+            min_vertical_reaction=float(stats[_S_MIN_RY]),
+            max_friction_ratio=float(stats[_S_FRICTION]),
+            knee_hyperextension=float(stats[_S_HYPER]),
+            reason=REASONS[event],
+            trace=trace,
+        )

@@ -53,8 +53,13 @@ def support_margin(point: np.ndarray, corners: np.ndarray) -> float:
 def sole_corners(params: Exo3DParameters, position, orientation) -> np.ndarray:
     """The four corners (4, 2) of a sole, from its sole frame's pose (the point under the ankle)."""
     R = np.array(p.getMatrixFromQuaternion(orientation)).reshape(3, 3)
-    local = np.array([[x, y, 0.0] for x in (-params.heel, params.foot_length - params.heel)
-                      for y in (-params.foot_width / 2, params.foot_width / 2)])
+    local = np.array(
+        [
+            [x, y, 0.0]
+            for x in (-params.heel, params.foot_length - params.heel)
+            for y in (-params.foot_width / 2, params.foot_width / 2)
+        ]
+    )
     return (np.asarray(position) + local @ R.T)[:, :2]
 
 
@@ -62,9 +67,16 @@ class Exo3DWorld:
     """One DIRECT PyBullet client with the model of ``params`` on a plane. Joint order: the
     Pinocchio model's (``pin_model.names[2:]``)."""
 
-    def __init__(self, params: Exo3DParameters, pin_model, rate: float = RATE, position_gain: float = POSITION_GAIN,
-                 velocity_gain: float = VELOCITY_GAIN, friction: float = FRICTION,
-                 sole_contact: tuple[float, float] | None = (SOLE_STIFFNESS, SOLE_DAMPING)):
+    def __init__(
+        self,
+        params: Exo3DParameters,
+        pin_model,
+        rate: float = RATE,
+        position_gain: float = POSITION_GAIN,
+        velocity_gain: float = VELOCITY_GAIN,
+        friction: float = FRICTION,
+        sole_contact: tuple[float, float] | None = (SOLE_STIFFNESS, SOLE_DAMPING),
+    ):
         self.params, self.pin_model, self.pin_data = params, pin_model, pin_model.createData()
         self.rate, self.gains = float(rate), (float(position_gain), float(velocity_gain))
         with quiet(1):
@@ -118,9 +130,16 @@ class Exo3DWorld:
         actuators' energy of the step, sum |tau qdot| dt (J, non-regenerative)."""
         c = self.client
         kp, kd = self.gains
-        c.setJointMotorControlArray(self.body, self.joints, p.POSITION_CONTROL, targetPositions=q_ref,
-                                    targetVelocities=v_ref, forces=self.forces, positionGains=[kp] * 8,
-                                    velocityGains=[kd] * 8)
+        c.setJointMotorControlArray(
+            self.body,
+            self.joints,
+            p.POSITION_CONTROL,
+            targetPositions=q_ref,
+            targetVelocities=v_ref,
+            forces=self.forces,
+            positionGains=[kp] * 8,
+            velocityGains=[kd] * 8,
+        )
         c.stepSimulation()
         self.t += 1.0 / self.rate
         contacts = c.getContactPoints(self.body, self.plane)
@@ -153,13 +172,24 @@ class Exo3DWorld:
         zmp = sum((w[1] for w in self.window), np.zeros(2)) / fz if fz > 1e-6 else np.full(2, np.nan)
         # the feet in contact at any step of the window: the averaged CoP lies in their hull
         touching = frozenset().union(*(w[2] for w in self.window))
-        margin = (support_margin(zmp, np.vstack([sole_corners(self.params, *soles[s]) for s in sorted(touching)]))
-                  if touching and np.isfinite(zmp).all() else np.nan)
-        return {"q": q, "dq": dq, "com": pin.centerOfMass(self.pin_model, self.pin_data, q).copy(), "rpy": rpy,
-                "base_velocity": np.array(lin), "base_angular_velocity": np.array(ang),
-                "soles": {s: np.array(v[0]) for s, v in soles.items()},
-                "normal_force": self.window[-1][0] if self.window else 0.0, "zmp": zmp, "zmp_margin": margin,
-                "fell": bool(q[2] < FALL_HEIGHT or abs(rpy[0]) > FALL_ROLL)}
+        margin = (
+            support_margin(zmp, np.vstack([sole_corners(self.params, *soles[s]) for s in sorted(touching)]))
+            if touching and np.isfinite(zmp).all()
+            else np.nan
+        )
+        return {
+            "q": q,
+            "dq": dq,
+            "com": pin.centerOfMass(self.pin_model, self.pin_data, q).copy(),
+            "rpy": rpy,
+            "base_velocity": np.array(lin),
+            "base_angular_velocity": np.array(ang),
+            "soles": {s: np.array(v[0]) for s, v in soles.items()},
+            "normal_force": self.window[-1][0] if self.window else 0.0,
+            "zmp": zmp,
+            "zmp_margin": margin,
+            "fell": bool(q[2] < FALL_HEIGHT or abs(rpy[0]) > FALL_ROLL),
+        }
 
     def camera_image(self, width: int = 320, height: int = 240) -> np.ndarray:
         """An RGB frame (PyBullet's TinyRenderer) looking at the pelvis from the side."""

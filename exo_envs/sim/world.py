@@ -72,9 +72,17 @@ with quiet(2):
 class BipedWorld:
     """One PyBullet client (DIRECT by default) with the biped loaded."""
 
-    def __init__(self, model: BipedModel, step_period: float, max_duration: float, time_step: float = 5e-4,
-                 sensor_window: float = 2e-3, ground_tolerance: float = 1e-2, record_every: int = 0,
-                 connection_mode: int = p.DIRECT):
+    def __init__(
+        self,
+        model: BipedModel,
+        step_period: float,
+        max_duration: float,
+        time_step: float = 5e-4,
+        sensor_window: float = 2e-3,
+        ground_tolerance: float = 1e-2,
+        record_every: int = 0,
+        connection_mode: int = p.DIRECT,
+    ):
         """``step_period`` T (it times the COP's progression, eq. 17); ``max_duration`` ends a
         single support without touchdown; ``record_every`` > 0 records every n-th physics step
         in the result's trace."""
@@ -120,13 +128,15 @@ class BipedWorld:
         if self.constraint is not None:
             c.removeConstraint(self.constraint)
         ankle = joint_positions(self.model, x)["ankle_1"]
-        self.constraint = c.createConstraint(self.body, _ANKLE[stance_leg], -1, -1, p.JOINT_POINT2POINT,
-                                             [0, 0, 0], [0, 0, 0], [ankle[0], 0.0, ankle[1]])
+        self.constraint = c.createConstraint(
+            self.body, _ANKLE[stance_leg], -1, -1, p.JOINT_POINT2POINT, [0, 0, 0], [0, 0, 0], [ankle[0], 0.0, ankle[1]]
+        )
         c.changeConstraint(self.constraint, maxForce=1e7)
         for leg in (1, 2):
             braked = self.model.has_exoskeleton and leg == stance_leg
-            c.setJointMotorControl2(self.body, _KNEE[leg], p.VELOCITY_CONTROL, targetVelocity=0.0,
-                                    force=1e6 if braked else 0.0)
+            c.setJointMotorControl2(
+                self.body, _KNEE[leg], p.VELOCITY_CONTROL, targetVelocity=0.0, force=1e6 if braked else 0.0
+            )
         self.stance_ankle = ankle
         self.start = (x, np.asarray(xdot, dtype=float))
 
@@ -205,11 +215,11 @@ class BipedWorld:
                         fraction = knee_before / (knee_before - q[swing_knee])
                     break
             knee_before = q[swing_knee]
-        return self._result(event, reason, k, fraction, q_hist, v_hist, r_hist, brake_hist, gamma_hist, scuff,
-                            record_every)
+        return self._result(
+            event, reason, k, fraction, q_hist, v_hist, r_hist, brake_hist, gamma_hist, scuff, record_every
+        )
 
-    def _result(self, event, reason, k, fraction, q_hist, v_hist, r_hist, brake_hist, gamma_hist, scuff,
-                record_every):
+    def _result(self, event, reason, k, fraction, q_hist, v_hist, r_hist, brake_hist, gamma_hist, scuff, record_every):
         """The single support's outcome from its first ``k`` physics steps (``k`` = 0: the
         blow-up came at once and the state before it is the start state), the event at
         ``fraction`` of the last one (the state interpolated linearly)."""
@@ -223,28 +233,43 @@ class BipedWorld:
         xd = xd_hist[before] + fraction * (xd_hist[k] - xd_hist[before]) if event != "blowup" else np.zeros(7)
         r, brake, gamma5 = r_hist[:k], brake_hist[:k], gamma_hist[:k]
         r_mean, brake_mean = _window_mean(r, self.window), _window_mean(brake, self.window)
-        settled = r_mean[self.window - 1:]
+        settled = r_mean[self.window - 1 :]
         min_ry = settled[:, 1].min() if len(settled) else np.inf
         pushing = settled[settled[:, 1] > 0]
         max_fric = (np.abs(pushing[:, 0]) / pushing[:, 1]).max() if len(pushing) else 0.0
         theta = joint_variables(np.vstack([x_hist[1:k], x]))  # up to the event
-        hyper = max(0.0, float((-theta[:, 3]).max(initial=0.0)),
-                    0.0 if braked else float((-theta[:, 0]).max(initial=0.0)))  # swing knee, free stance knee
+        hyper = max(
+            0.0, float((-theta[:, 3]).max(initial=0.0)), 0.0 if braked else float((-theta[:, 0]).max(initial=0.0))
+        )  # swing knee, free stance knee
         step = np.full(k, dt)
-        step[k - 1:] *= fraction  # the event's share of the last physics step
+        step[k - 1 :] *= fraction  # the event's share of the last physics step
         W_ss = float(np.abs(gamma5 * xd_hist[1:, 0]) @ step)  # eq. (31)
         trace = {}
         if record_every:
             rows = slice(record_every - 1, k, record_every)
             t = np.arange(1, k + 1) * dt
-            trace = {"t": t[rows], "x": x_hist[1:][rows], "xdot": xd_hist[1:][rows], "reaction": r_mean[rows],
-                     "ankle_torque": gamma5[rows], "brake_torque": brake_mean[rows]}
+            trace = {
+                "t": t[rows],
+                "x": x_hist[1:][rows],
+                "xdot": xd_hist[1:][rows],
+                "reaction": r_mean[rows],
+                "ankle_torque": gamma5[rows],
+                "brake_torque": brake_mean[rows],
+            }
         pos = joint_positions(m, x)
         return SingleSupportResult(
-            event=event, duration=(k - 1 + fraction) * dt if k else 0.0, x=x, xdot=xd, W_ss=W_ss,
+            event=event,
+            duration=(k - 1 + fraction) * dt if k else 0.0,
+            x=x,
+            xdot=xd,
+            W_ss=W_ss,
             step_length=float(pos["ankle_2"][0] - self.stance_ankle[0]),
-            scuff_depth=float(scuff), min_vertical_reaction=float(min_ry), max_friction_ratio=float(max_fric),
-            knee_hyperextension=float(hyper), reason=reason, trace=trace,
+            scuff_depth=float(scuff),
+            min_vertical_reaction=float(min_ry),
+            max_friction_ratio=float(max_fric),
+            knee_hyperextension=float(hyper),
+            reason=reason,
+            trace=trace,
         )
 
 
@@ -253,5 +278,5 @@ def _window_mean(a: np.ndarray, window: int) -> np.ndarray:
     c = np.concatenate([np.zeros((1,) + a.shape[1:]), np.cumsum(a, axis=0)])
     out = a.astype(float).copy()
     if len(a) >= window:
-        out[window - 1:] = (c[window:] - c[:-window]) / window
+        out[window - 1 :] = (c[window:] - c[:-window]) / window
     return out

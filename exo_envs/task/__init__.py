@@ -6,5 +6,20 @@ from .assist_step import AssistOutcome, AssistStep
 from .ballistic_step import NO_PROJECTION, BallisticStep, Impulses, NominalGait, Projection, StepOutcome
 from .reward import TERMS, RewardWeights, admissible, compose_reward, dead_band, graded_violation, violations
 
-__all__ = ["NO_PROJECTION", "TERMS", "AssistOutcome", "AssistStep", "BallisticStep", "Impulses", "NominalGait", "Projection", "RewardWeights",
-           "StepOutcome", "admissible", "compose_reward", "dead_band", "graded_violation", "violations"]
+__all__ = [
+    "NO_PROJECTION",
+    "TERMS",
+    "AssistOutcome",
+    "AssistStep",
+    "BallisticStep",
+    "Impulses",
+    "NominalGait",
+    "Projection",
+    "RewardWeights",
+    "StepOutcome",
+    "admissible",
+    "compose_reward",
+    "dead_band",
+    "graded_violation",
+    "violations",
+]

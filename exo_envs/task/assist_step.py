@@ -15,9 +15,24 @@ import numpy as np
 
 from exo_envs.gait.assist import AssistSingleSupport, periodic_assist_step
 from exo_envs.model.assist import JOINT_NAMES, AssistParameters, AssistTree
-from exo_envs.model.assist.double_support import (CONSTRAINT_NAMES, DISTRIBUTIONS, FC, FM, FP, IM, IP, N_UNKNOWNS, R2, RM,
-                                                  RP, XM, XP, AssistDoubleSupport, impulsive_response)
-from exo_envs.model.assist.parameters import D, Q7
+from exo_envs.model.assist.double_support import (
+    CONSTRAINT_NAMES,
+    DISTRIBUTIONS,
+    FC,
+    FM,
+    FP,
+    IM,
+    IP,
+    N_UNKNOWNS,
+    R2,
+    RM,
+    RP,
+    XM,
+    XP,
+    AssistDoubleSupport,
+    impulsive_response,
+)
+from exo_envs.model.assist.parameters import Q7, D
 from exo_envs.sim import SingleSupportResult
 
 from .reward import dead_band, violations
@@ -86,7 +101,7 @@ class AssistStep:
         velocity constraints at ``x`` [A15, eqs. 20-21]."""
         C, _ = self._constraints(x, xdot)
         _, _, Vt = np.linalg.svd(C)
-        N = Vt[C.shape[0]:].T
+        N = Vt[C.shape[0] :].T
         return N @ (N.T @ xdot)
 
     def double_support(self, x, xdot, I_minus, I_plus) -> tuple[AssistDoubleSupport, np.ndarray]:
@@ -120,9 +135,11 @@ class AssistStep:
         """The task's terms (:data:`TARGET_TERMS`): both soles on the ground at T as in x(T)."""
         if ss.event != "touchdown":
             return dict.fromkeys(TARGET_TERMS, 0.0)
-        return {"touchdown_height_off": 1e4 * abs(self.tree.point(ss.x, "swing_sole")[1]),
-                "foot_angle_off": float(np.rad2deg(abs(ss.x[Q7]))),
-                "step_length_off": dead_band(ss.step_length, self.step_length, self.step_length_tolerance, 100.0)}
+        return {
+            "touchdown_height_off": 1e4 * abs(self.tree.point(ss.x, "swing_sole")[1]),
+            "foot_angle_off": float(np.rad2deg(abs(ss.x[Q7]))),
+            "step_length_off": dead_band(ss.step_length, self.step_length, self.step_length_tolerance, 100.0),
+        }
 
     def outcome(self, problem: AssistDoubleSupport, u: np.ndarray, ss: SingleSupportResult) -> AssistOutcome:
         """Energies, checks, their graded violations and the target terms of one step."""

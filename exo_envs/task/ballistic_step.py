@@ -22,8 +22,16 @@ from exo_envs.model.double_support import I5, I6, IM, IP, DoubleSupportProblem
 from exo_envs.model.energy import device_joint_masks, human_joint_masks, impulse_work, split_work
 from exo_envs.model.gait import check_step
 from exo_envs.model.geometry import joint_positions
-from exo_envs.model.impulses import (COP_MARGIN_NAMES, KNEE_MARGIN_NAMES, MARGIN_NAMES, DoubleSupport, cop_margins,
-                                     double_support, impulse_margins, reaction_frictions)
+from exo_envs.model.impulses import (
+    COP_MARGIN_NAMES,
+    KNEE_MARGIN_NAMES,
+    MARGIN_NAMES,
+    DoubleSupport,
+    cop_margins,
+    double_support,
+    impulse_margins,
+    reaction_frictions,
+)
 from exo_envs.model.linear_equations import nearest_feasible
 from exo_envs.model.parameters import build_model
 from exo_envs.model.pinocchio_model import PinocchioBiped
@@ -82,13 +90,23 @@ class StepOutcome:
         """The step's entries of the env's ``info`` (the env adds the reward's terms)."""
         ds, ss = self.double_support, self.single_support
         return {
-            "W_ss": ss.W_ss, "W_ds": self.W_ds, "W": self.W, "W_device": self.W_device,
-            "penalties": {**self.penalties, **self.target}, "checks": {name: v for name, (v, _) in self.checks.items()},
+            "W_ss": ss.W_ss,
+            "W_ds": self.W_ds,
+            "W": self.W,
+            "W_device": self.W_device,
+            "penalties": {**self.penalties, **self.target},
+            "checks": {name: v for name, (v, _) in self.checks.items()},
             "admissible": self.touchdown and admissible(self.checks),
-            "friction_required": self.friction, "knee_hyperextension": ss.knee_hyperextension,
-            "projection_distance": self.projection.distance, "projection_feasible": self.projection.feasible,
-            "event": ss.event, "reason": ss.reason, "step_duration": ss.duration, "step_length": ss.step_length,
-            "impulses_minus": ds.impulses_minus, "impulses_plus": ds.impulses_plus,
+            "friction_required": self.friction,
+            "knee_hyperextension": ss.knee_hyperextension,
+            "projection_distance": self.projection.distance,
+            "projection_feasible": self.projection.feasible,
+            "event": ss.event,
+            "reason": ss.reason,
+            "step_duration": ss.duration,
+            "step_length": ss.step_length,
+            "impulses_minus": ds.impulses_minus,
+            "impulses_plus": ds.impulses_plus,
             "reaction_impulses": {"I_r1^-": ds.reaction_minus, "I_r2": ds.reaction_impact, "I_r2^+": ds.reaction_plus},
         }
 
@@ -122,8 +140,12 @@ class BallisticStep:
         self.start_rate_basis = start_rate_basis(self.braked)
         gait = periodic_gait(self.model, self.step_length, self.step_period)
         xdot_a = gait.initial_velocity.copy()
-        self.nominal = NominalGait(gait.x[-1].copy(), gait.final_velocity.copy(), xdot_a,
-                                   np.linalg.lstsq(self.start_rate_basis, xdot_a[:5], rcond=None)[0])
+        self.nominal = NominalGait(
+            gait.x[-1].copy(),
+            gait.final_velocity.copy(),
+            xdot_a,
+            np.linalg.lstsq(self.start_rate_basis, xdot_a[:5], rcond=None)[0],
+        )
         self.pin = PinocchioBiped(self.model)
 
     # --- the action codec ---------------------------------------------------------------------
@@ -159,8 +181,8 @@ class BallisticStep:
         under ``ankle_impulses="cop"``, the ankles are not actions)."""
         a = np.asarray(action, dtype=np.float64) * self.impulse_scale
         both = np.zeros(8)
-        both[self.action_joints] = a[:len(self.action_joints)]
-        ankle = tuple(a[len(self.action_joints):]) if self.ankle_impulses != "cop" else None
+        both[self.action_joints] = a[: len(self.action_joints)]
+        ankle = tuple(a[len(self.action_joints) :]) if self.ankle_impulses != "cop" else None
         return Impulses(both[:4], both[4:], ankle)
 
     def action_from_impulses(self, impulses_minus, impulses_plus) -> np.ndarray:
@@ -199,8 +221,13 @@ class BallisticStep:
         support meets (43), and (44) alone, and the soles' COP under ``"sole"`` (the margins are
         affine in the impulses: a small QP, :func:`exo_envs.model.linear_equations.nearest_feasible`);
         the asked ones when no impulses meet them."""
-        z, feasible = nearest_feasible(np.eye(len(asked)), asked, lambda z: self.double_support_margins(
-            self.double_support(x, xdot, self.impulses_from_action(z / self.impulse_scale))))
+        z, feasible = nearest_feasible(
+            np.eye(len(asked)),
+            asked,
+            lambda z: self.double_support_margins(
+                self.double_support(x, xdot, self.impulses_from_action(z / self.impulse_scale))
+            ),
+        )
         return self.impulses_from_action(z / self.impulse_scale), Projection(float(np.linalg.norm(z - asked)), feasible)
 
     @property
@@ -214,8 +241,17 @@ class BallisticStep:
         """Sub-phases 1-3 (eqs. 21-29) at the pre-impact state (x, xdot) with the given joint
         impulses (and ankle impulses I5^-, I6^+ unless the COP rule gives them)."""
         J1, J2 = self.pin.ankle_jacobians(x)
-        return double_support(self.pin.mass_matrix(x), J1, J2, xdot, impulses.minus, impulses.plus, self.braked,
-                              self.model.foot, impulses.ankle)
+        return double_support(
+            self.pin.mass_matrix(x),
+            J1,
+            J2,
+            xdot,
+            impulses.minus,
+            impulses.plus,
+            self.braked,
+            self.model.foot,
+            impulses.ankle,
+        )
 
     def double_support_problem(self, xdot_a: np.ndarray, x, xdot, **options) -> DoubleSupportProblem:
         """Eqs. (21)-(29) from the pre-impact state (x, xdot) to the next single support's
@@ -223,8 +259,19 @@ class BallisticStep:
         fields of the problem (e.g. ``friction_coefficient``)."""
         J1, J2 = self.pin.ankle_jacobians(x)
         f = self.model.foot
-        return DoubleSupportProblem(self.pin.mass_matrix(x), J1, J2, xdot, relabel_legs(xdot_a), self.braked,
-                                    f.heel, f.toe, f.ankle_height, ankle_impulses=self.ankle_impulses, **options)
+        return DoubleSupportProblem(
+            self.pin.mass_matrix(x),
+            J1,
+            J2,
+            xdot,
+            relabel_legs(xdot_a),
+            self.braked,
+            f.heel,
+            f.toe,
+            f.ankle_height,
+            ankle_impulses=self.ankle_impulses,
+            **options,
+        )
 
     def energy(self, xdot_b, ds: DoubleSupport) -> tuple[float, float]:
         """W_ds of the human (eq. 33 alone, 41 with the exoskeleton) and of the actuated
@@ -236,12 +283,24 @@ class BallisticStep:
     def double_support_margins(self, ds: DoubleSupport) -> np.ndarray:
         """The margins of the double support's checks: (43), (44) for the biped alone, the
         soles' centres of pressure under ``"sole"`` (>= 0 holds)."""
-        margins = impulse_margins(ds.J1, ds.J2, ds.xdot_minus, ds.xdot_plus, ds.reaction_minus,
-                                  ds.reaction_impact, ds.reaction_plus, knee_constraints=not self.braked)
+        margins = impulse_margins(
+            ds.J1,
+            ds.J2,
+            ds.xdot_minus,
+            ds.xdot_plus,
+            ds.reaction_minus,
+            ds.reaction_impact,
+            ds.reaction_plus,
+            knee_constraints=not self.braked,
+        )
         if self.ankle_impulses != "sole":
             return margins
-        return np.r_[margins, cop_margins(ds.impulses_minus[4], ds.reaction_minus, ds.impulses_plus[5],
-                                          ds.reaction_plus, self.model.foot)]
+        return np.r_[
+            margins,
+            cop_margins(
+                ds.impulses_minus[4], ds.reaction_minus, ds.impulses_plus[5], ds.reaction_plus, self.model.foot
+            ),
+        ]
 
     # --- the checks, the energy and the target of a simulated step ----------------------------
     def checks(self, ds: DoubleSupport, ss: SingleSupportResult) -> dict[str, tuple[float, float]]:
@@ -263,9 +322,11 @@ class BallisticStep:
         """The task's terms (:data:`TARGET_TERMS`): walk at (L, T) to the paper's x(T)."""
         if ss.event != "touchdown":
             return dict.fromkeys(TARGET_TERMS, 0.0)
-        return {"step_length_off": dead_band(ss.step_length, self.step_length, self.step_length_tolerance, 100.0),
-                "step_period_off": dead_band(ss.duration, self.step_period, self.step_period_tolerance, 100.0),
-                "touchdown_height_off": 1e4 * abs(self.touchdown_height(ss.x))}
+        return {
+            "step_length_off": dead_band(ss.step_length, self.step_length, self.step_length_tolerance, 100.0),
+            "step_period_off": dead_band(ss.duration, self.step_period, self.step_period_tolerance, 100.0),
+            "touchdown_height_off": 1e4 * abs(self.touchdown_height(ss.x)),
+        }
 
     @staticmethod
     def friction_required(ds: DoubleSupport, ss: SingleSupportResult) -> dict[str, float]:
@@ -274,8 +335,9 @@ class BallisticStep:
         out["single support"] = float(ss.max_friction_ratio)
         return out
 
-    def outcome(self, xdot_b, ds: DoubleSupport, ss: SingleSupportResult,
-                projection: Projection = NO_PROJECTION) -> StepOutcome:
+    def outcome(
+        self, xdot_b, ds: DoubleSupport, ss: SingleSupportResult, projection: Projection = NO_PROJECTION
+    ) -> StepOutcome:
         """Energy, checks, their graded violations and the target terms of the step that
         started at the pre-impact velocity ``xdot_b`` with the double support ``ds``."""
         W_ds, W_device = self.energy(xdot_b, ds)
@@ -284,5 +346,16 @@ class BallisticStep:
         friction = self.friction_required(ds, ss)
         if self.friction_coefficient is not None:
             penalties["friction_cone"] = max(0.0, max(friction.values()) - self.friction_coefficient)
-        return StepOutcome(W_ds, W_device, W_ds + ss.W_ss, checks, penalties, self.target(ss), friction,
-                           ss.event == "touchdown", ds, ss, projection)
+        return StepOutcome(
+            W_ds,
+            W_device,
+            W_ds + ss.W_ss,
+            checks,
+            penalties,
+            self.target(ss),
+            friction,
+            ss.event == "touchdown",
+            ds,
+            ss,
+            projection,
+        )

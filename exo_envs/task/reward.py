@@ -51,8 +51,14 @@ class RewardWeights:
     max_steps: int  # steps of an episode
 
 
-def compose_reward(energy: float, penalties: dict[str, float], target: dict[str, float], weights: RewardWeights,
-                   fell: bool, steps_walked: int) -> tuple[float, dict[str, float], bool]:
+def compose_reward(
+    energy: float,
+    penalties: dict[str, float],
+    target: dict[str, float],
+    weights: RewardWeights,
+    fell: bool,
+    steps_walked: int,
+) -> tuple[float, dict[str, float], bool]:
     """The reward of one gait step, its terms (:data:`TERMS`) and whether the episode ends
     by it. A fall at step ``steps_walked`` is charged the steps it leaves unwalked, itself
     included, so that falling early never pays; a reward that is not finite (a blow-up) is

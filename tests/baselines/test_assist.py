@@ -7,7 +7,7 @@ import pytest
 from baselines.assist.__main__ import main
 from baselines.assist.solver import solve_assist
 from exo_envs.model.assist import D
-from exo_envs.model.assist.double_support import FC, FM, IM, IP, R2, RM, XM, XP, DISTRIBUTIONS
+from exo_envs.model.assist.double_support import DISTRIBUTIONS, FC, FM, IM, IP, R2, RM, XM, XP
 
 
 @pytest.fixture(scope="module")

@@ -15,7 +15,16 @@ def test_solve_json():
     r = run("solve", "--device", "passive", "--step-length", "0.5", "--step-period", "0.5", "--json")
     assert r.returncode == 0, r.stderr
     out = json.loads(r.stdout)
-    for key in ("W_ss", "W_ds", "W", "converged", "admissible", "gait_checks", "double_support_checks", "friction_needed"):
+    for key in (
+        "W_ss",
+        "W_ds",
+        "W",
+        "converged",
+        "admissible",
+        "gait_checks",
+        "double_support_checks",
+        "friction_needed",
+    ):
         assert key in out
     assert out["converged"] is True
     assert out["W"] == pytest.approx(out["W_ss"] + out["W_ds"])

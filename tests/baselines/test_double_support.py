@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from exo_envs.model.energy import human_joint_masks
 from baselines.ballistic.solver import double_support_problem
 from exo_envs.model.coordinates import D, relabel_legs
+from exo_envs.model.energy import human_joint_masks
 from exo_envs.model.pinocchio_model import PinocchioBiped
 from tests.conftest import nominal_gait
 
@@ -105,7 +105,6 @@ def test_friction_cones_as_constraints():
     assert not exo.admissible and not all(c["ok"] for c in exo.double_support_checks().values())
 
 
-
 @pytest.fixture(scope="module")
 def readings():
     """The nominal gaits' double supports under the three ankle readings, each seeded by
@@ -123,7 +122,7 @@ def readings():
 
 @pytest.mark.parametrize("device", ["none", "passive"])
 def test_relaxed_ankle_readings_contain_the_stricter(readings, device):
-    """"sole" contains "cop"'s solution set and "free" contains "sole"'s: the optima never rise,
+    """ "sole" contains "cop"'s solution set and "free" contains "sole"'s: the optima never rise,
     and each is feasible to 1e-9 with its centres of pressure under the soles."""
     from exo_envs.model.impulses import cop_margins
 
@@ -136,8 +135,9 @@ def test_relaxed_ankle_readings_contain_the_stricter(readings, device):
         margins = cop_margins(ds.impulses_minus[4], ds.reaction_minus, ds.impulses_plus[5], ds.reaction_plus, foot)
         assert np.all(margins >= -1e-9)
     cop = r["cop"].impulses  # (22), (29) put the COPs at the toe and at the heel
-    m = cop_margins(cop.impulses_minus[4], cop.reaction_minus, cop.impulses_plus[5], cop.reaction_plus,
-                    r["cop"].model.foot)
+    m = cop_margins(
+        cop.impulses_minus[4], cop.reaction_minus, cop.impulses_plus[5], cop.reaction_plus, r["cop"].model.foot
+    )
     assert abs(m[1]) < 1e-9 and abs(m[2]) < 1e-9
 
 

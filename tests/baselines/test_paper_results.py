@@ -24,11 +24,14 @@ def test_exoskeleton_saves_energy_at_the_headline_point(reading):
     assert 0.0 < economy < 0.6
 
 
-@pytest.mark.parametrize("reading,L,T,W_alone,W_exo,economy", [
-    ("text", 0.5, 0.5, 494.0, 302.1, 38.9),
-    ("text", 0.5, 0.45, 552.3, 342.5, 38.0),
-    ("centroidal", 0.5, 0.5, 803.1, 749.7, 6.6),
-])
+@pytest.mark.parametrize(
+    "reading,L,T,W_alone,W_exo,economy",
+    [
+        ("text", 0.5, 0.5, 494.0, 302.1, 38.9),
+        ("text", 0.5, 0.45, 552.3, 342.5, 38.0),
+        ("centroidal", 0.5, 0.5, 803.1, 749.7, 6.6),
+    ],
+)
 def test_the_numbers_the_readme_states(reading, L, T, W_alone, W_exo, economy):
     """A stated number that drifts fails here (README tables: W to 0.1 J, economy to 0.1 point)."""
     alone = nominal_gait("none", L, T, reading)

@@ -186,7 +186,8 @@ def test_pinocchio_and_pybullet_agree_on_the_soles_and_the_com():
             np.testing.assert_allclose(pb, ik.frame(side)[0].translation, atol=1e-9)
         masses = [c.getDynamicsInfo(body, j)[0] for j in range(-1, c.getNumJoints(body))]
         centres = [c.getBasePositionAndOrientation(body)[0]] + [
-            c.getLinkState(body, j, computeForwardKinematics=1)[0] for j in range(c.getNumJoints(body))]
+            c.getLinkState(body, j, computeForwardKinematics=1)[0] for j in range(c.getNumJoints(body))
+        ]
         com = np.sum(np.array(masses)[:, None] * np.array(centres), axis=0) / np.sum(masses)
         np.testing.assert_allclose(com, ik.com(q), atol=1e-9)
     finally:

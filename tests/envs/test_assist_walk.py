@@ -30,8 +30,12 @@ def test_the_expert_s_first_step_is_the_solver_s_and_returns_to_the_periodic_sta
     obs, _ = e.reset(seed=0)
     obs, r, term, trunc, info = e.step(expert.predict(obs)[0])
     assert not term and info["admissible"]
-    assert info["W_b"] == pytest.approx(expert.solution.W_b, rel=1e-7, abs=1e-9)  # the forward map against the SVD of the affine set
-    assert info["W_ad"] == pytest.approx(expert.solution.W_ad, rel=1e-7, abs=1e-9)  # the forward map against the SVD of the affine set
+    assert info["W_b"] == pytest.approx(
+        expert.solution.W_b, rel=1e-7, abs=1e-9
+    )  # the forward map against the SVD of the affine set
+    assert info["W_ad"] == pytest.approx(
+        expert.solution.W_ad, rel=1e-7, abs=1e-9
+    )  # the forward map against the SVD of the affine set
     assert r == pytest.approx(-(info["W_b"] + (info["W_ad"] if criterion == "total" else 0.0)), abs=1e-3)
     u = e.unwrapped
     assert np.abs(u.x - u.gait_step.nominal_x)[:13].max() < 1e-7  # periodic: back at x(T), one step ahead
@@ -56,10 +60,18 @@ def test_bad_actions(env):
         env.step(np.zeros(3))
 
 
-@pytest.mark.parametrize("kwargs,match", [(dict(assisted_joints="elbows"), "assisted_joints"),
-                                          (dict(criterion="fun"), "criterion"), (dict(max_steps=0), "max_steps"),
-                                          (dict(impulse_scale=-1.0), "impulse_scale"), (dict(stride=1), "stride"),
-                                          (dict(engine="mujoco"), "engine"), (dict(time_step=0.1), "time_step")])
+@pytest.mark.parametrize(
+    "kwargs,match",
+    [
+        (dict(assisted_joints="elbows"), "assisted_joints"),
+        (dict(criterion="fun"), "criterion"),
+        (dict(max_steps=0), "max_steps"),
+        (dict(impulse_scale=-1.0), "impulse_scale"),
+        (dict(stride=1), "stride"),
+        (dict(engine="mujoco"), "engine"),
+        (dict(time_step=0.1), "time_step"),
+    ],
+)
 def test_bad_kwargs_fail_at_make(kwargs, match):
     with pytest.raises(TypeError if "stride" in kwargs else ValueError, match=match):
         gym.make(ID, **kwargs)

@@ -44,8 +44,13 @@ def test_expert_is_the_baselines_walk():
     np.testing.assert_allclose(e.last["com"], walk.com[i], atol=1e-9)
     info = episode.infos[-1]
     assert info["energy"] > 0 and np.isfinite(info["zmp_margin"]) and abs(info["torso_roll"]) < 14.1
-    assert set(k for k in info if k.startswith("reward_")) == {"reward_progress", "reward_energy", "reward_zmp",
-                                                             "reward_roll", "reward_fall"}
+    assert set(k for k in info if k.startswith("reward_")) == {
+        "reward_progress",
+        "reward_energy",
+        "reward_zmp",
+        "reward_roll",
+        "reward_fall",
+    }
     assert np.isclose(sum(info[k] for k in info if k.startswith("reward_")), episode.rewards[-1])
 
 
@@ -55,10 +60,16 @@ def test_absolute_mode_nominal_action_walks_like_the_residual_one():
     assert not episode.terminated and episode.length == 50
 
 
-@pytest.mark.parametrize("kwargs,error,match", [
-    (dict(action_mode="torque"), ValueError, "action_mode"), (dict(speed=-0.1), ValueError, "speed"),
-    (dict(physics_rate=250.0), ValueError, "multiple of 100"), (dict(duration=float("nan")), ValueError, "finite"),
-    (dict(bogus=1), TypeError, "bogus")])
+@pytest.mark.parametrize(
+    "kwargs,error,match",
+    [
+        (dict(action_mode="torque"), ValueError, "action_mode"),
+        (dict(speed=-0.1), ValueError, "speed"),
+        (dict(physics_rate=250.0), ValueError, "multiple of 100"),
+        (dict(duration=float("nan")), ValueError, "finite"),
+        (dict(bogus=1), TypeError, "bogus"),
+    ],
+)
 def test_bad_kwargs_fail_at_make(kwargs, error, match):
     with pytest.raises(error, match=match):
         gym.make(ID, **kwargs)

@@ -7,15 +7,20 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
-from exo_envs import IMPULSIVE_WALK as ID
 from baselines.expert import BallisticExpert
+from exo_envs import IMPULSIVE_WALK as ID
 from exo_envs.model.coordinates import relabel_legs
 from exo_envs.model.geometry import stance_state
 from exo_envs.model.impulses import KNEE_MARGIN_NAMES, MARGIN_NAMES
 from tests.conftest import nominal_gait
 
-KWARGS = [dict(device="none"), dict(device="passive"), dict(device="actuated", assisted_joints=("hip",)),
-          dict(device="none", engine="pybullet"), dict(device="passive", engine="pybullet")]
+KWARGS = [
+    dict(device="none"),
+    dict(device="passive"),
+    dict(device="actuated", assisted_joints=("hip",)),
+    dict(device="none", engine="pybullet"),
+    dict(device="passive", engine="pybullet"),
+]
 
 
 @pytest.fixture(scope="module", params=KWARGS, ids=lambda k: "-".join(map(str, k.values())))
@@ -77,13 +82,21 @@ def test_violent_impulses_end_the_episode_cleanly(env):
 
 @pytest.mark.parametrize(
     "kwargs,match",
-    [(dict(device="robot"), "valid: none, passive, actuated"), (dict(device="actuated", assisted_joints=("elbow",)), "valid: knee, hip, ankle"),
-     (dict(step_length=-1.0), r"step_length must be > 0 m"), (dict(step_length=3.0), "step length"), (dict(not_a_kwarg=1), "not_a_kwarg.*valid: device, assisted_joints"),
-     (dict(time_step="1e-4"), "time_step must be a finite number, got '1e-4'"),
-     (dict(payload_mass=float("nan")), "payload_mass must be a finite number"),
-     (dict(engine="mujoco"), "valid: exact, pybullet"), (dict(time_step=0.5), r"time_step must be in \(0, step_period"),
-     (dict(reset_noise_scale=-1), r"reset_noise_scale must be in \[0, 1\]"), (dict(max_steps=2.5), "whole number"),
-     (dict(friction_coefficient=-0.1), "None or > 0"), (dict(max_step_time_factor=0.5), "max_step_time_factor")],
+    [
+        (dict(device="robot"), "valid: none, passive, actuated"),
+        (dict(device="actuated", assisted_joints=("elbow",)), "valid: knee, hip, ankle"),
+        (dict(step_length=-1.0), r"step_length must be > 0 m"),
+        (dict(step_length=3.0), "step length"),
+        (dict(not_a_kwarg=1), "not_a_kwarg.*valid: device, assisted_joints"),
+        (dict(time_step="1e-4"), "time_step must be a finite number, got '1e-4'"),
+        (dict(payload_mass=float("nan")), "payload_mass must be a finite number"),
+        (dict(engine="mujoco"), "valid: exact, pybullet"),
+        (dict(time_step=0.5), r"time_step must be in \(0, step_period"),
+        (dict(reset_noise_scale=-1), r"reset_noise_scale must be in \[0, 1\]"),
+        (dict(max_steps=2.5), "whole number"),
+        (dict(friction_coefficient=-0.1), "None or > 0"),
+        (dict(max_step_time_factor=0.5), "max_step_time_factor"),
+    ],
 )
 def test_bad_kwargs_fail_at_make(kwargs, match):
     with pytest.raises(TypeError if "not_a_kwarg" in kwargs else ValueError, match=match):
@@ -157,7 +170,8 @@ def test_touchdown_off_the_ground_pays_by_its_height():
     raised[:2] += np.deg2rad(1.0)
     leg = e.model.shin.length + e.model.thigh.length
     assert e.touchdown_height(stance_state(e.model, raised, np.zeros(5))[0]) == pytest.approx(
-        leg * (np.cos(raised[0]) - np.cos(q[0])), rel=1e-9)
+        leg * (np.cos(raised[0]) - np.cos(q[0])), rel=1e-9
+    )
 
 
 def test_random_steps_are_mostly_inadmissible():
@@ -202,7 +216,10 @@ def test_actuated_device_splits_the_same_energy():
     equals the passive exoskeleton's human energy."""
     action = np.array([0.0, -0.4, 0.0, 0.0, 0.1, 0.6], np.float32)
     infos = {}
-    for name, kwargs in (("passive", dict(device="passive")), ("hip", dict(device="actuated", assisted_joints=("hip",)))):
+    for name, kwargs in (
+        ("passive", dict(device="passive")),
+        ("hip", dict(device="actuated", assisted_joints=("hip",))),
+    ):
         e = gym.make(ID, **kwargs)
         e.reset(seed=0)
         infos[name] = e.step(action)[4]
@@ -248,7 +265,10 @@ def test_expert_under_relaxed_ankle_readings(device):
 
     sole = with_double_support(nominal_gait(device), ankle_impulses="sole")
     e = gym.make(ID, device=device, ankle_impulses="sole", max_steps=2)
-    assert e.action_space.shape == ((10,) if device == "none" else (8,)) and e.unwrapped.action_labels[-1] == "I6+ (ankle 2)"
+    assert (
+        e.action_space.shape == ((10,) if device == "none" else (8,))
+        and e.unwrapped.action_labels[-1] == "I6+ (ankle 2)"
+    )
     obs, _ = e.reset(seed=0)
     expert = BallisticExpert(e)
     for _ in range(2):

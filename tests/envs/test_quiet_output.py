@@ -10,8 +10,8 @@ BANNERS = ("pybullet build time", "argv[0]")
 
 ENVS = """
 import gymnasium as gym, exo_envs
-for env_id, kwargs in ((exo_envs.IMPULSIVE_WALK, dict(engine="pybullet")), (exo_envs.ASSIST_WALK, dict(engine="pybullet")),
-                       (exo_envs.EXO_WALK_3D, dict(duration=0.1))):
+for env_id, kwargs in ((exo_envs.IMPULSIVE_WALK, dict(engine="pybullet")),
+                       (exo_envs.ASSIST_WALK, dict(engine="pybullet")), (exo_envs.EXO_WALK_3D, dict(duration=0.1))):
     env = gym.make(env_id, **kwargs)
     env.reset(seed=0)
     env.close()

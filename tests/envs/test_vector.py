@@ -4,9 +4,8 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from exo_envs import IMPULSIVE_WALK as ID
 from baselines.expert import nominal_action
-
+from exo_envs import IMPULSIVE_WALK as ID
 
 
 @pytest.mark.parametrize("device", ["none", "passive"])

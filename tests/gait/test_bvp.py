@@ -24,7 +24,13 @@ def test_complex_step_jacobian_matches_finite_differences():
     u = np.array([-1.4, 3.0, -4.5, 0.6])
     F, J = bvp.residual(u)
     eps = 1e-6
-    J_fd = np.stack([(bvp.residual(u + eps * e, jacobian=False) - bvp.residual(u - eps * e, jacobian=False)) / (2 * eps) for e in np.eye(4)], -1)
+    J_fd = np.stack(
+        [
+            (bvp.residual(u + eps * e, jacobian=False) - bvp.residual(u - eps * e, jacobian=False)) / (2 * eps)
+            for e in np.eye(4)
+        ],
+        -1,
+    )
     np.testing.assert_allclose(F, bvp.residual(u, jacobian=False), atol=1e-14)
     np.testing.assert_allclose(J, J_fd, rtol=1e-6, atol=1e-7)
 
@@ -38,7 +44,9 @@ def test_human_like_branch_checks(gait):
     assert c["trunk_one_small_oscillation"].ok
     assert -0.005 < c["swing_sole_above_ground"].value < 0.0  # DESIGN.md: dips by millimetres
     if gait.model.has_exoskeleton:
-        assert c["stance_leg_nearly_straight"].ok and c["stance_leg_nearly_straight"].value == pytest.approx(0, abs=1e-9)
+        assert c["stance_leg_nearly_straight"].ok and c["stance_leg_nearly_straight"].value == pytest.approx(
+            0, abs=1e-9
+        )
 
 
 def test_warm_start_reproduces_cold_solution(gait):

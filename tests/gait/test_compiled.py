@@ -37,8 +37,7 @@ def test_compiled_flow_equals_the_plain_one(gait):
     plain = SingleSupport(PlanarChain.from_model(gait.model), gait.step_period)
     steps = n_steps(gait.step_period, MAX_STEP)
     s0 = _start(gait)
-    fast = flow(np.append(s0, 0.0), parameters(gait.model, gait.step_period), gait.step_period / steps,
-                steps)
+    fast = flow(np.append(s0, 0.0), parameters(gait.model, gait.step_period), gait.step_period / steps, steps)
     ref = integrate(plain.rate, s0, gait.step_period, steps)
     tol = 1e-12 if gait.model.has_exoskeleton else 1e-9
     assert np.abs(fast[:5] - ref[:5]).max() < tol

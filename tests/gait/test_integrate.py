@@ -33,6 +33,7 @@ def test_tall_tree_conditions(k):
 
 def test_eighth_order_convergence_on_a_pendulum():
     """Halving the step divides the global error by about 2^8 = 256."""
+
     def rate(t, s):
         return np.array([s[1], -9.81 * np.sin(s[0])])
 

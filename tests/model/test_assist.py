@@ -5,9 +5,13 @@ conserved along the ballistic step, D by virtual work."""
 import numpy as np
 import pytest
 
-
-from exo_envs.gait.assist import (AssistBVP, AssistSingleSupport, assist_checks, boundary_configuration,
-                                  periodic_assist_step)
+from exo_envs.gait.assist import (
+    AssistBVP,
+    AssistSingleSupport,
+    assist_checks,
+    boundary_configuration,
+    periodic_assist_step,
+)
 from exo_envs.model.assist import AssistParameters, AssistTree, D, close_device_leg, joint_variables, relabel_legs
 from exo_envs.model.assist.pinocchio_model import PinocchioAssist
 
@@ -46,8 +50,13 @@ def test_pinocchio_mass_matrix_bias_and_frames_agree_with_the_closed_forms():
         A, h = TREE.terms(x, xdot)
         assert np.allclose(A, pa.mass_matrix(x), atol=1e-10)
         assert np.allclose(h, pa.bias(x, xdot), atol=1e-10)
-        for ours, theirs in (("stance_sole", "sole_1"), ("swing_sole", "sole_2"), ("head", "head"),
-                             ("stance_cut", "cut_up_1"), ("swing_cut", "cut_up_2")):
+        for ours, theirs in (
+            ("stance_sole", "sole_1"),
+            ("swing_sole", "sole_2"),
+            ("head", "head"),
+            ("stance_cut", "cut_up_1"),
+            ("swing_cut", "cut_up_2"),
+        ):
             assert np.allclose(TREE.point(x, ours), pa.frame_position(x, theirs), atol=1e-12)
         assert np.allclose(pa.frame_position(x, "cut_low_1"), pa.frame_position(x, "cut_up_1"), atol=1e-12)
 
@@ -67,13 +76,17 @@ def test_jacobians_and_drifts_against_finite_differences():
     for name in ("stance_sole", "swing_toe", "head", "swing_device_knee"):
         i = TREE.landmarks[name]
         J = TREE.marks.jacobian(x)[i]
-        fd = np.stack([(TREE.point(x + eps * e, name) - TREE.point(x - eps * e, name)) / (2 * eps) for e in np.eye(15)], -1)
+        fd = np.stack(
+            [(TREE.point(x + eps * e, name) - TREE.point(x - eps * e, name)) / (2 * eps) for e in np.eye(15)], -1
+        )
         assert np.allclose(J, fd, atol=1e-8)
         # drift = d/dt (J xdot) at zero xddot: central difference along the motion x + t xdot
         dJ = (TREE.marks.jacobian(x + eps * xdot)[i] - TREE.marks.jacobian(x - eps * xdot)[i]) / (2 * eps)
         assert np.allclose(TREE.marks.drift(x, xdot)[i], dJ @ xdot, atol=1e-6)
     Jl, drift = TREE.loop_constraints(x, xdot)
-    fd = np.stack([(TREE.loop_residuals(x + eps * e) - TREE.loop_residuals(x - eps * e)) / (2 * eps) for e in np.eye(15)], -1)
+    fd = np.stack(
+        [(TREE.loop_residuals(x + eps * e) - TREE.loop_residuals(x - eps * e)) / (2 * eps) for e in np.eye(15)], -1
+    )
     assert np.allclose(Jl, fd, atol=1e-8)
 
 
@@ -118,8 +131,13 @@ def test_the_paper_s_single_support_claims(motion):
     """Section 5.1: the stance knee within 0.5 deg, the ZMP inside the sole (Fig. 9), a
     positive vertical reaction; the swing sole over the ground."""
     checks = assist_checks(TREE, motion)
-    for name in ("vertical_reaction_positive", "zmp_inside_sole", "stance_knee_within_half_degree",
-                 "swing_sole_over_ground", "loops_closed"):
+    for name in (
+        "vertical_reaction_positive",
+        "zmp_inside_sole",
+        "stance_knee_within_half_degree",
+        "swing_sole_over_ground",
+        "loops_closed",
+    ):
         assert checks[name].ok, checks[name]
 
 
@@ -129,7 +147,9 @@ def test_bad_input_is_a_clear_error():
     with pytest.raises(ValueError, match="step period"):
         AssistBVP(step_period=0.0)
     with pytest.raises(ValueError, match="cannot reach"):
-        boundary_configuration(TREE, 1.7)  # legs at 70 deg: the seat joint 0.88 m from the ankle, the device reaches 0.81
+        boundary_configuration(
+            TREE, 1.7
+        )  # legs at 70 deg: the seat joint 0.88 m from the ankle, the device reaches 0.81
 
 
 def test_compiled_rate_and_step_against_the_numpy_twin(motion):

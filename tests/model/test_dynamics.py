@@ -49,8 +49,12 @@ def test_bias_is_lagrangian_by_finite_differences(engines):
     chain, _ = engines
     eps = 1e-6
     for x, v in random_states(3, seed=1):
-        dA = np.stack([(chain.mass_matrix(x + eps * e) - chain.mass_matrix(x - eps * e)) / (2 * eps) for e in np.eye(7)], -1)
-        dV = np.array([(chain.potential_energy(x + eps * e) - chain.potential_energy(x - eps * e)) / (2 * eps) for e in np.eye(7)])
+        dA = np.stack(
+            [(chain.mass_matrix(x + eps * e) - chain.mass_matrix(x - eps * e)) / (2 * eps) for e in np.eye(7)], -1
+        )
+        dV = np.array(
+            [(chain.potential_energy(x + eps * e) - chain.potential_energy(x - eps * e)) / (2 * eps) for e in np.eye(7)]
+        )
         h = np.einsum("ijk,j,k->i", dA, v, v) - 0.5 * np.einsum("jki,j,k->i", dA, v, v) + dV
         np.testing.assert_allclose(chain.bias(x, v), h, atol=1e-6)
 
@@ -61,7 +65,13 @@ def test_ankle_jacobian_and_drift_by_finite_differences(engines):
     for x, v in random_states(3, seed=2):
         for leg in (0, 1):
             J = chain.ankle_jacobians(x)[leg]
-            J_fd = np.stack([(chain.ankle_positions(x + eps * e)[leg] - chain.ankle_positions(x - eps * e)[leg]) / (2 * eps) for e in np.eye(7)], -1)
+            J_fd = np.stack(
+                [
+                    (chain.ankle_positions(x + eps * e)[leg] - chain.ankle_positions(x - eps * e)[leg]) / (2 * eps)
+                    for e in np.eye(7)
+                ],
+                -1,
+            )
             np.testing.assert_allclose(J, J_fd, atol=1e-8)
             Jdot = (chain.ankle_jacobians(x + eps * v)[leg] - chain.ankle_jacobians(x - eps * v)[leg]) / (2 * eps)
             np.testing.assert_allclose(chain.ankle_drifts(x, v)[leg], Jdot @ v, atol=1e-6)

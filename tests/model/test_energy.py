@@ -16,7 +16,9 @@ def limit_eq49(I, a, b, delta=1e-4, n=200001):
     return np.trapezoid(np.abs(torque * velocity), t)
 
 
-@pytest.mark.parametrize("I,a,b", [(3.0, 1.0, 2.0), (-2.0, -1.5, -0.2), (4.0, -1.0, 3.0), (-1.0, 2.0, -0.5), (5.0, 0.0, 1.0)])
+@pytest.mark.parametrize(
+    "I,a,b", [(3.0, 1.0, 2.0), (-2.0, -1.5, -0.2), (4.0, -1.0, 3.0), (-1.0, 2.0, -0.5), (5.0, 0.0, 1.0)]
+)
 def test_impulse_work_matches_the_limit(I, a, b):
     assert impulse_work(I, a, b) == pytest.approx(limit_eq49(I, a, b), rel=1e-6)
 

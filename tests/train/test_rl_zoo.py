@@ -35,15 +35,45 @@ def test_zoo_file_equals_the_scratch_preset():
 
 def test_rl_zoo_trains_and_enjoys(tmp_path):
     """One PPO iteration (32 envs x 64 steps) by rl_zoo3.train, then its replay by rl_zoo3.enjoy."""
-    common = ["--algo", "ppo", "--env", ENV_ID, "--gym-packages", "exo_envs", "-f", str(tmp_path / "logs"),
-              "--device", "cpu"]
-    train = subprocess.run([sys.executable, "-m", "rl_zoo3.train", *common, "-conf", str(CONFIGS / "rl_zoo.yml"),
-                            "-n", "2048", "--seed", "0", "--eval-freq", "-1"], capture_output=True, text=True,
-                           timeout=300)
+    common = [
+        "--algo",
+        "ppo",
+        "--env",
+        ENV_ID,
+        "--gym-packages",
+        "exo_envs",
+        "-f",
+        str(tmp_path / "logs"),
+        "--device",
+        "cpu",
+    ]
+    train = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "rl_zoo3.train",
+            *common,
+            "-conf",
+            str(CONFIGS / "rl_zoo.yml"),
+            "-n",
+            "2048",
+            "--seed",
+            "0",
+            "--eval-freq",
+            "-1",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert train.returncode == 0, train.stderr[-2000:]
     run = tmp_path / "logs" / "ppo" / f"{ENV_ID.replace('/', '-')}_1"
     assert (run / f"{ENV_ID.replace('/', '-')}.zip").exists()
-    enjoy = subprocess.run([sys.executable, "-m", "rl_zoo3.enjoy", *common, "--exp-id", "1", "--no-render",
-                            "--deterministic", "-n", "40"], capture_output=True, text=True, timeout=300)
+    enjoy = subprocess.run(
+        [sys.executable, "-m", "rl_zoo3.enjoy", *common, "--exp-id", "1", "--no-render", "--deterministic", "-n", "40"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert enjoy.returncode == 0, enjoy.stderr[-2000:]
     assert "Mean episode length" in enjoy.stdout

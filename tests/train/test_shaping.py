@@ -9,8 +9,9 @@ from train.shaping import GaitPotentialShaping
 
 
 def test_shaping_telescopes_to_minus_the_start_potential():
-    env = GaitPotentialShaping(gym.make(ID, device="passive", max_steps=3,
-                                        reset_noise_scale=0.05), weight=2.0, gamma=1.0)
+    env = GaitPotentialShaping(
+        gym.make(ID, device="passive", max_steps=3, reset_noise_scale=0.05), weight=2.0, gamma=1.0
+    )
     obs, _ = env.reset(seed=3)
     phi0 = env.potential(obs)
     assert phi0 < 0  # the noisy start is off the gait

@@ -4,22 +4,23 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from exo_envs import IMPULSIVE_WALK as ID
 from train.common import parse_kv
 from train.metrics import run_episodes
 from train.policies import RunPolicy
-from train.report import write_report
 from train.ppo import load_config, train
-from exo_envs import IMPULSIVE_WALK as ID
+from train.report import write_report
 
 
 @pytest.fixture(scope="module")
 def run(tmp_path_factory):
     out = tmp_path_factory.mktemp("runs")
-    config = load_config(__import__("pathlib").Path("train/configs/ppo.yaml"), ID,
-                         {"n_steps": 64, "batch_size": 32, "n_epochs": 2, "vec_env": "dummy",
-                          "residual_base": "nominal"})  # the linear base costs 20 s per env: tested apart
-    return train(ID, {"max_steps": 5}, config, 256, seed=0, out=out,
-                 eval_freq=128, eval_episodes=1, progress_bar=False)
+    config = load_config(
+        __import__("pathlib").Path("train/configs/ppo.yaml"),
+        ID,
+        {"n_steps": 64, "batch_size": 32, "n_epochs": 2, "vec_env": "dummy", "residual_base": "nominal"},
+    )  # the linear base costs 20 s per env: tested apart
+    return train(ID, {"max_steps": 5}, config, 256, seed=0, out=out, eval_freq=128, eval_episodes=1, progress_bar=False)
 
 
 def test_smoke_training_writes_a_run(run):
@@ -86,11 +87,13 @@ def test_smoke_training_from_scratch_on_the_native_vector_env(tmp_path):
     """The 'scratch' preset: velocity actions, native vector env (SB3 adapter), no base."""
     from pathlib import Path
 
-    config = load_config(Path("train/configs/ppo.yaml"), "scratch",
-                         {"n_envs": 4, "n_steps": 32, "batch_size": 64, "n_epochs": 1})
+    config = load_config(
+        Path("train/configs/ppo.yaml"), "scratch", {"n_envs": 4, "n_steps": 32, "batch_size": 64, "n_epochs": 1}
+    )
     env_id = config.pop("env_id")
-    run = train(env_id, {"max_steps": 4}, config, 256, seed=0, out=tmp_path, eval_freq=128, eval_episodes=1,
-                progress_bar=False)
+    run = train(
+        env_id, {"max_steps": 4}, config, 256, seed=0, out=tmp_path, eval_freq=128, eval_episodes=1, progress_bar=False
+    )
     for name in ("model.zip", "vecnormalize.pkl", "evaluations.npz", "learning_curve.csv"):
         assert (run / name).exists(), name
     import gymnasium as gym
@@ -111,8 +114,8 @@ def test_video_of_a_walk(tmp_path):
     import gymnasium as gym
     from PIL import Image
 
-    from train.policies import make_policy
     from train.media import frames_of_walk, write_video
+    from train.policies import make_policy
 
     for engine in ("exact", "pybullet"):
         env = gym.make(ID, engine=engine, max_steps=1)
@@ -128,8 +131,22 @@ def test_study_table_of_a_run_against_the_optimum(run, tmp_path):
     exact engine and under reset noise (PyBullet conditions are the same code path)."""
     from train.study import main
 
-    assert main(["--runs-residual", str(run), "--episodes", "1", "--conditions", "exact", "noise 0.01",
-                 "--out", str(tmp_path)]) == 0
+    assert (
+        main(
+            [
+                "--runs-residual",
+                str(run),
+                "--episodes",
+                "1",
+                "--conditions",
+                "exact",
+                "noise 0.01",
+                "--out",
+                str(tmp_path),
+            ]
+        )
+        == 0
+    )
     text = (tmp_path / "study.md").read_text()
     for row in ("| solver's optimum |", "| PPO residual | exact |", "| expert | noise 0.01 |", "| zero | exact |"):
         assert row in text, row
@@ -142,8 +159,25 @@ def test_evaluate_writes_a_video_per_policy_into_the_report(tmp_path):
 
     from train.evaluate import main as evaluate_main
 
-    assert evaluate_main(["--policy", "zero", "--episodes", "1", "--expert-episodes", "0", "--out", str(tmp_path),
-                          "--video", "2", "--env-kwargs", "max_steps=2"]) == 0
+    assert (
+        evaluate_main(
+            [
+                "--policy",
+                "zero",
+                "--episodes",
+                "1",
+                "--expert-episodes",
+                "0",
+                "--out",
+                str(tmp_path),
+                "--video",
+                "2",
+                "--env-kwargs",
+                "max_steps=2",
+            ]
+        )
+        == 0
+    )
     gif = Image.open(tmp_path / "video_zero.gif")
     durations = []
     for k in range(gif.n_frames):
@@ -160,12 +194,34 @@ def test_train_ppo_and_evaluate_work_unchanged_on_exo_walk_3d(tmp_path):
     from train.evaluate import main as evaluate_main
     from train.ppo import main as ppo_main
 
-    assert ppo_main(["--env", EXO_WALK_3D, "--env-kwargs", "duration=0.5", "--timesteps", "256",
-                     "--hyperparams", "n_steps=128", "batch_size=64", "--eval-freq", "256", "--out", str(tmp_path),
-                     "--no-progress"]) == 0
+    assert (
+        ppo_main(
+            [
+                "--env",
+                EXO_WALK_3D,
+                "--env-kwargs",
+                "duration=0.5",
+                "--timesteps",
+                "256",
+                "--hyperparams",
+                "n_steps=128",
+                "batch_size=64",
+                "--eval-freq",
+                "256",
+                "--out",
+                str(tmp_path),
+                "--no-progress",
+            ]
+        )
+        == 0
+    )
     (run,) = tmp_path.glob("ExoWalk3D-v0_*")
-    assert evaluate_main(["--run", str(run), "--episodes", "1", "--expert-episodes", "1", "--out",
-                          str(tmp_path / "report")]) == 0
+    assert (
+        evaluate_main(
+            ["--run", str(run), "--episodes", "1", "--expert-episodes", "1", "--out", str(tmp_path / "report")]
+        )
+        == 0
+    )
     text = (tmp_path / "report" / "report.md").read_text()
     assert "# ExoWalk3D-v0 evaluation" in text and "| expert | " in text
     from train.study3d import main as study3d_main

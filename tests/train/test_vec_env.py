@@ -6,9 +6,8 @@ import pytest
 from stable_baselines3.common.vec_env import VecNormalize
 
 from baselines.expert import nominal_action
-from train.vec_env import make_vector
 from exo_envs import IMPULSIVE_WALK as ID
-
+from train.vec_env import make_vector
 
 
 def test_adapter_equals_single_envs_step_by_step():

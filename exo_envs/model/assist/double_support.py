@@ -21,7 +21,7 @@ import numpy as np
 
 from ..energy import impulse_work
 from ..linear_equations import LinearEquations, affine_solutions
-from .parameters import D, DEVICE_JOINTS, HUMAN_JOINTS
+from .parameters import DEVICE_JOINTS, HUMAN_JOINTS, D
 
 XM, IM, FM, RM = slice(0, 15), slice(15, 27), slice(27, 33), slice(33, 36)
 XP, FC, R2 = slice(36, 51), slice(51, 57), slice(57, 60)
@@ -30,8 +30,13 @@ N_UNKNOWNS = 81
 CONSTRAINT_NAMES = ("I_r1y^- >= 0", "I_r2y >= 0", "I_r2y^+ >= 0", "V_2y^- <= 0", "V_1y^+ >= 0")
 
 DISTRIBUTIONS = {
-    "none": (), "hips": (8, 9), "knees": (7, 10), "ankles": (6, 11),
-    "hips+knees": (7, 8, 9, 10), "knees+ankles": (6, 7, 10, 11), "hips+ankles": (6, 8, 9, 11),
+    "none": (),
+    "hips": (8, 9),
+    "knees": (7, 10),
+    "ankles": (6, 11),
+    "hips+knees": (7, 8, 9, 10),
+    "knees+ankles": (6, 7, 10, 11),
+    "hips+ankles": (6, 8, 9, 11),
     "full": DEVICE_JOINTS,
 }
 """The device joints (0-based theta indices, 6-11) each distribution of section 5.2 actuates."""
@@ -105,11 +110,21 @@ class AssistDoubleSupport:
 
     def constraints(self, u: np.ndarray) -> np.ndarray:
         """The sign constraints (>= 0), in the order of :data:`CONSTRAINT_NAMES`."""
-        return np.stack([u[..., RM][..., 1], u[..., R2][..., 1], u[..., RP][..., 1],
-                         -(u[..., XM] @ self.Jr2[1]), u[..., XP] @ self.Jr1[1]], -1)
+        return np.stack(
+            [
+                u[..., RM][..., 1],
+                u[..., R2][..., 1],
+                u[..., RP][..., 1],
+                -(u[..., XM] @ self.Jr2[1]),
+                u[..., XP] @ self.Jr1[1],
+            ],
+            -1,
+        )
 
     def kinetic_energies(self, u: np.ndarray) -> dict[str, float]:
         """1/2 xdot^T A xdot before and after each sub-phase (J)."""
-        ke = {name: 0.5 * v @ self.A @ v for name, v in
-              (("b", self.xdot_before), ("-", u[XM]), ("+", u[XP]), ("a", self.xdot_after))}
+        ke = {
+            name: 0.5 * v @ self.A @ v
+            for name, v in (("b", self.xdot_before), ("-", u[XM]), ("+", u[XP]), ("a", self.xdot_after))
+        }
         return {k: float(v) for k, v in ke.items()}

@@ -38,16 +38,37 @@ swing side's, q11 swing device lower leg; (x, y) the hip."""
 N_COORDINATES = 15
 ANGLES = slice(0, 13)
 
-JOINT_NAMES = ("stance ankle", "stance knee", "stance hip", "swing hip", "swing knee", "swing ankle",
-               "device stance ankle", "device stance knee", "device stance hip",
-               "device swing hip", "device swing knee", "device swing ankle")
+JOINT_NAMES = (
+    "stance ankle",
+    "stance knee",
+    "stance hip",
+    "swing hip",
+    "swing knee",
+    "swing ankle",
+    "device stance ankle",
+    "device stance knee",
+    "device stance hip",
+    "device swing hip",
+    "device swing knee",
+    "device swing ankle",
+)
 """theta_1..theta_12 of section 4 (1-6 the human's, 7-12 the device's)."""
 
 # theta_i = sum_k (sign, coordinate) (section 4, with the swing device joints read by symmetry)
-_THETA = (((1, Q1), (-1, Q6)), ((1, Q2), (-1, Q1)), ((1, Q5), (-1, Q2)),
-          ((1, Q3), (-1, Q5)), ((1, Q4), (-1, Q3)), ((1, Q7), (-1, Q4)),
-          ((1, Q8), (-1, Q6)), ((1, Q91), (-1, Q8)), ((1, Q5), (-1, Q92)),
-          ((1, Q102), (-1, Q5)), ((1, Q11), (-1, Q101)), ((1, Q7), (-1, Q11)))
+_THETA = (
+    ((1, Q1), (-1, Q6)),
+    ((1, Q2), (-1, Q1)),
+    ((1, Q5), (-1, Q2)),
+    ((1, Q3), (-1, Q5)),
+    ((1, Q4), (-1, Q3)),
+    ((1, Q7), (-1, Q4)),
+    ((1, Q8), (-1, Q6)),
+    ((1, Q91), (-1, Q8)),
+    ((1, Q5), (-1, Q92)),
+    ((1, Q102), (-1, Q5)),
+    ((1, Q11), (-1, Q101)),
+    ((1, Q7), (-1, Q11)),
+)
 D = np.zeros((N_COORDINATES, 12))
 for _i, _terms in enumerate(_THETA):
     for _sign, _k in _terms:
@@ -125,7 +146,9 @@ class AssistParameters:
     def device_legs(self) -> tuple[Segment, Segment]:
         """The device's upper and lower legs as read (``device_leg_scale`` applied)."""
         k = device_leg_scale(self)
-        return tuple(dataclasses.replace(s, length=k * s.length, com=k * s.com) for s in (self.upper_leg, self.lower_leg))
+        return tuple(
+            dataclasses.replace(s, length=k * s.length, com=k * s.com) for s in (self.upper_leg, self.lower_leg)
+        )
 
     def replace(self, **changes) -> "AssistParameters":
         return dataclasses.replace(self, **changes)

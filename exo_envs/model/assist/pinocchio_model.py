@@ -43,13 +43,19 @@ class PinocchioAssist:
         out = pin.StdVec_RigidConstraintModel()
         j, placement = self._frame("sole_1")
         ground = pin.SE3(np.eye(3), placement.translation * 0)  # set at the state (see `constrained`)
-        out.append(pin.RigidConstraintModel(pin.ContactType.CONTACT_6D, self.pin_model, j, placement, 0, ground,
-                                            pin.ReferenceFrame.LOCAL))
+        out.append(
+            pin.RigidConstraintModel(
+                pin.ContactType.CONTACT_6D, self.pin_model, j, placement, 0, ground, pin.ReferenceFrame.LOCAL
+            )
+        )
         for i in (1, 2):
             j1, p1 = self._frame(f"cut_up_{i}")
             j2, p2 = self._frame(f"cut_low_{i}")
-            out.append(pin.RigidConstraintModel(pin.ContactType.CONTACT_6D, self.pin_model, j1, p1, j2, p2,
-                                                pin.ReferenceFrame.LOCAL))
+            out.append(
+                pin.RigidConstraintModel(
+                    pin.ContactType.CONTACT_6D, self.pin_model, j1, p1, j2, p2, pin.ReferenceFrame.LOCAL
+                )
+            )
         return out
 
     def mass_matrix(self, x):
@@ -75,6 +81,14 @@ class PinocchioAssist:
         sole = self.data.oMf[self.pin_model.getFrameId("sole_1")]
         self.constraints[0].joint2_placement = sole.copy()
         prox = pin.ProximalSettings(accuracy, 1e-10, 200)
-        a = pin.constraintDynamics(self.pin_model, self.data, q, self.P @ xdot, np.zeros(N_COORDINATES),
-                                   self.constraints, self.constraint_data, prox)
+        a = pin.constraintDynamics(
+            self.pin_model,
+            self.data,
+            q,
+            self.P @ xdot,
+            np.zeros(N_COORDINATES),
+            self.constraints,
+            self.constraint_data,
+            prox,
+        )
         return np.linalg.solve(self.P, a)

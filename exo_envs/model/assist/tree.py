@@ -21,7 +21,24 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .parameters import N_COORDINATES, Q1, Q2, Q3, Q4, Q5, Q6, Q7, Q8, Q11, Q91, Q92, Q101, Q102, X_HIP, AssistParameters
+from .parameters import (
+    N_COORDINATES,
+    Q1,
+    Q2,
+    Q3,
+    Q4,
+    Q5,
+    Q6,
+    Q7,
+    Q8,
+    Q11,
+    Q91,
+    Q92,
+    Q101,
+    Q102,
+    X_HIP,
+    AssistParameters,
+)
 
 
 @dataclass(frozen=True)
@@ -36,8 +53,11 @@ class Points:
         q = x[..., :13]
         e = np.stack([-np.sin(q), np.cos(q)], -1)  # (..., 13, 2)
         f = np.stack([np.cos(q), np.sin(q)], -1)
-        return (self.hip[:, None] * x[..., None, X_HIP:X_HIP + 2] + np.einsum("nj,...jk->...nk", self.U, e)
-                + np.einsum("nj,...jk->...nk", self.V, f))
+        return (
+            self.hip[:, None] * x[..., None, X_HIP : X_HIP + 2]
+            + np.einsum("nj,...jk->...nk", self.U, e)
+            + np.einsum("nj,...jk->...nk", self.V, f)
+        )
 
     def jacobian(self, x):
         """(..., n, 2, 15): d position / dx."""
@@ -102,19 +122,37 @@ class AssistTree:
                 "shin": (knee + [(shin, -p.shin.com, 0.0)], p.shin.mass, p.shin.inertia, shin),
                 "foot": (ankle + [(sole, foot.com_height - H, foot.com_forward)], foot.mass, foot.inertia, sole),
                 "lower_leg": (ankle + [(dev_lower, l2 - s2, 0.0)], lower.mass, lower.inertia, dev_lower),
-                "upper_leg_low": (device_knee + [(dev_half_low, l1 - s1, 0.0)], upper.mass / 2, upper.inertia / 2,
-                                  dev_half_low),
-                "upper_leg_up": (seat_joint + [(dev_half_up, -s1, 0.0)], upper.mass / 2, upper.inertia / 2, dev_half_up),
+                "upper_leg_low": (
+                    device_knee + [(dev_half_low, l1 - s1, 0.0)],
+                    upper.mass / 2,
+                    upper.inertia / 2,
+                    dev_half_low,
+                ),
+                "upper_leg_up": (
+                    seat_joint + [(dev_half_up, -s1, 0.0)],
+                    upper.mass / 2,
+                    upper.inertia / 2,
+                    dev_half_up,
+                ),
             }
-            marks = {"knee": knee, "ankle": ankle, "sole": sole_pt, "heel": sole_pt + [(sole, 0.0, -foot.heel)],
-                     "toe": sole_pt + [(sole, 0.0, foot.toe)], "device_knee": device_knee,
-                     "seat_joint": seat_joint, "cut": cut_up}
+            marks = {
+                "knee": knee,
+                "ankle": ankle,
+                "sole": sole_pt,
+                "heel": sole_pt + [(sole, 0.0, -foot.heel)],
+                "toe": sole_pt + [(sole, 0.0, foot.toe)],
+                "device_knee": device_knee,
+                "seat_joint": seat_joint,
+                "cut": cut_up,
+            }
             gap = cut_up + [(k, -u, -v) for k, u, v in cut_low]
             return centres, marks, gap
 
         c1, m1, gap1 = leg(Q2, Q1, Q6, Q8, Q91, Q92)
         c2, m2, gap2 = leg(Q3, Q4, Q7, Q11, Q101, Q102)
-        centres = [c for c in (*[(f"stance_{k}", *v) for k, v in c1.items()], *[(f"swing_{k}", *v) for k, v in c2.items()])]
+        centres = [
+            c for c in (*[(f"stance_{k}", *v) for k, v in c1.items()], *[(f"swing_{k}", *v) for k, v in c2.items()])
+        ]
         centres.append(("trunk", [(Q5, sT, 0.0)], p.trunk.mass, p.trunk.inertia, Q5))
         centres.append(("seat", [(Q5, -(l3 - p.seat.com), 0.0)], p.seat.mass, p.seat.inertia, Q5))
         lev = [_lever(*c[1]) for c in centres]
@@ -135,9 +173,22 @@ class AssistTree:
 
     @property
     def body_names(self) -> tuple[str, ...]:
-        return ("stance_thigh", "stance_shin", "stance_foot", "stance_lower_leg", "stance_upper_leg_low",
-                "stance_upper_leg_up", "swing_thigh", "swing_shin", "swing_foot", "swing_lower_leg",
-                "swing_upper_leg_low", "swing_upper_leg_up", "trunk", "seat")
+        return (
+            "stance_thigh",
+            "stance_shin",
+            "stance_foot",
+            "stance_lower_leg",
+            "stance_upper_leg_low",
+            "stance_upper_leg_up",
+            "swing_thigh",
+            "swing_shin",
+            "swing_foot",
+            "swing_lower_leg",
+            "swing_upper_leg_low",
+            "swing_upper_leg_up",
+            "trunk",
+            "seat",
+        )
 
     # --- eq. (3) -------------------------------------------------------------------------
     def mass_matrix(self, x):
@@ -194,8 +245,15 @@ class AssistTree:
     def loop_residuals(self, x):
         """The closure errors of eqs. (20)-(21): gaps (m) and q91 - q92, q101 - q102 (rad)."""
         g = self.loops.position(x)
-        return np.concatenate([g[..., 0, :], x[..., Q91:Q91 + 1] - x[..., Q92:Q92 + 1], g[..., 1, :],
-                               x[..., Q101:Q101 + 1] - x[..., Q102:Q102 + 1]], -1)
+        return np.concatenate(
+            [
+                g[..., 0, :],
+                x[..., Q91 : Q91 + 1] - x[..., Q92 : Q92 + 1],
+                g[..., 1, :],
+                x[..., Q101 : Q101 + 1] - x[..., Q102 : Q102 + 1],
+            ],
+            -1,
+        )
 
 
 def close_device_leg(tree: AssistTree, x: np.ndarray, leg: int, knee_forward: bool = True) -> np.ndarray:

@@ -17,15 +17,20 @@ from ..parameters import combine
 from ..urdf import MASSLESS_XML, inertial_xml, joint_xml, link_xml
 from .parameters import Q1, Q2, Q3, Q4, Q5, Q6, Q7, Q8, Q11, Q91, Q92, Q101, Q102, X_HIP, Y_HIP, AssistParameters
 
-LEGS = {1: dict(thigh=Q2, shin=Q1, foot=Q6, lower=Q8, low=Q91, up=Q92),
-        2: dict(thigh=Q3, shin=Q4, foot=Q7, lower=Q11, low=Q101, up=Q102)}
+LEGS = {
+    1: dict(thigh=Q2, shin=Q1, foot=Q6, lower=Q8, low=Q91, up=Q92),
+    2: dict(thigh=Q3, shin=Q4, foot=Q7, lower=Q11, low=Q101, up=Q102),
+}
 
 JOINT_ANGLES = {"base_x": ((1, X_HIP),), "base_z": ((1, Y_HIP),), "trunk_pitch": ((1, Q5),)}
 for _i, _leg in LEGS.items():
     JOINT_ANGLES |= {
-        f"hip_{_i}": ((1, Q5), (-1, _leg["thigh"])), f"knee_{_i}": ((1, _leg["thigh"]), (-1, _leg["shin"])),
-        f"ankle_{_i}": ((1, _leg["shin"]), (-1, _leg["foot"])), f"device_ankle_{_i}": ((1, _leg["foot"]), (-1, _leg["lower"])),
-        f"device_knee_{_i}": ((1, _leg["lower"]), (-1, _leg["low"])), f"device_hip_{_i}": ((1, Q5), (-1, _leg["up"])),
+        f"hip_{_i}": ((1, Q5), (-1, _leg["thigh"])),
+        f"knee_{_i}": ((1, _leg["thigh"]), (-1, _leg["shin"])),
+        f"ankle_{_i}": ((1, _leg["shin"]), (-1, _leg["foot"])),
+        f"device_ankle_{_i}": ((1, _leg["foot"]), (-1, _leg["lower"])),
+        f"device_knee_{_i}": ((1, _leg["lower"]), (-1, _leg["low"])),
+        f"device_hip_{_i}": ((1, Q5), (-1, _leg["up"])),
     }
 """Each URDF joint's value as a signed sum of paper coordinates."""
 
@@ -34,17 +39,23 @@ def assist_urdf(p: AssistParameters, carrier_mass: float = 0.0) -> str:
     """URDF text of the tree (hip at the ``trunk`` link's origin)."""
     upper, lower = p.device_legs()
     f = p.foot
-    trunk = combine("trunk", p.trunk.length, [(p.trunk.mass, p.trunk.com, p.trunk.inertia),
-                                              (p.seat.mass, -(p.seat.length - p.seat.com), p.seat.inertia)])
+    trunk = combine(
+        "trunk",
+        p.trunk.length,
+        [(p.trunk.mass, p.trunk.com, p.trunk.inertia), (p.seat.mass, -(p.seat.length - p.seat.com), p.seat.inertia)],
+    )
     carrier = inertial_xml(carrier_mass, 0.0, carrier_mass * 1e-3) if carrier_mass > 0 else MASSLESS_XML
     parts = [
         '<?xml version="1.0"?><robot name="exo_gym_assist">',
-        link_xml("base", MASSLESS_XML), link_xml("carrier_x", carrier),
+        link_xml("base", MASSLESS_XML),
+        link_xml("carrier_x", carrier),
         joint_xml("base_x", "prismatic", "base", "carrier_x", axis="1 0 0"),
-        link_xml("carrier_z", carrier), joint_xml("base_z", "prismatic", "carrier_x", "carrier_z", axis="0 0 1"),
+        link_xml("carrier_z", carrier),
+        joint_xml("base_z", "prismatic", "carrier_x", "carrier_z", axis="0 0 1"),
         link_xml("trunk", inertial_xml(trunk.mass, trunk.com, trunk.inertia)),
         joint_xml("trunk_pitch", "revolute", "carrier_z", "trunk", axis="0 -1 0"),
-        link_xml("head", MASSLESS_XML), joint_xml("head_fixed", "fixed", "trunk", "head", z=p.trunk.length),
+        link_xml("head", MASSLESS_XML),
+        joint_xml("head_fixed", "fixed", "trunk", "head", z=p.trunk.length),
     ]
     for i in LEGS:
         parts += [
@@ -54,10 +65,13 @@ def assist_urdf(p: AssistParameters, carrier_mass: float = 0.0) -> str:
             joint_xml(f"knee_{i}", "revolute", f"thigh_{i}", f"shin_{i}", z=-p.thigh.length),
             link_xml(f"foot_{i}", inertial_xml(f.mass, f.com_height - f.ankle_height, f.inertia, com_x=f.com_forward)),
             joint_xml(f"ankle_{i}", "revolute", f"shin_{i}", f"foot_{i}", z=-p.shin.length),
-            link_xml(f"sole_{i}", MASSLESS_XML), joint_xml(f"sole_{i}_fixed", "fixed", f"foot_{i}", f"sole_{i}", z=-f.ankle_height),
+            link_xml(f"sole_{i}", MASSLESS_XML),
+            joint_xml(f"sole_{i}_fixed", "fixed", f"foot_{i}", f"sole_{i}", z=-f.ankle_height),
             link_xml(f"device_lower_{i}", inertial_xml(lower.mass, lower.length - lower.com, lower.inertia)),
             joint_xml(f"device_ankle_{i}", "revolute", f"foot_{i}", f"device_lower_{i}"),
-            link_xml(f"device_upper_low_{i}", inertial_xml(upper.mass / 2, upper.length - upper.com, upper.inertia / 2)),
+            link_xml(
+                f"device_upper_low_{i}", inertial_xml(upper.mass / 2, upper.length - upper.com, upper.inertia / 2)
+            ),
             joint_xml(f"device_knee_{i}", "revolute", f"device_lower_{i}", f"device_upper_low_{i}", z=lower.length),
             link_xml(f"cut_low_{i}", MASSLESS_XML),
             joint_xml(f"cut_low_{i}_fixed", "fixed", f"device_upper_low_{i}", f"cut_low_{i}", z=upper.length / 2),

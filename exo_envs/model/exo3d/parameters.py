@@ -54,8 +54,12 @@ def _segments(human_mass: float = HUMAN_MASS) -> dict[str, Segment]:
     return {
         # upper body (trunk, head, arms, exoskeleton pelvis and backpack): a uniform box
         # 0.25 deep, 0.35 wide, 0.8 high, its centre of mass 0.30 m above the hip line
-        "upper_body": Segment(upper, 0.80, 0.30, (upper * (0.35**2 + 0.8**2) / 12, upper * (0.25**2 + 0.8**2) / 12,
-                                                  upper * (0.25**2 + 0.35**2) / 12)),
+        "upper_body": Segment(
+            upper,
+            0.80,
+            0.30,
+            (upper * (0.35**2 + 0.8**2) / 12, upper * (0.25**2 + 0.8**2) / 12, upper * (0.25**2 + 0.35**2) / 12),
+        ),
         "thigh": _rod(0.1416 * m + EXO_MASSES["thigh"], thigh_l, 0.4095 * thigh_l, 0.329),
         "shank": _rod(0.0433 * m + EXO_MASSES["shank"], shank_l, 0.4459 * shank_l, 0.255),
         "foot": _rod(0.0137 * m + EXO_MASSES["foot"], 0.26, 0.04, 0.245),

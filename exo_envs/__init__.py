@@ -1,5 +1,14 @@
 """exo-gym: ballistic walking of a planar biped with an exoskeleton.
 
+Docstrings cite the papers by these tags, e.g. ``[AF17, eq. 21]``:
+
+- [AF17] Aoustin & Formalskii, Walking of biped with passive exoskeleton: evaluation of
+  energy consumption, Multibody System Dynamics, 2017 (the planar biped, seed 000);
+- [A15] Aoustin, Walking gait of a biped with a wearable walking assist device, Int. J.
+  Humanoid Robotics, 2015 (the actuated device, seed 001);
+- [SSU] Soliman, Sendur & Ugurlu, 3-D dynamic walking trajectory generation for a bipedal
+  exoskeleton with underactuated legs (the 3-D ZMP walk, seed 002).
+
 ``import exo_envs`` registers the environments: ``gymnasium.make("exo_envs/ImpulsiveWalk-v0")``, and
 its batched twin ``gymnasium.make_vec("exo_envs/ImpulsiveWalk-v0", num_envs=64,
 vectorization_mode="vector_entry_point")``.

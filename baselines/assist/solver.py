@@ -113,8 +113,7 @@ def solve_assist(
     ``starts``: solutions u of other problems at the same step that lie in this one's set
     (a sub-distribution's, or the other criterion's) as extra starting points. Without
     them, (17) starts from the (19) optimum too: (17) is nearly flat along the device's
-    impulses (only the tie-break weighs them) and a scan alone stalls there (knees:
-    W^b 31.0 J instead of 15.3 J)."""
+    impulses (only the tie-break weighs them), where a scan alone stalls."""
     if criterion not in CRITERIA:
         raise ValueError(f"unknown criterion {criterion!r}; valid: {', '.join(CRITERIA)}")
     params = params or AssistParameters()

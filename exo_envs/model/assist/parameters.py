@@ -1,7 +1,7 @@
 """Physical parameters of the biped with the wearable walking-assist device (seed 001,
 section 2.1 and Table 1), its coordinates (section 2.2) and joint variables (section 4).
 
-Readings (``../shared/DESIGN.md``, seed 001):
+Readings of [A15]'s text (the project's design notes list them):
 
 - Table 1's seat row names its inertia ``I^T = 0.3``: read as the seat's own central moment.
   Every moment of Table 1 is read as central (the paper does not say "about the joint" as

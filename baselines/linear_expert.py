@@ -30,9 +30,11 @@ class LinearizedExpert:
         expert = BallisticExpert(env)
         obs, _ = env.reset(seed=seed)
         for _ in range(warmup):
-            obs, _, terminated, _, _ = env.step(expert.predict(obs)[0])
+            obs, _, terminated, truncated, _ = env.step(expert.predict(obs)[0])
             if terminated:
                 raise RuntimeError("the expert fell during the warm-up: no periodic state to linearise at")
+            if truncated:  # a short episode: linearise where it ended
+                break
         self.s_star = pre_impact_state(env)
         self.a_star = expert.predict(obs)[0].astype(float)
         self.K = np.zeros((len(self.a_star), 10))

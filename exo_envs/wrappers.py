@@ -34,7 +34,10 @@ class McapRecorder(gym.Wrapper):
         super().__init__(env)
         self.path, self.stride = str(path), int(state_stride)
         self.context = foxglove.Context()  # this file's channels only
-        self.writer = foxglove.open_mcap(self.path, allow_overwrite=True, context=self.context)
+        try:
+            self.writer = foxglove.open_mcap(self.path, allow_overwrite=True, context=self.context)
+        except Exception as exc:  # foxglove's own error ("os error 2") names no path
+            raise OSError(f"cannot write the MCAP log {self.path}: {exc}") from exc
         self.channels = {
             topic: foxglove.Channel(
                 topic,
@@ -50,12 +53,20 @@ class McapRecorder(gym.Wrapper):
     def _write(self, topic: str, t_ns: int, data: dict):
         self.channels[topic].log(json.dumps(data, default=_to_json).encode(), log_time=t_ns)
 
+    def _flush(self):
+        """Flush the step to disk; a full disk or a vanished file is an ``OSError`` naming the log
+        (what was flushed before stays readable: :mod:`exo_envs.logs.summary`)."""
+        try:
+            self.writer.flush()
+        except Exception as exc:
+            raise OSError(f"cannot write the MCAP log {self.path}: {exc}") from exc
+
     def reset(self, **kwargs):
         obs, info = self.env.reset(**kwargs)
         self.episode += 1
         self.step_index = 0
         self._write_scene(self.time_ns, self.env.unwrapped.pre_impact_state[0], self.env.unwrapped.stance_leg)
-        self.writer.flush()
+        self._flush()
         return obs, info
 
     def step(self, action):
@@ -113,7 +124,7 @@ class McapRecorder(gym.Wrapper):
                 "event": info["event"],
             },
         )
-        self.writer.flush()  # close the chunk: a crash loses at most the next step
+        self._flush()  # close the chunk: a crash loses at most the next step
         self.step_index += 1
         return obs, reward, terminated, truncated, info
 

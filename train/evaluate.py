@@ -11,9 +11,9 @@ W_ds, gap to the expert in J and %, admissible-step rate, steps survived) and th
 
 from __future__ import annotations
 
-import argparse
-import sys
 from pathlib import Path
+
+from exo_envs.cli import OneLineParser, exit_on_error, number
 
 from .common import ENV_ID, parse_kv
 from .media import frames_of_walk, write_video
@@ -73,13 +73,16 @@ def evaluate(
     return write_report(out, kwargs.get("device", "passive"), results, run, env_id.split("/")[-1])
 
 
+@exit_on_error("python -m train.evaluate")
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m train.evaluate", description=__doc__.split("\n\n")[0])
+    ap = OneLineParser(prog="python -m train.evaluate", description=__doc__.split("\n\n")[0])
     who = ap.add_mutually_exclusive_group(required=True)
     who.add_argument("--run", type=Path)
     who.add_argument("--policy", choices=POLICIES)
-    ap.add_argument("--episodes", type=int, default=20)
-    ap.add_argument("--expert-episodes", type=int, default=3, help="episodes of each compared policy")
+    ap.add_argument("--episodes", type=number(">= 1", whole=True), default=20)
+    ap.add_argument(
+        "--expert-episodes", type=number(">= 0", whole=True), default=3, help="episodes of each compared policy"
+    )
     ap.add_argument(
         "--compare",
         nargs="*",
@@ -94,29 +97,25 @@ def main(argv=None) -> int:
     ap.add_argument("--env", default=ENV_ID, help="env id of --policy (a --run knows its own)")
     ap.add_argument(
         "--video",
-        type=int,
+        type=number(">= 0", whole=True),
         default=0,
         metavar="STEPS",
         help="also a GIF of each policy's first episode, at most STEPS gait steps (0: none)",
     )
     args = ap.parse_args(argv)
-    try:
-        report = evaluate(
-            args.out,
-            args.run,
-            args.policy,
-            args.episodes,
-            parse_kv(args.env_kwargs),
-            args.record,
-            args.expert_episodes,
-            args.seed,
-            tuple(args.compare),
-            args.video,
-            args.env,
-        )
-    except (ValueError, OSError) as exc:
-        print(f"python -m train.evaluate: error: {exc}", file=sys.stderr)
-        return 2
+    report = evaluate(
+        args.out,
+        args.run,
+        args.policy,
+        args.episodes,
+        parse_kv(args.env_kwargs),
+        args.record,
+        args.expert_episodes,
+        args.seed,
+        tuple(args.compare),
+        args.video,
+        args.env,
+    )
     print(report.read_text())
     return 0
 

@@ -12,13 +12,13 @@ walked step, steps survived and admissible-step rate against environment steps),
 
 from __future__ import annotations
 
-import argparse
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
 import yaml
+
+from exo_envs.cli import OneLineParser, exit_on_error, number
 
 from .common import ENV_ID, MONITOR_KEYWORDS, build_env, make_vec, parse_kv
 
@@ -186,35 +186,32 @@ def train(
     return run
 
 
+@exit_on_error("python -m train.ppo")
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m train.ppo", description=__doc__.split("\n\n")[0])
+    ap = OneLineParser(prog="python -m train.ppo", description=__doc__.split("\n\n")[0])
     ap.add_argument("--env", default=ENV_ID)
     ap.add_argument("--env-kwargs", nargs="*", default=[], metavar="K=V")
     ap.add_argument("--config", type=Path, default=Path(__file__).parent / "configs" / "ppo.yaml")
     ap.add_argument("--preset", default=None, help="entry of --config (default: the env id), e.g. 'scratch'")
     ap.add_argument("--hyperparams", nargs="*", default=[], metavar="K=V")
-    ap.add_argument("--timesteps", type=int, default=20000)
+    ap.add_argument("--timesteps", type=number(">= 1", whole=True), default=20000)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--out", type=Path, default=Path("runs"))
-    ap.add_argument("--eval-freq", type=int, default=1000)
+    ap.add_argument("--eval-freq", type=number(">= 1", whole=True), default=1000)
     ap.add_argument("--no-progress", action="store_true")
     args = ap.parse_args(argv)
-    try:
-        config = load_config(args.config, args.preset or args.env, parse_kv(args.hyperparams))
-        env_id = config.pop("env_id", args.env)
-        run = train(
-            env_id,
-            parse_kv(args.env_kwargs),
-            config,
-            args.timesteps,
-            args.seed,
-            args.out,
-            args.eval_freq,
-            progress_bar=not args.no_progress,
-        )
-    except (ValueError, TypeError) as exc:
-        print(f"python -m train.ppo: error: {exc}", file=sys.stderr)
-        return 2
+    config = load_config(args.config, args.preset or args.env, parse_kv(args.hyperparams))
+    env_id = config.pop("env_id", args.env)
+    run = train(
+        env_id,
+        parse_kv(args.env_kwargs),
+        config,
+        args.timesteps,
+        args.seed,
+        args.out,
+        args.eval_freq,
+        progress_bar=not args.no_progress,
+    )
     print(run)
     return 0
 

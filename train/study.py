@@ -11,7 +11,6 @@ Writes ``study.md``/``study.html`` (the table, with the gap to the solver's opti
 
 from __future__ import annotations
 
-import argparse
 import html
 import sys
 import time
@@ -21,6 +20,8 @@ import numpy as np
 import yaml
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+
+from exo_envs.cli import OneLineParser
 
 from .common import ENV_ID
 from .metrics import run_episodes, summary
@@ -140,7 +141,7 @@ def learning_curves_figure(groups: dict[str, list[Path]], optimum: dict[str, flo
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m train.study", description=__doc__.split("\n\n")[0])
+    ap = OneLineParser(prog="python -m train.study", description=__doc__.split("\n\n")[0])
     ap.add_argument("--runs", type=Path, nargs="*", default=[], help="PPO-from-scratch runs")
     ap.add_argument("--runs-residual", type=Path, nargs="*", default=[], help="residual-on-expert runs")
     ap.add_argument("--train", action="store_true", help="train the scratch runs first (--seeds, --timesteps)")

@@ -10,7 +10,6 @@ policy the mean over episodes and, for several PPO runs, mean +- sd over runs.
 
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 
@@ -18,6 +17,7 @@ import gymnasium as gym
 import numpy as np
 
 from exo_envs import EXO_WALK_3D
+from exo_envs.cli import OneLineParser
 from exo_envs.rollout import rollout
 
 from .policies import RunPolicy, make_policy
@@ -46,7 +46,7 @@ def walk_metrics(env, policy, episodes: int) -> dict:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m train.study3d", description=__doc__.split("\n\n")[0])
+    ap = OneLineParser(prog="python -m train.study3d", description=__doc__.split("\n\n")[0])
     ap.add_argument("--runs", type=Path, nargs="*", default=[])
     ap.add_argument("--episodes", type=int, default=3)
     ap.add_argument("--out", type=Path, default=None)

@@ -9,40 +9,37 @@ Writes an animated GIF (Pillow); ``--out walk.mp4`` needs ``imageio`` with ffmpe
 
 from __future__ import annotations
 
-import argparse
-import sys
 from pathlib import Path
 
 import gymnasium as gym
+
+from exo_envs.cli import OneLineParser, exit_on_error, number
 
 from .common import ENV_ID, parse_kv
 from .media import frames_of_walk, write_video
 from .policies import POLICIES, RunPolicy, make_policy
 
 
+@exit_on_error("python -m train.video")
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m train.video", description=__doc__.split("\n\n")[0])
+    ap = OneLineParser(prog="python -m train.video", description=__doc__.split("\n\n")[0])
     who = ap.add_mutually_exclusive_group(required=True)
     who.add_argument("--run", type=Path)
     who.add_argument("--policy", choices=POLICIES)
     ap.add_argument("--env-kwargs", nargs="*", default=[], metavar="K=V")
-    ap.add_argument("--steps", type=int, default=8)
-    ap.add_argument("--fps", type=float, default=30.0)
+    ap.add_argument("--steps", type=number(">= 1", whole=True), default=8)
+    ap.add_argument("--fps", type=number("(0, 1000]"), default=30.0)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--out", type=Path, default=Path("walk.gif"))
     args = ap.parse_args(argv)
-    try:
-        if args.run:
-            policy = RunPolicy(args.run)
-            env = policy.wrap(
-                gym.make(policy.config["env_id"], **{**policy.config["env_kwargs"], **parse_kv(args.env_kwargs)})
-            )
-        else:
-            env = gym.make(ENV_ID, **parse_kv(args.env_kwargs))
-            policy = make_policy(args.policy, env)
-    except (ValueError, TypeError) as exc:
-        print(f"python -m train.video: error: {exc}", file=sys.stderr)
-        return 2
+    if args.run:
+        policy = RunPolicy(args.run)
+        env = policy.wrap(
+            gym.make(policy.config["env_id"], **{**policy.config["env_kwargs"], **parse_kv(args.env_kwargs)})
+        )
+    else:
+        env = gym.make(ENV_ID, **parse_kv(args.env_kwargs))
+        policy = make_policy(args.policy, env)
     frames = frames_of_walk(env, policy, args.steps, args.seed, args.fps)
     print(write_video(frames, args.out, args.fps), f"({len(frames)} frames)")
     return 0

@@ -10,7 +10,6 @@ traceback), 2 bad input.
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 import time
@@ -18,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from exo_envs.cli import OneLineParser, number
 from exo_envs.gait.assist import assist_checks
 from exo_envs.model.assist import AssistParameters, AssistTree
 from exo_envs.model.assist.double_support import DISTRIBUTIONS
@@ -36,20 +36,14 @@ SENSITIVITY = {  # below about 13 deg the inclined legs of x(0) put the seat joi
 }
 
 
-class _Parser(argparse.ArgumentParser):
-    def error(self, message):  # one line, exit code 2
-        sys.stderr.write(f"{self.prog}: error: {message}\n")
-        raise SystemExit(2)
-
-
 def _parser():
-    p = _Parser(prog="python -m baselines.assist", description=__doc__.split("\n\n")[0])
-    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    p = OneLineParser(prog="python -m baselines.assist", description=__doc__.split("\n\n")[0])
+    sub = p.add_subparsers(dest="command", required=True, parser_class=OneLineParser)
     s = sub.add_parser("solve", help="the optimal double support of one distribution")
     s.add_argument("--assist", default="none", choices=list(DISTRIBUTIONS), help="device joints with impulses")
     s.add_argument("--criterion", default="human", choices=CRITERIA, help="human: (17) W^b; total: (19) W^b + W^ad")
-    s.add_argument("--step-length", type=float, default=0.45, help="L (m)")
-    s.add_argument("--step-period", type=float, default=0.5, help="T (s)")
+    s.add_argument("--step-length", type=number("> 0"), default=0.45, help="L (m)")
+    s.add_argument("--step-period", type=number("> 0"), default=0.5, help="T (s)")
     s.add_argument("--json", action="store_true", help="print a JSON object")
     for name, help_ in (
         ("histogram", "every distribution under (17) and (19): table, Figs. 5-12"),

@@ -17,6 +17,7 @@ import sys
 import time
 from pathlib import Path
 
+from exo_envs.cli import OneLineParser, exit_on_error, number
 from exo_envs.model.impulses import ANKLE_IMPULSES
 from exo_envs.model.parameters import INERTIA_READINGS
 
@@ -24,20 +25,14 @@ from .solver import solve_gait
 from .sweep import SWEEP_DEVICES
 
 
-class _Parser(argparse.ArgumentParser):
-    def error(self, message):  # one line, exit code 2
-        sys.stderr.write(f"{self.prog}: error: {message}\n")
-        raise SystemExit(2)
-
-
 def _parser() -> argparse.ArgumentParser:
-    p = _Parser(prog="python -m baselines.ballistic", description=__doc__.split("\n\n")[0])
-    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    p = OneLineParser(prog="python -m baselines.ballistic", description=__doc__.split("\n\n")[0])
+    sub = p.add_subparsers(dest="command", required=True, parser_class=OneLineParser)
     s = sub.add_parser("solve", help="solve one periodic ballistic gait")
     s.add_argument("--device", default="none", choices=SWEEP_DEVICES)
-    s.add_argument("--step-length", type=float, default=0.5, help="L (m)")
-    s.add_argument("--step-period", type=float, default=0.5, help="T (s)")
-    s.add_argument("--payload-mass", type=float, default=40.0, help="kg")
+    s.add_argument("--step-length", type=number("> 0"), default=0.5, help="L (m)")
+    s.add_argument("--step-period", type=number("> 0"), default=0.5, help="T (s)")
+    s.add_argument("--payload-mass", type=number(">= 0"), default=40.0, help="kg")
     s.add_argument("--inertia-reading", default="text", choices=INERTIA_READINGS)
     s.add_argument(
         "--ankle-impulses",
@@ -48,7 +43,7 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--json", action="store_true", help="print a JSON object")
     w = sub.add_parser("sweep", help="reproduce section 5.2 (Figs. 10-12) and write tables and figures")
     w.add_argument("--out", type=Path, required=True)
-    w.add_argument("--payload-mass", type=float, default=40.0, help="kg")
+    w.add_argument("--payload-mass", type=number(">= 0"), default=40.0, help="kg")
     w.add_argument("--inertia-reading", default="text", choices=INERTIA_READINGS)
     w.add_argument(
         "--ankle-impulses",
@@ -162,13 +157,10 @@ def _sweep(args) -> int:
     return 1 if failed else 0
 
 
+@exit_on_error("python -m baselines.ballistic")
 def main(argv=None) -> int:
     args = _parser().parse_args(argv)
-    try:
-        return {"solve": _solve, "sweep": _sweep, "sensitivity": _sensitivity}[args.command](args)
-    except ValueError as exc:
-        print(f"python -m baselines.ballistic: error: {exc}", file=sys.stderr)
-        return 2
+    return {"solve": _solve, "sweep": _sweep, "sensitivity": _sensitivity}[args.command](args)
 
 
 if __name__ == "__main__":

@@ -11,21 +11,25 @@ written (a fall is reported, not an error), 2 bad input.
 
 from __future__ import annotations
 
-import argparse
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
+from exo_envs.cli import OneLineParser, exit_on_error, number
 
+
+@exit_on_error("python -m baselines.zmp")
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m baselines.zmp", description=__doc__.split("\n\n")[0])
+    ap = OneLineParser(prog="python -m baselines.zmp", description=__doc__.split("\n\n")[0])
     sub = ap.add_subparsers(dest="command", required=True)
     w = sub.add_parser("walk", help="plan, IK and PyBullet tracking; Figs. 4-8")
     w.add_argument("--out", type=Path, required=True)
-    w.add_argument("--speed", type=float, default=0.042, help="v_m, mean COM speed in single support (m/s)")
-    w.add_argument("--duration", type=float, default=10.0, help="s")
+    w.add_argument(
+        "--speed", type=number("(0, 0.5]"), default=0.042, help="v_m, mean COM speed in single support (m/s)"
+    )
+    w.add_argument("--duration", type=number("(0, 60]"), default=10.0, help="s")
     w.add_argument(
         "--hip-width",
         type=float,
@@ -35,10 +39,10 @@ def main(argv=None) -> int:
     )
     sp = sub.add_parser("speeds", help="where the 4-DoF gait stops being balanced: one 10 s walk per speed")
     sp.add_argument("--out", type=Path, required=True)
-    sp.add_argument("--speeds", type=float, nargs="+", default=[0.042, 0.1, 0.2, 0.4])
+    sp.add_argument("--speeds", type=number("(0, 0.5]"), nargs="+", default=[0.042, 0.1, 0.2, 0.4])
     pl = sub.add_parser("planar", help="seed 002's sagittal ZMP gait on seed 000's biped against the ballistic W")
-    pl.add_argument("--step-length", type=float, default=0.5)
-    pl.add_argument("--step-period", type=float, default=0.5)
+    pl.add_argument("--step-length", type=number("> 0"), default=0.5)
+    pl.add_argument("--step-period", type=number("> 0"), default=0.5)
     args = ap.parse_args(argv)
     if args.command == "planar":
         return _planar(args.step_length, args.step_period)
@@ -49,16 +53,9 @@ def main(argv=None) -> int:
     from .plots import com_figure, tracking_figure
     from .walk import simulate
 
-    if not (np.isfinite(args.duration) and 0 < args.duration <= 60):
-        print("python -m baselines.zmp: --duration must be in (0, 60] s", file=sys.stderr)
-        return 2
-    try:
-        if not 0.02 <= args.hip_width <= 0.4:
-            raise ValueError("--hip-width must be in [0.02, 0.4] m")
-        ik, gait = table_i_model(args.hip_width, args.speed)
-    except ValueError as exc:
-        print(f"python -m baselines.zmp: {exc}", file=sys.stderr)
-        return 2
+    if not 0.02 <= args.hip_width <= 0.4:
+        raise ValueError("--hip-width must be in [0.02, 0.4] m")
+    ik, gait = table_i_model(args.hip_width, args.speed)
     args.out.mkdir(parents=True, exist_ok=True)
     wall = time.perf_counter()
     plan = plan_walk(gait, ik, args.duration + START)

@@ -68,7 +68,8 @@ from exo_envs.sim.assist_world import AssistWorld
 from exo_envs.task import AssistStep, RewardWeights, admissible, compose_reward
 
 from .action_checks import checked_action
-from .config import PYBULLET_TIME_STEP, EnvConfig, arg
+from .config import IMPULSE_SCALE, MAX_STEPS, PYBULLET_TIME_STEP, STEP_PERIOD, WEIGHT, EnvConfig, arg
+from .lifecycle import Lifecycle
 from .rendering import PolylineRenderer
 
 CRITERIA = ("human", "total")
@@ -83,12 +84,12 @@ class AssistWalkConfig(EnvConfig):
     assisted_joints: str = arg("knees", "", "the distribution of the device's impulses", choices=tuple(DISTRIBUTIONS))
     criterion: str = arg("human", "", "'human': eq. (17); 'total': eq. (19)", choices=CRITERIA)
     step_length: float = arg(0.45, "m", "L of the periodic step", within="> 0")
-    step_period: float = arg(0.5, "s", "T, the single support's duration", within="> 0")
-    max_steps: int = arg(20, "", "gait steps per episode", within=">= 1", whole=True)
+    step_period: float = arg(0.5, "s", "T, the single support's duration", **STEP_PERIOD)
+    max_steps: int = arg(20, "", "gait steps per episode", **MAX_STEPS)
     reset_noise_scale: float = arg(0.0, "", "relative noise on the start rates", within="[0, 1]")
-    impulse_scale: float = arg(20.0, "N m s", "impulse per action unit", within="> 0")
-    penalty_weight: float = arg(100.0, "J", "per unit of graded violation", within=">= 0")
-    fall_penalty: float = arg(1000.0, "J", "per unwalked step", within=">= 0")
+    impulse_scale: float = arg(20.0, "N m s", "impulse per action unit", **IMPULSE_SCALE)
+    penalty_weight: float = arg(100.0, "J", "per unit of graded violation", **WEIGHT)
+    fall_penalty: float = arg(1000.0, "J", "per unwalked step", **WEIGHT)
     step_length_tolerance: float = arg(0.01, "m", "dead band of the step-length term", within=">= 0")
     device_knee_flexion: float = arg(
         float(np.deg2rad(15.0)),
@@ -106,7 +107,7 @@ class AssistWalkEnv(gym.Env):
 
     def __init__(self, render_mode: str | None = None, **kwargs):
         self.config = c = AssistWalkConfig.for_env(self, render_mode, **kwargs)
-        self.render_mode = render_mode
+        self.render_mode, self.lifecycle = render_mode, Lifecycle(c.ENV_NAME)
         self.gait_step = step = AssistStep(c)
         self.engine = (
             AssistEngine(step.tree, step.step_period)
@@ -128,6 +129,7 @@ class AssistWalkEnv(gym.Env):
 
     # --- Gymnasium API -----------------------------------------------------------------------
     def reset(self, *, seed=None, options=None):
+        self.lifecycle.reset()
         super().reset(seed=seed)
         step, noise = self.gait_step, float(self.config.reset_noise_scale)
         x, xdot = step.nominal_x.copy(), step.nominal_xdot.copy()
@@ -137,8 +139,7 @@ class AssistWalkEnv(gym.Env):
         return self._observation(), {}
 
     def step(self, action):
-        if self.x is None:
-            raise RuntimeError("call reset() before step()")
+        self.lifecycle.step()
         a, clipped = checked_action(action, self.action_space)
         step = self.gait_step
         problem, u = step.double_support(self.x, self.xdot, *step.impulses_from_action(a))
@@ -149,6 +150,7 @@ class AssistWalkEnv(gym.Env):
             out.cost, out.penalties, out.target, self.reward_weights, not out.touchdown, self.k
         )
         truncated = (not terminated) and self.k >= self.max_steps
+        self.lifecycle.end(terminated, truncated)
         info = {
             "W_b": out.W_b,
             "W_ad": out.W_ad,
@@ -168,6 +170,7 @@ class AssistWalkEnv(gym.Env):
 
     def close(self):
         self.engine.close()
+        self.lifecycle.close()
 
     def _observation(self) -> np.ndarray:
         obs = np.r_[self.x[:13], self.xdot, self.k / self.max_steps].astype(np.float32)
@@ -177,7 +180,8 @@ class AssistWalkEnv(gym.Env):
     def render(self):
         """``"rgb_array"``: the human legs (black) and the device legs (blue) at the current
         (pre-impact) state, the camera on the hip."""
-        if self.render_mode != "rgb_array" or self.x is None:
+        self.lifecycle.render()
+        if self.render_mode != "rgb_array":
             return None
         if getattr(self, "_renderer", None) is None:
             self._renderer = PolylineRenderer(

@@ -35,8 +35,24 @@ def interval(spec: str) -> Callable[[float], bool]:
     return lambda v: op(v, bound)
 
 
-PYBULLET_TIME_STEP = dict(check=lambda v, c: 0 < v <= c.step_period / 50, valid="in (0, step_period / 50]")
-"""The range of a PyBullet time step: at least 50 physics steps per gait step."""
+PYBULLET_TIME_STEP = dict(
+    check=lambda v, c: 1e-5 <= v <= c.step_period / 50,
+    valid="in [1e-5, step_period / 50] s",
+    why="at least 50 physics steps per gait step; below 1e-5 s a step's history outgrows memory and time",
+)
+"""The range of a PyBullet time step."""
+STEP_PERIOD = dict(within="[0.3, 1]", why="the periodic BVP converges there at L = 0.5 m, human-like for 0.4-0.7 s")
+"""The range of the step period T, s."""
+STEP_LENGTH = dict(within="[0.3, 0.7]", why="the periodic BVP converges there, human-like, at T = 0.5 s")
+"""The range of seed 000's step length L, m."""
+PAYLOAD_MASS = dict(within="[0, 200]", why="the periodic BVP converges to 200 kg at L = T = 0.5 (1e7 kg: no gait)")
+"""The range of seed 000's payload, kg."""
+MAX_STEPS = dict(within="[1, 1e6]", whole=True, why="the progress k / max_steps is observed in float32")
+"""The range of an episode's length in steps."""
+WEIGHT = dict(within="[0, 1e9]", why="above, a step's energy (1e2 J) drowns in the reward's round-off")
+"""The range of a reward weight in J."""
+IMPULSE_SCALE = dict(within="(0, 1e4]", why="one unit beyond 1e4 N m s throws every joint past the blow-up rate")
+"""The range of the impulse per action unit, N m s."""
 OPTIONAL_POSITIVE = dict(within="> 0", valid="None or > 0", optional=True)
 """A number that may be left unset (None)."""
 
@@ -112,16 +128,7 @@ class EnvConfig:
         for f in dataclasses.fields(self):
             value, meta = getattr(self, f.name), f.metadata
             if meta["choices"] is not None:
-                if isinstance(value, (list, tuple)) and isinstance(f.default, tuple):
-                    bad = [v for v in value if v not in meta["choices"]]
-                    if bad:
-                        raise ValueError(f"unknown {f.name} {bad}; valid: {', '.join(map(str, meta['choices']))}")
-                    object.__setattr__(self, f.name, tuple(value))
-                elif value not in meta["choices"]:
-                    raise ValueError(
-                        f"unknown {f.name} {value!r}; valid: "
-                        + ", ".join(repr(c) if c is None else str(c) for c in meta["choices"])
-                    )
+                self._check_choice(f, value, meta["choices"])
             elif meta["check"] is not None:
                 if value is None and meta["optional"]:
                     continue
@@ -130,6 +137,28 @@ class EnvConfig:
                 if not meta["check"](value, self):
                     why = f" ({meta['why']})" if meta["why"] else ""
                     raise ValueError(f"{f.name} must be {meta['valid']}{why}, got {value!r}")
+
+    def _check_choice(self, f, value, choices) -> None:
+        """A name among ``choices``; for a tuple field, a subset of them without repeats (one
+        name alone is that name's tuple); for a boolean field, a bool, not 0 or 1."""
+        if isinstance(f.default, tuple):
+            value = (value,) if isinstance(value, str) else value
+            if not isinstance(value, (list, tuple)):
+                raise ValueError(
+                    f"{f.name} must be a tuple of names among {', '.join(map(str, choices))}, got {value!r}"
+                )
+            bad = [v for v in value if v not in choices]
+            if bad:
+                raise ValueError(f"unknown {f.name} {bad}; valid: {', '.join(map(str, choices))}")
+            if len(set(value)) != len(value):
+                raise ValueError(f"{f.name} repeats a name: {tuple(value)}")
+            object.__setattr__(self, f.name, tuple(value))
+        elif all(isinstance(c, bool) for c in choices) and not isinstance(value, bool):
+            raise ValueError(f"{f.name} must be True or False, got {value!r}")
+        elif value not in choices or isinstance(value, bool) != isinstance(choices[0], bool):
+            raise ValueError(
+                f"unknown {f.name} {value!r}; valid: " + ", ".join(repr(c) if c is None else str(c) for c in choices)
+            )
 
     @classmethod
     def document(cls, doc: str, render_modes: str) -> str:

@@ -59,6 +59,7 @@ from exo_envs.sim.exo3d_world import FALL_ROLL, Exo3DWorld
 
 from .action_checks import checked_action
 from .config import EnvConfig, arg
+from .lifecycle import Lifecycle
 
 CONTROL_PERIOD = 0.01
 """s: one env step (the IK's sampling period T, Table I)."""
@@ -74,38 +75,24 @@ class ExoWalk3DConfig(EnvConfig):
     action_mode: str = arg(
         "residual", "", "'residual' (around the ZMP + IK plan) or 'absolute'", choices=("residual", "absolute")
     )
-    action_scale: float = arg(0.1, "rad", "residual per action unit", check=lambda v, c: 0 < v <= 1, valid="in (0, 1]")
-    speed: float = arg(
-        0.042, "m/s", "v_m of the ZMP gait (Table I)", check=lambda v, c: 0 < v <= 0.5, valid="in (0, 0.5] m/s"
-    )
-    hip_width: float = arg(
-        TABLE_I_HIP_WIDTH,
-        "m",
-        "the ZMPs' separation (Table I's y_so by default)",
-        check=lambda v, c: 0.02 <= v <= 0.4,
-        valid="in [0.02, 0.4] m",
-    )
-    duration: float = arg(10.0, "s", "of walking per episode", check=lambda v, c: 0 < v <= 60, valid="in (0, 60] s")
-    reset_noise_scale: float = arg(
-        0.0, "rad", "noise on the start joint angles", check=lambda v, c: 0 <= v <= 0.1, valid="in [0, 0.1] rad"
-    )
-    energy_weight: float = arg(0.01, "1/J", "per J of actuator energy", check=lambda v, c: v >= 0, valid=">= 0")
-    zmp_weight: float = arg(
-        100.0, "1/m", "per m of ZMP outside the support polygon", check=lambda v, c: v >= 0, valid=">= 0"
-    )
-    roll_weight: float = arg(
-        0.1, "1/deg", "per deg of torso roll beyond roll_tolerance", check=lambda v, c: v >= 0, valid=">= 0"
-    )
-    roll_tolerance: float = arg(
-        14.1, "deg", "the paper's roll amplitude", check=lambda v, c: 0 <= v < FALL_ROLL, valid=f"in [0, {FALL_ROLL})"
-    )
-    fall_penalty: float = arg(100.0, "", "on a fall", check=lambda v, c: v >= 0, valid=">= 0")
+    action_scale: float = arg(0.1, "rad", "residual per action unit", within="(0, 1]")
+    speed: float = arg(0.042, "m/s", "v_m of the ZMP gait (Table I)", within="(0, 0.5]")
+    hip_width: float = arg(TABLE_I_HIP_WIDTH, "m", "the ZMPs' separation (Table I's y_so)", within="[0.02, 0.4]")
+    duration: float = arg(10.0, "s", "of walking per episode", within="(0, 60]")
+    reset_noise_scale: float = arg(0.0, "rad", "noise on the start joint angles", within="[0, 0.1]")
+    energy_weight: float = arg(0.01, "1/J", "per J of actuator energy", within="[0, 1e9]")
+    zmp_weight: float = arg(100.0, "1/m", "per m of ZMP outside the support polygon", within="[0, 1e9]")
+    roll_weight: float = arg(0.1, "1/deg", "per deg of torso roll beyond roll_tolerance", within="[0, 1e9]")
+    roll_tolerance: float = arg(14.1, "deg", "the paper's roll amplitude", within=f"[0, {FALL_ROLL})")
+    fall_penalty: float = arg(100.0, "", "on a fall", within="[0, 1e9]")
     physics_rate: float = arg(
         1000.0,
         "Hz",
         "PyBullet's step rate (a multiple of 100)",
-        check=lambda v, c: v >= 100 and float(v / 100).is_integer(),
-        valid="a multiple of 100 Hz",
+        within="[100, 10000]",
+        check=lambda v, c: float(v / 100).is_integer(),
+        valid="a multiple of 100 in [100, 10000] Hz",
+        why="100 physics steps per 10 ms control step at most; 1 kHz walks as the reference",
     )
 
 
@@ -116,7 +103,7 @@ class ExoWalk3DEnv(gym.Env):
 
     def __init__(self, render_mode: str | None = None, **kwargs):
         self.config = c = ExoWalk3DConfig.for_env(self, render_mode, **kwargs)
-        self.render_mode = render_mode
+        self.render_mode, self.lifecycle = render_mode, Lifecycle(c.ENV_NAME)
         self.plan = cached_plan(float(c.hip_width), float(c.speed), float(c.duration + START + 2 * CONTROL_PERIOD))
         self.gait = self.plan.gait
         self.substeps = int(round(c.physics_rate * CONTROL_PERIOD))
@@ -163,6 +150,7 @@ class ExoWalk3DEnv(gym.Env):
 
     # --- gymnasium API ----------------------------------------------------------------------
     def reset(self, *, seed=None, options=None):
+        self.lifecycle.reset()
         super().reset(seed=seed)
         q, v = self.plan.q[self.k0].copy(), self.plan.v[self.k0].copy()
         if self.config.reset_noise_scale > 0:
@@ -173,8 +161,7 @@ class ExoWalk3DEnv(gym.Env):
         return self._observation(self.last), {}
 
     def step(self, action):
-        if self.last is None:
-            raise RuntimeError("call reset() before step()")
+        self.lifecycle.step()
         action, clipped = checked_action(action, self.action_space)
         c = self.config
         energy = 0.0
@@ -212,6 +199,7 @@ class ExoWalk3DEnv(gym.Env):
             "event": "fall" if fell else "step",
             "action_clipped": clipped,
         }
+        self.lifecycle.end(fell, truncated)
         return self._observation(m), reward, fell, truncated, info
 
     def _observation(self, m: dict) -> np.ndarray:
@@ -237,6 +225,7 @@ class ExoWalk3DEnv(gym.Env):
         return obs.astype(np.float32)
 
     def render(self):
+        self.lifecycle.render()
         if self.render_mode == "rgb_array":
             return self.world.camera_image()
         return None
@@ -245,6 +234,7 @@ class ExoWalk3DEnv(gym.Env):
         if getattr(self, "world", None) is not None:
             self.world.close()
             self.world = None
+            self.lifecycle.close()
 
 
 __doc__ = ExoWalk3DConfig.document(__doc__, "None or 'rgb_array' (PyBullet's TinyRenderer)")

@@ -85,7 +85,19 @@ from exo_envs.sim import BipedWorld, ExactEngine
 from exo_envs.task import NO_PROJECTION, BallisticStep, RewardWeights, compose_reward
 
 from .action_checks import checked_action
-from .config import OPTIONAL_POSITIVE, PYBULLET_TIME_STEP, EnvConfig, arg
+from .config import (
+    IMPULSE_SCALE,
+    MAX_STEPS,
+    OPTIONAL_POSITIVE,
+    PAYLOAD_MASS,
+    PYBULLET_TIME_STEP,
+    STEP_LENGTH,
+    STEP_PERIOD,
+    WEIGHT,
+    EnvConfig,
+    arg,
+)
+from .lifecycle import Lifecycle
 from .rendering import PolylineRenderer
 
 ENGINES = ("exact", "pybullet")
@@ -103,28 +115,30 @@ class ImpulsiveWalkConfig(EnvConfig):
     ENV_NAME = "ImpulsiveWalk-v0"
     device: str = arg("passive", "", "'none', 'passive' (braked stance knee), 'actuated'", choices=DEVICES)
     assisted_joints: tuple = arg((), "", "subset of 'hip', 'knee', 'ankle' (actuated only)", choices=JOINT_GROUPS)
-    payload_mass: float = arg(40.0, "kg", "on the trunk, 0.1 m above the hip", within=">= 0")
-    step_length: float = arg(0.5, "m", "L of the task and of the start gait", within="> 0")
-    step_period: float = arg(0.5, "s", "T", within="> 0")
-    max_steps: int = arg(20, "", "gait steps per episode", within=">= 1", whole=True)
+    payload_mass: float = arg(40.0, "kg", "on the trunk, 0.1 m above the hip", **PAYLOAD_MASS)
+    step_length: float = arg(0.5, "m", "L of the task and of the start gait", **STEP_LENGTH)
+    step_period: float = arg(0.5, "s", "T", **STEP_PERIOD)
+    max_steps: int = arg(20, "", "gait steps per episode", **MAX_STEPS)
     reset_noise_scale: float = arg(0.0, "", "relative noise on the start rates", within="[0, 1]")
     engine: str = arg("exact", "", "'exact' or 'pybullet'", choices=ENGINES)
     time_step: float = arg(5e-4, "s", "PyBullet's physics step", **PYBULLET_TIME_STEP)
-    impulse_scale: float = arg(50.0, "N m s", "impulse per action unit", within="> 0")
+    impulse_scale: float = arg(50.0, "N m s", "impulse per action unit", **IMPULSE_SCALE)
     friction_coefficient: float | None = arg(None, "", "None: no slip (paper); else a cone", **OPTIONAL_POSITIVE)
-    penalty_weight: float = arg(100.0, "J", "per unit of graded violation", within=">= 0")
+    penalty_weight: float = arg(100.0, "J", "per unit of graded violation", **WEIGHT)
     ground_tolerance: float = arg(1e-2, "m", "sole height of a straight swing leg's touchdown", within="(0, 0.1)")
     clearance_tolerance: float = arg(2e-3, "m", "how far the swing sole may dip (nominal 1.5)", within="[0, 0.1)")
     step_length_tolerance: float = arg(0.01, "m", "dead band of the step-length term", within=">= 0")
     step_period_tolerance: float = arg(0.02, "s", "dead band of the step-period term", within=">= 0")
     max_step_time_factor: float = arg(2.0, "", "a single support times out at this x T", within="(1, 10]")
-    fall_penalty: float = arg(1000.0, "J", "per unwalked step", within=">= 0")
+    fall_penalty: float = arg(1000.0, "J", "per unwalked step", **WEIGHT)
     inertia_reading: str = arg("text", "", "'text' or 'centroidal' (Table 1)", choices=INERTIA_READINGS)
     ankle_impulses: str = arg("cop", "", "'cop', 'sole' or 'free' (see actions)", choices=ANKLE_IMPULSES)
     action_mode: str = arg("impulses", "", "'impulses' or 'velocity'", choices=ACTION_MODES)
-    velocity_scale: float = arg(0.5, "rad/s", "per action unit (velocity mode)", within="> 0")
+    velocity_scale: float = arg(
+        0.5, "rad/s", "per action unit (velocity mode)", within="(0, 200]", why="the blow-up rate"
+    )
     obs_mode: str = arg("absolute", "", "'absolute' or 'relative'", choices=OBS_MODES)
-    relative_obs_scale: float = arg(100.0, "", "gain of the relative observations", within="> 0")
+    relative_obs_scale: float = arg(100.0, "", "gain of the relative observations", within="(0, 1e6]")
     project_impulses: bool = arg(False, "", "the nearest impulses that meet (43), (44)", choices=(False, True))
 
     def __post_init__(self):
@@ -140,7 +154,7 @@ class ImpulsiveWalkEnv(gym.Env):
 
     def __init__(self, render_mode: str | None = None, **kwargs):
         self.config = c = ImpulsiveWalkConfig.for_env(self, render_mode, **kwargs)
-        self.render_mode = render_mode
+        self.render_mode, self.lifecycle = render_mode, Lifecycle(c.ENV_NAME)
         self.gait_step = step = BallisticStep(c)
         self.max_steps = int(c.max_steps)
         self.reward_weights = RewardWeights(float(c.penalty_weight), float(c.fall_penalty), self.max_steps)
@@ -169,6 +183,7 @@ class ImpulsiveWalkEnv(gym.Env):
 
     # --- gymnasium API ----------------------------------------------------------------------
     def reset(self, *, seed=None, options=None):
+        self.lifecycle.reset()
         super().reset(seed=seed)
         nominal, noise = self.gait_step.nominal, float(self.config.reset_noise_scale)
         self.x = nominal.x.copy()
@@ -188,8 +203,7 @@ class ImpulsiveWalkEnv(gym.Env):
         """The double support of :meth:`step`: the checked action's impulses (eqs. 21-29) and
         the next single support's start (legs relabelled). A vector env runs the single
         supports of many envs in one batch between this and :meth:`end_step`."""
-        if self.x is None:
-            raise RuntimeError("call reset() before step()")
+        self.lifecycle.step()
         a, clipped = checked_action(action, self.action_space)
         impulses, self.last_projection = self.gait_step.impulses(self.x, self.xdot, a)
         ds = self.gait_step.double_support(self.x, self.xdot, impulses)
@@ -207,6 +221,7 @@ class ImpulsiveWalkEnv(gym.Env):
             out.W, out.penalties, out.target, self.reward_weights, not out.touchdown, self.k
         )
         truncated = (not terminated) and self.k >= self.max_steps
+        self.lifecycle.end(terminated, truncated)
         obs, obs_clipped = self._observation()
         info = {
             **out.info(),
@@ -221,6 +236,7 @@ class ImpulsiveWalkEnv(gym.Env):
         """``"rgb_array"``: the biped at the current (pre-impact) state; ``"rgb_array_list"``:
         the frames of the last single support at ``render_fps`` (Gymnasium's RecordVideo
         then makes a real-time video of the walk)."""
+        self.lifecycle.render()
         if self.render_mode == "rgb_array":
             return self.draw(self.x, f"step {self.k}")
         if self.render_mode == "rgb_array_list":
@@ -250,6 +266,7 @@ class ImpulsiveWalkEnv(gym.Env):
     def close(self):
         if getattr(self, "engine", None) is not None:
             self.engine.close()
+            self.lifecycle.close()
 
     # --- public accessors for planners, recorders and tests -----------------------------------
     @property

@@ -16,6 +16,8 @@ an episode that ended), without Gymnasium's batching.
 
 from __future__ import annotations
 
+import numbers
+
 import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
@@ -57,7 +59,7 @@ class ImpulsiveWalkVectorEnv(VectorEnv):
         seeds = (
             [None] * self.num_envs
             if seed is None
-            else ([seed + i for i in range(self.num_envs)] if isinstance(seed, int) else list(seed))
+            else ([int(seed) + i for i in range(self.num_envs)] if isinstance(seed, numbers.Integral) else list(seed))
         )
         if len(seeds) != self.num_envs:
             raise ValueError(f"expected {self.num_envs} seeds, got {len(seeds)}")

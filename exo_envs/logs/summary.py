@@ -2,7 +2,9 @@
 
     python -m exo_envs.logs.summary FILE.mcap
 
-A file whose writer died is read up to its last complete chunk and reported as truncated.
+A file whose writer died (or that was cut) is read by the non-seeking reader up to its last
+complete record: the summary says how many messages it recovered and the log time where it
+stopped. A file that is not MCAP is an error (exit 2).
 """
 
 from __future__ import annotations
@@ -13,12 +15,21 @@ from collections import Counter, defaultdict
 
 from mcap.reader import NonSeekingReader
 
+from exo_envs.cli import exit_on_error
+
+MAGIC = b"\x89MCAP0\r\n"
+"""The first bytes of every MCAP file."""
+
 
 def read_log(path: str) -> dict:
     """Messages of a log: {"messages": [(topic, log_time_ns, dict, or None for a binary
-    (protobuf) message such as the scene)], "truncated": bool}."""
+    (protobuf) message such as the scene)], "truncated": bool, "error": str}. Raises
+    ``ValueError`` for a file that is not MCAP."""
     messages, truncated, error = [], False, ""
     with open(path, "rb") as f:
+        if f.read(len(MAGIC)) != MAGIC:
+            raise ValueError(f"{path} is not an MCAP file (its first bytes are not the MCAP magic)")
+        f.seek(0)
         reader = NonSeekingReader(f, validate_crcs=True)
         try:
             for schema, channel, message in reader.iter_messages(log_time_order=False):
@@ -36,7 +47,11 @@ def summarize(path: str) -> str:
     for topic, _, data in log["messages"]:
         if topic == "/exo/energy":
             energy[data["episode"]].append(data)
-    lines = [f"{path}: {len(log['messages'])} messages" + (f" (truncated: {log['error']})" if log["truncated"] else "")]
+    n = len(log["messages"])
+    lines = [f"{path}: {n} messages"]
+    if log["truncated"]:
+        stop = f"after log time {log['messages'][-1][1] / 1e9:.3f} s" if n else "before the first message"
+        lines[0] += f" recovered from a truncated file; it stops {stop} ({log['error']})"
     lines += [f"  {topic:20s} {n:7d}" for topic, n in sorted(counts.items())]
     for ep, steps in sorted(energy.items()):
         W = [s["W"] for s in steps]
@@ -48,16 +63,13 @@ def summarize(path: str) -> str:
     return "\n".join(lines)
 
 
+@exit_on_error("python -m exo_envs.logs.summary")
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     if len(argv) != 1:
         print("usage: python -m exo_envs.logs.summary FILE.mcap", file=sys.stderr)
         return 2
-    try:
-        print(summarize(argv[0]))
-    except OSError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+    print(summarize(argv[0]))
     return 0
 
 

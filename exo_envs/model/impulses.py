@@ -122,6 +122,13 @@ def friction_required(reaction) -> float:
     return float(abs(reaction[0]) / reaction[1]) if reaction[1] > NEGLIGIBLE_IMPULSE else float("inf")
 
 
+def cone_excess(reaction, friction_coefficient: float) -> float:
+    """How far an impulsive ground reaction (I_x, I_y) lies outside the friction cone
+    |I_x| <= mu I_y, in N s: ``max(0, |I_x| - mu I_y)``; finite and graded also for a reaction
+    that pulls on the ground (I_y < 0), where :func:`friction_required` is infinite."""
+    return max(0.0, float(abs(reaction[0]) - friction_coefficient * reaction[1]))
+
+
 def reaction_frictions(reaction_minus, reaction_impact, reaction_plus) -> dict[str, float]:
     """:func:`friction_required` of the three impulsive reactions of a double support."""
     return {

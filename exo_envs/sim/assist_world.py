@@ -30,6 +30,7 @@ class AssistWorld:
     """One PyBullet client with the assist tree loaded."""
 
     def __init__(self, tree: AssistTree, step_period: float, time_step: float = 5e-4):
+        self._arguments = (tree, step_period, time_step)
         self.tree, self.T, self.time_step = tree, step_period, time_step
         with quiet(1):
             self.client = bullet_client.BulletClient(connection_mode=p.DIRECT)
@@ -72,6 +73,14 @@ class AssistWorld:
         if self.client is not None:
             self.client.disconnect()
             self.client = None
+
+    def __getstate__(self):
+        """A copy (``copy.deepcopy``, pickle) is a new world with its own client: the state is
+        placed anew at each single support, so the arguments are the whole state."""
+        return self._arguments
+
+    def __setstate__(self, arguments):
+        self.__init__(*arguments)
 
     def set_state(self, x: np.ndarray, xdot: np.ndarray):
         """Place the tree at (x, xdot) (stance leg = URDF leg 1) and weld the stance sole."""

@@ -67,6 +67,11 @@ class Exo3DWorld:
     """One DIRECT PyBullet client with the model of ``params`` on a plane. Joint order: the
     Pinocchio model's (``pin_model.names[2:]``)."""
 
+    def __reduce_ex__(self, protocol):
+        """Refused: the walk's contact state lives in the physics client and does not move to
+        another one (a copy would share client 0 with the original)."""
+        raise TypeError("an ExoWalk3D env (its PyBullet world) cannot be copied or pickled; make a new env")
+
     def __init__(
         self,
         params: Exo3DParameters,

@@ -86,6 +86,7 @@ class BipedWorld:
         """``step_period`` T (it times the COP's progression, eq. 17); ``max_duration`` ends a
         single support without touchdown; ``record_every`` > 0 records every n-th physics step
         in the result's trace."""
+        self._arguments = (model, step_period, max_duration, time_step, sensor_window, ground_tolerance, record_every)
         self.model = model
         self.step_period, self.max_duration, self.record_every = float(step_period), float(max_duration), record_every
         self.time_step = time_step
@@ -113,6 +114,14 @@ class BipedWorld:
         if self.client is not None:
             self.client.disconnect()
             self.client = None
+
+    def __getstate__(self):
+        """A copy (``copy.deepcopy``, pickle) is a new world with its own DIRECT client: the
+        state is placed anew at each single support, so the arguments are the whole state."""
+        return self._arguments
+
+    def __setstate__(self, arguments):
+        self.__init__(*arguments)
 
     # --- state in the paper's coordinates (leg 1 = stance) -------------------------------
     def set_state(self, x: np.ndarray, xdot: np.ndarray, stance_leg: int):

@@ -27,6 +27,7 @@ from exo_envs.model.impulses import (
     KNEE_MARGIN_NAMES,
     MARGIN_NAMES,
     DoubleSupport,
+    cone_excess,
     cop_margins,
     double_support,
     impulse_margins,
@@ -330,10 +331,21 @@ class BallisticStep:
 
     @staticmethod
     def friction_required(ds: DoubleSupport, ss: SingleSupportResult) -> dict[str, float]:
-        """|I_x| / I_y of each impulsive reaction and max |r_x| / r_y of the single support."""
+        """The friction coefficient each reaction needs: |I_x| / I_y of each impulsive reaction
+        (0 if it vanishes, inf only where its vertical impulse I_y <= 0, a pull) and max |r_x|
+        / r_y of the single support (over the instants where r_y > 0)."""
         out = reaction_frictions(ds.reaction_minus, ds.reaction_impact, ds.reaction_plus)
         out["single support"] = float(ss.max_friction_ratio)
         return out
+
+    def friction_cone_excess(self, ds: DoubleSupport, ss: SingleSupportResult) -> float:
+        """The graded violation of the friction cone ``friction_coefficient``: the impulsive
+        reactions' excess in N s (:func:`exo_envs.model.impulses.cone_excess`) plus the single
+        support's excess of max |r_x| / r_y over mu (finite: measured where r_y > 0)."""
+        mu = self.friction_coefficient
+        impulsive = sum(cone_excess(r, mu) for r in (ds.reaction_minus, ds.reaction_impact, ds.reaction_plus))
+        single = float(ss.max_friction_ratio) - mu if np.isfinite(ss.max_friction_ratio) else 0.0
+        return impulsive + max(0.0, single)
 
     def outcome(
         self, xdot_b, ds: DoubleSupport, ss: SingleSupportResult, projection: Projection = NO_PROJECTION
@@ -345,7 +357,7 @@ class BallisticStep:
         penalties = violations(checks)
         friction = self.friction_required(ds, ss)
         if self.friction_coefficient is not None:
-            penalties["friction_cone"] = max(0.0, max(friction.values()) - self.friction_coefficient)
+            penalties["friction_cone"] = self.friction_cone_excess(ds, ss)
         return StepOutcome(
             W_ds,
             W_device,

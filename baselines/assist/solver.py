@@ -98,6 +98,11 @@ def double_support_problem(motion: AssistMotion, tree: AssistTree, distribution:
     )
 
 
+LOCAL_STARTS = 6
+"""Local searches from the best scan points: with 3, knees-only (19) lands on W = 25.33 J on
+some machines and 24.81 J on others (round-off picks the basin); with 6, 24.81 J on both."""
+
+
 def solve_assist(
     distribution: str = "none",
     criterion: str = "human",
@@ -133,7 +138,14 @@ def solve_assist(
         return W_b + weight * W_ad
 
     p = minimise_on_affine_set(
-        u0, N, cost, problem.constraints, scan_points, seed, [N.T @ (np.asarray(u) - u0) for u in starts]
+        u0,
+        N,
+        cost,
+        problem.constraints,
+        scan_points,
+        seed,
+        [N.T @ (np.asarray(u) - u0) for u in starts],
+        n_local_starts=LOCAL_STARTS,
     )
     u = u0 + N @ p
     W_b, W_ad = problem.works(u)

@@ -17,10 +17,15 @@ from pathlib import Path
 
 import numpy as np
 import yaml
+from stable_baselines3 import PPO
+from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback, EvalCallback
+from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
 from exo_envs.cli import OneLineParser, exit_on_error, number
 
 from .common import ENV_ID, MONITOR_KEYWORDS, build_env, make_vec, parse_kv
+from .metrics import run_episodes, summary
+from .vec_env import make_vector
 
 
 def load_config(path: Path, key: str, overrides: dict) -> dict:
@@ -65,6 +70,65 @@ _PPO_KEYS = {
 } | _TRAINING_LAYER_KEYS
 
 
+class GreedyCurve(BaseCallback):
+    """Every ``eval_freq`` env steps, the deterministic policy's mean W per walked step, steps
+    survived and admissible rate over ``eval_episodes`` episodes of ``make_env()``, into
+    ``csv`` and TensorBoard (the learning curve; the training steps' W would include the
+    exploration noise). ``normalize_obs``: the training VecNormalize's."""
+
+    def __init__(self, make_env, normalize_obs, csv: Path, eval_freq: int, eval_episodes: int, seed: int):
+        super().__init__()
+        self.make_env, self.normalize_obs, self.csv = make_env, normalize_obs, csv
+        self.eval_freq, self.eval_episodes, self.seed = eval_freq, eval_episodes, seed
+
+    def _on_training_start(self):
+        self.env = self.make_env()
+        self.rows, self.next = [], self.eval_freq
+
+    def predict(self, obs, deterministic=True):
+        return self.model.predict(self.normalize_obs(obs), deterministic=True)
+
+    def _on_step(self) -> bool:
+        if self.num_timesteps >= self.next:
+            self.next += self.eval_freq
+            s = summary(run_episodes(self.env, self, self.eval_episodes, self.seed, "eval", verbose=False))
+            self.rows.append((self.num_timesteps, s["W"], s["survived"], s["admissible"]))
+            for key in ("W", "survived", "admissible"):  # also in TensorBoard, beside SB3's own
+                self.logger.record(f"greedy/{key}", s[key])
+            header = "timesteps,mean_W_per_walked_step_J,steps_survived,admissible_rate"
+            np.savetxt(self.csv, np.array(self.rows), delimiter=",", comments="", header=header)
+        return True
+
+
+def _training_envs(env_id: str, kwargs: dict, config: dict, seed: int, run: Path):
+    """(the training VecNormalize, the evaluation one): the eval env first, in this process, so
+    that a bad kwarg fails with a clear message before the run folder exists."""
+    n_envs, norm = int(config.get("n_envs", 1)), dict(config.get("normalize", {}))
+    vec_kind = config.get("vec_env", "dummy")
+    if vec_kind not in VEC_ENVS:
+        raise ValueError(f"unknown vec_env {vec_kind!r}; valid: {', '.join(VEC_ENVS)}")
+    residual, base = config.get("residual_scale"), config.get("residual_base", "nominal")
+    shaping = {"gamma": config.get("gamma", 0.99), **config["shaping"]} if config.get("shaping") else None
+    if vec_kind == "native" and (residual is not None or shaping):
+        raise ValueError(
+            "vec_env 'native' batches the env itself: residual actions and shaping (gym wrappers) "
+            "need vec_env 'dummy' or 'subproc'"
+        )
+    eval_inner = make_vec(env_id, kwargs, 1, seed + 1000, residual_scale=residual, residual_base=base)
+    if vec_kind == "native":  # the same wrapper depth as the training env, for the statistics' sync
+        eval_inner = VecMonitor(eval_inner)
+    eval_env = VecNormalize(
+        eval_inner, training=False, norm_reward=False, **{k: v for k, v in norm.items() if k not in ("norm_reward",)}
+    )
+    run.mkdir(parents=True, exist_ok=False)
+    if vec_kind == "native":  # one process, the single supports of all envs in one compiled batch
+        inner = VecMonitor(make_vector(env_id, n_envs, kwargs), info_keywords=MONITOR_KEYWORDS)
+        inner.seed(seed)
+        return VecNormalize(inner, **norm), eval_env
+    inner = make_vec(env_id, kwargs, n_envs, seed, vec_kind == "subproc", residual, shaping, base)
+    return VecNormalize(inner, **norm), eval_env
+
+
 def train(
     env_id: str,
     env_kwargs: dict,
@@ -77,89 +141,24 @@ def train(
     progress_bar: bool = True,
 ) -> Path:
     """Train and save a run; returns the run folder."""
-    from stable_baselines3 import PPO
-    from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback, EvalCallback
-    from stable_baselines3.common.vec_env import VecNormalize
-
     kwargs = {**config.get("env_kwargs", {}), **env_kwargs}
     device = kwargs.get("device", "passive" if env_id == ENV_ID else "default")
     run = out / f"{env_id.split('/')[-1]}_{device}_s{seed}_{time.strftime('%Y%m%d-%H%M%S')}"
     n_envs = int(config.get("n_envs", 1))
-    norm = dict(config.get("normalize", {}))
-    vec_kind = config.get("vec_env", "dummy")
-    if vec_kind not in VEC_ENVS:
-        raise ValueError(f"unknown vec_env {vec_kind!r}; valid: {', '.join(VEC_ENVS)}")
-    residual, base = config.get("residual_scale"), config.get("residual_base", "nominal")
-    shaping = {"gamma": config.get("gamma", 0.99), **config["shaping"]} if config.get("shaping") else None
-    if vec_kind == "native" and (residual is not None or shaping):
-        raise ValueError(
-            "vec_env 'native' batches the env itself: residual actions and shaping (gym wrappers) "
-            "need vec_env 'dummy' or 'subproc'"
-        )
-    # the eval env first, in this process: a bad kwarg fails here with a clear message
-    eval_inner = make_vec(env_id, kwargs, 1, seed + 1000, residual_scale=residual, residual_base=base)
-    if vec_kind == "native":  # the same wrapper depth as the training env, for the statistics' sync
-        from stable_baselines3.common.vec_env import VecMonitor
-
-        eval_inner = VecMonitor(eval_inner)
-    eval_env = VecNormalize(
-        eval_inner, training=False, norm_reward=False, **{k: v for k, v in norm.items() if k not in ("norm_reward",)}
-    )
-    run.mkdir(parents=True, exist_ok=False)
-    if vec_kind == "native":  # one process, the single supports of all envs in one compiled batch
-        from .vec_env import make_vector
-
-        inner = VecMonitor(make_vector(env_id, n_envs, kwargs), info_keywords=MONITOR_KEYWORDS)
-        inner.seed(seed)
-        venv = VecNormalize(inner, **norm)
-    else:
-        venv = VecNormalize(
-            make_vec(env_id, kwargs, n_envs, seed, vec_kind == "subproc", residual, shaping, base), **norm
-        )
+    venv, eval_env = _training_envs(env_id, kwargs, config, seed, run)
     ppo_kwargs = {k: v for k, v in config.items() if k not in _TRAINING_LAYER_KEYS}
-    model = PPO(
-        config.get("policy", "MlpPolicy"),
-        venv,
-        seed=seed,
-        verbose=0,
-        tensorboard_log=str(run / "tb"),
-        device="cpu",
-        **ppo_kwargs,
-    )
-
-    class _GreedyCurve(BaseCallback):
-        """Every ``eval_freq`` env steps, the deterministic policy's mean W per walked step,
-        steps survived and admissible rate over ``eval_episodes`` episodes (the learning
-        curve; the training steps' W would include the exploration noise)."""
-
-        def _on_training_start(self):
-            from .metrics import run_episodes, summary
-
-            self.rollout, self.summarise = run_episodes, summary
-            self.env = build_env(env_id, kwargs, residual, None, base)
-            self.rows, self.next = [], eval_freq
-
-        def predict(self, obs, deterministic=True):
-            return self.model.predict(venv.normalize_obs(obs), deterministic=True)
-
-        def _on_step(self) -> bool:
-            if self.num_timesteps >= self.next:
-                self.next += eval_freq
-                s = self.summarise(self.rollout(self.env, self, eval_episodes, seed + 2000, "eval", verbose=False))
-                self.rows.append((self.num_timesteps, s["W"], s["survived"], s["admissible"]))
-                for key in ("W", "survived", "admissible"):  # also in TensorBoard, beside SB3's own
-                    self.logger.record(f"greedy/{key}", s[key])
-                np.savetxt(
-                    run / "learning_curve.csv",
-                    np.array(self.rows),
-                    delimiter=",",
-                    comments="",
-                    header="timesteps,mean_W_per_walked_step_J,steps_survived,admissible_rate",
-                )
-            return True
-
+    policy = config.get("policy", "MlpPolicy")
+    model = PPO(policy, venv, seed=seed, verbose=0, tensorboard_log=str(run / "tb"), device="cpu", **ppo_kwargs)
+    residual, base = config.get("residual_scale"), config.get("residual_base", "nominal")
     callbacks = [
-        _GreedyCurve(),
+        GreedyCurve(
+            lambda: build_env(env_id, kwargs, residual, None, base),
+            venv.normalize_obs,
+            run / "learning_curve.csv",
+            eval_freq,
+            eval_episodes,
+            seed + 2000,
+        ),
         EvalCallback(
             eval_env,
             n_eval_episodes=eval_episodes,

@@ -110,7 +110,9 @@ def test_ik_meets_the_high_level_and_holds_the_stance_foot_early_in_single_suppo
 def test_walk_cli_writes_figures_and_report(tmp_path):
     assert main(["walk", "--out", str(tmp_path), "--duration", "0.3"]) == 0
     assert (tmp_path / "walk.md").exists() and (tmp_path / "tracking.png").exists()
-    assert main(["walk", "--out", str(tmp_path), "--duration", "-1"]) == 2
+    with pytest.raises(SystemExit) as exit_:  # argparse refuses the range: one line, status 2
+        main(["walk", "--out", str(tmp_path), "--duration", "-1"])
+    assert exit_.value.code == 2
 
 
 def _table_i_ik():

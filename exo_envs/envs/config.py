@@ -41,6 +41,10 @@ PYBULLET_TIME_STEP = dict(
     why="at least 50 physics steps per gait step; below 1e-5 s a step's history outgrows memory and time",
 )
 """The range of a PyBullet time step."""
+NOISE_MAX = dict(
+    check=lambda v, c: c.reset_noise_scale <= v <= 1, valid="None or in [reset_noise_scale, 1]", optional=True
+)
+"""The range of the reset noise's upper bound under domain randomisation."""
 STEP_PERIOD = dict(within="[0.3, 1]", why="the periodic BVP converges there at L = 0.5 m, human-like for 0.4-0.7 s")
 """The range of the step period T, s."""
 STEP_LENGTH = dict(within="[0.3, 0.7]", why="the periodic BVP converges there, human-like, at T = 0.5 s")

@@ -5,8 +5,8 @@ inelastic impact, impulses I^+; [AF17, eqs. 21-29]) and then one ballistic singl
 until touchdown, a fall or a time limit, on one of two engines: ``"exact"`` (default,
 :class:`exo_envs.sim.ExactEngine`, the BVP's own equations (11)-(18) and integrator, so the
 solver's optimum is this env's) or ``"pybullet"`` (:class:`exo_envs.sim.BipedWorld`, the same
-URDF in PyBullet, for realism checks). The gait step itself (action codec, double support,
-checks, energy, target terms) is :class:`exo_envs.task.BallisticStep`, ``env.unwrapped.gait_step``.
+URDF in PyBullet, for realism checks). The gait step (action codec, double support, checks,
+energy, target terms) is :class:`exo_envs.task.BallisticStep` (``env.unwrapped.gait_step``).
 
 Action space
     ``Box(-1, 1, (n,))``, the impulses of sub-phases 1 and 3 in units of ``impulse_scale``
@@ -37,36 +37,36 @@ Admissibility
     alone (44): no knee hyperextends through the double support. Margins (>= 0 holds) are in
     ``info["checks"]``; the friction coefficient each reaction needs in
     ``info["friction_required"]`` (a constraint only if ``friction_coefficient`` is set).
-    ``project_impulses=True`` replaces the asked impulses by the nearest ones that meet (43),
-    (44) (and the soles' COP under ``"sole"``), a small QP; ``info["projection_distance"]``
-    (N m s) and ``info["projection_feasible"]`` report it.
+    ``project_impulses=True``: the nearest impulses that meet (43), (44) (and the soles' COP
+    under ``"sole"``), a small QP; ``info["projection_distance"]``, ``["projection_feasible"]``.
 
 Reward
-    ``-(W_ds + W_ss)``, the human's energy of the step in J (eqs. 31, 33, 41; the actuated
-    device's is ``info["W_device"]``), minus ``penalty_weight`` times the graded violations of
+    ``-(W_ds + W_ss)``, the human's energy of the step in J (eqs. 31, 33, 41; the device's:
+    ``info["W_device"]``), minus ``penalty_weight`` times the graded violations of
     the checks above (``info["penalties"]``: N s, kN, m/s, rad/s, 0.1 mm) and the friction
     cone's excess if set, minus ``penalty_weight`` times the task's terms: step length (cm) and
     period (10 ms) beyond their dead bands, the swing sole's height at touchdown (0.1 mm; walk
-    at (L, T) to the paper's x(T), both soles down). A fall or a blow-up pays ``fall_penalty``
-    J per step it leaves unwalked. Terms: ``info["reward_energy"]``, ``["reward_penalty"]``,
-    ``["reward_target"]``, ``["reward_fall"]`` (:mod:`exo_envs.task.reward`).
+    at (L, T) to the paper's x(T), both soles down), minus ``fall_penalty`` J per step a fall
+    leaves unwalked. Terms: ``info["reward_*"]`` (:mod:`exo_envs.task.reward`).
 
 Starting state
-    The periodic gait's pre-impact state at (step_length, step_period) from the reference
-    BVP, its joint rates times ``1 + reset_noise_scale * N(0, 1)`` (``reset(seed=...)``).
+    The periodic gait's pre-impact state from the reference BVP, its joint rates times ``1 + s
+    N(0, 1)``, s = ``reset_noise_scale`` or per episode U(``reset_noise_scale``,
+    ``reset_noise_max``); ``step_noise_scale`` does so after every single support too (an
+    engine's drift). Domain randomisation, off by default.
 
 Episode end
     Terminated on a fall, a blow-up (``info["reason"]``) or no touchdown within
-    ``max_step_time_factor * step_period``; truncated after ``max_steps`` gait steps.
+    ``max_step_time_factor * step_period``; truncated after ``max_steps`` gait steps. A step
+    after the end, or after ``close()``, is a ``RuntimeError``: call ``reset()``.
 
 Arguments
     {arguments}
 
-    Made from :class:`ImpulsiveWalkConfig` (``env.unwrapped.config``): an unknown name is a
-    ``TypeError``, a value out of range a ``ValueError`` naming the valid range.
+    From :class:`ImpulsiveWalkConfig` (``env.unwrapped.config``): an unknown name is a
+    ``TypeError``, a value out of range a ``ValueError`` naming the range and its reason.
 
-Version history
-    v0: initial version.
+Version history: v0, the initial version.
 """
 
 from __future__ import annotations
@@ -78,7 +78,7 @@ import numpy as np
 
 from exo_envs.model.coordinates import relabel_legs
 from exo_envs.model.energy import JOINT_GROUPS
-from exo_envs.model.geometry import STICK_FIGURE_STYLES, joint_positions, stance_state, stick_figure_lines
+from exo_envs.model.geometry import joint_positions, stance_state
 from exo_envs.model.impulses import ANKLE_IMPULSES
 from exo_envs.model.parameters import DEVICES, INERTIA_READINGS
 from exo_envs.sim import BipedWorld, ExactEngine
@@ -88,6 +88,7 @@ from .action_checks import checked_action
 from .config import (
     IMPULSE_SCALE,
     MAX_STEPS,
+    NOISE_MAX,
     OPTIONAL_POSITIVE,
     PAYLOAD_MASS,
     PYBULLET_TIME_STEP,
@@ -98,7 +99,7 @@ from .config import (
     arg,
 )
 from .lifecycle import Lifecycle
-from .rendering import PolylineRenderer
+from .rendering import StickFigureFrames
 
 ENGINES = ("exact", "pybullet")
 ACTION_MODES = ("impulses", "velocity")
@@ -120,6 +121,8 @@ class ImpulsiveWalkConfig(EnvConfig):
     step_period: float = arg(0.5, "s", "T", **STEP_PERIOD)
     max_steps: int = arg(20, "", "gait steps per episode", **MAX_STEPS)
     reset_noise_scale: float = arg(0.0, "", "relative noise on the start rates", within="[0, 1]")
+    reset_noise_max: float | None = arg(None, "", "None, or per episode U(reset_noise_scale, this)", **NOISE_MAX)
+    step_noise_scale: float = arg(0.0, "", "relative noise on the rates after each single support", within="[0, 0.1]")
     engine: str = arg("exact", "", "'exact' or 'pybullet'", choices=ENGINES)
     time_step: float = arg(5e-4, "s", "PyBullet's physics step", **PYBULLET_TIME_STEP)
     impulse_scale: float = arg(50.0, "N m s", "impulse per action unit", **IMPULSE_SCALE)
@@ -135,7 +138,7 @@ class ImpulsiveWalkConfig(EnvConfig):
     ankle_impulses: str = arg("cop", "", "'cop', 'sole' or 'free' (see actions)", choices=ANKLE_IMPULSES)
     action_mode: str = arg("impulses", "", "'impulses' or 'velocity'", choices=ACTION_MODES)
     velocity_scale: float = arg(
-        0.5, "rad/s", "per action unit (velocity mode)", within="(0, 200]", why="the blow-up rate"
+        0.5, "rad/s", "per action unit (velocity mode; 200: the blow-up rate)", within="(0, 200]"
     )
     obs_mode: str = arg("absolute", "", "'absolute' or 'relative'", choices=OBS_MODES)
     relative_obs_scale: float = arg(100.0, "", "gain of the relative observations", within="(0, 1e6]")
@@ -156,6 +159,7 @@ class ImpulsiveWalkEnv(gym.Env):
         self.config = c = ImpulsiveWalkConfig.for_env(self, render_mode, **kwargs)
         self.render_mode, self.lifecycle = render_mode, Lifecycle(c.ENV_NAME)
         self.gait_step = step = BallisticStep(c)
+        self.frames = StickFigureFrames(step.model)
         self.max_steps = int(c.max_steps)
         self.reward_weights = RewardWeights(float(c.penalty_weight), float(c.fall_penalty), self.max_steps)
         self.action_space = gym.spaces.Box(-1.0, 1.0, (step.action_size,), np.float32)
@@ -185,12 +189,12 @@ class ImpulsiveWalkEnv(gym.Env):
     def reset(self, *, seed=None, options=None):
         self.lifecycle.reset()
         super().reset(seed=seed)
-        nominal, noise = self.gait_step.nominal, float(self.config.reset_noise_scale)
+        c, nominal = self.config, self.gait_step.nominal
+        noise = float(c.reset_noise_scale)
+        if c.reset_noise_max is not None:  # domain randomisation: each episode its own noise level
+            noise = float(self.np_random.uniform(noise, c.reset_noise_max))
         self.x = nominal.x.copy()
-        xd = nominal.xdot_b.copy()
-        if noise > 0:
-            xd[:5] *= 1 + noise * self.np_random.standard_normal(5)
-        self.xdot = self.gait_step.pin.with_stance_foot_at_rest(self.x, xd)
+        self.xdot = self.gait_step.perturbed(self.x, nominal.xdot_b, noise, self.np_random)
         self.stance_leg, self.k, self.last_duration = 1, 0, self.gait_step.step_period
         obs, clipped = self._observation()
         return obs, {"obs_clipped": clipped}
@@ -216,6 +220,8 @@ class ImpulsiveWalkEnv(gym.Env):
         out = self.gait_step.outcome(self.xdot, ds, ss, self.last_projection)  # from this step's xdot^b
         self.last_trace = ss.trace
         self.x, self.xdot, self.last_duration = ss.x, ss.xdot, ss.duration
+        if self.config.step_noise_scale > 0:  # an engine's drift, as domain randomisation
+            self.xdot = self.gait_step.perturbed(ss.x, ss.xdot, self.config.step_noise_scale, self.np_random)
         self.k += 1
         reward, terms, terminated = compose_reward(
             out.W, out.penalties, out.target, self.reward_weights, not out.touchdown, self.k
@@ -238,7 +244,7 @@ class ImpulsiveWalkEnv(gym.Env):
         then makes a real-time video of the walk)."""
         self.lifecycle.render()
         if self.render_mode == "rgb_array":
-            return self.draw(self.x, f"step {self.k}")
+            return self.frames.draw(self.x, f"step {self.k}")
         if self.render_mode == "rgb_array_list":
             return self.step_frames(self.metadata["render_fps"])
         return None
@@ -246,22 +252,7 @@ class ImpulsiveWalkEnv(gym.Env):
     def step_frames(self, fps: float = 30.0) -> list[np.ndarray]:
         """Frames of the last single support at ``fps`` (for a video of the walk; both
         engines record the trace it needs)."""
-        trace = self.last_trace or {}
-        if not len(trace.get("t", ())):
-            return []
-        t = np.asarray(trace["t"])
-        picks = np.searchsorted(t, np.arange(0.0, t[-1], 1.0 / fps))
-        return [
-            self.draw(trace["x"][min(i, len(t) - 1)], f"step {self.k}, t = {t[min(i, len(t) - 1)]:.2f} s")
-            for i in picks
-        ]
-
-    def draw(self, x: np.ndarray, title: str = "") -> np.ndarray:
-        """An RGB image of configuration ``x`` (paper coordinates, leg 1 the stance leg), the
-        camera on the hip (:class:`exo_envs.envs.rendering.PolylineRenderer`)."""
-        if getattr(self, "_renderer", None) is None:
-            self._renderer = PolylineRenderer([dict(lw=2, **s) for s in STICK_FIGURE_STYLES])
-        return self._renderer.frame(stick_figure_lines(self.gait_step.model, x), float(x[5]), title)
+        return self.frames.of_trace(self.last_trace, fps, f"step {self.k}")
 
     def close(self):
         if getattr(self, "engine", None) is not None:

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from exo_envs.model.geometry import STICK_FIGURE_STYLES, stick_figure_lines
+
 VIEW_WIDTH = 2.0
 """Metres of ground in view, centred on the camera."""
 GROUND_MARK_SPACING = 0.25
@@ -56,3 +58,27 @@ class PolylineRenderer:
         else:
             self.canvas.draw()
         return np.asarray(self.canvas.buffer_rgba())[..., :3].copy()
+
+
+class StickFigureFrames:
+    """The planar biped's frames: :meth:`draw` one configuration, :meth:`of_trace` a single
+    support's trace at a frame rate (for a video of the walk)."""
+
+    def __init__(self, model):
+        self.model, self.renderer = model, None
+
+    def draw(self, x: np.ndarray, title: str = "") -> np.ndarray:
+        """An RGB image of configuration ``x`` (paper coordinates, leg 1 the stance leg), the
+        camera on the hip."""
+        if self.renderer is None:
+            self.renderer = PolylineRenderer([dict(lw=2, **s) for s in STICK_FIGURE_STYLES])
+        return self.renderer.frame(stick_figure_lines(self.model, x), float(x[5]), title)
+
+    def of_trace(self, trace: dict | None, fps: float, caption: str) -> list[np.ndarray]:
+        """Frames of ``trace`` (times ``t``, states ``x``) at ``fps``, each captioned with its time."""
+        trace = trace or {}
+        if not len(trace.get("t", ())):
+            return []
+        t = np.asarray(trace["t"])
+        picks = np.minimum(np.searchsorted(t, np.arange(0.0, t[-1], 1.0 / fps)), len(t) - 1)
+        return [self.draw(trace["x"][i], f"{caption}, t = {t[i]:.2f} s") for i in picks]

@@ -149,6 +149,14 @@ class BallisticStep:
         )
         self.pin = PinocchioBiped(self.model)
 
+    def perturbed(self, x, xdot, scale: float, rng: np.random.Generator) -> np.ndarray:
+        """``xdot`` with its joint rates times ``1 + scale * N(0, 1)`` (none if ``scale`` is 0),
+        the stance foot then at rest (the start states of domain randomisation)."""
+        xd = np.array(xdot, dtype=float)
+        if scale > 0:
+            xd[:5] *= 1 + scale * rng.standard_normal(5)
+        return self.pin.with_stance_foot_at_rest(x, xd)
+
     # --- the action codec ---------------------------------------------------------------------
     @property
     def action_size(self) -> int:

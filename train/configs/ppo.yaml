@@ -60,6 +60,31 @@ scratch:
   # at once is the cheapest policy (seen: PPO learned to fall at step 1)
   env_kwargs: {device: passive, action_mode: velocity, velocity_scale: 0.05, obs_mode: relative, fall_penalty: 5000.0}
 
+# robust (train.ppo --preset robust): the scratch preset trained under domain randomisation:
+# each episode's reset noise drawn from U(0, 0.03) (the study's test conditions are 0.01 and
+# 0.03) and 0.5 % noise on the joint rates after every single support (an engine's drift; the
+# value is a first choice, not fitted to PyBullet's). The checkpoint to ship is chosen on
+# validation conditions apart from the test set (README).
+robust:
+  env_id: exo_envs/ImpulsiveWalk-v0
+  policy: MlpPolicy
+  n_envs: 32
+  vec_env: native
+  n_steps: 64
+  batch_size: 512
+  n_epochs: 10
+  gamma: 0.95
+  gae_lambda: 0.9
+  learning_rate: 3.0e-4
+  clip_range: 0.2
+  ent_coef: 0.0
+  residual_scale: null
+  shaping: null
+  policy_kwargs: {net_arch: [128, 128], log_std_init: -3.0}
+  normalize: {norm_obs: false, norm_reward: true, clip_reward: 10.0, gamma: 0.95}
+  env_kwargs: {device: passive, action_mode: velocity, velocity_scale: 0.05, obs_mode: relative, fall_penalty: 5000.0,
+               reset_noise_max: 0.03, step_noise_scale: 0.005}
+
 # Seed 002's 3-D exoskeleton (exo_envs/ExoWalk3D-v0): residual joint targets of at most
 # action_scale = 0.1 rad around the ZMP + IK plan, whose tracker (action 0) walks the 10 s but
 # open loop: 2 mrad of target noise, or a constant 2 mrad on one joint, topple it within 3-10 s

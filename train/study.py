@@ -61,10 +61,12 @@ def evaluate_runs(runs: list[Path], episodes: int, conditions: dict, seed: int =
     return out
 
 
-def evaluate_baselines(device: str, episodes: int, conditions: dict, seed: int = 0, progress=print) -> dict:
+def evaluate_baselines(
+    device: str, episodes: int, conditions: dict, seed: int = 0, progress=print, names=BASELINES
+) -> dict:
     """{policy: {condition: summary}} for the experts, zero and random (impulse actions)."""
     out = {}
-    for name in BASELINES:
+    for name in names:
         out[name] = {}
         for cond, extra in conditions.items():
             if name in ("zero", "random") and cond != "exact":
@@ -150,6 +152,8 @@ def main(argv=None) -> int:
     ap.add_argument("--timesteps", type=int, default=1_000_000)
     ap.add_argument("--episodes", type=int, default=10)
     ap.add_argument("--conditions", nargs="+", default=list(CONDITIONS), choices=list(CONDITIONS))
+    ap.add_argument("--baselines", nargs="*", default=list(BASELINES), choices=BASELINES, help="compared policies")
+    ap.add_argument("--preset", default="scratch", help="the train.ppo preset of --train (e.g. robust)")
     ap.add_argument("--out", type=Path, required=True)
     args = ap.parse_args(argv)
     start = time.perf_counter()
@@ -158,7 +162,7 @@ def main(argv=None) -> int:
     if args.train:
         from .ppo import load_config, train
 
-        cfg = load_config(Path(__file__).parent / "configs" / "ppo.yaml", "scratch", {})
+        cfg = load_config(Path(__file__).parent / "configs" / "ppo.yaml", args.preset, {})
         env_id = cfg.pop("env_id")
         for device in args.devices:
             for seed in args.seeds:
@@ -195,7 +199,7 @@ def main(argv=None) -> int:
             groups["PPO from scratch"] = evaluate_runs(scratch, args.episodes, conditions)
         if residual:
             groups["PPO residual"] = evaluate_runs(residual, args.episodes, conditions)
-        baselines = evaluate_baselines(device, args.episodes, conditions)
+        baselines = evaluate_baselines(device, args.episodes, conditions, names=tuple(args.baselines))
         lines += table(device, optimum[device], groups, baselines) + [""]
     figure = (
         learning_curves_figure(

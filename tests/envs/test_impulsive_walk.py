@@ -362,3 +362,25 @@ def test_double_support_work_starts_from_the_pre_impact_velocity(device):
     info = e.step(a)[4]
     assert info["W_ds"] == pytest.approx(W_ds, rel=1e-12)
     e.close()
+
+
+def test_domain_randomisation_is_seeded_and_keeps_the_stance_foot_at_rest():
+    """reset_noise_max draws each episode's noise level, step_noise_scale perturbs the rates
+    after each single support; both are reproducible from the seed, and the perturbed start
+    keeps the stance foot at rest (its ankle's velocity is zero)."""
+    kwargs = dict(reset_noise_max=0.03, step_noise_scale=0.005, max_steps=3)
+    runs = []
+    for _ in range(2):
+        e = gym.make(ID, **kwargs)
+        obs, _ = e.reset(seed=4)
+        obs2 = e.step(np.zeros(e.action_space.shape))[0]
+        runs.append((obs, obs2, e.unwrapped.pre_impact_state))
+        e.close()
+    np.testing.assert_array_equal(runs[0][0], runs[1][0])
+    np.testing.assert_array_equal(runs[0][1], runs[1][1])
+    plain = gym.make(ID, max_steps=3)
+    assert not np.array_equal(plain.reset(seed=4)[0], runs[0][0])  # the noise moved the start
+    step = plain.unwrapped.gait_step
+    x, xdot = runs[0][2]
+    J1, _ = step.pin.ankle_jacobians(x)
+    np.testing.assert_allclose(J1 @ xdot, 0.0, atol=1e-9)

@@ -176,3 +176,24 @@ def test_recorder_errors_name_the_path():
 
     with pytest.raises(OSError, match="/dev/null/x.mcap"):
         McapRecorder(gym.make(ID), "/dev/null/x.mcap")
+
+
+@pytest.mark.parametrize("fraction", [0.5, 0.99])
+def test_log_summary_recovers_a_cut_file_and_says_where_it_stops(tmp_path, fraction):
+    from exo_envs.logs.summary import summarize
+    from exo_envs.wrappers import McapRecorder
+
+    path = tmp_path / "walk.mcap"
+    from baselines.expert import nominal_action
+
+    env = McapRecorder(gym.make(ID, max_steps=3), path)
+    env.reset(seed=0)
+    for _ in range(3):
+        env.step(nominal_action(env))
+    env.close()
+    data = path.read_bytes()
+    cut = tmp_path / "cut.mcap"
+    cut.write_bytes(data[: int(fraction * len(data))])
+    text = summarize(str(cut))
+    assert "recovered from a truncated file" in text and "it stops" in text
+    assert int(text.split(": ")[1].split()[0]) > 0  # messages recovered

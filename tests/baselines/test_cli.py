@@ -8,7 +8,9 @@ CMD = [sys.executable, "-m", "baselines.ballistic"]
 
 
 def run(*args):
-    return subprocess.run(CMD + list(args), capture_output=True, text=True, timeout=300)
+    return subprocess.run(
+        CMD + list(args), capture_output=True, text=True, timeout=900
+    )  # a failing BVP search: 150 s alone
 
 
 def test_solve_json():

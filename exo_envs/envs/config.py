@@ -159,7 +159,7 @@ class EnvConfig:
             object.__setattr__(self, f.name, tuple(value))
         elif all(isinstance(c, bool) for c in choices) and not isinstance(value, bool):
             raise ValueError(f"{f.name} must be True or False, got {value!r}")
-        elif value not in choices or isinstance(value, bool) != isinstance(choices[0], bool):
+        elif value not in choices:
             raise ValueError(
                 f"unknown {f.name} {value!r}; valid: " + ", ".join(repr(c) if c is None else str(c) for c in choices)
             )

@@ -157,18 +157,21 @@ def solve_gait(
     knee_constraints: bool | None = None,
     friction_coefficient: float | None = None,
     ankle_impulses: str = "cop",
+    shooting: str = "compiled",
 ) -> GaitSolution:
     """Solve the periodic ballistic gait at (L, T): BVP, then the optimal impulses.
     ``knee_constraints`` imposes (44) (None: as the paper, for the biped alone only);
     ``friction_coefficient`` bounds every impulsive reaction to its friction cone (None: as
     the paper, unbounded, the friction each needs is reported); ``ankle_impulses`` reads
     the ankle impulses by (22)/(29) (``"cop"``, the paper's), with the centre of pressure
-    anywhere under the sole (``"sole"``) or free (``"free"``)."""
+    anywhere under the sole (``"sole"``) or free (``"free"``); ``shooting``: the BVP's flow,
+    compiled or its numpy reference twin ``"complex_step"`` (the same root, tested)."""
     model = model or build_model(device, payload_mass=payload_mass, inertia_reading=inertia_reading)
     check_step(model, step_length, step_period)
     if ankle_impulses not in ANKLE_IMPULSES:  # before the BVP's seconds
         raise ValueError(f"unknown ankle_impulses {ankle_impulses!r}; valid: {', '.join(ANKLE_IMPULSES)}")
-    motion = BallisticBVP(model, step_length, step_period, trunk_angle=trunk_angle).solve(warm_start=warm_start)
+    bvp = BallisticBVP(model, step_length, step_period, trunk_angle=trunk_angle, shooting=shooting)
+    motion = bvp.solve(warm_start=warm_start)
     return with_double_support(
         GaitSolution(model, step_length, step_period, motion, None),
         assisted_joints,

@@ -37,9 +37,16 @@ GUESS_KNEE_BEND = 0.7
 """Peak swing-knee flexion (rad) of the collocation guess: selects the human-like branch."""
 SEED_KNEE_BENDS = (GUESS_KNEE_BEND, 0.9, 0.5, 1.1, 0.35)
 """Knee bends tried in turn until the solution's swing knee bends forward."""
+NEWTON_ITERATIONS = 12
+"""Newton's iteration budget from a seed (damped: each iteration halves its step until |F| falls)."""
+WARM_START_ITERATIONS = 6
+"""Newton iterations from a warm start's own rates before its continuation is tried: near
+it Newton converges in at most 4 (the expert's replanning, reset noise 0.03); along a sweep
+of the biped alone it may creep for 12 to a miss (1.4e-9 at T = 0.44 s), the continuation
+then converging in 1-2."""
 
 
-def damped_newton(residual, u0: np.ndarray, tol: float = 1e-10, max_iter: int = 12):
+def damped_newton(residual, u0: np.ndarray, tol: float = 1e-10, max_iter: int = NEWTON_ITERATIONS):
     """Newton iterations on ``residual(u) -> (F, dF/du)`` with step halving until |F|_inf
     falls by a quarter of the step; returns (u, |F|_inf, iterations)."""
     u = np.asarray(u0, dtype=float)
@@ -170,7 +177,7 @@ class BallisticBVP:
             except np.linalg.LinAlgError:  # a singular configuration on the way: not a solution
                 return np.full(batch.shape, np.nan, batch.dtype)
 
-    def newton(self, u0: np.ndarray, tol: float = 1e-10, max_iter: int = 12):
+    def newton(self, u0: np.ndarray, tol: float = 1e-10, max_iter: int = NEWTON_ITERATIONS):
         """Damped Newton iterations on :meth:`residual`; returns (u, |F|_inf, iterations)."""
         return damped_newton(self.residual, u0, tol, max_iter)
 
@@ -222,16 +229,19 @@ class BallisticBVP:
         guesses with several knee bends. The first converged
         solution whose swing knee bends forward is kept; otherwise the last converged one
         (its checks say what is wrong), otherwise the best failure."""
-        seeds = []
+        seeds = []  # (guess, Newton's iteration budget)
         if warm_start is not None:  # its own initial rates (cheap, enough near it), then its continuation
             seeds += [
-                lambda: np.linalg.lstsq(self.S, warm_start.initial_velocity[:5], rcond=None)[0],
-                lambda: self.continuation_guess(warm_start),
+                (
+                    lambda: np.linalg.lstsq(self.S, warm_start.initial_velocity[:5], rcond=None)[0],
+                    WARM_START_ITERATIONS,
+                ),
+                (lambda: self.continuation_guess(warm_start), NEWTON_ITERATIONS),
             ]
-        seeds += [lambda kb=kb: self.collocation_guess(kb) for kb in SEED_KNEE_BENDS]
+        seeds += [(lambda kb=kb: self.collocation_guess(kb), NEWTON_ITERATIONS) for kb in SEED_KNEE_BENDS]
         best, iterations = None, 0
-        for seed in seeds:
-            u, norm, it = self.newton(seed(), tol=tol)
+        for seed, budget in seeds:
+            u, norm, it = self.newton(seed(), tol=tol, max_iter=budget)
             iterations += it
             converged = bool(norm <= CONVERGED_FACTOR * tol)
             if converged or best is None or (not best.converged and norm < best.residual):

@@ -72,3 +72,17 @@ def test_compiled_shooting_equals_the_reference(device):
     (u_ref, n_ref, _), (u_fast, n_fast, _) = (b.newton(u0) for b in bvps)
     assert n_ref < 1e-9 and n_fast < 1e-9
     np.testing.assert_allclose(u_fast, u_ref, atol=1e-9)
+
+
+@pytest.mark.parametrize("device", ["none", "passive"])
+def test_compiled_solve_equals_the_reference_along_a_sweep(device):
+    """solve_gait's compiled flow (the sweep's) and the numpy reference find the same root
+    from a warm start one sweep point away."""
+    from tests.conftest import nominal_gait
+
+    g = nominal_gait(device)
+    ref, fast = (
+        BallisticBVP(g.model, 0.5, 0.48, shooting=s).solve(warm_start=g.motion) for s in ("complex_step", "compiled")
+    )
+    assert ref.converged and fast.converged
+    np.testing.assert_allclose(fast.initial_velocity, ref.initial_velocity, atol=1e-9)

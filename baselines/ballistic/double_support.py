@@ -118,14 +118,20 @@ def minimise_on_affine_set(
     scan points per dimension and its two best feasible results join the starts; from the
     ``n_local_starts`` best scan points and ``extra_starts``, Nelder-Mead on the merit (it
     crosses the criterion's kinks) then SLSQP polish; the best feasible point wins (else the
-    least infeasible). Shared by both seeds' double supports."""
+    least infeasible). ``constraints`` must be affine in u (:func:`affine_constraints`).
+    Shared by both seeds' double supports."""
     k = N.shape[1]
 
     def cost_p(p):
         return cost(u0 + p @ N.T)
 
+    c0, G = affine_constraints(constraints, u0, N)
+
+    def constraints_p(p):
+        return c0 + p @ G.T
+
     def violation(p):
-        return np.clip(-constraints(u0 + p @ N.T), 0, None).sum(-1)
+        return np.clip(-constraints_p(p), 0, None).sum(-1)
 
     penalty = 1e4
 
@@ -140,17 +146,16 @@ def minimise_on_affine_set(
     if slsqp_starts_per_dimension:  # many local minima: SLSQP from many scan points first
         found = []
         for p in ranked[: slsqp_starts_per_dimension * k]:
-            q = _slsqp(cost_p, constraints, u0, N, p)
+            q = _slsqp(cost_p, constraints_p, G, p)
             if violation(q) <= 1e-9:
                 found.append((cost_p(q), q))
         extra += [q for _, q in sorted(found, key=lambda f: f[0])[:2]]
     best_p, _ = _polish(
         cost_p,
-        constraints,
+        constraints_p,
+        G,
         merit,
         violation,
-        u0,
-        N,
         np.vstack([ranked[:n_local_starts]] + extra),
         np.zeros(k),
         merit(np.zeros(k)),
@@ -158,18 +163,34 @@ def minimise_on_affine_set(
     return best_p
 
 
-def _slsqp(cost, constraints, u0, N, p):
-    """SQP from p on ``constraints`` (in null-space coordinates)."""
+AFFINE_PROBE = 0.37
+"""The null-space coordinate of the point at which :func:`affine_constraints` checks affinity."""
+
+
+def affine_constraints(constraints, u0, N) -> tuple[np.ndarray, np.ndarray]:
+    """(c0, G) with ``constraints(u0 + N p) = c0 + G p``: every constraint of (43), (44), the
+    soles' centres of pressure and the friction cones is affine in u (checked at a probe)."""
+    k = N.shape[1]
+    values = constraints(u0 + np.vstack([np.zeros(k), np.eye(k), np.full((1, k), AFFINE_PROBE)]) @ N.T)
+    c0, G = values[0], (values[1:-1] - values[0]).T
+    scale = max(1.0, float(np.abs(values).max()))
+    if not np.allclose(values[-1], c0 + G @ np.full(k, AFFINE_PROBE), rtol=0, atol=1e-9 * scale):
+        raise ValueError("minimise_on_affine_set needs constraints affine in u")
+    return c0, G
+
+
+def _slsqp(cost, constraints, G, p):
+    """SQP from p on ``constraints(p) >= 0`` (null-space coordinates; constant Jacobian G)."""
     return minimize(
         cost,
         p,
         method="SLSQP",
-        constraints=[{"type": "ineq", "fun": lambda q: constraints(u0 + N @ q)}],
+        constraints=[{"type": "ineq", "fun": constraints, "jac": lambda q: G}],
         options={"ftol": 1e-12, "maxiter": 200},
     ).x
 
 
-def _polish(cost, constraints, merit, violation, u0, N, starts, best_p, best_val):
+def _polish(cost, constraints, G, merit, violation, starts, best_p, best_val):
     """Nelder-Mead on the exact-penalty merit, then SLSQP on the constraints, from each
     start; the best feasible point (or the least infeasible) wins."""
     for p_start in starts:
@@ -180,7 +201,7 @@ def _polish(cost, constraints, merit, violation, u0, N, starts, best_p, best_val
             options={"xatol": 1e-10, "fatol": 1e-12, "maxiter": 2000, "adaptive": True},
         )
         p = res.x
-        for cand in (p, _slsqp(cost, constraints, u0, N, p)):
+        for cand in (p, _slsqp(cost, constraints, G, p)):
             if violation(cand) <= 1e-9 and cost(cand) < best_val - 1e-12:
                 best_p, best_val = cand, cost(cand)
             elif violation(best_p) > 1e-9 and merit(cand) < merit(best_p):

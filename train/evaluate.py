@@ -47,7 +47,7 @@ def evaluate(
     from exo_envs.wrappers import McapRecorder
 
     policy_run = RunPolicy(run) if run is not None else None
-    kwargs = {**(policy_run.config["env_kwargs"] if policy_run else {}), **env_kwargs}
+    kwargs = {**(policy_run.task_kwargs if policy_run else {}), **env_kwargs}
     env_id = policy_run.config["env_id"] if policy_run else env_id
     out.mkdir(parents=True, exist_ok=True)
     plan = [("ppo" if run is not None else policy_name, episodes)]

@@ -14,21 +14,42 @@ from exo_envs import ASSIST_WALK, EXO_WALK_3D
 from .common import ENV_ID, make_vec
 from .residual import ResidualAction
 
+DOMAIN_RANDOMISATION = ("reset_noise_scale", "reset_noise_max", "step_noise_scale")
+"""ImpulsiveWalk-v0's kwargs that randomise training: an evaluation condition sets its own."""
+
+
+def checkpoint_statistics(checkpoint: Path) -> Path:
+    """The VecNormalize file that SB3's CheckpointCallback saves beside ``checkpoint``
+    (``rl_model_<n>_steps.zip`` -> ``rl_model_vecnormalize_<n>_steps.pkl``)."""
+    prefix, steps = checkpoint.stem.rsplit("_", 2)[0], checkpoint.stem.rsplit("_", 2)[1]
+    return checkpoint.with_name(f"{prefix}_vecnormalize_{steps}_steps.pkl")
+
 
 class RunPolicy:
     """A saved PPO run: the model, its VecNormalize observation statistics, and
-    :meth:`wrap`, which gives an env the run's action wrapper (residual runs)."""
+    :meth:`wrap`, which gives an env the run's action wrapper (residual runs).
+    ``checkpoint``: one of the run's ``checkpoints/rl_model_<n>_steps.zip`` instead of its
+    final model."""
 
-    def __init__(self, run: Path):
+    def __init__(self, run: Path, checkpoint: Path | None = None):
         from stable_baselines3 import PPO
         from stable_baselines3.common.vec_env import VecNormalize
 
+        run = Path(run)
+        if not (run / "config.yaml").is_file():
+            raise FileNotFoundError(f"{run} is not a train.ppo run folder (no config.yaml)")
         self.config = yaml.safe_load((run / "config.yaml").read_text())
-        self.model = PPO.load(run / "model.zip", device="cpu")
-        self.norm = VecNormalize.load(
-            str(run / "vecnormalize.pkl"), make_vec(self.config["env_id"], self.config["env_kwargs"])
-        )
+        model = run / "model.zip" if checkpoint is None else Path(checkpoint)
+        statistics = run / "vecnormalize.pkl" if checkpoint is None else checkpoint_statistics(Path(checkpoint))
+        self.model = PPO.load(model, device="cpu")
+        self.norm = VecNormalize.load(str(statistics), make_vec(self.config["env_id"], self.task_kwargs))
         self.norm.training = False
+
+    @property
+    def task_kwargs(self) -> dict:
+        """The run's env kwargs without its training randomisation (:data:`DOMAIN_RANDOMISATION`):
+        the env an evaluation condition adds its kwargs to."""
+        return {k: v for k, v in self.config["env_kwargs"].items() if k not in DOMAIN_RANDOMISATION}
 
     def wrap(self, env):
         hyper = self.config["hyperparams"]

@@ -33,8 +33,14 @@ CONDITIONS = {
     "noise 0.03": {"reset_noise_scale": 0.03},
     "PyBullet 0.5 ms": {"engine": "pybullet", "time_step": 5e-4},
     "PyBullet 0.1 ms": {"engine": "pybullet", "time_step": 1e-4},
+    "payload -15 %": {"payload_mass": 34.0},
+    "payload +15 %": {"payload_mass": 46.0},
+    "L -5 %": {"step_length": 0.475},
+    "L +5 %": {"step_length": 0.525},
 }
-"""Evaluation conditions: the env kwargs each adds."""
+"""Evaluation conditions (the test set): the env kwargs each adds. The payload and step-length
+rows rebuild the env for another task, its periodic gait re-solved: the expert replans on it, a
+relative observation is relative to it. ``train.select.VALIDATION`` is apart."""
 BASELINES = ("expert", "linear_expert", "zero", "random")
 
 
@@ -55,7 +61,7 @@ def evaluate_runs(runs: list[Path], episodes: int, conditions: dict, seed: int =
     for run in runs:
         pol = RunPolicy(run)
         for cond, extra in conditions.items():
-            kwargs = {**pol.config["env_kwargs"], **extra}
+            kwargs = {**pol.task_kwargs, **extra}
             out[cond].append(_rollout(lambda env: (pol, pol.wrap(env)), kwargs, episodes, seed, run.name))
             progress(f"  {run.name} {cond}: W {out[cond][-1]['W']:.1f} J, survived {out[cond][-1]['survived']:.1f}")
     return out

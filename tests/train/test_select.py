@@ -1,0 +1,61 @@
+"""Checkpoint selection on validation conditions, and the shipped run folder it writes."""
+
+import csv
+
+import pytest
+import yaml
+
+from train.policies import DOMAIN_RANDOMISATION, RunPolicy, checkpoint_statistics
+from train.ppo import load_config, train
+from train.select import VALIDATION, candidates, main
+
+
+@pytest.fixture(scope="module")
+def robust_run(tmp_path_factory):
+    """A tiny run of the robust preset (domain randomisation on) with two checkpoints."""
+    from pathlib import Path
+
+    config = load_config(
+        Path("train/configs/ppo.yaml"), "robust", {"n_envs": 4, "n_steps": 32, "batch_size": 64, "n_epochs": 1}
+    )
+    env_id = config.pop("env_id")
+    out = tmp_path_factory.mktemp("robust")
+    return train(
+        env_id, {"max_steps": 3}, config, 384, seed=0, out=out, eval_freq=32, eval_episodes=1, progress_bar=False
+    )
+
+
+def test_candidates_are_the_checkpoints_and_the_final_model(robust_run):
+    found = candidates(robust_run)
+    assert [steps for steps, _ in found] == sorted(steps for steps, _ in found)
+    assert found[-1][1] is None and sum(c is not None for _, c in found) >= 2
+    for _, checkpoint in found[:-1]:
+        assert checkpoint_statistics(checkpoint).is_file()
+
+
+def test_evaluation_strips_the_training_randomisation(robust_run):
+    policy = RunPolicy(robust_run)
+    assert policy.config["env_kwargs"]["reset_noise_max"] == 0.03  # trained under it
+    assert not set(DOMAIN_RANDOMISATION) & set(policy.task_kwargs)  # a test condition sets its own
+
+
+def test_selection_ships_the_best_candidate_as_a_loadable_run(robust_run, tmp_path):
+    out = tmp_path / "policies" / "tiny"
+    assert main(["--run", str(robust_run), "--out", str(out), "--episodes", "1"]) == 0
+    for name in ("model.zip", "vecnormalize.pkl", "config.yaml", "learning_curve.csv", "selection.md"):
+        assert (out / name).is_file(), name
+    with (out / "selection.csv").open() as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == len(candidates(robust_run))
+    best = min(rows, key=lambda r: (-float(r["mean_survived"]), float(r["mean_W_J"])))
+    chosen = yaml.safe_load((out / "config.yaml").read_text())["selected_checkpoint"]
+    assert chosen["env_steps"] == int(best["env_steps"]) and chosen["validation"] == list(VALIDATION)
+    from train.evaluate import evaluate
+
+    report = evaluate(tmp_path / "report", out, None, 1, {}, record=False, expert_episodes=0)
+    assert "| ppo |" in report.read_text()
+
+
+def test_bad_run_folder_is_a_clear_error(tmp_path, capsys):
+    assert main(["--run", str(tmp_path), "--out", str(tmp_path / "x")]) == 2
+    assert "not a train.ppo run folder" in capsys.readouterr().err

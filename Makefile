@@ -1,5 +1,8 @@
 # Two commands: `make reproduce` (the main job) and `make test`. Both create .venv first.
-PY := .venv/bin/python
+# `make test PYTHON=python3.12 VENV=.venv312`: the suite on another interpreter (PyBullet then compiles from source)
+PYTHON ?= python3
+VENV ?= .venv
+PY := $(VENV)/bin/python
 OUT ?= results
 # PPO budget of `make reproduce` (gait steps); `make reproduce FULL=1` trains the full residual run and
 # the from-scratch study (3 seeds x 1M steps, passive: the biped alone is out of PPO's reach, README; train.study)
@@ -8,12 +11,13 @@ EPISODES ?= $(if $(FULL),20,5)
 
 .PHONY: venv reproduce test bench clean
 
-venv: .venv/.installed
+venv: $(VENV)/.installed
 
-.venv/.installed: pyproject.toml
-	python3 -m venv .venv
+# every extra plus the test tools, at the versions of constraints.txt
+$(VENV)/.installed: pyproject.toml constraints.txt
+	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip==25.3
-	$(PY) -m pip install --quiet -e '.[test]'
+	$(PY) -m pip install --quiet -c constraints.txt -e '.[all,test]'
 	touch $@
 
 reproduce: venv
@@ -26,8 +30,8 @@ reproduce: venv
 	$(if $(FULL),$(PY) -m train.study --train --devices passive --seeds 0 1 2 --timesteps 1000000 --runs-residual $$(ls -td $(OUT)/runs/*/ | head -n 1) --out $(OUT)/study)
 
 test: venv
-	.venv/bin/ruff check .
-	.venv/bin/ruff format --check .
+	$(VENV)/bin/ruff check .
+	$(VENV)/bin/ruff format --check .
 	$(PY) -m pytest -n 2 -q tests
 
 bench: venv
@@ -36,4 +40,4 @@ bench: venv
 	$(PY) benchmarks/bench_exo3d.py
 
 clean:
-	rm -rf .venv $(OUT)
+	rm -rf $(VENV) $(OUT)

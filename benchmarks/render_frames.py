@@ -19,7 +19,7 @@ import numpy as np
 from exo_envs import IMPULSIVE_WALK as ID
 from exo_envs.envs.rendering import VIEW_WIDTH, PolylineRenderer
 from exo_envs.model.geometry import STICK_FIGURE_STYLES, stick_figure_lines
-from exo_envs.sim.world import quiet
+from exo_envs.sim.bullet import quiet
 
 with quiet(2):  # PyBullet's banner
     import pybullet as p

@@ -10,6 +10,7 @@ import numpy as np
 from exo_envs.logs.schemas import CHANNELS
 from exo_envs.model.coordinates import joint_variables
 from exo_envs.model.geometry import joint_positions
+from exo_envs.optional import require
 
 _LEG_COLORS = {1: (0.12, 0.47, 0.71), 2: (1.0, 0.5, 0.05)}
 
@@ -28,8 +29,8 @@ class McapRecorder(gym.Wrapper):
     """
 
     def __init__(self, env: gym.Env, path: str, state_stride: int = 5):
-        import foxglove
-        from foxglove.channels import SceneUpdateChannel
+        foxglove = require("foxglove")  # the 'logs' extra
+        SceneUpdateChannel = require("foxglove.channels").SceneUpdateChannel
 
         super().__init__(env)
         self.path, self.stride = str(path), int(state_stride)

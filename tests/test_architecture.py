@@ -9,6 +9,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 LAYERS = [
+    "exo_envs.optional",  # the optional imports by extra: below everything that needs one
     "exo_envs.model",
     "exo_envs.gait",
     "exo_envs.sim",

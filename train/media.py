@@ -35,7 +35,7 @@ def write_video(frames: list[np.ndarray], path: Path, fps: float) -> Path:
             path, save_all=True, append_images=images[1:], duration=np.diff(ends).astype(int).tolist(), loop=0
         )
     else:
-        import imageio.v3 as iio
+        from exo_envs.optional import require
 
-        iio.imwrite(path, np.stack(frames), fps=fps)
+        require("imageio.v3").imwrite(path, np.stack(frames), fps=fps)
     return path

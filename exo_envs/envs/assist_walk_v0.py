@@ -64,7 +64,6 @@ import numpy as np
 from exo_envs.model.assist import relabel_legs
 from exo_envs.model.assist.double_support import DISTRIBUTIONS, IM, IP
 from exo_envs.sim.assist import AssistEngine
-from exo_envs.sim.assist_world import AssistWorld
 from exo_envs.task import AssistStep, RewardWeights, admissible, compose_reward
 
 from .action_checks import checked_action
@@ -109,11 +108,12 @@ class AssistWalkEnv(gym.Env):
         self.config = c = AssistWalkConfig.for_env(self, render_mode, **kwargs)
         self.render_mode, self.lifecycle = render_mode, Lifecycle(c.ENV_NAME)
         self.gait_step = step = AssistStep(c)
-        self.engine = (
-            AssistEngine(step.tree, step.step_period)
-            if c.engine == "exact"
-            else AssistWorld(step.tree, step.step_period, float(c.time_step))
-        )
+        if c.engine == "exact":
+            self.engine = AssistEngine(step.tree, step.step_period)
+        else:
+            from exo_envs.sim.assist_world import AssistWorld  # PyBullet: the 'pybullet' extra
+
+            self.engine = AssistWorld(step.tree, step.step_period, float(c.time_step))
         self.max_steps = int(c.max_steps)
         self.reward_weights = RewardWeights(float(c.penalty_weight), float(c.fall_penalty), self.max_steps)
         self.action_space = gym.spaces.Box(-1.0, 1.0, (step.action_size,), np.float64)

@@ -81,7 +81,7 @@ from exo_envs.model.energy import JOINT_GROUPS
 from exo_envs.model.geometry import joint_positions, stance_state
 from exo_envs.model.impulses import ANKLE_IMPULSES
 from exo_envs.model.parameters import DEVICES, INERTIA_READINGS
-from exo_envs.sim import BipedWorld, ExactEngine
+from exo_envs.sim import ExactEngine
 from exo_envs.task import NO_PROJECTION, BallisticStep, RewardWeights, compose_reward
 
 from .action_checks import checked_action
@@ -173,6 +173,8 @@ class ImpulsiveWalkEnv(gym.Env):
         if c.engine == "exact":
             self.engine = ExactEngine(step.model, step.step_period, max_step_time, c.ground_tolerance)
         else:
+            from exo_envs.sim.world import BipedWorld  # PyBullet: the 'pybullet' extra
+
             self.engine = BipedWorld(
                 step.model,
                 step.step_period,

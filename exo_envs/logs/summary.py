@@ -13,9 +13,10 @@ import json
 import sys
 from collections import Counter, defaultdict
 
-from mcap.reader import NonSeekingReader
-
 from exo_envs.cli import exit_on_error
+from exo_envs.optional import require
+
+NonSeekingReader = require("mcap.reader").NonSeekingReader  # the 'logs' extra
 
 MAGIC = b"\x89MCAP0\r\n"
 """The first bytes of every MCAP file."""

@@ -7,6 +7,14 @@ dynamics, compiled) and ``BipedWorld`` (the same URDF in PyBullet); seed 001's
 from .engine import BatchedEngine, SingleSupportEngine
 from .exact import ExactEngine
 from .result import SingleSupportResult
-from .world import BipedWorld
+
+
+def __getattr__(name):
+    if name == "BipedWorld":  # PyBullet (the 'pybullet' extra) only when asked for
+        from .world import BipedWorld
+
+        return BipedWorld
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 __all__ = ["BatchedEngine", "BipedWorld", "ExactEngine", "SingleSupportEngine", "SingleSupportResult"]

@@ -18,12 +18,9 @@ from exo_envs.model.assist import AssistTree
 from exo_envs.model.assist.parameters import Q5, Y_HIP
 from exo_envs.model.assist.urdf import JOINT_ANGLES, assist_urdf
 
+from .bullet import bullet_client, p, quiet
 from .result import BLOWUP_RATE, FALL_HIP_HEIGHT, FALL_TRUNK_ANGLE, SingleSupportResult
-from .world import CARRIER_MASS, quiet
-
-with quiet(2):
-    import pybullet as p
-    from pybullet_utils import bullet_client
+from .world import CARRIER_MASS
 
 
 class AssistWorld:

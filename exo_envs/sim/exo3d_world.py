@@ -17,12 +17,7 @@ from scipy.spatial import ConvexHull
 from exo_envs.model.exo3d import Exo3DParameters, exo3d_urdf
 from exo_envs.model.exo3d.urdf import EFFORT
 
-from .world import quiet
-
-with quiet(2):
-    import pybullet as p
-    import pybullet_data
-    from pybullet_utils import bullet_client
+from .bullet import bullet_client, p, pybullet_data, quiet
 
 RATE = 1000.0
 """Physics and motor rate (Hz)."""

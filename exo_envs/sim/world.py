@@ -23,10 +23,8 @@ over ``sensor_window`` seconds (the impulse over the window is right).
 
 from __future__ import annotations
 
-import contextlib
 import math
 import os
-import sys
 import tempfile
 
 import numpy as np
@@ -37,6 +35,7 @@ from exo_envs.model.geometry import joint_positions
 from exo_envs.model.parameters import BipedModel
 from exo_envs.model.urdf import biped_urdf
 
+from .bullet import bullet_client, p, quiet
 from .result import BLOWUP_RATE, FALL_HIP_HEIGHT, FALL_TRUNK_ANGLE, TOUCHDOWN_AFTER, SingleSupportResult
 
 CARRIER_MASS = 1e-4
@@ -45,28 +44,6 @@ _MOVABLE = [0, 1, 2, 3, 4, 6, 7]  # base_x, base_z, trunk_pitch, hip_1, knee_1, 
 _SHIN = {1: 4, 2: 7}  # link index of each physical leg's shin
 _KNEE = {1: 4, 2: 7}  # joint index of each physical leg's knee
 _ANKLE = {1: 5, 2: 8}
-
-
-@contextlib.contextmanager
-def quiet(fd: int):
-    """Send what C code writes to file descriptor ``fd`` in the block to /dev/null
-    (PyBullet's "pybullet build time" on stderr at import, "argv[0]=" on stdout at every
-    connection)."""
-    for stream in (sys.stdout, sys.stderr):
-        stream.flush()
-    saved, devnull = os.dup(fd), os.open(os.devnull, os.O_WRONLY)
-    try:
-        os.dup2(devnull, fd)
-        yield
-    finally:
-        os.dup2(saved, fd)
-        os.close(saved)
-        os.close(devnull)
-
-
-with quiet(2):
-    import pybullet as p
-    from pybullet_utils import bullet_client
 
 
 class BipedWorld:

@@ -157,7 +157,7 @@ def test_pinocchio_and_pybullet_agree_on_the_soles_and_the_com():
     import tempfile
 
     from exo_envs.model.exo3d import exo3d_urdf
-    from exo_envs.sim.world import quiet
+    from exo_envs.sim.bullet import quiet
 
     with quiet(2):
         import pybullet as p

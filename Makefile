@@ -9,15 +9,15 @@ OUT ?= results
 TIMESTEPS ?= $(if $(FULL),200000,10000)
 EPISODES ?= $(if $(FULL),20,5)
 
-.PHONY: venv reproduce test bench clean
+.PHONY: venv reproduce test docs bench clean
 
 venv: $(VENV)/.installed
 
-# every extra plus the test tools, at the versions of constraints.txt
+# every extra plus the test and docs tools, at the versions of constraints.txt
 $(VENV)/.installed: pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip==25.3
-	$(PY) -m pip install --quiet -c constraints.txt -e '.[all,test]'
+	$(PY) -m pip install --quiet -c constraints.txt -e '.[all,test,docs]'
 	touch $@
 
 reproduce: venv
@@ -29,10 +29,14 @@ reproduce: venv
 	$(PY) -m train.evaluate --run $$(ls -td $(OUT)/runs/*/ | head -n 1) --episodes $(EPISODES) --expert-episodes 2 --compare expert linear_expert --record --out $(OUT)/report
 	$(if $(FULL),$(PY) -m train.study --train --devices passive --seeds 0 1 2 --timesteps 1000000 --runs-residual $$(ls -td $(OUT)/runs/*/ | head -n 1) --out $(OUT)/study)
 
-test: venv
+test: venv docs
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .
 	$(PY) -m pytest -n 2 -q tests
+
+# the documentation site in site/ (mkdocs-material; --strict: a broken link or page fails)
+docs: venv
+	NO_MKDOCS_2_WARNING=1 $(VENV)/bin/mkdocs build --strict --quiet
 
 bench: venv
 	$(PY) benchmarks/bench_ballistic.py
@@ -40,4 +44,4 @@ bench: venv
 	$(PY) benchmarks/bench_exo3d.py
 
 clean:
-	rm -rf $(VENV) $(OUT)
+	rm -rf $(VENV) $(OUT) site

@@ -2,12 +2,14 @@
 from elsewhere, it makes, resets and steps the three envs, solves, and its CLIs answer."""
 
 import json
+import shutil
 import subprocess
 import sys
 import zipfile
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+UNSHIPPED = (".git", ".venv*", "build", "site", "results", "*.egg-info", "__pycache__", ".*_cache", ".hypothesis")
 
 SESSION = """
 import sys, pathlib
@@ -30,8 +32,10 @@ def _run(args, cwd, target):
 
 
 def test_the_wheel_holds_the_packages_and_runs_outside_the_checkout(tmp_path):
+    source = tmp_path / "source"  # a copy: setuptools writes build/ beside the sources
+    shutil.copytree(ROOT, source, ignore=shutil.ignore_patterns(*UNSHIPPED))
     built = subprocess.run(
-        [sys.executable, "-m", "pip", "wheel", str(ROOT), "--no-deps", "-q", "-w", str(tmp_path / "dist")],
+        [sys.executable, "-m", "pip", "wheel", str(source), "--no-deps", "-q", "-w", str(tmp_path / "dist")],
         capture_output=True,
         text=True,
         timeout=600,

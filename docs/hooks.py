@@ -1,0 +1,82 @@
+"""MkDocs hook: a page's ``<!-- env-doc: module -->`` marker becomes that env module's
+docstring as Markdown (sections as headings, the Arguments table from the env's config), so
+the env pages and ``help(env)`` have one source; ``--8<-- "README.md:name"`` becomes the
+README's section between its ``[start:name]`` and ``[end:name]`` comments, its
+repository-relative ``docs/`` paths made relative to the site's pages."""
+
+from __future__ import annotations
+
+import importlib
+import re
+import textwrap
+from pathlib import Path
+
+MARKER = re.compile(r"<!-- env-doc: ([\w.]+) -->")
+SECTION = re.compile(r'^--8<-- "README.md:(\w+)"$', re.M)
+README = Path(__file__).resolve().parents[1] / "README.md"
+ROLE = re.compile(r":(?:class|func|meth|mod|data|attr):`~?([^`]+)`")
+"""Sphinx roles (``:class:`x```) in the docstrings: Markdown shows them as code."""
+
+
+def _rst_table(lines: list[str]) -> str:
+    """A reStructuredText simple table (``EnvConfig.arguments_table``) as a Markdown table."""
+    rule = next(line for line in lines if set(line.strip()) <= {"=", " "} and line.strip())
+    spans, start = [], None
+    for i, ch in enumerate(rule + " "):
+        if ch == "=" and start is None:
+            start = i
+        elif ch != "=" and start is not None:
+            spans.append((start, i))
+            start = None
+    spans[-1] = (spans[-1][0], None)  # the last column runs to the line's end
+    rows = [[line[a:b].strip() for a, b in spans] for line in lines if line.strip() and line.strip()[0] != "="]
+    out = ["| " + " | ".join(rows[0]) + " |", "|" + " --- |" * len(rows[0])]
+    out += ["| " + " | ".join(f"`{c}`" if k in (0, 2) and c else c for k, c in enumerate(r)) + " |" for r in rows[1:]]
+    return "\n".join(out)
+
+
+def _paragraphs(text: str) -> str:
+    """Each blank-line separated paragraph dedented on its own (no stray code blocks)."""
+    return "\n\n".join(textwrap.dedent(p).strip("\n") for p in re.split(r"\n\s*\n", text) if p.strip())
+
+
+def env_markdown(module: str) -> str:
+    """The module docstring: its first paragraph, then each unindented title with its indented
+    body as a section."""
+    doc = importlib.import_module(module).__doc__
+    lines = doc.strip("\n").split("\n")
+    out, body, title = [], [], None
+
+    def flush():
+        text = textwrap.dedent("\n".join(body)).strip("\n").split("\n")
+        rules = [i for i, line in enumerate(text) if line.strip() and set(line.strip()) <= {"=", " "}]
+        if len(rules) >= 2:  # a simple table between its first and last rule
+            before, after = "\n".join(text[: rules[0]]), "\n".join(text[rules[-1] + 1 :])
+            text = [before, _rst_table(text[rules[0] : rules[-1] + 1]), _paragraphs(after)]
+        text = "\n\n".join(t.strip("\n") for t in (text if len(rules) >= 2 else ["\n".join(text)]) if t.strip())
+        out.append(text if title is None else f"## {title}\n\n{text}")
+
+    for i, line in enumerate(lines):
+        nxt = lines[i + 1] if i + 1 < len(lines) else ""
+        if line and not line.startswith(" ") and nxt.startswith("    ") and (title is not None or body):
+            flush()
+            title, body = line.strip(), []
+        else:
+            body.append(line)
+    flush()
+    return ROLE.sub(r"`\1`", "\n\n".join(out))
+
+
+def readme_section(name: str) -> str:
+    """The README's lines between ``--8<-- [start:name]`` and ``--8<-- [end:name]``."""
+    text = README.read_text()
+    start, end = f"--8<-- [start:{name}]", f"--8<-- [end:{name}]"
+    if start not in text or end not in text:
+        raise ValueError(f"README.md has no section {name!r}")
+    body = text.split(start, 1)[1].split("\n", 1)[1].split(end, 1)[0]
+    return body.rsplit("\n", 1)[0].replace("](docs/", "](")
+
+
+def on_page_markdown(markdown, page, config, files):
+    markdown = SECTION.sub(lambda m: readme_section(m.group(1)), markdown)
+    return MARKER.sub(lambda m: env_markdown(m.group(1)), markdown)

@@ -1,19 +1,14 @@
 """MkDocs hook: a page's ``<!-- env-doc: module -->`` marker becomes that env module's
 docstring as Markdown (sections as headings, the Arguments table from the env's config), so
-the env pages and ``help(env)`` have one source; ``--8<-- "README.md:name"`` becomes the
-README's section between its ``[start:name]`` and ``[end:name]`` comments, its
-repository-relative ``docs/`` paths made relative to the site's pages."""
+the env pages and ``help(env)`` have one source."""
 
 from __future__ import annotations
 
 import importlib
 import re
 import textwrap
-from pathlib import Path
 
 MARKER = re.compile(r"<!-- env-doc: ([\w.]+) -->")
-SECTION = re.compile(r'^--8<-- "README.md:(\w+)"$', re.M)
-README = Path(__file__).resolve().parents[1] / "README.md"
 ROLE = re.compile(r":(?:class|func|meth|mod|data|attr):`~?([^`]+)`")
 """Sphinx roles (``:class:`x```) in the docstrings: Markdown shows them as code."""
 
@@ -67,16 +62,5 @@ def env_markdown(module: str) -> str:
     return ROLE.sub(r"`\1`", "\n\n".join(out))
 
 
-def readme_section(name: str) -> str:
-    """The README's lines between ``--8<-- [start:name]`` and ``--8<-- [end:name]``."""
-    text = README.read_text()
-    start, end = f"--8<-- [start:{name}]", f"--8<-- [end:{name}]"
-    if start not in text or end not in text:
-        raise ValueError(f"README.md has no section {name!r}")
-    body = text.split(start, 1)[1].split("\n", 1)[1].split(end, 1)[0]
-    return body.rsplit("\n", 1)[0].replace("](docs/", "](")
-
-
 def on_page_markdown(markdown, page, config, files):
-    markdown = SECTION.sub(lambda m: readme_section(m.group(1)), markdown)
     return MARKER.sub(lambda m: env_markdown(m.group(1)), markdown)

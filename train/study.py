@@ -20,6 +20,7 @@ import numpy as np
 import yaml
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from scipy.stats import trim_mean
 
 from exo_envs.cli import OneLineParser
 
@@ -98,6 +99,38 @@ def _fmt(values, key, scale=1.0, digits=1):
     if len(v) == 1:
         return f"{v[0]:.{digits}f}"
     return f"{np.nanmean(v):.{digits}f} +- {np.nanstd(v):.{digits}f}"
+
+
+BOOTSTRAP_RESAMPLES = 2000
+
+
+def iqm_interval(scores: np.ndarray, confidence: float = 0.95, seed: int = 0) -> tuple[float, float, float]:
+    """The interquartile mean of ``scores`` (runs, conditions) and its stratified bootstrap
+    confidence interval: runs resampled with replacement within each condition (Agarwal et
+    al., NeurIPS 2021, "Deep RL at the edge of the statistical precipice"; rliable's method)."""
+    scores = np.asarray(scores, float)
+    rng = np.random.default_rng(seed)
+    n_runs, n_conditions = scores.shape
+    picks = rng.integers(0, n_runs, (BOOTSTRAP_RESAMPLES, n_runs, n_conditions))
+    resampled = np.take_along_axis(np.broadcast_to(scores, picks.shape), picks, axis=1)
+    iqms = trim_mean(resampled.reshape(BOOTSTRAP_RESAMPLES, -1), 0.25, axis=1)
+    tail = 100 * (1 - confidence) / 2
+    return float(trim_mean(scores, 0.25, axis=None)), *map(float, np.percentile(iqms, [tail, 100 - tail]))
+
+
+def aggregate_lines(groups: dict[str, dict]) -> list[str]:
+    """Each run group's steps survived (of the episode's 20) over all conditions, as an IQM with
+    its 95 % stratified bootstrap interval (one line per group)."""
+    out = []
+    for name, per in groups.items():
+        survived = np.array([[s["survived"] for s in runs] for runs in per.values()]).T / 20  # (runs, conditions)
+        iqm, lo, hi = iqm_interval(survived)
+        spread = f"[{lo:.2f}, {hi:.2f}]" if survived.shape[0] > 1 else "(1 run: no interval)"
+        out.append(
+            f"- {name}: steps survived / 20 over {survived.shape[1]} conditions, IQM {iqm:.2f} {spread} "
+            f"({survived.shape[0]} runs, 95 % stratified bootstrap)"
+        )
+    return out
 
 
 def table(device: str, optimum: float, groups: dict[str, dict], baselines: dict) -> list[str]:
@@ -206,7 +239,7 @@ def main(argv=None) -> int:
         if residual:
             groups["PPO residual"] = evaluate_runs(residual, args.episodes, conditions)
         baselines = evaluate_baselines(device, args.episodes, conditions, names=tuple(args.baselines))
-        lines += table(device, optimum[device], groups, baselines) + [""]
+        lines += table(device, optimum[device], groups, baselines) + [""] + aggregate_lines(groups) + [""]
     figure = (
         learning_curves_figure(
             {

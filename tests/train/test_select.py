@@ -59,3 +59,16 @@ def test_selection_ships_the_best_candidate_as_a_loadable_run(robust_run, tmp_pa
 def test_bad_run_folder_is_a_clear_error(tmp_path, capsys):
     assert main(["--run", str(tmp_path), "--out", str(tmp_path / "x")]) == 2
     assert "not a train.ppo run folder" in capsys.readouterr().err
+
+
+def test_iqm_and_its_stratified_bootstrap_interval():
+    import numpy as np
+
+    from train.study import iqm_interval
+
+    scores = np.arange(1.0, 9.0).reshape(4, 2)  # 4 runs x 2 conditions: the values 1..8
+    iqm, lo, hi = iqm_interval(scores)
+    assert iqm == 4.5  # the mean of the middle half, 3..6
+    assert lo < iqm < hi and 1 <= lo and hi <= 8
+    assert iqm_interval(np.full((5, 3), 0.7)) == (0.7, 0.7, 0.7)  # no spread, no interval
+    assert iqm_interval(scores, seed=1) == iqm_interval(scores, seed=1)  # seeded: the same interval

@@ -3,6 +3,7 @@
     python -m baselines.zmp walk --out results/zmp [--speed 0.042] [--duration 10] [--hip-width 0.0702]
     python -m baselines.zmp speeds --out results/zmp_speeds [--speeds 0.042 0.1 0.2 0.4]
     python -m baselines.zmp planar [--step-length 0.5] [--step-period 0.5]
+    python -m baselines.zmp robustness --out results/zmp_robustness [--episodes 5] [--json] [--quick]
 
 Writes Figs. 4-8 and ``walk.md`` (how much of each IK level is met, the ZMP's margin in the
 support polygon, the torso roll, whether and when PyBullet's walk fell). Exit codes: 0
@@ -43,7 +44,14 @@ def main(argv=None) -> int:
     pl = sub.add_parser("planar", help="seed 002's sagittal ZMP gait on seed 000's biped against the ballistic W")
     pl.add_argument("--step-length", type=number("> 0"), default=0.5)
     pl.add_argument("--step-period", type=number("> 0"), default=0.5)
+    rb = sub.add_parser("robustness", help="white noise and pushes survived (baselines/zmp/robustness.py)")
+    rb.add_argument("--out", type=Path, required=True)
+    rb.add_argument("--episodes", type=number(">= 1", whole=True), default=5, help="noisy 10 s walks")
+    rb.add_argument("--json", action="store_true", help="print one JSON object")
+    rb.add_argument("--quick", action="store_true", help="one noisy walk, two phases, forward and left")
     args = ap.parse_args(argv)
+    if args.command == "robustness":
+        return _robustness(args)
     if args.command == "planar":
         return _planar(args.step_length, args.step_period)
     if args.command == "speeds":
@@ -177,6 +185,44 @@ def _speeds(out: Path, speeds: list[float]) -> int:
         )
         print(lines[-1], flush=True)
     (out / "speeds.md").write_text("\n".join(lines) + "\n")
+    return 0
+
+
+def _robustness(args) -> int:
+    import json
+
+    from .plots import push_figure
+    from .robustness import DIRECTIONS, NOISE, PHASES, measure
+
+    phases = {k: PHASES[k] for k in ("mid single support", "double support")} if args.quick else PHASES
+    directions = {k: DIRECTIONS[k] for k in ("forward", "left")} if args.quick else DIRECTIONS
+    episodes = 1 if args.quick else args.episodes
+    args.out.mkdir(parents=True, exist_ok=True)
+    start = time.perf_counter()
+
+    def progress(text):
+        print(f"{time.perf_counter() - start:6.0f} s  {text}", file=sys.stderr, flush=True)
+
+    r = measure(episodes, phases, directions, progress)
+    result = {"open_loop": r.as_dict(), "balanced": None}  # no balanced controller yet (issue: seed 002 balanced)
+    (args.out / "robustness.json").write_text(json.dumps(result, indent=1))
+    figure = push_figure(r.pushes, args.out / "pushes.png")
+    lines = [
+        "# Seed 002: disturbances the walk survives (PyBullet, Table I's gait)",
+        "",
+        "| controller | white noise %g mrad: walks survived | push lateral (N s) | push forward (N s) | "
+        "ZMP on an edge | energy (J/m) |" % (1e3 * NOISE),
+        "| --- | ---: | ---: | ---: | ---: | ---: |",
+        f"| open-loop ZMP + IK tracker | {r.white_noise_survived} of {r.episodes} | {r.push_lateral_Ns:.2f} | "
+        f"{r.push_forward_Ns:.2f} | {100 * r.edge_fraction:.0f} % | {r.J_per_m:.0f} |",
+        "",
+        "A push lasts 0.1 s on the pelvis; survived means no fall within 4 s of it; the least over the phases "
+        f"({', '.join(phases)}). No balanced controller exists yet. Wall time {time.perf_counter() - start:.0f} s.",
+        "",
+        f"![pushes survived against the phase]({figure.name})",
+    ]
+    (args.out / "robustness.md").write_text("\n".join(lines) + "\n")
+    print(json.dumps(result) if args.json else "\n".join(lines[:6]))
     return 0
 
 

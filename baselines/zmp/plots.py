@@ -85,3 +85,18 @@ def gait_half_extent(plan, axis: int):
     """The sole's extent around the sole point under the ankle along x (heel, toe) or y."""
     p = plan.params
     return (-p.heel, p.foot_length - p.heel) if axis == 0 else (-p.foot_width / 2, p.foot_width / 2)
+
+
+def push_figure(pushes: dict, path: Path) -> Path:
+    """The largest push survived (N s) at each phase, one bar per direction."""
+    fig = Figure(figsize=(8, 3.6))
+    ax = fig.add_subplot(1, 1, 1)
+    phases = list(next(iter(pushes.values())))
+    width = 0.8 / len(pushes)
+    for k, (direction, per) in enumerate(pushes.items()):
+        ax.bar(np.arange(len(phases)) + k * width, [per[p] for p in phases], width, label=direction)
+    ax.set_xticks(np.arange(len(phases)) + width * (len(pushes) - 1) / 2, phases)
+    ax.set(ylabel="largest push survived (N s)", title="Seed 002, open-loop tracker: 0.1 s pelvis pushes")
+    ax.legend()
+    ax.grid(alpha=0.3, axis="y")
+    return _save(fig, path)

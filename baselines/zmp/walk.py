@@ -52,20 +52,53 @@ class Walk:
         return float(np.nanmin(self.zmp_margin)) if np.isfinite(self.zmp_margin).any() else float("nan")
 
 
-def simulate(plan: Plan, ik: PrioritisedIK, rate: float = RATE, start: float = START) -> Walk:
+@dataclass(frozen=True)
+class Perturbation:
+    """What disturbs a walk: white Gaussian noise of ``target_noise`` rad on every joint target,
+    fresh every IK period (10 ms, as a residual policy explores), and a ``push`` (N s, world x
+    and y) on the pelvis, spread over ``push_duration`` s from ``push_at`` s into the walk."""
+
+    target_noise: float = 0.0
+    push: tuple[float, float] = (0.0, 0.0)
+    push_at: float = 0.0
+    push_duration: float = 0.1
+    seed: int = 0
+
+    def force(self, elapsed: float) -> np.ndarray | None:
+        """The push's force (N) at ``elapsed`` s into the walk, None outside it."""
+        if not any(self.push) or not self.push_at <= elapsed < self.push_at + self.push_duration - 1e-12:
+            return None
+        return np.r_[self.push, 0.0] / self.push_duration
+
+
+def simulate(
+    plan: Plan,
+    ik: PrioritisedIK,
+    rate: float = RATE,
+    start: float = START,
+    perturbation: Perturbation | None = None,
+    until: float | None = None,
+) -> Walk:
     """Track the plan's joints in PyBullet from the plan's state at ``start`` (s: its
-    configuration and rates, base included; :data:`exo_envs.gait.zmp_plan.START`); stop on a
-    fall (pelvis below 0.5 m or torso roll beyond 45 deg)."""
+    configuration and rates, base included; :data:`exo_envs.gait.zmp_plan.START`), disturbed by
+    ``perturbation``, for ``until`` s (default: to the plan's end); stop on a fall (pelvis below
+    0.5 m or torso roll beyond 45 deg)."""
     world = Exo3DWorld(ik.params, ik.model, rate)
+    perturbation = perturbation or Perturbation()
+    rng = np.random.default_rng(perturbation.seed)
+    per_tick = int(round(ik.T * rate))
     try:
         k0 = int(round(start / ik.T))
         world.reset(plan.q[k0], plan.v[k0], plan.t[k0])
         out = {key: [] for key in ("t", "com", "zmp", "roll", "yaw", "left", "right", "fz", "err", "margin")}
-        fell, energy = False, 0.0
-        for i in range(int(round((plan.t[-1] - plan.t[k0]) * rate)) + 1):
+        fell, energy, noise = False, 0.0, np.zeros(len(ik.lo))
+        end = plan.t[-1] - plan.t[k0] if until is None else min(until, plan.t[-1] - plan.t[k0])
+        for i in range(int(round(end * rate)) + 1):
             t = plan.t[k0] + i / rate
+            if perturbation.target_noise and i % per_tick == 0:
+                noise = perturbation.target_noise * rng.standard_normal(len(noise))
             q_ref, v_ref = plan.targets(t)
-            energy += world.step(q_ref, v_ref)
+            energy += world.step(np.clip(q_ref + noise, ik.lo, ik.hi), v_ref, perturbation.force(i / rate))
             m = world.measure()
             for key, value in (
                 ("t", t),

@@ -125,11 +125,15 @@ class Exo3DWorld:
         self.window.clear()
         self.t = float(t)
 
-    def step(self, q_ref: np.ndarray, v_ref: np.ndarray) -> float:
-        """One physics step of the motors towards ``q_ref`` (rates ``v_ref``); returns the
-        actuators' energy of the step, sum |tau qdot| dt (J, non-regenerative)."""
+    def step(self, q_ref: np.ndarray, v_ref: np.ndarray, push: np.ndarray | None = None) -> float:
+        """One physics step of the motors towards ``q_ref`` (rates ``v_ref``), with ``push`` (N,
+        world frame) on the pelvis at its centre of mass during it; returns the actuators'
+        energy of the step, sum |tau qdot| dt (J, non-regenerative)."""
         c = self.client
         kp, kd = self.gains
+        if push is not None:  # at the base's COM, world frame; PyBullet clears it after each step
+            at = c.getBasePositionAndOrientation(self.body)[0]
+            c.applyExternalForce(self.body, -1, list(map(float, push)), list(at), p.WORLD_FRAME)
         c.setJointMotorControlArray(
             self.body,
             self.joints,

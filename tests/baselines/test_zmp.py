@@ -233,3 +233,38 @@ def test_planar_zmp_gait_on_seed_000s_biped_balances_energy(device):
     assert np.abs(np.gradient(energy, SAMPLE) - power)[2:-2].max() < 1e-3 * np.abs(power).max()
     assert step.reactions[:, 1].min() > 0 and step.W > 0
     assert step.x[-1, 5] - step.x[0, 5] == pytest.approx(0.5, abs=0.05)  # the hip advances about a step
+
+
+def test_a_pelvis_push_in_the_air_changes_the_momentum_by_its_impulse():
+    """Momentum balance: lifted clear of the ground, the robot's total linear momentum changes by
+    the push's impulse sideways and forwards (gravity acts along z only; the motors are internal)."""
+    from baselines.zmp.walk import Perturbation
+    from exo_envs.gait.zmp_plan import START, TABLE_I_HIP_WIDTH, cached_plan
+    from exo_envs.sim.exo3d_world import Exo3DWorld
+
+    ik, _ = _table_i_ik()
+    plan = cached_plan(TABLE_I_HIP_WIDTH, 0.042, START + 0.1)
+    world = Exo3DWorld(ik.params, ik.model)
+    c = world.client
+    links = range(c.getNumJoints(world.body))
+    mass = [c.getDynamicsInfo(world.body, j)[0] for j in (-1, *links)]
+
+    def momentum():
+        v = [c.getBaseVelocity(world.body)[0]] + [
+            c.getLinkState(world.body, j, computeLinkVelocity=1)[6] for j in links
+        ]
+        return sum(m * np.array(vj) for m, vj in zip(mass, v))
+
+    q = plan.q[0].copy()
+    q[2] += 1.0  # a metre up: no contact for the 0.1 s
+    world.reset(q, np.zeros(14))
+    push = Perturbation(push=(3.0, -5.0), push_at=0.0, push_duration=0.1)
+    before = momentum()
+    for i in range(100):  # 0.1 s at 1 kHz
+        world.step(q[7:], np.zeros(8), push.force(i / 1000.0))
+    change = momentum() - before
+    assert push.force(0.1) is None and push.force(0.0) == pytest.approx([30.0, -50.0, 0.0])
+    # PyBullet's default linear damping (0.04 1/s on every body) takes about 0.2 % over the 0.1 s
+    np.testing.assert_allclose(change[:2], [3.0, -5.0], rtol=4e-3)
+    assert change[2] == pytest.approx(-sum(mass) * 9.81 * 0.1, rel=4e-3)
+    world.close()

@@ -200,12 +200,14 @@ def single_support_kernel(s0, P, h, n_max, times, states, auxes, stats):
                 event, rows = 1, dip
                 break
             if s1[2] - s1[3] <= 0 and abs(sole) < tol:  # swing knee fully extended (theta4 = 0), sole at the ground
+                event, rows = 1, i + 1
                 if states[i, 2] - states[i, 3] > 0:
                     tau = _locate(
                         t, states[i], rates[cur], h, 0, P, K, rhs, k, sj, auxes[i + 1], states[i + 1], rates[nxt]
                     )
                     times[i + 1] = t + tau
-                event, rows = 1, i + 1
+                    if times[i + 1] <= t:  # extended at the grid point itself: that row is the event's
+                        rows = i
                 break
     _record_stats(states, auxes, rows, event, scuff, locked, stats)
 

@@ -45,11 +45,12 @@ def env_markdown(module: str) -> str:
     def flush():
         text = textwrap.dedent("\n".join(body)).strip("\n").split("\n")
         rules = [i for i, line in enumerate(text) if line.strip() and set(line.strip()) <= {"=", " "}]
+        parts = ["\n".join(text)]
         if len(rules) >= 2:  # a simple table between its first and last rule
-            before, after = "\n".join(text[: rules[0]]), "\n".join(text[rules[-1] + 1 :])
-            text = [before, _rst_table(text[rules[0] : rules[-1] + 1]), _paragraphs(after)]
-        text = "\n\n".join(t.strip("\n") for t in (text if len(rules) >= 2 else ["\n".join(text)]) if t.strip())
-        out.append(text if title is None else f"## {title}\n\n{text}")
+            table = _rst_table(text[rules[0] : rules[-1] + 1])
+            parts = ["\n".join(text[: rules[0]]), table, _paragraphs("\n".join(text[rules[-1] + 1 :]))]
+        section = "\n\n".join(t.strip("\n") for t in parts if t.strip())
+        out.append(section if title is None else f"## {title}\n\n{section}")
 
     for i, line in enumerate(lines):
         nxt = lines[i + 1] if i + 1 < len(lines) else ""

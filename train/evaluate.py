@@ -1,10 +1,10 @@
-"""Evaluate a policy on ImpulsiveWalk-v0 and compare it with the analytic expert.
+"""Evaluate a policy on an exo-gym env and compare it with the env's expert.
 
     python -m train.evaluate (--run runs/<id> | --policy expert|linear_expert|zero|random) --episodes 20 \\
         --out DIR [--record] [--env-kwargs device=passive] [--expert-episodes 3] [--compare expert linear_expert]
 
 Writes ``DIR/report.md`` and ``DIR/report.html`` (a table: mean W per walked step split W_ss /
-W_ds, gap to the expert in J and %, admissible-step rate, steps survived) and the plots
+W_ds or W^b / W^ad, gap to the expert in J and %, admissible-step rate, steps survived) and the plots
 ``learning_curve.png`` (runs only), ``energy_per_step.png``, ``joint_angles.png``,
 ``impulses.png``; with ``--record`` one MCAP log per policy (open them in Foxglove).
 """
@@ -70,7 +70,16 @@ def evaluate(
             fps = env.unwrapped.metadata["render_fps"]
             write_video(frames_of_walk(bare, policy, video_steps, seed, fps), out / f"video_{name}.gif", fps)
         env.close()
-    return write_report(out, kwargs.get("device", "passive"), results, run, env_id.split("/")[-1])
+    return write_report(out, _task(env), results, run, env_id.split("/")[-1])
+
+
+def _task(env) -> str:
+    """The report title's task: the device (ImpulsiveWalk-v0) or the assisted joints and
+    criterion (AssistWalk-v0) of the env's config."""
+    c = env.unwrapped.config
+    if c.ENV_NAME == "AssistWalk-v0":
+        return f"assisted joints `{c.assisted_joints}`, criterion `{c.criterion}`, {c.branch} branch"
+    return f"device `{c.device}`" if hasattr(c, "device") else "the nominal task"
 
 
 @exit_on_error("python -m train.evaluate")

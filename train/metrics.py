@@ -41,10 +41,15 @@ def run_episodes(env, policy, episodes: int, seed: int, label: str, verbose: boo
     return {"steps": steps, "survived": [ep.survived for ep in done], "trace": trace}
 
 
+ENERGY_SPLIT = ("W_ss", "W_ds", "W_b", "W_ad")
+"""The parts of W an env's info may carry: single and double support (ImpulsiveWalk-v0,
+eq. 30), the human's and the device's (AssistWalk-v0, eqs. 17-18)."""
+
+
 def _step_record(episode: int, index: int, reward: float, info: dict) -> dict:
     """One step of a report: its energy W (a gait step's, or ExoWalk3D's 10 ms control step's),
     admissibility and whether it was walked (a touchdown, or a control step without a fall);
-    the ballistic envs' W_ss, W_ds and impulses where they exist."""
+    the energy's split (:data:`ENERGY_SPLIT`) and the impulses where the env reports them."""
     record = {
         "episode": episode,
         "index": index + 1,
@@ -52,8 +57,7 @@ def _step_record(episode: int, index: int, reward: float, info: dict) -> dict:
         "admissible": info["admissible"],
         "reward": reward,
         "walked": info["event"] in ("touchdown", "step"),
-        "W_ss": info.get("W_ss", np.nan),
-        "W_ds": info.get("W_ds", np.nan),
+        **{key: info.get(key, np.nan) for key in ENERGY_SPLIT},
     }
     if "impulses_minus" in info:
         record["impulses"] = np.concatenate([info["impulses_minus"][:4], info["impulses_plus"][:4]])
@@ -71,8 +75,7 @@ def summary(result: dict) -> dict:
     first = [x["W"] for x in walked if x["index"] == 1]
     return {
         "W": mean("W"),
-        "W_ss": mean("W_ss"),
-        "W_ds": mean("W_ds"),
+        **{key: mean(key) for key in ENERGY_SPLIT},
         "W_first": float(np.mean(first)) if first else float("nan"),
         "admissible": float(np.mean([x["admissible"] for x in s])),
         "walked": len(walked),

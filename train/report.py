@@ -11,27 +11,32 @@ from matplotlib.figure import Figure
 
 from exo_envs.model.coordinates import JOINT_NAMES
 
-from .metrics import summary
+from .metrics import ENERGY_SPLIT, summary
 
 
 def write_report(
-    out: Path, device: str, results: dict[str, dict], run: Path | None, env_name: str = "ImpulsiveWalk-v0"
+    out: Path, task: str, results: dict[str, dict], run: Path | None, env_name: str = "ImpulsiveWalk-v0"
 ) -> Path:
+    """``task``: what the title says of the env's task (e.g. "device `passive`")."""
     out.mkdir(parents=True, exist_ok=True)
     rows = {k: summary(v) for k, v in results.items()}
     expert = rows.get("expert")
+    split = [key for key in ENERGY_SPLIT if any(np.isfinite(r[key]) for r in rows.values())]
     lines = [
-        f"# {env_name} evaluation, device `{device}`",
+        f"# {env_name} evaluation, {task}",
         "",
-        "| policy | mean W per walked step (J) | W_ss (J) | W_ds (J) | gap to expert (J) | gap (%) | W of step 1 (J) "
-        "| walked / all steps | admissible steps | steps survived per episode |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "| policy | mean W per walked step (J) | "
+        + "".join(f"{key} (J) | " for key in split)
+        + "gap to expert (J) | gap (%) | W of step 1 (J) | walked / all steps | admissible steps | "
+        "steps survived per episode |",
+        "|---" * (9 + len(split)) + "|",
     ]
     for name, r in rows.items():
         gap = (r["W"] - expert["W"], 100 * (r["W"] / expert["W"] - 1)) if expert else (np.nan, np.nan)
         lines.append(
-            f"| {name} | {r['W']:.1f} | {r['W_ss']:.1f} | {r['W_ds']:.1f} | {gap[0]:.1f} | {gap[1]:.1f} | "
-            f"{r['W_first']:.1f} | "
+            f"| {name} | {r['W']:.1f} | "
+            + "".join(f"{r[key]:.1f} | " for key in split)
+            + f"{gap[0]:.1f} | {gap[1]:.1f} | {r['W_first']:.1f} | "
             f"{r['walked']} / {r['steps']} | {100 * r['admissible']:.0f} % | {r['survived']:.1f} |"
         )
     plots = _plots(out, results, run)

@@ -1,11 +1,11 @@
 """Command line of seed 001's solver.
 
-    python -m baselines.assist solve --assist knees --criterion total [--json]
-    python -m baselines.assist histogram --out results/assist
-    python -m baselines.assist sensitivity --out results/assist
+    python -m baselines.assist solve --assist knees --criterion total [--json] [--branch straight|flexed]
+    python -m baselines.assist histogram --out results/assist [--branch ...]
+    python -m baselines.assist sensitivity --out results/assist [--branch ...]
 
-Exit codes: 0 success, 1 the boundary value problem did not converge (reported, no
-traceback), 2 bad input.
+Exit codes: 0 success, 1 the boundary value problem did not converge or has no root on the
+branch (reported, no traceback), 2 bad input.
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from exo_envs.cli import OneLineParser, number
-from exo_envs.gait.assist import assist_checks
+from exo_envs.gait.assist import BRANCHES, DEFAULT_BRANCH, assist_checks
 from exo_envs.model.assist import AssistParameters, AssistTree
 from exo_envs.model.assist.double_support import DISTRIBUTIONS
 
@@ -45,12 +45,16 @@ def _parser():
     s.add_argument("--step-length", type=number("> 0"), default=0.45, help="L (m)")
     s.add_argument("--step-period", type=number("> 0"), default=0.5, help="T (s)")
     s.add_argument("--json", action="store_true", help="print a JSON object")
+    commands = [s]
     for name, help_ in (
         ("histogram", "every distribution under (17) and (19): table, Figs. 5-12"),
         ("sensitivity", "what the readings of the text move"),
     ):
         h = sub.add_parser(name, help=help_)
         h.add_argument("--out", type=Path, required=True)
+        commands.append(h)
+    for c in commands:
+        c.add_argument("--branch", default=DEFAULT_BRANCH, choices=list(BRANCHES), help="the BVP branch (swing knee)")
     return p
 
 
@@ -111,7 +115,9 @@ def _histogram(args) -> int:
 
     args.out.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
-    results = solve_histogram(progress=lambda line: print(f"[{time.perf_counter() - start:6.1f} s] {line}", flush=True))
+    results = solve_histogram(
+        progress=lambda line: print(f"[{time.perf_counter() - start:6.1f} s] {line}", flush=True), branch=args.branch
+    )
     motion = results["none", "human"].motion
     params = AssistParameters()
     tree = AssistTree.from_parameters(params)
@@ -124,7 +130,7 @@ def _histogram(args) -> int:
     ]
     knees = results["knees", "total"]
     lines = [
-        "# Seed 001: optimal impulse distributions (L = 0.45 m, T = 0.5 s)",
+        f"# Seed 001: optimal impulse distributions (L = 0.45 m, T = 0.5 s, {args.branch} branch)",
         "",
         _table(results),
         "",
@@ -150,26 +156,31 @@ def _histogram(args) -> int:
 def _sensitivity(args) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     rows = [
-        "| reading | none: W^b (J) | knees (19): W^b (J) | W^ad (J) | hips (19): W (J) | swing knee peak (deg) |",
-        "| --- | ---: | ---: | ---: | ---: | ---: |",
+        "| reading | none: W^b (J) | knees (19): W^b (J) | W^ad (J) | hips (19): W (J) | swing knee peak (deg) "
+        "| lowest swing heel or toe (mm) |",
+        "| --- | ---: | ---: | ---: | ---: | ---: | ---: |",
     ]
     for name, changes in SENSITIVITY.items():
         changes = dict(changes)
         trunk = {"trunk_angle": changes.pop("trunk_angle")} if "trunk_angle" in changes else {}
         params = _params(changes)
         try:
-            none = solve_assist("none", "human", params, **trunk)
+            none = solve_assist("none", "human", params, branch=args.branch, **trunk)
         except ValueError as exc:  # no boundary configuration or no converged step under this reading
-            rows.append(f"| {name} | {exc} | | | | |")
+            rows.append(f"| {name} | {exc} | | | | | |")
             print(rows[-1], flush=True)
             continue
-        knees = solve_assist("knees", "total", params, starts=[none.u], **trunk)
-        hips = solve_assist("hips", "total", params, starts=[none.u, knees.u], **trunk)
+        knees = solve_assist("knees", "total", params, starts=[none.u], branch=args.branch, **trunk)
+        hips = solve_assist("hips", "total", params, starts=[none.u, knees.u], branch=args.branch, **trunk)
         peak = float(np.rad2deg(np.abs(none.motion.joint_angles()[:, 4]).max()))
-        rows.append(f"| {name} | {none.W_b:.3f} | {knees.W_b:.3f} | {knees.W_ad:.3f} | {hips.W:.3f} | {peak:.1f} |")
+        edges = assist_checks(AssistTree.from_parameters(params), none.motion)["swing_foot_edges_over_ground"].value
+        rows.append(
+            f"| {name} | {none.W_b:.3f} | {knees.W_b:.3f} | {knees.W_ad:.3f} | {hips.W:.3f} | {peak:.1f} "
+            f"| {1e3 * edges:.1f} |"
+        )
         print(rows[-1], flush=True)
     (args.out / "sensitivity.md").write_text(
-        "# Seed 001: what the readings move (L = 0.45 m, T = 0.5 s)\n\n" + "\n".join(rows) + "\n"
+        f"# Seed 001: what the readings move (L = 0.45 m, T = 0.5 s, {args.branch} branch)\n\n" + "\n".join(rows) + "\n"
     )
     return 0
 
@@ -181,10 +192,12 @@ def main(argv=None) -> int:
             return _histogram(args)
         if args.command == "sensitivity":
             return _sensitivity(args)
-        sol = solve_assist(args.assist, args.criterion, step_length=args.step_length, step_period=args.step_period)
+        sol = solve_assist(
+            args.assist, args.criterion, step_length=args.step_length, step_period=args.step_period, branch=args.branch
+        )
     except ValueError as exc:
         print(f"python -m baselines.assist: {exc}", file=sys.stderr)
-        return 1 if "did not converge" in str(exc) else 2
+        return 1 if "did not converge" in str(exc) or "no root" in str(exc) else 2
     if args.json:
         print(json.dumps(sol.summary(), indent=1))
     else:

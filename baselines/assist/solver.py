@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from baselines.ballistic.double_support import minimise_on_affine_set
-from exo_envs.gait.assist import AssistMotion, periodic_assist_step
+from exo_envs.gait.assist import DEFAULT_BRANCH, AssistMotion, periodic_assist_step
 from exo_envs.model.assist import AssistParameters, AssistTree, relabel_legs
 from exo_envs.model.assist.double_support import (
     CONSTRAINT_NAMES,
@@ -89,12 +89,8 @@ def double_support_problem(motion: AssistMotion, tree: AssistTree, distribution:
     """Eqs. (9)-(14) at the motion's x(T): xdot^b its end, xdot^a its start relabelled."""
     if distribution not in DISTRIBUTIONS:
         raise ValueError(f"unknown distribution {distribution!r}; valid: {', '.join(DISTRIBUTIONS)}")
-    x, xb = motion.x[-1], motion.final_velocity
-    Jr1, _ = tree.foot_constraint(x, xb, 1)
-    Jr2, _ = tree.foot_constraint(x, xb, 2)
-    Jl, _ = tree.loop_constraints(x, xb)
-    return AssistDoubleSupport(
-        tree.mass_matrix(x), Jr1, Jr2, Jl, xb, relabel_legs(motion.initial_velocity), DISTRIBUTIONS[distribution]
+    return AssistDoubleSupport.at(
+        tree, motion.x[-1], motion.final_velocity, relabel_legs(motion.initial_velocity), DISTRIBUTIONS[distribution]
     )
 
 
@@ -113,23 +109,49 @@ def solve_assist(
     seed: int = 0,
     starts=(),
     trunk_angle: float = TRUNK_ANGLE,
+    branch: str = DEFAULT_BRANCH,
 ) -> AssistSolution:
     """The optimal double support of ``distribution`` under ``criterion`` (:data:`CRITERIA`).
     ``starts``: solutions u of other problems at the same step that lie in this one's set
     (a sub-distribution's, or the other criterion's) as extra starting points. Without
     them, (17) starts from the (19) optimum too: (17) is nearly flat along the device's
-    impulses (only the tie-break weighs them), where a scan alone stalls."""
+    impulses (only the tie-break weighs them), where a scan alone stalls. ``branch``: the
+    ballistic step's (:data:`exo_envs.gait.assist.BRANCHES`)."""
     if criterion not in CRITERIA:
         raise ValueError(f"unknown criterion {criterion!r}; valid: {', '.join(CRITERIA)}")
     params = params or AssistParameters()
     if criterion == "human" and not starts:
         starts = [
             solve_assist(
-                distribution, "total", params, step_length, step_period, scan_points, seed, trunk_angle=trunk_angle
+                distribution,
+                "total",
+                params,
+                step_length,
+                step_period,
+                scan_points,
+                seed,
+                trunk_angle=trunk_angle,
+                branch=branch,
             ).u
         ]
-    motion = periodic_assist_step(params, step_length, step_period, trunk_angle)
+    motion = periodic_assist_step(params, step_length, step_period, trunk_angle, branch)
     problem = double_support_problem(motion, AssistTree.from_parameters(params), distribution)
+    u, dimension, residual = optimal_impulses(problem, criterion, scan_points, seed, starts)
+    W_b, W_ad = problem.works(u)
+    return AssistSolution(distribution, criterion, float(W_b), float(W_ad), motion, problem, u, dimension, residual)
+
+
+def optimal_impulses(
+    problem: AssistDoubleSupport,
+    criterion: str = "human",
+    scan_points: int = 2048,
+    seed: int = 0,
+    starts=(),
+    n_local_starts: int = LOCAL_STARTS,
+) -> tuple[np.ndarray, int, float]:
+    """The u of (9)-(14) minimising (17) (with :data:`TIE_BREAK`) or (19) under the sign
+    constraints: ``(u, free parameters, consistency residual)``; ``starts``: solutions u of
+    nearby problems (projected onto this one's affine set)."""
     u0, N, residual = problem.affine_solutions()
     weight = 1.0 if criterion == "total" else TIE_BREAK
 
@@ -145,11 +167,9 @@ def solve_assist(
         scan_points,
         seed,
         [N.T @ (np.asarray(u) - u0) for u in starts],
-        n_local_starts=LOCAL_STARTS,
+        n_local_starts=n_local_starts,
     )
-    u = u0 + N @ p
-    W_b, W_ad = problem.works(u)
-    return AssistSolution(distribution, criterion, float(W_b), float(W_ad), motion, problem, u, N.shape[1], residual)
+    return u0 + N @ p, N.shape[1], residual
 
 
 def solve_histogram(
@@ -158,6 +178,7 @@ def solve_histogram(
     step_period: float = 0.5,
     scan_points: int = 2048,
     progress=None,
+    branch: str = DEFAULT_BRANCH,
 ) -> dict[tuple[str, str], AssistSolution]:
     """Every distribution under both criteria (Figs. 11-12). Each optimisation also starts
     from the same criterion's optima of the distributions it contains and from its own
@@ -175,7 +196,9 @@ def solve_histogram(
     for sweep in range(2):
         for d in DISTRIBUTIONS:
             for c in ("total", "human"):
-                sol = solve_assist(d, c, params, step_length, step_period, scan_points, starts=starts(d, c))
+                sol = solve_assist(
+                    d, c, params, step_length, step_period, scan_points, starts=starts(d, c), branch=branch
+                )
                 if (d, c) not in found or _cost(sol) < _cost(found[d, c]) - 1e-12:
                     found[d, c] = sol
                 if progress:

@@ -61,6 +61,7 @@ from dataclasses import dataclass
 import gymnasium as gym
 import numpy as np
 
+from exo_envs.gait.assist import BRANCHES, DEFAULT_BRANCH
 from exo_envs.model.assist import relabel_legs
 from exo_envs.model.assist.double_support import DISTRIBUTIONS, IM, IP
 from exo_envs.sim.assist import AssistEngine
@@ -90,6 +91,7 @@ class AssistWalkConfig(EnvConfig):
     penalty_weight: float = arg(100.0, "J", "per unit of graded violation", **WEIGHT)
     fall_penalty: float = arg(1000.0, "J", "per unwalked step", **WEIGHT)
     step_length_tolerance: float = arg(0.01, "m", "dead band of the step-length term", within=">= 0")
+    branch: str = arg(DEFAULT_BRANCH, "", "the periodic step's BVP branch (swing knee)", choices=tuple(BRANCHES))
     device_knee_flexion: float = arg(
         float(np.deg2rad(15.0)),
         "rad",
@@ -126,6 +128,12 @@ class AssistWalkEnv(gym.Env):
     def action_labels(self) -> list[str]:
         """A name for each action entry."""
         return self.gait_step.action_labels
+
+    @property
+    def pre_impact_state(self) -> tuple[np.ndarray, np.ndarray]:
+        """Copies of x and xdot just before the next double support, in full precision (the
+        observation is float32)."""
+        return self.x.copy(), self.xdot.copy()
 
     # --- Gymnasium API -----------------------------------------------------------------------
     def reset(self, *, seed=None, options=None):

@@ -27,18 +27,35 @@ from exo_envs.model.assist import AssistParameters, AssistTree, close_device_leg
 from exo_envs.model.assist.parameters import Q1, Q2, Q3, Q4, Q5, Q7, X_HIP, Y_HIP
 from exo_envs.model.gait import TRUNK_ANGLE
 
-from .bvp import CONVERGED_FACTOR, Check, damped_newton
+from .assist_compiled import CompiledAssist
+from .bvp import CONVERGED_FACTOR, SHOOTING, Check, damped_newton
 from .integrate import MAX_STEP, integrate, n_steps
 
 _COMPLEX_STEP = 1e-30
 INDEPENDENT = [Q1, Q2, Q3, Q4, Q5, Q7]
 """The angles the BVP meets at T (the rest follow from the constraints)."""
-GUESS_KNEE_BENDS = (0.6, 0.9, 0.3, 0.0)
-"""Swing-knee flexion (rad) of the linear guesses tried in turn. At L = 0.45 m, T = 0.5 s
-there are three branches: the swing knee flexing forward (73 deg; from 0.6 and up), a
-nearly straight swing leg whose foot passes 21 mm through the ground (from 0), and the
-knee bending backwards (from -0.3). The first converged solution whose swing sole clears
-the ground is kept: the forward-flexing one."""
+BRANCHES = {"straight": (0.0, 0.1, -0.1), "flexed": (0.6, 0.9, 0.3)}
+"""The BVP's branches at L = 0.45 m, T = 0.5 s, each with the swing-knee flexions (rad) of
+the linear guesses that reach it (:meth:`AssistBVP.guess`): ``"straight"``, the swing knee
+within 1 deg of straight (the paper's "slight flexion of the swing leg", section 5.1), and
+``"flexed"``, the swing knee flexing 73 deg. A third root, the swing knee bending backwards
+60 deg (from the guess -0.3), is not a human gait and is never kept."""
+DEFAULT_BRANCH = "straight"
+"""The branch the text supports (docs/assist.md, "The BVP's branches"): section 5.1's slight
+swing-knee flexion and small device-knee flexions, the leg tip over the ground, and knees-only
+W^ad of (19) within 2 % of the paper's."""
+STRAIGHT_KNEE = np.deg2rad(10.0)
+"""Largest |theta_5| (swing knee) of the straight branch; beyond it a step is flexed
+(theta_5 < 0) or hyperextended (theta_5 > 0)."""
+
+
+def swing_knee_branch(motion: "AssistMotion") -> str:
+    """``"straight"``, ``"flexed"`` or ``"hyperextended"``: the branch of a solved step by
+    its swing knee theta_5 (negative: flexion)."""
+    theta5 = motion.joint_angles()[:, 4]
+    if theta5.max() > STRAIGHT_KNEE:
+        return "hyperextended"
+    return "flexed" if theta5.min() < -STRAIGHT_KNEE else "straight"
 
 
 def boundary_configuration(tree: AssistTree, step_length: float, trunk_angle: float = TRUNK_ANGLE) -> np.ndarray:
@@ -126,6 +143,11 @@ class AssistMotion:
     def joint_angles(self) -> np.ndarray:
         return joint_variables(self.x)
 
+    @property
+    def branch(self) -> str:
+        """:func:`swing_knee_branch` of this step."""
+        return swing_knee_branch(self)
+
 
 class AssistBVP:
     """Shooting on the six free initial rates of the ballistic step at (L, T)."""
@@ -137,14 +159,26 @@ class AssistBVP:
         step_period: float = 0.5,
         max_step: float = MAX_STEP,
         trunk_angle: float = TRUNK_ANGLE,
+        shooting: str = "compiled",
+        start: np.ndarray | None = None,
     ):
+        """``shooting``: the flow of the Newton iterations, ``"compiled"``
+        (:meth:`exo_envs.gait.assist_compiled.CompiledAssist.flow`) or ``"complex_step"``
+        (numpy, the reference twin); both differentiate the discrete flow by complex steps.
+        ``start`` replaces x(0) by a measured configuration (stance foot flat, loops closed;
+        a replanning expert's): the step then meets the nominal x(T)'s angles."""
         if not np.isfinite(step_period) or step_period <= 0:
             raise ValueError(f"step period must be > 0 s, got {step_period}")
+        if shooting not in SHOOTING:
+            raise ValueError(f"unknown shooting {shooting!r}; valid: {', '.join(SHOOTING)}")
         self.tree = AssistTree.from_parameters(params or AssistParameters())
         self.dynamics = AssistSingleSupport(self.tree)
+        self.compiled = CompiledAssist(self.tree) if shooting == "compiled" else None
         self.L, self.T = step_length, step_period
         self.x0 = boundary_configuration(self.tree, step_length, trunk_angle)
         self.xT = final_configuration(self.x0, step_length)
+        if start is not None:
+            self.x0 = np.asarray(start, dtype=np.float64).copy()
         self.steps = n_steps(step_period, max_step)
         C, _ = self.dynamics.constraints(self.x0, np.zeros(15))
         self.N = null_space(C)  # (15, 6)
@@ -159,10 +193,13 @@ class AssistBVP:
             s0 = np.tile(s0.astype(complex), (len(u), 1))
             s0[:, 15:] += 1j * _COMPLEX_STEP * self.N.T
         with np.errstate(all="ignore"):
-            try:
-                sT = integrate(self.dynamics.rate, s0, self.T, self.steps)
-            except np.linalg.LinAlgError:
-                sT = np.full_like(s0, np.nan)
+            if self.compiled is not None:
+                sT = self.compiled.flow(s0, self.T, self.steps)
+            else:
+                try:
+                    sT = integrate(self.dynamics.rate, s0, self.T, self.steps)
+                except np.linalg.LinAlgError:
+                    sT = np.full_like(s0, np.nan)
         F = np.real(sT[0, INDEPENDENT]) - self.xT[INDEPENDENT]
         if not jacobian:
             return F
@@ -175,30 +212,39 @@ class AssistBVP:
         xdot[Q4] -= knee_bend * np.pi / self.T
         return np.linalg.lstsq(self.N, xdot, rcond=None)[0]
 
-    def solve(self, tol: float = 1e-10, warm_start: "AssistMotion | None" = None) -> AssistMotion:
-        """Newton from the warm start's rates, else from the guesses in turn; the first
-        converged solution whose swing sole (under the ankle, the paper's leg tip) stays
-        over the ground is kept, else the first converged one, else the best failure."""
+    def solve(
+        self, tol: float = 1e-10, warm_start: "AssistMotion | None" = None, branch: str = DEFAULT_BRANCH
+    ) -> AssistMotion:
+        """Newton from the warm start's rates, else from the branch's guesses in turn
+        (:data:`BRANCHES`); the first converged solution on ``branch`` whose swing leg tip
+        (the sole under the ankle) stays over the ground is kept, else the best failure."""
+        if branch not in BRANCHES:
+            raise ValueError(f"unknown branch {branch!r}; valid: {', '.join(BRANCHES)}")
         seeds = [np.linalg.lstsq(self.N, warm_start.initial_velocity, rcond=None)[0]] if warm_start else []
-        seeds += [self.guess(kb) for kb in GUESS_KNEE_BENDS]
+        seeds += [self.guess(kb) for kb in BRANCHES[branch]]
         best, iterations = None, 0
         for u0 in seeds:
             u, norm, it = damped_newton(self.residual, u0, tol)
             iterations += it
             converged = bool(norm <= CONVERGED_FACTOR * tol)
-            if best is not None and (best.converged or norm >= best.residual) and not converged:
+            if best is not None and norm >= best.residual and not converged:
                 continue  # a failure no better than what we have
             motion = self.trajectory(u, converged, norm, iterations)
-            if converged and assist_checks(self.tree, motion)["swing_sole_over_ground"].ok:
+            if converged and motion.branch == branch and assist_checks(self.tree, motion)["swing_sole_over_ground"].ok:
                 best = motion
                 break
-            if best is None or not best.converged:
+            motion.converged = False  # another branch's root, or under the ground: not this branch's step
+            if best is None or norm < best.residual:
                 best = motion
         best.iterations = iterations
         return best
 
     def trajectory(self, u, converged: bool, residual: float, iterations: int) -> AssistMotion:
-        t, s = integrate(self.dynamics.rate, self.initial_state(u), self.T, self.steps, record=True)
+        if self.compiled is not None:
+            t = np.linspace(0.0, self.T, self.steps + 1)
+            s = self.compiled.trajectory(self.initial_state(u), self.T, self.steps)
+        else:
+            t, s = integrate(self.dynamics.rate, self.initial_state(u), self.T, self.steps, record=True)
         x, xdot = s[:, :15], s[:, 15:]
         _, lam = self.dynamics.solve(x, xdot)
         return AssistMotion(
@@ -265,13 +311,16 @@ def periodic_assist_step(
     step_length: float = 0.45,
     step_period: float = 0.5,
     trunk_angle: float = TRUNK_ANGLE,
+    branch: str = DEFAULT_BRANCH,
 ) -> AssistMotion:
-    """The periodic ballistic single support at (L, T) (cached: the solver's and the env's).
-    Raises ``ValueError`` if the BVP does not converge."""
-    motion = AssistBVP(params, step_length, step_period, trunk_angle=trunk_angle).solve()
+    """The periodic ballistic single support at (L, T) on ``branch`` (:data:`BRANCHES`;
+    cached: the solver's and the env's). Raises ``ValueError`` if the BVP does not converge
+    there."""
+    motion = AssistBVP(params, step_length, step_period, trunk_angle=trunk_angle).solve(branch=branch)
     if not motion.converged:
-        raise ValueError(
-            f"the assist BVP did not converge at L={step_length} m, T={step_period} s "
-            f"(residual {motion.residual:.2e} rad)"
-        )
+        where = f"the assist BVP at L={step_length} m, T={step_period} s"
+        if motion.residual > 1e-8:
+            raise ValueError(f"{where} did not converge (best residual {motion.residual:.2e} rad)")
+        why = "puts the swing leg tip under the ground" if motion.branch == branch else f"is {motion.branch}"
+        raise ValueError(f"{where} has no root on the {branch} branch: the one found {why}")
     return motion

@@ -1,8 +1,8 @@
 """Seed 001's single support (eqs. 7-8 with Gamma = 0) and its fixed-step Dormand-Prince 8
 step, compiled with numba: the fast twin of :meth:`exo_envs.gait.assist.AssistSingleSupport.rate`
 on the same tree coefficients (``tests/model/test_assist.py`` checks the rate to 1e-12 and a
-whole step's flow against the plain twin). Real states only (the BVP shoots with the numpy
-twin and complex steps).
+whole step's flow against the plain twin). The dynamics are analytic, so a complex state
+gives complex-step derivatives: :func:`flow_batch` is the BVP's compiled shooting.
 """
 
 from __future__ import annotations
@@ -52,6 +52,20 @@ class CompiledAssist:
     def step(self, s: np.ndarray, h: float) -> np.ndarray:
         """One DOP853 step of size h (NaN on a singular KKT matrix)."""
         return _step(np.asarray(s, np.float64), h, _A, _B, _C, *self.args)
+
+    def flow(self, S0: np.ndarray, duration: float, steps: int) -> np.ndarray:
+        """Each row of S0 (real or complex, (n, 30)) after ``steps`` fixed steps over
+        ``duration``: :func:`exo_envs.gait.integrate.integrate`'s end state; NaN rows where
+        the dynamics turn singular."""
+        S0 = np.ascontiguousarray(S0)
+        if S0.dtype != np.complex128:
+            S0 = S0.astype(np.float64)
+        return _flow_batch(S0, duration / steps, steps, _A, _B, _C, *self.args)
+
+    def trajectory(self, s0: np.ndarray, duration: float, steps: int) -> np.ndarray:
+        """The real states (steps + 1, 30) at the grid points from s0 (NaN after a
+        singular KKT matrix): ``integrate(..., record=True)``'s states."""
+        return _trajectory(np.asarray(s0, np.float64), duration / steps, steps, _A, _B, _C, *self.args)
 
 
 @nb.njit(cache=True)
@@ -115,13 +129,14 @@ def _constraint_rows(Us, Vs, Ul, Vl, e, f, w, K, rhs, J, dr):
 def _rate(s, Uc, Vc, m, rot, Us, Vs, Ul, Vl, g, out):
     """ds/dt of (x, xdot): the KKT solve [A, -C^T; C, 0] of eqs. (7)-(8). False if singular."""
     q, w = s[:13], s[15:28]
-    e, f = np.empty((13, 2)), np.empty((13, 2))
+    dt = s.dtype  # real, or complex for complex-step derivatives
+    e, f = np.empty((13, 2), dtype=dt), np.empty((13, 2), dtype=dt)
     for j in range(13):
         e[j, 0], e[j, 1] = -np.sin(q[j]), np.cos(q[j])
         f[j, 0], f[j, 1] = np.cos(q[j]), np.sin(q[j])
-    K = np.zeros((24, 24))
-    rhs = np.zeros(24)
-    J, dr = np.empty((2, 15)), np.empty(2)
+    K = np.zeros((24, 24), dtype=dt)
+    rhs = np.zeros(24, dtype=dt)
+    J, dr = np.empty((2, 15), dtype=dt), np.empty(2, dtype=dt)
     _inertia_rows(Uc, Vc, m, rot, g, e, f, w, K, rhs, J, dr)
     _constraint_rows(Us, Vs, Ul, Vl, e, f, w, K, rhs, J, dr)
     if not solve_pivoted(K, rhs, 24):
@@ -134,12 +149,13 @@ def _rate(s, Uc, Vc, m, rot, Us, Vs, Ul, Vl, g, out):
 
 @nb.njit(cache=True)
 def _step(s, h, A, B, C, Uc, Vc, m, rot, Us, Vs, Ul, Vl, g):
-    k = np.empty((len(B), 30))
-    sj = np.empty(30)
-    out = np.empty(30)
+    dt = s.dtype
+    k = np.empty((len(B), 30), dtype=dt)
+    sj = np.empty(30, dtype=dt)
+    out = np.empty(30, dtype=dt)
     for j in range(len(B)):
         for i in range(30):
-            acc = 0.0
+            acc = 0.0 * s[i]
             for l in range(j):
                 acc += A[j, l] * k[l, i]
             sj[i] = s[i] + h * acc
@@ -147,8 +163,37 @@ def _step(s, h, A, B, C, Uc, Vc, m, rot, Us, Vs, Ul, Vl, g):
             out[:] = np.nan
             return out
     for i in range(30):
-        acc = 0.0
+        acc = 0.0 * s[i]
         for j in range(len(B)):
             acc += B[j] * k[j, i]
         out[i] = s[i] + h * acc
+    return out
+
+
+@nb.njit(cache=True)
+def _flow(s0, h, steps, A, B, C, Uc, Vc, m, rot, Us, Vs, Ul, Vl, g):
+    s = s0.copy()
+    for _ in range(steps):
+        s = _step(s, h, A, B, C, Uc, Vc, m, rot, Us, Vs, Ul, Vl, g)
+        if not np.isfinite(s[0]):
+            break
+    return s
+
+
+@nb.njit(cache=True, parallel=True)
+def _flow_batch(S0, h, steps, A, B, C, Uc, Vc, m, rot, Us, Vs, Ul, Vl, g):
+    out = np.empty_like(S0)
+    for r in nb.prange(S0.shape[0]):
+        out[r] = _flow(S0[r], h, steps, A, B, C, Uc, Vc, m, rot, Us, Vs, Ul, Vl, g)
+    return out
+
+
+@nb.njit(cache=True)
+def _trajectory(s0, h, steps, A, B, C, Uc, Vc, m, rot, Us, Vs, Ul, Vl, g):
+    out = np.full((steps + 1, 30), np.nan)
+    out[0] = s0
+    for i in range(steps):
+        out[i + 1] = _step(out[i], h, A, B, C, Uc, Vc, m, rot, Us, Vs, Ul, Vl, g)
+        if not np.isfinite(out[i + 1, 0]):
+            break
     return out

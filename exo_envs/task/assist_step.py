@@ -9,6 +9,7 @@ they act on (paper coordinates, stance leg 1).
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -66,7 +67,10 @@ class AssistStep:
         self.tree = AssistTree.from_parameters(self.params)
         self.step_length, self.step_period = float(c.step_length), float(c.step_period)
         self.step_length_tolerance = float(c.step_length_tolerance)
-        self.motion = periodic_assist_step(self.params, self.step_length, self.step_period)  # ValueError if none
+        self.branch = c.branch
+        self.motion = periodic_assist_step(  # ValueError if none
+            self.params, self.step_length, self.step_period, branch=self.branch
+        )
         self.nominal_x, self.nominal_xdot = self.motion.x[-1].copy(), self.motion.final_velocity.copy()
         self.assisted_joints, self.criterion = c.assisted_joints, c.criterion
         self.actuated = tuple(range(6)) + tuple(DISTRIBUTIONS[c.assisted_joints])
@@ -107,11 +111,8 @@ class AssistStep:
     def double_support(self, x, xdot, I_minus, I_plus) -> tuple[AssistDoubleSupport, np.ndarray]:
         """Sub-phases 1-3 (eqs. 9-14) from the pre-impact state (x, xdot) and the impulses:
         the problem at this state and the unknown vector u it solves."""
-        tree = self.tree
-        A = tree.mass_matrix(x)
-        Jr1, _ = tree.foot_constraint(x, xdot, 1)
-        Jr2, _ = tree.foot_constraint(x, xdot, 2)
-        Jl, _ = tree.loop_constraints(x, xdot)
+        problem = self.problem_at(x, xdot, np.zeros(15))
+        A, Jr1, Jr2, Jl = problem.A, problem.Jr1, problem.Jr2, problem.Jl
         xm, lam1 = impulsive_response(A, np.vstack([Jr1, Jl]), A @ xdot + D @ I_minus)  # (9)-(10)
         xp, lam2 = impulsive_response(A, np.vstack([Jl, Jr2]), A @ xm)  # (11)-(13)
         xa, lam3 = impulsive_response(A, np.vstack([Jl, Jr2]), A @ xp + D @ I_plus)  # (14)
@@ -119,7 +120,12 @@ class AssistStep:
         u[XM], u[IM], u[RM], u[FM] = xm, I_minus, lam1[:3], lam1[3:]
         u[XP], u[FC], u[R2] = xp, lam2[:6], lam2[6:]
         u[IP], u[FP], u[RP] = I_plus, lam3[:6], lam3[6:]
-        return AssistDoubleSupport(A, Jr1, Jr2, Jl, xdot, xa, DISTRIBUTIONS[self.assisted_joints]), u
+        return dataclasses.replace(problem, xdot_after=xa), u
+
+    def problem_at(self, x, xdot, xdot_after) -> AssistDoubleSupport:
+        """Eqs. (9)-(14) at the pre-impact state (x, xdot) towards the next step's initial
+        rates ``xdot_after`` (pre-impact labels), for this task's distribution."""
+        return AssistDoubleSupport.at(self.tree, x, xdot, xdot_after, DISTRIBUTIONS[self.assisted_joints])
 
     # --- the checks, the energy and the target of a simulated step ----------------------------
     def checks(self, problem: AssistDoubleSupport, u: np.ndarray, ss: SingleSupportResult) -> dict:

@@ -43,13 +43,21 @@ def test_impact_balances_momentum_and_dissipates_carnot_s_loss(knees):
 
 
 def test_knees_only_against_the_paper(knees):
-    """Paper (section 5.2), knees only minimising (19): W^b = 25.1012 J, W^ad = 3.6554 J.
-    Ours under the readings of DESIGN.md (device legs x1.076, the boundary configuration
-    chosen): W^b 17.26 J, W^ad 7.55 J: the same scale (tens of joules, not seed 000's
-    hundreds); README explains the difference."""
+    """Paper (section 5.2), knees only minimising (19): W^b = 25.1012 J, W^ad = 3.6554 J
+    (W = 28.76 J). Ours on the straight branch under the readings of DESIGN.md: W about
+    17.7 J, below the unassisted 19.39 J; its split along the flat valley of (19) is
+    docs/results.md's (W^ad within 3.6-5.7 J by the optimiser's start)."""
     t = knees["total"]
-    assert 10.0 < t.W_b < 30.0 and 1.0 < t.W_ad < 15.0
+    assert 8.0 < t.W_b < 16.0 and 3.0 < t.W_ad < 7.0
+    assert 17.4 < t.W < 18.0
+
+
+def test_the_flexed_branch_reproduces_its_reference_optimum():
+    """The flexed branch (swing knee 73 deg), knees only minimising (19): W^b 17.262 J,
+    W^ad 7.551 J (docs/results.md), a well-conditioned optimum."""
+    t = solve_assist("knees", "total", branch="flexed")
     assert t.W == pytest.approx(24.81, abs=0.05)
+    assert t.W_b == pytest.approx(17.26, abs=0.1)
 
 
 def test_criterion_19_spends_less_device_energy_than_17(knees):

@@ -26,7 +26,7 @@ def test_gymnasium_and_sb3_check_env(env):
 @pytest.mark.parametrize("distribution,criterion", [("knees", "total"), ("none", "human")])
 def test_the_expert_s_first_step_is_the_solver_s_and_returns_to_the_periodic_state(distribution, criterion):
     e = gym.make(ID, assisted_joints=distribution, criterion=criterion, max_steps=3)
-    expert = AssistExpert(e)
+    expert = AssistExpert(e, replan=False)
     obs, _ = e.reset(seed=0)
     obs, r, term, trunc, info = e.step(expert.predict(obs)[0])
     assert not term and info["admissible"]
@@ -91,18 +91,34 @@ def test_render_rgb_array():
     assert frame.ndim == 3 and frame.shape[2] == 3 and frame.std() > 0
 
 
-def test_pybullet_engine_follows_the_exact_one_within_its_drift():
+def test_pybullet_engine_converges_to_the_exact_one_at_first_order():
     """The solver's first step on both engines: the same double support, then PyBullet's
-    first-order integration of the welded tree ends 2.5 deg off x(T) at 0.5 ms
-    (benchmarks/assist_agreement.py), the loops closed to 1e-5 m."""
+    first-order integration of the welded tree ends 5.4 deg off x(T) at 0.5 ms and half
+    that at 0.25 ms (benchmarks/assist_agreement.py), the loops closed to 1e-4 m."""
     ends = {}
-    for engine in ("exact", "pybullet"):
-        e = gym.make(ID, engine=engine, assisted_joints="knees", criterion="total")
+    for engine, time_step in (("exact", 5e-4), ("pybullet", 5e-4), ("pybullet", 2.5e-4)):
+        e = gym.make(ID, engine=engine, time_step=time_step, assisted_joints="knees", criterion="total")
         obs, _ = e.reset(seed=0)
-        obs, r, term, trunc, info = e.step(AssistExpert(e).predict(obs)[0])
-        ends[engine] = (e.unwrapped.x.copy(), info["W"])
+        obs, r, term, trunc, info = e.step(AssistExpert(e, replan=False).predict(obs)[0])
+        ends[engine, time_step] = (e.unwrapped.x.copy(), info["W"])
         if engine == "pybullet":
             assert np.abs(e.unwrapped.gait_step.tree.loop_residuals(e.unwrapped.x)).max() < 1e-4
         e.close()
-    assert ends["exact"][1] == pytest.approx(ends["pybullet"][1], rel=1e-12)  # same double support
-    assert np.rad2deg(np.abs(ends["exact"][0][:13] - ends["pybullet"][0][:13]).max()) < 5.0
+    exact_x, exact_W = ends["exact", 5e-4]
+    off = {h: np.rad2deg(np.abs(ends["pybullet", h][0][:13] - exact_x[:13]).max()) for h in (5e-4, 2.5e-4)}
+    assert all(ends["pybullet", h][1] == pytest.approx(exact_W, rel=1e-12) for h in off)  # same double support
+    assert off[5e-4] < 8.0 and 1.6 < off[5e-4] / off[2.5e-4] < 2.4
+
+
+def test_the_replanning_expert_walks_off_the_nominal_start():
+    """Under reset noise the expert replans each step from the measured state (the BVP from
+    it, warm-started, then the least-cost impulses): admissible steps near the solver's
+    cost. 20/20 steps: docs/results.md."""
+    e = gym.make(ID, assisted_joints="knees", criterion="total", reset_noise_scale=0.01, max_steps=3)
+    expert = AssistExpert(e)
+    obs, _ = e.reset(seed=1)
+    for _ in range(3):
+        obs, r, term, trunc, info = e.step(expert.predict(obs)[0])
+        assert not term and info["admissible"] and expert.last_replan[0]
+        assert info["W"] < 1.2 * expert.solution.W
+    assert trunc

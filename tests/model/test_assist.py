@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from exo_envs.gait.assist import (
+    BRANCHES,
     AssistBVP,
     AssistSingleSupport,
     assist_checks,
@@ -162,3 +163,41 @@ def test_compiled_rate_and_step_against_the_numpy_twin(motion):
         ref = plain.rate(0.0, s)
         assert np.abs(fast.rate(s) - ref).max() < 1e-12 * np.abs(ref).max()
         assert np.abs(fast.step(s, 0.005) - integrate(plain.rate, s, 0.005, 1)).max() < 1e-12
+
+
+def test_compiled_shooting_against_the_numpy_twin_and_finite_differences():
+    """The BVP's residual and complex-step Jacobian through the compiled flow equal the
+    numpy twin's (the unstable step amplifies round-off to about 1e-10 relative), and the
+    Jacobian agrees with central differences of the residual."""
+    plain, fast = AssistBVP(shooting="complex_step"), AssistBVP()
+    u = fast.guess(0.0)
+    F0, J0 = plain.residual(u)
+    F1, J1 = fast.residual(u)
+    scale = np.abs(J0).max()
+    assert np.abs(F1 - F0).max() < 1e-8 and np.abs(J1 - J0).max() < 1e-8 * scale
+    du, eps = RNG.normal(size=6), 1e-6
+    fd = (fast.residual(u + eps * du, jacobian=False) - fast.residual(u - eps * du, jacobian=False)) / (2 * eps)
+    assert np.abs(fd - J1 @ du).max() < 1e-6 * np.abs(J1 @ du).max()
+    with pytest.raises(ValueError, match="shooting"):
+        AssistBVP(shooting="euler")
+
+
+@pytest.mark.parametrize("branch", list(BRANCHES))
+def test_each_branch_meets_x_T_on_its_own_swing_knee(branch):
+    """Both roots of section 3.1's BVP at L = 0.45 m, T = 0.5 s pass the paper's checks
+    (the leg tip over the ground, r_1y > 0); the straight branch's swing knee stays within
+    1 deg of straight, the flexed one's flexes about 73 deg (theta_5 < 0: flexion)."""
+    motion = periodic_assist_step(branch=branch)
+    assert motion.converged and motion.branch == branch
+    theta5 = np.rad2deg(motion.joint_angles()[:, 4])
+    if branch == "straight":
+        assert np.abs(theta5).max() < 1.0
+    else:
+        assert theta5.min() == pytest.approx(-72.8, abs=0.5) and theta5.max() < 0.1
+    checks = assist_checks(TREE, motion)
+    assert checks["swing_sole_over_ground"].ok and checks["vertical_reaction_positive"].ok
+
+
+def test_an_unknown_branch_is_a_clear_error():
+    with pytest.raises(ValueError, match="unknown branch"):
+        AssistBVP().solve(branch="bent")

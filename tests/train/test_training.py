@@ -56,7 +56,7 @@ def test_report_and_plots(run, tmp_path):
     env = gym.make(ID, max_steps=2)
     results["zero"] = run_episodes(env, make_policy("zero", env), 1, 0, "zero")
     env.close()
-    report = write_report(tmp_path, "passive", results, run)
+    report = write_report(tmp_path, "device `passive`", results, run)
     text = report.read_text()
     assert "| ppo |" in text and "mean W per walked step" in text
     for name in ("learning_curve.png", "energy_per_step.png", "joint_angles.png", "impulses.png"):

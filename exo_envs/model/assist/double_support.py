@@ -63,6 +63,15 @@ class AssistDoubleSupport:
     xdot_after: np.ndarray  # xdot^a
     assisted: tuple[int, ...] = ()  # actuated device joints (theta indices)
 
+    @classmethod
+    def at(cls, tree, x, xdot_before, xdot_after, assisted=()) -> "AssistDoubleSupport":
+        """The problem at configuration x of an :class:`~exo_envs.model.assist.AssistTree`:
+        its inertia and the feet's and loops' constraint Jacobians there."""
+        Jr1, _ = tree.foot_constraint(x, xdot_before, 1)
+        Jr2, _ = tree.foot_constraint(x, xdot_before, 2)
+        Jl, _ = tree.loop_constraints(x, xdot_before)
+        return cls(tree.mass_matrix(x), Jr1, Jr2, Jl, np.asarray(xdot_before), np.asarray(xdot_after), tuple(assisted))
+
     def __post_init__(self):
         bad = [j for j in self.assisted if j not in DEVICE_JOINTS]
         if bad:

@@ -34,6 +34,10 @@ VALIDATION = {
     "PyBullet 0.25 ms": {"engine": "pybullet", "time_step": 2.5e-4},
 }
 """Validation conditions (env kwargs each adds); ``train.study.CONDITIONS`` is the test set."""
+SELECTIONS = {"validation": VALIDATION, "nominal": {"nominal": {}}}
+"""``--on``: the robust agents' validation set, or the nominal task alone (the nominal
+agent's: the least W on the exact engine from the exact nominal start; deterministic, so one
+episode suffices)."""
 VALIDATION_SEED = 10_000
 """First episode seed of the validation rollouts (the study's start at 0)."""
 
@@ -72,7 +76,7 @@ def score(scores: dict) -> tuple[float, float]:
     return survived, W
 
 
-def ship(run: Path, checkpoint: Path | None, out: Path, steps: int) -> Path:
+def ship(run: Path, checkpoint: Path | None, out: Path, steps: int, conditions: dict = VALIDATION) -> Path:
     """Write ``out`` as a run folder holding ``checkpoint`` (None: the final model)."""
     out.mkdir(parents=True, exist_ok=True)
     model = run / "model.zip" if checkpoint is None else checkpoint
@@ -82,7 +86,7 @@ def ship(run: Path, checkpoint: Path | None, out: Path, steps: int) -> Path:
     if (run / "learning_curve.csv").is_file():
         shutil.copyfile(run / "learning_curve.csv", out / "learning_curve.csv")
     config = yaml.safe_load((run / "config.yaml").read_text())
-    config["selected_checkpoint"] = {"env_steps": steps, "source_run": run.name, "validation": list(VALIDATION)}
+    config["selected_checkpoint"] = {"env_steps": steps, "source_run": run.name, "validation": list(conditions)}
     (out / "config.yaml").write_text(yaml.safe_dump(config, sort_keys=False))
     return out
 
@@ -94,7 +98,9 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path, required=True, help="the shipped run folder, e.g. policies/<name>")
     ap.add_argument("--episodes", type=number(">= 1", whole=True), default=5, help="per condition and candidate")
     ap.add_argument("--min-steps", type=number(">= 0", whole=True), default=0, help="skip earlier checkpoints")
+    ap.add_argument("--on", default="validation", choices=list(SELECTIONS), help="the conditions ranked on")
     args = ap.parse_args(argv)
+    conditions = SELECTIONS[args.on]
     if not (args.run / "config.yaml").is_file():
         raise FileNotFoundError(f"{args.run} is not a train.ppo run folder (no config.yaml)")
     todo = [c for c in candidates(args.run) if c[0] >= args.min_steps]
@@ -102,7 +108,7 @@ def main(argv=None) -> int:
         raise FileNotFoundError(f"{args.run} has no model.zip and no checkpoint from {args.min_steps} steps")
     start, rows = time.perf_counter(), []
     for i, (steps, checkpoint) in enumerate(todo):
-        scores = validate(args.run, checkpoint, args.episodes)
+        scores = validate(args.run, checkpoint, args.episodes, conditions)
         survived, W = score(scores)
         rows.append({"env_steps": steps, "checkpoint": checkpoint, "survived": survived, "W": W, "scores": scores})
         print(
@@ -112,14 +118,13 @@ def main(argv=None) -> int:
             flush=True,
         )
     best = min(rows, key=lambda r: (-r["survived"], r["W"] if np.isfinite(r["W"]) else np.inf))
-    ship(args.run, best["checkpoint"], args.out, best["env_steps"])
-    _write_selection(rows, best, args.out, args.episodes)
+    ship(args.run, best["checkpoint"], args.out, best["env_steps"], conditions)
+    _write_selection(rows, best, args.out, args.episodes, list(conditions))
     print(args.out)
     return 0
 
 
-def _write_selection(rows: list[dict], best: dict, out: Path, episodes: int) -> None:
-    names = list(VALIDATION)
+def _write_selection(rows: list[dict], best: dict, out: Path, episodes: int, names: list[str]) -> None:
     with (out / "selection.csv").open("w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["env_steps", "mean_survived", "mean_W_J"] + [f"{n} {k}" for n in names for k in ("survived", "W")])

@@ -3,6 +3,7 @@
     python -m baselines.assist solve --assist knees --criterion total [--json] [--branch straight|flexed]
     python -m baselines.assist histogram --out results/assist [--branch ...]
     python -m baselines.assist sensitivity --out results/assist [--branch ...]
+    python -m baselines.assist branches --out results/assist
 
 Exit codes: 0 success, 1 the boundary value problem did not converge or has no root on the
 branch (reported, no traceback), 2 bad input.
@@ -49,10 +50,12 @@ def _parser():
     for name, help_ in (
         ("histogram", "every distribution under (17) and (19): table, Figs. 5-12"),
         ("sensitivity", "what the readings of the text move"),
+        ("branches", "the BVP's branches against the text's description of the step"),
     ):
         h = sub.add_parser(name, help=help_)
         h.add_argument("--out", type=Path, required=True)
-        commands.append(h)
+        if name != "branches":
+            commands.append(h)
     for c in commands:
         c.add_argument("--branch", default=DEFAULT_BRANCH, choices=list(BRANCHES), help="the BVP branch (swing knee)")
     return p
@@ -185,6 +188,78 @@ def _sensitivity(args) -> int:
     return 0
 
 
+ODD_ABOUT_HALF_PERIOD = (0, 2, 3, 6, 8, 9)
+"""theta_1, 3, 4, 7, 9, 10: "can be assimilated as odd functions with respect to T/2"
+(section 5.1)."""
+
+
+def _oddness(angle: np.ndarray) -> float:
+    """How far theta(t) is from odd about (T/2, its mean): max |a(t) + a(T - t)| over its range."""
+    a = angle - angle.mean()
+    return float(np.abs(a + a[::-1]).max() / max(np.ptp(angle), 1e-12))
+
+
+def _branches(args) -> int:
+    from .plots import branch_figure
+
+    args.out.mkdir(parents=True, exist_ok=True)
+    params = AssistParameters()
+    tree = AssistTree.from_parameters(params)
+    rows = [
+        "| | " + " | ".join(BRANCHES) + " | the paper (section 5) |",
+        "| --- | " + " | ".join("---:" for _ in BRANCHES) + " | --- |",
+    ]
+    motions, cells = {}, {}
+    for branch in BRANCHES:
+        knees = solve_assist("knees", "total", params, branch=branch)
+        m = motions[branch] = knees.motion
+        th = np.rad2deg(m.joint_angles())
+        inner = slice(1, -1)
+        lowest = {}
+        for point in ("swing_sole", "swing_heel", "swing_toe"):
+            y = tree.point(m.x[inner], point)[:, 1]
+            i = int(np.argmin(y))
+            lowest[point] = f"{1e3 * y[i]:.2f} mm at t = {m.t[inner][i]:.3f} s"
+        cells[branch] = [
+            f"{th[:, 4].min():.1f} .. {th[:, 4].max():.1f}",
+            f"{np.ptp(th[:, 7]):.1f}, {np.ptp(th[:, 10]):.1f}",
+            f"{max(_oddness(th[:, j]) for j in ODD_ABOUT_HALF_PERIOD):.2f}",
+            lowest["swing_sole"],
+            lowest["swing_heel"],
+            lowest["swing_toe"],
+            f"{knees.W_b:.3f}, {knees.W_ad:.3f}",
+        ]
+    paper = [
+        '"a slight flexion of the swing leg"',
+        '"relatively small"',
+        '"odd functions with respect to T/2"',
+        '"the swing leg moves over the ground"',
+        "not checked",
+        "not checked",
+        f"{PAPER_KNEES_TOTAL[0]}, {PAPER_KNEES_TOTAL[1]}",
+    ]
+    names = [
+        "swing knee theta_5 (deg, < 0 flexion)",
+        "device knees theta_8, theta_11: range (deg)",
+        "theta_1, 3, 4, 7, 9, 10: largest distance from odd about T/2 (0 = odd)",
+        "swing leg tip (sole under the ankle): lowest",
+        "swing heel: lowest",
+        "swing toe: lowest",
+        "knees only, min (19): W^b, W^ad (J)",
+    ]
+    for k, name in enumerate(names):
+        rows.append(f"| {name} | " + " | ".join(cells[b][k] for b in BRANCHES) + f" | {paper[k]} |")
+    figure = branch_figure(motions, tree, args.out / "branches.png")
+    text = (
+        f"# Seed 001: the BVP's branches (L = 0.45 m, T = 0.5 s; default {DEFAULT_BRANCH})\n\n"
+        + "\n".join(rows)
+        + f"\n\n![branches]({figure.name})\n"
+    )
+    (args.out / "branches.md").write_text(text)
+    print(text)
+    return 0
+
+
 def main(argv=None) -> int:
     args = _parser().parse_args(argv)
     try:
@@ -192,6 +267,8 @@ def main(argv=None) -> int:
             return _histogram(args)
         if args.command == "sensitivity":
             return _sensitivity(args)
+        if args.command == "branches":
+            return _branches(args)
         sol = solve_assist(
             args.assist, args.criterion, step_length=args.step_length, step_period=args.step_period, branch=args.branch
         )

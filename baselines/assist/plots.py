@@ -105,3 +105,29 @@ def stick_figure(motion: AssistMotion, tree, path: Path, frames: int = 6) -> Pat
     ax.set_aspect("equal")
     ax.set(title="The step: biped (black), device (blue)\nstance solid, swing dashed", xlabel="x (m)", ylabel="y (m)")
     return _save(fig, path)
+
+
+BRANCH_JOINTS = (3, 4, 7, 10)
+"""theta_4, theta_5 (swing hip, knee), theta_8, theta_11 (device knees): the joints whose
+motion the text describes on the branch it walks (section 5.1)."""
+
+
+def branch_figure(motions: dict[str, AssistMotion], tree, path: Path) -> Path:
+    """Each branch's swing knee, device knees and swing hip (deg), and the heights of the
+    swing foot's leg tip (the sole under the ankle) and heel above the ground (mm)."""
+    fig = Figure(figsize=(11, 3.8))
+    axes = fig.subplots(1, len(BRANCH_JOINTS) // 2 + 1)
+    styles = {"straight": "-", "flexed": "--"}
+    for name, m in motions.items():
+        th = np.rad2deg(m.joint_angles())
+        for k, j in enumerate(BRANCH_JOINTS):
+            axes[k // 2].plot(m.t, th[:, j], styles[name], color=f"C{k}", label=f"theta_{j + 1} ({name})")
+        for c, point in enumerate(("swing_sole", "swing_heel")):
+            y = 1e3 * tree.point(m.x, point)[:, 1]
+            axes[-1].plot(m.t, y, styles[name], color=f"C{c + 4}", label=f"{point.split('_')[1]} ({name})")
+    for ax, title in zip(axes, ("swing hip and knee", "device knees", "swing foot over the ground")):
+        ax.set(title=title, xlabel="t (s)", ylabel="mm" if ax is axes[-1] else "deg")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    axes[-1].axhline(0.0, color="k", lw=1)
+    return _save(fig, path)

@@ -56,6 +56,14 @@ def test_selection_ships_the_best_candidate_as_a_loadable_run(robust_run, tmp_pa
     assert "| ppo |" in report.read_text()
 
 
+def test_selection_on_the_nominal_task(robust_run, tmp_path):
+    out = tmp_path / "nominal"
+    assert main(["--run", str(robust_run), "--out", str(out), "--episodes", "1", "--on", "nominal"]) == 0
+    chosen = yaml.safe_load((out / "config.yaml").read_text())["selected_checkpoint"]
+    assert chosen["validation"] == ["nominal"]
+    assert "nominal: survived, W (J)" in (out / "selection.md").read_text()
+
+
 def test_bad_run_folder_is_a_clear_error(tmp_path, capsys):
     assert main(["--run", str(tmp_path), "--out", str(tmp_path / "x")]) == 2
     assert "not a train.ppo run folder" in capsys.readouterr().err

@@ -24,6 +24,7 @@ reproduce: venv
 	$(PY) -m baselines.ballistic sweep --out $(OUT)/sweep
 	$(PY) -m baselines.ballistic sensitivity --out $(OUT)/sensitivity
 	$(PY) -m baselines.assist histogram --out $(OUT)/assist
+	$(PY) -m baselines.assist branches --out $(OUT)/assist
 	$(PY) -m baselines.zmp walk --out $(OUT)/zmp
 	$(PY) -m train.ppo --env-kwargs device=passive --timesteps $(TIMESTEPS) --seed 0 --out $(OUT)/runs
 	$(PY) -m train.evaluate --run $$(ls -td $(OUT)/runs/*/ | head -n 1) --episodes $(EPISODES) --expert-episodes 2 --compare expert linear_expert --record --out $(OUT)/report
@@ -32,7 +33,7 @@ reproduce: venv
 test: venv docs
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .
-	$(PY) -m pytest -n 2 -q tests
+	$(PY) -m pytest -n 2 -q --durations=15 tests
 
 # the documentation site in site/ (mkdocs-material; --strict: a broken link or page fails)
 docs: venv

@@ -17,8 +17,8 @@ from exo_envs.model.assist.double_support import IM, IP
 from .solver import optimal_impulses, solve_assist
 
 REPLAN_SCAN_POINTS = 64
-"""Scan points of each replanned double support: the previous step's optimum is the start
-that matters (the problems of neighbouring steps are close)."""
+"""Scan points of a replanned double support when SLSQP from the previous step's optimum
+and the periodic step's ends infeasible (the problems of neighbouring steps are close)."""
 REPLAN_LOCAL_STARTS = 1
 
 
@@ -64,6 +64,7 @@ class AssistExpert:
             REPLAN_SCAN_POINTS,
             starts=[self.previous_u, self.solution.u],
             n_local_starts=REPLAN_LOCAL_STARTS,
+            local_only=True,
         )
         self.previous_u = u
         return np.clip(step.action_from_impulses(u[IM], u[IP]), -1.0, 1.0), None

@@ -148,10 +148,12 @@ def optimal_impulses(
     seed: int = 0,
     starts=(),
     n_local_starts: int = LOCAL_STARTS,
+    local_only: bool = False,
 ) -> tuple[np.ndarray, int, float]:
     """The u of (9)-(14) minimising (17) (with :data:`TIE_BREAK`) or (19) under the sign
     constraints: ``(u, free parameters, consistency residual)``; ``starts``: solutions u of
-    nearby problems (projected onto this one's affine set)."""
+    nearby problems (projected onto this one's affine set); ``local_only``: SLSQP from them
+    alone (:func:`~baselines.ballistic.double_support.minimise_on_affine_set`)."""
     u0, N, residual = problem.affine_solutions()
     weight = 1.0 if criterion == "total" else TIE_BREAK
 
@@ -168,6 +170,7 @@ def optimal_impulses(
         seed,
         [N.T @ (np.asarray(u) - u0) for u in starts],
         n_local_starts=n_local_starts,
+        local_only=local_only,
     )
     return u0 + N @ p, N.shape[1], residual
 

@@ -111,6 +111,7 @@ def minimise_on_affine_set(
     extra_starts=(),
     n_local_starts: int = 3,
     slsqp_starts_per_dimension: int = 0,
+    local_only: bool = False,
 ) -> np.ndarray:
     """The p minimising ``cost(u0 + N p)`` (batched over leading axes) under
     ``constraints(u) >= 0``: a Halton scan of the null-space box ranks start points by an
@@ -118,8 +119,10 @@ def minimise_on_affine_set(
     scan points per dimension and its two best feasible results join the starts; from the
     ``n_local_starts`` best scan points and ``extra_starts``, Nelder-Mead on the merit (it
     crosses the criterion's kinks) then SLSQP polish; the best feasible point wins (else the
-    least infeasible). ``constraints`` must be affine in u (:func:`affine_constraints`).
-    Shared by both seeds' double supports."""
+    least infeasible). ``local_only``: SLSQP from ``extra_starts`` alone (a replanning
+    expert's, whose previous optimum is near), the full search if none ends feasible.
+    ``constraints`` must be affine in u (:func:`affine_constraints`). Shared by both seeds'
+    double supports."""
     k = N.shape[1]
 
     def cost_p(p):
@@ -137,6 +140,11 @@ def minimise_on_affine_set(
 
     def merit(p):
         return cost_p(p) + penalty * violation(p)
+
+    if local_only and len(extra_starts):
+        found = [q for q in (_slsqp(cost_p, constraints_p, G, p) for p in extra_starts) if violation(q) <= 1e-9]
+        if found:
+            return min(found, key=cost_p)
 
     radius = 2.0 * max(1.0, float(np.abs(u0).max()))  # a box scaled to the particular solution
     P = radius * (2 * qmc.Halton(d=k, seed=seed).random(scan_points) - 1)

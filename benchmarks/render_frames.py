@@ -5,7 +5,7 @@ the same stick figure as capsules, all at 320 x 320 pixels over one simulated st
     python benchmarks/render_frames.py [--frames 200]
 
 Prints ms per frame and each one's speed as a ratio to the full redraw, measured in the same
-run. The env keeps the fastest at an equal picture (README, "Videos").
+run. The env keeps the fastest at an equal picture (docs/training.md, videos).
 """
 
 from __future__ import annotations

@@ -56,7 +56,7 @@ class Plan:
         """The joints' position and rate references at time ``t`` (s): linear between the
         100 Hz samples, the sample period's rate as the rate (``k = int(t / T)``: at a sample
         time float rounding picks the period that ends or the one that starts there; the
-        PyBullet walk's survival depends on it, README "Seed 002")."""
+        PyBullet walk's survival depends on it, docs/results.md, seed 002)."""
         T = self.t[1] - self.t[0]
         k = min(int(t / T), len(self.t) - 2)
         a = (t - self.t[k]) / T

@@ -28,7 +28,7 @@ FRICTION = 1.0
 SOLE_STIFFNESS, SOLE_DAMPING = 1.0e7, 1.5e5
 """N/m, N s/m: the soles' contact, a stiff, lossy rubber (0.12 mm under the 123 kg; damping
 ratio 2 for the whole mass). PyBullet's default rigid contact lets a foot rock from edge
-to edge: the walk then falls from 4 of 5 start times (README, seed 002); ``None``: that."""
+to edge: the walk then falls from 4 of 5 start times (docs/results.md, seed 002); ``None``: that."""
 ZMP_WINDOW = 0.01
 """s over which the contact forces' centre of pressure is averaged (PyBullet's 4 box corners
 trade the load from edge to edge between physics steps)."""

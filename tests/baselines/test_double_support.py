@@ -128,7 +128,7 @@ def test_relaxed_ankle_readings_contain_the_stricter(readings, device):
 
     r = readings[device]
     assert r["sole"].W_ds <= r["cop"].W_ds + 1e-9 and r["free"].W_ds <= r["sole"].W_ds + 1e-9
-    assert r["sole"].W_ds < 0.9 * r["cop"].W_ds  # and the relaxation matters (README: 45-48 % less)
+    assert r["sole"].W_ds < 0.9 * r["cop"].W_ds  # and the relaxation matters (docs/results.md: 45-48 % less)
     for name in ("cop", "sole"):
         ds, foot = r[name].impulses, r[name].model.foot
         assert np.all(ds.constraint_values >= -1e-9) and ds.equation_residual < 1e-9

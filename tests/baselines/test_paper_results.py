@@ -17,7 +17,7 @@ def test_energy_ordering(L, T):
 @pytest.mark.parametrize("reading", ["text", "centroidal"])
 def test_exoskeleton_saves_energy_at_the_headline_point(reading):
     """The paper reports about 28 % at L = 0.5 m, T = 0.5 s; the reading decides how much
-    (text: about 39 %, centroidal: about 7 %; see the README)."""
+    (text: about 39 %, centroidal: about 7 %; see docs/results.md)."""
     alone = nominal_gait("none", 0.5, 0.5, reading)
     exo = nominal_gait("passive", 0.5, 0.5, reading)
     economy = 1 - exo.W / alone.W
@@ -33,7 +33,7 @@ def test_exoskeleton_saves_energy_at_the_headline_point(reading):
     ],
 )
 def test_the_numbers_the_readme_states(reading, L, T, W_alone, W_exo, economy):
-    """A stated number that drifts fails here (README tables: W to 0.1 J, economy to 0.1 point)."""
+    """A stated number that drifts fails here (docs/results.md tables: W to 0.1 J, economy to 0.1 point)."""
     alone = nominal_gait("none", L, T, reading)
     exo = nominal_gait("passive", L, T, reading)
     assert alone.W == pytest.approx(W_alone, abs=0.1) and exo.W == pytest.approx(W_exo, abs=0.1)

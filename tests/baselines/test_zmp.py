@@ -79,7 +79,7 @@ def test_bad_input():
 def test_four_dof_legs_lock_the_lateral_com_in_double_support():
     """Both soles flat leave 2 of the 14 rates; along them the COM cannot move sideways (its
     y Jacobian is under 5 % of its x one): the lateral ZMP transfer of (16) cannot be
-    tracked with flat feet (README, seed 002)."""
+    tracked with flat feet (docs/results.md, seed 002)."""
     ik = PrioritisedIK()
     g = ZMPGait.for_foot_separation(ik.params.hip_width)
     off = ik.sole_centre_offset()

@@ -33,7 +33,7 @@ def test_compiled_rate_equals_the_plain_one(gait):
 
 def test_compiled_flow_equals_the_plain_one(gait):
     """The same Dormand-Prince steps: braked knee to 1e-12; the biped alone's free stance knee
-    amplifies round-off by about 1e4 over the step (README), so 1e-9 rad there."""
+    amplifies round-off by about 1e4 over the step (docs/engines.md), so 1e-9 rad there."""
     plain = SingleSupport(PlanarChain.from_model(gait.model), gait.step_period)
     steps = n_steps(gait.step_period, MAX_STEP)
     s0 = _start(gait)

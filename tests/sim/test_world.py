@@ -36,7 +36,7 @@ def test_reaction_and_brake_match_the_solver(passive_run):
     assert r_err < 0.02, r_err  # 1.0 % measured
     b_err = np.abs(tr["brake_torque"][late] - g.motion.brake_torque[i][late])
     rms = np.sqrt(np.mean(b_err**2)) / np.abs(g.motion.brake_torque).max()
-    assert rms < 0.02, rms  # the max is 11 %: constraint-solver spikes near the end (README)
+    assert rms < 0.02, rms  # the max is 11 %: constraint-solver spikes near the end (docs/engines.md)
     assert run.W_ss == pytest.approx(g.W_ss, rel=0.02)
 
 

@@ -1,10 +1,10 @@
 # PPO hyper-parameters keyed by env id (RL Zoo convention); override any with --hyperparams k=v.
 #
-# Why these values (measured, README "Training and evaluation"): the ballistic gait is a knife
+# Why these values (measured, docs/training.md): the ballistic gait is a knife
 # edge. The expert plus 0.03 N m s of action noise walks, plus 0.1 N m s falls within a step
 # (benchmarks/impulse_precision.py), and the feedback that keeps it walking has gains up to
 # 3600 N m s per rad (benchmarks/linear_feedback.py). PPO does not find that feedback by
-# Gaussian exploration (README: what was tried). So actions are residuals of at most
+# Gaussian exploration (docs/training.md: what was tried). So actions are residuals of at most
 # residual_scale N m s around a base controller (train/residual.py): 'linear_expert', the
 # expert's feedback linearised at the simulated periodic state (it walks on its own), or
 # 'nominal', the periodic gait's constant impulses (PPO must then learn all the feedback;
@@ -36,7 +36,7 @@ exo_envs/ImpulsiveWalk-v0:
 # action_mode 'velocity') of 0.05 rad/s per unit, observations relative to the gait (zero
 # there, so an untrained network with zero biases does not push the gait off; no
 # VecNormalize of observations, which would move that zero), 32 envs in one native vector
-# env (train/vec_env.py). README: with absolute, normalised observations PPO survived 2-4
+# env (train/vec_env.py). docs/training.md: with absolute, normalised observations PPO survived 2-4
 # steps after 400 000; with these, 18 of 20.
 scratch:
   env_id: exo_envs/ImpulsiveWalk-v0
@@ -64,7 +64,7 @@ scratch:
 # each episode's reset noise drawn from U(0, 0.03) (the study's test conditions are 0.01 and
 # 0.03) and 0.5 % noise on the joint rates after every single support (an engine's drift; the
 # value is a first choice, not fitted to PyBullet's). The checkpoint to ship is chosen on
-# validation conditions apart from the test set (README).
+# validation conditions apart from the test set (docs/training.md).
 robust:
   env_id: exo_envs/ImpulsiveWalk-v0
   policy: MlpPolicy
@@ -88,7 +88,7 @@ robust:
 # Seed 002's 3-D exoskeleton (exo_envs/ExoWalk3D-v0): residual joint targets of at most
 # action_scale = 0.1 rad around the ZMP + IK plan, whose tracker (action 0) walks the 10 s but
 # open loop: 2 mrad of target noise, or a constant 2 mrad on one joint, topple it within 3-10 s
-# (README, seed 002). Exploration
+# (docs/results.md, seed 002). Exploration
 # exp(-2.5) x 0.1 rad = 8 mrad; the policy's initial mean is ~0 (SB3's small-gain action
 # head), so training starts from the expert.
 exo_envs/ExoWalk3D-v0:

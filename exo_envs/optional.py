@@ -1,6 +1,7 @@
 """The optional dependencies, by extra: a core install (numpy, scipy, pin, numba, gymnasium,
 matplotlib) runs the exact-engine envs and the solvers; PyBullet, training and logs each
-have their extra (``pip install 'exo-gym[pybullet]'``; ``[all]`` has every one)."""
+have their extra (``pip install 'exo-gym[pybullet]'``; ``[all]`` has every one), and studies
+on Ray theirs (``[studies]``)."""
 
 from __future__ import annotations
 
@@ -17,6 +18,7 @@ EXTRAS = {
     "imageio": "train",
     "mcap": "logs",
     "foxglove": "logs",
+    "ray": "studies",
 }
 """The extra that installs each optional top-level module."""
 

@@ -62,12 +62,14 @@ def human_parameters(inertia_reading: str = "text") -> SegmentSet:
     )
 
 
-def exoskeleton_parameters() -> SegmentSet:
-    """Exoskeleton links of Table 1 (14 kg in all); their moments can only be central."""
+def exoskeleton_parameters(mass_scale: float = 1.0) -> SegmentSet:
+    """Exoskeleton links of Table 1 (14 kg in all; their moments can only be central), masses
+    and moments times ``mass_scale``."""
+    k = float(mass_scale)
     return SegmentSet(
-        shin=LinkParameters(mass=1.0, length=0.55, inertia=0.0260, com=0.27),
-        thigh=LinkParameters(mass=2.0, length=0.45, inertia=0.0354, com=0.225),
-        trunk=LinkParameters(mass=8.0, length=0.75, inertia=0.3817, com=0.375),
+        shin=LinkParameters(mass=1.0 * k, length=0.55, inertia=0.0260 * k, com=0.27),
+        thigh=LinkParameters(mass=2.0 * k, length=0.45, inertia=0.0354 * k, com=0.225),
+        trunk=LinkParameters(mass=8.0 * k, length=0.75, inertia=0.3817 * k, com=0.375),
     )
 
 
@@ -152,16 +154,21 @@ def build_model(
     inertia_reading: str = "text",
     foot: FootGeometry | None = None,
     human: SegmentSet | None = None,
+    exoskeleton_mass_scale: float = 1.0,
 ) -> BipedModel:
     """The combined model for ``device`` (one of :data:`DEVICES`); ``human`` replaces the
-    human links of Table 1 (for sensitivity studies)."""
+    human links of Table 1 (for sensitivity studies); ``exoskeleton_mass_scale`` multiplies
+    the exoskeleton links' masses and moments (a lighter or heavier device of the same shape;
+    design studies)."""
     if device not in DEVICES:
         raise ValueError(f"unknown device {device!r}; valid: {', '.join(DEVICES)}")
     _check_reading(inertia_reading)
     if payload_mass < 0:
         raise ValueError(f"payload_mass must be >= 0, got {payload_mass}")
     human = human or human_parameters(inertia_reading)
-    exo = exoskeleton_parameters() if device != "none" else None
+    if not exoskeleton_mass_scale > 0 or exoskeleton_mass_scale == float("inf"):
+        raise ValueError(f"exoskeleton_mass_scale must be > 0, got {exoskeleton_mass_scale}")
+    exo = exoskeleton_parameters(exoskeleton_mass_scale) if device != "none" else None
 
     def link(role: str, extra: list[tuple[float, float, float]] = ()) -> RigidLink:
         parts = [getattr(human, role)] + ([getattr(exo, role)] if exo else [])

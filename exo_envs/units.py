@@ -1,0 +1,130 @@
+"""Independent work units of a study (a design point, a sweep point, a seed's training), run
+serially or on Ray, each finished one appended to ``DIR/points.jsonl`` as soon as it ends.
+
+A unit is a dict of JSON values that fixes its own computation (never the order it runs in),
+so serial and Ray give the same results. Rerunning into the same ``DIR`` computes only the
+units missing from ``points.jsonl``: a killed study resumes. On Ray a task whose worker dies is
+retried (``max_retries``); a finished unit is on the driver's disk, so a lost node loses none.
+
+    results = run_units(solve_point, units, out_dir, backend="ray", address="auto")
+
+``address``: None starts a local Ray on this machine's cores; ``"auto"`` or ``"host:port"``
+joins a cluster started by ``ray start --head`` (the other machines: ``ray start
+--address=host:port``; each needs exo-gym installed).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+from .optional import require
+
+BACKENDS = ("serial", "ray")
+POINTS_FILE = "points.jsonl"
+MAX_RETRIES = 3
+"""Ray's retries of a unit whose worker died."""
+
+
+def unit_key(unit: dict) -> str:
+    """The unit's identity: its parameters as canonical JSON."""
+    return json.dumps(unit, sort_keys=True)
+
+
+def load_points(out: Path) -> dict[str, dict]:
+    """{unit key: result} of ``out/points.jsonl``; a truncated last line (a crash while
+    writing) is skipped, any other bad line is a ``ValueError`` naming it."""
+    path = Path(out) / POINTS_FILE
+    if not path.is_file():
+        return {}
+    found, lines = {}, path.read_text().splitlines()
+    for i, line in enumerate(lines):
+        try:
+            record = json.loads(line)
+        except json.JSONDecodeError:
+            if i == len(lines) - 1:
+                continue  # the unit being written when the study died: computed again
+            raise ValueError(f"{path}:{i + 1} is not a JSON record") from None
+        found[unit_key(record["unit"])] = record["result"]
+    return found
+
+
+def _append(out: Path, unit: dict, result: dict) -> None:
+    with (Path(out) / POINTS_FILE).open("a") as f:
+        f.write(json.dumps({"unit": unit, "result": result}) + "\n")
+        f.flush()
+        os.fsync(f.fileno())
+
+
+def run_units(
+    fn: Callable[[dict], dict],
+    units: list[dict],
+    out: Path,
+    backend: str = "serial",
+    address: str | None = None,
+    progress: Callable[[int, int, dict, dict], None] | None = None,
+    max_retries: int = MAX_RETRIES,
+) -> list[dict]:
+    """``fn(unit) -> result`` (a dict of JSON values) for every unit not yet in
+    ``out/points.jsonl``; the results in the order of ``units``. ``progress(done, total, unit,
+    result)`` is called as each finishes."""
+    if backend not in BACKENDS:
+        raise ValueError(f"unknown backend {backend!r}; valid: {', '.join(BACKENDS)}")
+    if address is not None and backend != "ray":
+        raise ValueError("--address joins a Ray cluster: use it with --backend ray")
+    keys = [unit_key(u) for u in units]
+    if len(set(keys)) != len(keys):
+        raise ValueError("two units have the same parameters")
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    done = load_points(out)
+    todo = [u for u, k in zip(units, keys) if k not in done]
+    total, finished = len(units), len(units) - len(todo)
+
+    def record(unit, result):
+        nonlocal finished
+        _append(out, unit, result)
+        done[unit_key(unit)] = result
+        finished += 1
+        if progress:
+            progress(finished, total, unit, result)
+
+    if backend == "serial":
+        for unit in todo:
+            record(unit, fn(unit))
+    elif todo:
+        _run_on_ray(fn, todo, address, max_retries, record)
+    return [done[k] for k in keys]
+
+
+def _run_on_ray(fn, todo: list[dict], address, max_retries: int, record) -> None:
+    require("ray")
+    import ray
+
+    started = not ray.is_initialized()
+    if started:  # one unit per core: no numba or BLAS threads of its own
+        threads = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
+        ray.init(address=address, include_dashboard=False, log_to_driver=False, runtime_env={"env_vars": threads})
+    try:
+        remote = ray.remote(max_retries=max_retries)(fn)
+        pending = {remote.remote(u): u for u in todo}
+        while pending:
+            ready, _ = ray.wait(list(pending), num_returns=1)
+            for ref in ready:
+                record(pending.pop(ref), ray.get(ref))
+    finally:
+        if started:
+            ray.shutdown()
+
+
+def timed(fn: Callable[[dict], dict]) -> Callable[[dict], dict]:
+    """``fn`` whose result also carries its wall time (``seconds``, not part of any table)."""
+
+    def wrapped(unit: dict) -> dict:
+        start = time.perf_counter()
+        return {**fn(unit), "seconds": time.perf_counter() - start}
+
+    return wrapped

@@ -32,4 +32,5 @@ nav:
   - Engines, admissibility, experts: engines.md
   - Results and reproductions: results.md
   - Training: training.md
+  - Studies at scale: studies.md
   - API reference: reference/api.md

@@ -4,6 +4,11 @@ under reset noise and on PyBullet (sim-to-sim).
 
     python -m train.study --runs runs/A runs/B runs/C [--runs-residual runs/R] --out results/study
     python -m train.study --train --seeds 0 1 2 --timesteps 1000000 --out results/study   # trains first
+        [--backend ray [--address auto]]
+
+With ``--train`` each (device, seed) training is a unit of :func:`exo_envs.units.run_units`:
+serially or on Ray, recorded in ``--out``'s ``points.jsonl`` as it finishes, so a rerun into
+the same ``--out`` trains only the runs still missing (a training killed midway starts again).
 
 Writes ``study.md``/``study.html`` (the table, with the gap to the solver's optimum) and
 ``learning_curves.png`` (the deterministic policies' curves, mean +- sd over seeds).
@@ -11,6 +16,7 @@ Writes ``study.md``/``study.html`` (the table, with the gap to the solver's opti
 
 from __future__ import annotations
 
+import functools
 import html
 import sys
 import time
@@ -23,8 +29,9 @@ from matplotlib.figure import Figure
 from scipy.stats import trim_mean
 
 from exo_envs.cli import OneLineParser
+from exo_envs.units import BACKENDS, run_units
 
-from .common import ENV_ID
+from .common import ENV_ID, parse_kv
 from .metrics import run_episodes, summary
 from .policies import RunPolicy, make_policy
 
@@ -181,6 +188,26 @@ def learning_curves_figure(groups: dict[str, list[Path]], optimum: dict[str, flo
     return path
 
 
+def train_unit(unit: dict, runs_dir: str) -> dict:
+    """One training of ``--train`` (a unit of :func:`exo_envs.units.run_units`): the preset
+    (with its ``hyperparams`` overrides) on one device and seed; the run folder it wrote."""
+    from .ppo import load_config, train
+
+    cfg = load_config(Path(__file__).parent / "configs" / "ppo.yaml", unit["preset"], parse_kv(unit["hyperparams"]))
+    env_id = cfg.pop("env_id")
+    run = train(
+        env_id,
+        {"device": unit["device"]},
+        cfg,
+        unit["timesteps"],
+        unit["seed"],
+        Path(runs_dir),
+        eval_freq=min(50_000, unit["timesteps"]),
+        progress_bar=False,
+    )
+    return {"run": str(run)}
+
+
 def main(argv=None) -> int:
     ap = OneLineParser(prog="python -m train.study", description=__doc__.split("\n\n")[0])
     ap.add_argument("--runs", type=Path, nargs="*", default=[], help="PPO-from-scratch runs")
@@ -193,30 +220,30 @@ def main(argv=None) -> int:
     ap.add_argument("--conditions", nargs="+", default=list(CONDITIONS), choices=list(CONDITIONS))
     ap.add_argument("--baselines", nargs="*", default=list(BASELINES), choices=BASELINES, help="compared policies")
     ap.add_argument("--preset", default="scratch", help="the train.ppo preset of --train (e.g. robust)")
+    ap.add_argument("--hyperparams", nargs="*", default=[], help="k=v overrides of the preset (--train)")
+    ap.add_argument("--backend", default="serial", choices=list(BACKENDS), help="where --train's runs train")
+    ap.add_argument("--address", default=None, help="join a Ray cluster ('auto' or host:port)")
     ap.add_argument("--out", type=Path, required=True)
     args = ap.parse_args(argv)
     start = time.perf_counter()
     args.out.mkdir(parents=True, exist_ok=True)
     runs = list(args.runs)
     if args.train:
-        from .ppo import load_config, train
-
-        cfg = load_config(Path(__file__).parent / "configs" / "ppo.yaml", args.preset, {})
-        env_id = cfg.pop("env_id")
-        for device in args.devices:
-            for seed in args.seeds:
-                runs.append(
-                    train(
-                        env_id,
-                        {"device": device},
-                        dict(cfg),
-                        args.timesteps,
-                        seed,
-                        args.out / "runs",
-                        eval_freq=50_000,
-                        progress_bar=False,
-                    )
-                )
+        units = [
+            {"preset": args.preset, "device": d, "seed": s, "timesteps": args.timesteps}
+            | {"hyperparams": args.hyperparams}
+            for d in args.devices
+            for s in args.seeds
+        ]
+        trained = run_units(
+            functools.partial(train_unit, runs_dir=str(args.out / "runs")),
+            units,
+            args.out,
+            args.backend,
+            args.address,
+            lambda done, total, unit, result: print(f"[{done}/{total}] trained {result['run']}", flush=True),
+        )
+        runs += [Path(r["run"]) for r in trained]
     if not runs and not args.runs_residual:
         print("python -m train.study: error: no runs (give --runs or --train)", file=sys.stderr)
         return 2

@@ -229,3 +229,19 @@ def test_train_ppo_and_evaluate_work_unchanged_on_exo_walk_3d(tmp_path):
     assert study3d_main(["--runs", str(run), "--episodes", "1", "--out", str(tmp_path / "study3d")]) == 0
     table = (tmp_path / "study3d" / "study3d.md").read_text()
     assert "| expert (ZMP + IK) | 1 | 1000 | 0% |" in table and "| PPO residual | 1 |" in table
+
+
+def test_study_trains_its_runs_as_units_and_a_rerun_trains_none(tmp_path):
+    """train.study --train: each (device, seed) training is a unit in points.jsonl; the rerun
+    into the same --out finds it there and trains nothing."""
+    from train.study import main
+
+    argv = ["--train", "--seeds", "0", "--timesteps", "64", "--hyperparams", "n_envs=2", "n_steps=32",
+            "batch_size=32", "n_epochs=1", "--episodes", "1", "--conditions", "exact", "--baselines", "zero",
+            "--out", str(tmp_path)]  # fmt: skip
+    assert main(argv) == 0
+    runs = sorted((tmp_path / "runs").iterdir())
+    assert len(runs) == 1 and (tmp_path / "points.jsonl").is_file()
+    assert main(argv) == 0
+    assert sorted((tmp_path / "runs").iterdir()) == runs
+    assert f"Runs: {runs[0].name}." in (tmp_path / "study.md").read_text()

@@ -31,6 +31,7 @@ nav:
       - ExoWalk3D-v0: envs/exo_walk_3d.md
   - Engines, admissibility, experts: engines.md
   - Results and reproductions: results.md
+  - Your reproduction: reproduced.md
   - Training: training.md
   - Studies at scale: studies.md
   - API reference: reference/api.md

@@ -1,12 +1,15 @@
 """MkDocs hook: a page's ``<!-- env-doc: module -->`` marker becomes that env module's
 docstring as Markdown (sections as headings, the Arguments table from the env's config), so
-the env pages and ``help(env)`` have one source."""
+the env pages and ``help(env)`` have one source; ``<!-- reproduced: DIR -->`` becomes the
+reports ``make reproduce`` wrote under DIR (their figures named, not shown: they live in
+DIR), or a line saying none were found."""
 
 from __future__ import annotations
 
 import importlib
 import re
 import textwrap
+from pathlib import Path
 
 MARKER = re.compile(r"<!-- env-doc: ([\w.]+) -->")
 ROLE = re.compile(r":(?:class|func|meth|mod|data|attr):`~?([^`]+)`")
@@ -63,5 +66,28 @@ def env_markdown(module: str) -> str:
     return ROLE.sub(r"`\1`", "\n\n".join(out))
 
 
+REPRODUCED = re.compile(r"<!-- reproduced: ([\w./-]+) -->")
+IMAGE = re.compile(r"!\[([^\]]*)\]\(([^)]+)\)")
+REPORTS = ("sweep", "sensitivity", "assist", "zmp", "report")
+"""The folders of ``make reproduce``'s output, in the order it writes them."""
+
+
+def reproduced_markdown(folder: str, root: Path) -> str:
+    """Every ``*.md`` report under ``root/folder``'s report folders, headings moved down a
+    level, images as their file names."""
+    base = root / folder
+    parts = []
+    for name in REPORTS:
+        for path in sorted((base / name).glob("*.md")) if (base / name).is_dir() else []:
+            text = IMAGE.sub(lambda m: f"*(figure: `{folder}/{name}/{m.group(2)}`)*", path.read_text())
+            text = re.sub(r"^(#+) ", r"#\1 ", text, flags=re.M)
+            parts.append(f"## `{folder}/{name}/{path.name}`\n\n{text.strip()}")
+    if not parts:
+        return f"No reports under `{folder}/` yet: run `make reproduce` in the checkout, then `make docs`."
+    return "\n\n".join(parts)
+
+
 def on_page_markdown(markdown, page, config, files):
-    return MARKER.sub(lambda m: env_markdown(m.group(1)), markdown)
+    markdown = MARKER.sub(lambda m: env_markdown(m.group(1)), markdown)
+    root = Path(config["config_file_path"]).parent
+    return REPRODUCED.sub(lambda m: reproduced_markdown(m.group(1), root), markdown)

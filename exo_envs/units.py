@@ -1,8 +1,11 @@
 """Independent work units of a study (a design point, a sweep point, a seed's training), run
-serially or on Ray, each finished one appended to ``DIR/points.jsonl`` as soon as it ends.
+serially or on Ray, each finished one stored as soon as it ends: appended to
+``DIR/points.jsonl`` (results of JSON values), or written to ``DIR/points/<key hash>.pkl``
+(``store="pickle"``: any picklable result, e.g. a solver's solution object).
 
 A unit is a dict of JSON values that fixes its own computation (never the order it runs in),
-so serial and Ray give the same results. Rerunning into the same ``DIR`` computes only the
+so serial and Ray give the same results (to round-off where BLAS is involved: Ray's workers
+run it on one thread). Rerunning into the same ``DIR`` computes only the
 units missing from ``points.jsonl``: a killed study resumes. On Ray a task whose worker dies is
 retried (``max_retries``); a finished unit is on the driver's disk, so a lost node loses none.
 
@@ -15,8 +18,10 @@ joins a cluster started by ``ray start --head`` (the other machines: ``ray start
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
+import pickle
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -24,7 +29,9 @@ from pathlib import Path
 from .optional import require
 
 BACKENDS = ("serial", "ray")
+STORES = ("jsonl", "pickle")
 POINTS_FILE = "points.jsonl"
+POINTS_DIR = "points"
 MAX_RETRIES = 3
 """Ray's retries of a unit whose worker died."""
 
@@ -52,11 +59,31 @@ def load_points(out: Path) -> dict[str, dict]:
     return found
 
 
-def _append(out: Path, unit: dict, result: dict) -> None:
-    with (Path(out) / POINTS_FILE).open("a") as f:
-        f.write(json.dumps({"unit": unit, "result": result}) + "\n")
-        f.flush()
-        os.fsync(f.fileno())
+def load_pickled(out: Path) -> dict[str, object]:
+    """{unit key: result} of ``out/points/*.pkl``; an unreadable file is computed again."""
+    found = {}
+    for path in sorted((Path(out) / POINTS_DIR).glob("*.pkl")):
+        try:
+            unit, result = pickle.loads(path.read_bytes())
+        except Exception:  # noqa: BLE001 - a file cut short by a crash: the unit is redone
+            continue
+        found[unit_key(unit)] = result
+    return found
+
+
+def _store(out: Path, store: str, unit: dict, result) -> None:
+    if store == "jsonl":
+        with (Path(out) / POINTS_FILE).open("a") as f:
+            f.write(json.dumps({"unit": unit, "result": result}) + "\n")
+            f.flush()
+            os.fsync(f.fileno())
+        return
+    folder = Path(out) / POINTS_DIR
+    folder.mkdir(exist_ok=True)
+    name = hashlib.sha256(unit_key(unit).encode()).hexdigest()[:20]
+    tmp = folder / f".{name}.tmp"
+    tmp.write_bytes(pickle.dumps((unit, result)))
+    os.replace(tmp, folder / f"{name}.pkl")  # atomic: a crash leaves the old state or the new
 
 
 def run_units(
@@ -67,12 +94,15 @@ def run_units(
     address: str | None = None,
     progress: Callable[[int, int, dict, dict], None] | None = None,
     max_retries: int = MAX_RETRIES,
-) -> list[dict]:
-    """``fn(unit) -> result`` (a dict of JSON values) for every unit not yet in
-    ``out/points.jsonl``; the results in the order of ``units``. ``progress(done, total, unit,
-    result)`` is called as each finishes."""
+    store: str = "jsonl",
+) -> list:
+    """``fn(unit) -> result`` for every unit not yet stored under ``out``; the results in the
+    order of ``units``. ``store``: ``"jsonl"`` (results of JSON values) or ``"pickle"``.
+    ``progress(done, total, unit, result)`` is called as each finishes."""
     if backend not in BACKENDS:
         raise ValueError(f"unknown backend {backend!r}; valid: {', '.join(BACKENDS)}")
+    if store not in STORES:
+        raise ValueError(f"unknown store {store!r}; valid: {', '.join(STORES)}")
     if address is not None and backend != "ray":
         raise ValueError("--address joins a Ray cluster: use it with --backend ray")
     keys = [unit_key(u) for u in units]
@@ -80,13 +110,13 @@ def run_units(
         raise ValueError("two units have the same parameters")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    done = load_points(out)
+    done = load_points(out) if store == "jsonl" else load_pickled(out)
     todo = [u for u, k in zip(units, keys) if k not in done]
     total, finished = len(units), len(units) - len(todo)
 
     def record(unit, result):
         nonlocal finished
-        _append(out, unit, result)
+        _store(out, store, unit, result)
         done[unit_key(unit)] = result
         finished += 1
         if progress:
@@ -109,7 +139,11 @@ def _run_on_ray(fn, todo: list[dict], address, max_retries: int, record) -> None
         threads = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
         ray.init(address=address, include_dashboard=False, log_to_driver=False, runtime_env={"env_vars": threads})
     try:
-        remote = ray.remote(max_retries=max_retries)(fn)
+
+        def call(unit):  # ray.remote takes functions only (not a functools.partial)
+            return fn(unit)
+
+        remote = ray.remote(max_retries=max_retries)(call)
         pending = {remote.remote(u): u for u in todo}
         while pending:
             ready, _ = ray.wait(list(pending), num_returns=1)

@@ -3,7 +3,12 @@
     python -m baselines.ballistic solve --device passive --step-length 0.5 --step-period 0.5 [--json]
                                         [--ankle-impulses cop|sole|free]
     python -m baselines.ballistic sweep --out results/sweep [--ankle-impulses cop sole free]
+                                        [--backend serial|ray] [--address auto]
     python -m baselines.ballistic sensitivity --out results/sensitivity
+
+The sweep's continuation runs serially; its ankle re-reads (each point's double support
+re-optimised, the sweep's cost) are units of :func:`exo_envs.units.run_units`, stored in
+``--out``/points/ as they finish: a rerun redoes only the missing points.
 
 Exit codes: 0 success, 1 a boundary value problem did not converge (reported, no
 traceback), 2 bad input.
@@ -20,6 +25,7 @@ from pathlib import Path
 from exo_envs.cli import OneLineParser, exit_on_error, number
 from exo_envs.model.impulses import ANKLE_IMPULSES
 from exo_envs.model.parameters import INERTIA_READINGS
+from exo_envs.units import BACKENDS
 
 from .solver import solve_gait
 from .sweep import SWEEP_DEVICES
@@ -52,6 +58,8 @@ def _parser() -> argparse.ArgumentParser:
         choices=ANKLE_IMPULSES,
         help="readings of the ankle impulses to report beside the paper's (ankle_impulses.md)",
     )
+    w.add_argument("--backend", default="serial", choices=list(BACKENDS), help="where the ankle re-reads run")
+    w.add_argument("--address", default=None, help="join a Ray cluster ('auto' or host:port)")
     v = sub.add_parser("sensitivity", help="which reading of the text moves the headline economy")
     v.add_argument("--out", type=Path, required=True)
     return p
@@ -140,7 +148,7 @@ def _sweep(args) -> int:
     if len(readings) > 1:
         from . import ankle
 
-        by_reading = ankle.reread(points, readings, progress)
+        by_reading = ankle.reread(points, readings, progress, args.out, args.backend, args.address)
         written = ankle.write(by_reading, args.out)
         print(f"wrote {', '.join(map(str, written))}")
         for r in ankle.headline_rows(by_reading):

@@ -6,12 +6,15 @@ and free. The BVP is solved once per point; only the impulse optimum changes."""
 from __future__ import annotations
 
 import csv
+import functools
+import tempfile
 from pathlib import Path
 
 import numpy as np
 from matplotlib.figure import Figure
 
 from exo_envs.model.impulses import ANKLE_IMPULSES
+from exo_envs.units import run_units
 
 from .solver import with_double_support
 from .sweep import ECONOMY_POINT, FIXED_LENGTH, FIXED_PERIOD, SweepPoint
@@ -20,29 +23,56 @@ KE_STAGES = ("before", "after_sub1", "after_impact", "after_sub3")
 REACTIONS = ("I_r1^-", "I_r2", "I_r2^+")
 
 
-def reread(points: list[SweepPoint], readings=ANKLE_IMPULSES, progress=None) -> dict[str, list[SweepPoint]]:
+def reread(
+    points: list[SweepPoint],
+    readings=ANKLE_IMPULSES,
+    progress=None,
+    out: Path | None = None,
+    backend: str = "serial",
+    address: str | None = None,
+) -> dict[str, list[SweepPoint]]:
     """The sweep's points (solved under "cop") with their double supports re-optimised
-    under each reading, in order, each seeded with the stricter readings' optima (so that a
-    relaxed reading's optimum is never above a stricter one's)."""
-    out = {}
-    for reading in readings:
-        if reading == "cop":
-            out[reading] = points
-            continue
-        done, out[reading] = list(out.values()), []
-        for i, p in enumerate(points):
-            stricter = [pts[i].solution.impulses.u for pts in done if pts[i].solution.impulses is not None]
-            out[reading].append(
-                SweepPoint(p.series, with_double_support(p.solution, starts=stricter, ankle_impulses=reading))
-            )
-            if progress:
-                s = out[reading][-1].solution
-                progress(
-                    i + 1,
-                    len(points),
-                    f"{reading:4s} {s.model.device:8s} L={s.step_length:.2f} m T={s.step_period:.2f} s W={s.W:8.2f} J",
-                )
-    return out
+    under each reading, each seeded with the stricter readings' optima (so that a relaxed
+    reading's optimum is never above a stricter one's). Each point is a unit of
+    :func:`exo_envs.units.run_units` (serial or Ray); with ``out`` its re-optimisations are
+    stored in ``out/points/`` as they finish, and a rerun redoes only the missing points."""
+    relaxed = [r for r in readings if r != "cop"]
+    units = [
+        {"index": i, "device": p.solution.model.device, "series": p.series, "L": p.solution.step_length}
+        | {"T": p.solution.step_period, "W_cop": round(p.solution.W, 9), "readings": relaxed}
+        for i, p in enumerate(points)
+    ]
+
+    def report(done, total, unit, result):
+        if progress:
+            s = result[-1] if result else points[unit["index"]].solution
+            progress(done, total, f"{unit['device']:8s} L={unit['L']:.2f} m T={unit['T']:.2f} s W={s.W:8.2f} J")
+
+    with tempfile.TemporaryDirectory(prefix="ankle-") as scratch:
+        found = run_units(
+            functools.partial(_reread_point, solutions=[p.solution for p in points]),
+            units,
+            Path(out) if out is not None else Path(scratch),
+            backend,
+            address,
+            report,
+            store="pickle",
+        )
+    byreading = {"cop": points} if "cop" in readings else {}
+    for k, reading in enumerate(relaxed):
+        byreading[reading] = [SweepPoint(p.series, sols[k]) for p, sols in zip(points, found)]
+    return {r: byreading[r] for r in readings}
+
+
+def _reread_point(unit: dict, solutions: list) -> list:
+    """One point's solutions under each of ``unit["readings"]`` in turn, each started from
+    the optima of "cop" and of the readings before it."""
+    base = solutions[unit["index"]]
+    done = [base]
+    for reading in unit["readings"]:
+        stricter = [s.impulses.u for s in done if s.impulses is not None]
+        done.append(with_double_support(base, starts=stricter, ankle_impulses=reading))
+    return done[1:]
 
 
 def _at(points, L, T, device):

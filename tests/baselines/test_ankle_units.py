@@ -1,0 +1,36 @@
+"""The sweep's ankle re-reads as study units: stored as they finish, resumed without
+recomputing, the same optimum serially and on Ray."""
+
+import pytest
+
+from baselines.ballistic import ankle
+from baselines.ballistic.solver import solve_gait
+from baselines.ballistic.sweep import SweepPoint
+from exo_envs.optional import installed
+
+
+@pytest.fixture(scope="module")
+def points():
+    return [SweepPoint("T", solve_gait(0.5, 0.5, device="passive"))]
+
+
+def test_rereads_are_stored_and_a_rerun_recomputes_nothing(points, tmp_path, monkeypatch):
+    first = ankle.reread(points, ("cop", "sole"), out=tmp_path)
+    assert len(list((tmp_path / "points").glob("*.pkl"))) == 1
+    assert first["cop"] is points and first["sole"][0].solution.W < points[0].solution.W
+
+    def no_solve(*args, **kwargs):
+        raise AssertionError("a stored point was recomputed")
+
+    monkeypatch.setattr(ankle, "with_double_support", no_solve)
+    again = ankle.reread(points, ("cop", "sole"), out=tmp_path)
+    assert again["sole"][0].solution.W == first["sole"][0].solution.W
+
+
+@pytest.mark.skipif(not installed("ray"), reason="the 'studies' extra")
+def test_rereads_on_ray_equal_the_serial_ones(points, tmp_path):
+    """Equal to round-off: Ray's workers run BLAS on one thread, which rounds differently
+    (3e-12 J here), far below the tables' digits."""
+    serial = ankle.reread(points, ("cop", "sole"))
+    on_ray = ankle.reread(points, ("cop", "sole"), out=tmp_path, backend="ray")
+    assert on_ray["sole"][0].solution.W == pytest.approx(serial["sole"][0].solution.W, rel=1e-10)

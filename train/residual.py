@@ -7,7 +7,7 @@ base controller's and its range ``residual_scale`` N m s around it, as residual 
 top of a hand-made controller. Bases:
 
 - ``"nominal"``: the periodic gait's optimal impulses, a constant (feed-forward only: PPO
-  must learn all the feedback);
+  must learn all the feedback); on AssistWalk-v0 the open-loop expert's;
 - ``"linear_expert"``: :class:`baselines.linear_expert.LinearizedExpert`, the expert's
   feedback linearised at the simulated periodic state (walks on its own; PPO refines it).
 """
@@ -24,7 +24,6 @@ class ResidualAction(gym.ActionWrapper):
     """Action ``a`` in [-1, 1]^n -> env action ``base(s) + a * residual_scale / impulse_scale``."""
 
     def __init__(self, env: gym.Env, residual_scale: float, base: str = "nominal"):
-        from baselines.expert import nominal_action
         from baselines.linear_expert import LinearizedExpert
 
         super().__init__(env)
@@ -34,7 +33,7 @@ class ResidualAction(gym.ActionWrapper):
             raise ValueError(f"unknown residual base {base!r}; valid: {', '.join(BASES)}")
         self.residual_scale, self.base_name = float(residual_scale), base
         if base == "nominal":
-            nominal = nominal_action(env).astype(np.float64)
+            nominal = _nominal(env).astype(np.float64)
             self.base = lambda: nominal
         else:
             controller = LinearizedExpert(env)
@@ -47,3 +46,14 @@ class ResidualAction(gym.ActionWrapper):
         if not np.all(np.isfinite(a)):
             raise ValueError(f"action contains NaN or inf: {a}")
         return self.base() + self.gain * np.clip(a, -1.0, 1.0)
+
+
+def _nominal(env) -> np.ndarray:
+    """The periodic gait's optimal action of ImpulsiveWalk-v0 or AssistWalk-v0."""
+    if hasattr(env.unwrapped.gait_step, "assisted_joints"):
+        from baselines.assist.expert import AssistExpert
+
+        return AssistExpert(env, replan=False).action
+    from baselines.expert import nominal_action
+
+    return nominal_action(env)

@@ -49,3 +49,15 @@ def test_linear_expert_base_walks_with_zero_residual():
         assert not terminated and info["event"] == "touchdown"
     assert truncated
     env.close()
+
+
+def test_assist_walk_s_nominal_base_is_the_open_loop_expert():
+    """On AssistWalk-v0 the zero residual is the periodic step's optimal impulses: the first
+    step costs the solver's W."""
+    from baselines.assist.expert import AssistExpert
+    from exo_envs import ASSIST_WALK
+
+    e = ResidualAction(gym.make(ASSIST_WALK, criterion="total", max_steps=2), residual_scale=1.0)
+    e.reset(seed=0)
+    info = e.step(np.zeros(e.action_space.shape))[4]
+    assert info["admissible"] and info["W"] == pytest.approx(AssistExpert(e, replan=False).solution.W, rel=1e-7)

@@ -109,3 +109,27 @@ exo_envs/ExoWalk3D-v0:
   policy_kwargs: {net_arch: [128, 128], log_std_init: -2.5}
   normalize: {norm_obs: true, norm_reward: true, clip_reward: 10.0, gamma: 0.99}
   env_kwargs: {action_mode: residual}
+
+# AssistWalk-v0 (seed 001): residuals of at most residual_scale N m s around the periodic
+# step's optimal impulses (the open-loop expert, which walks 3 steps and falls at step 6), so
+# PPO must learn the feedback the replanning expert gets by re-solving. A first setting, not
+# tuned: the env runs about 61 gait steps/s, 1M steps is 4.5 h of one core.
+exo_envs/AssistWalk-v0:
+  policy: MlpPolicy
+  n_envs: 2
+  vec_env: subproc
+  n_steps: 256
+  batch_size: 128
+  n_epochs: 10
+  gamma: 0.95
+  gae_lambda: 0.9
+  learning_rate: 1.0e-4
+  target_kl: 0.02
+  clip_range: 0.2
+  ent_coef: 0.0
+  residual_scale: 1.0
+  residual_base: nominal
+  shaping: null
+  policy_kwargs: {net_arch: [64, 64], log_std_init: -3.0}
+  normalize: {norm_obs: true, norm_reward: true, clip_reward: 10.0, gamma: 0.95}
+  env_kwargs: {assisted_joints: knees, criterion: total}

@@ -180,8 +180,8 @@ def design_figure(rows: list[dict], grid: dict, reading: str, path: Path) -> Pat
 
 
 def write_outputs(rows: list[dict], grid: dict, readings: tuple[str, ...], out: Path, wall: float) -> Path:
-    """``design.csv``, ``design.md`` (the paper's point, the best point and the Pareto set per
-    reading) and one figure per reading."""
+    """``design.csv``, ``design.md`` (the paper's point and the Pareto set per reading) and one
+    figure per reading."""
     fields = list(rows[0])
     with (out / "design.csv").open("w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=fields)

@@ -50,7 +50,7 @@ class ResidualAction(gym.ActionWrapper):
 
 def _nominal(env) -> np.ndarray:
     """The periodic gait's optimal action of ImpulsiveWalk-v0 or AssistWalk-v0."""
-    if hasattr(env.unwrapped.gait_step, "assisted_joints"):
+    if env.unwrapped.config.ENV_NAME == "AssistWalk-v0":
         from baselines.assist.expert import AssistExpert
 
         return AssistExpert(env, replan=False).action

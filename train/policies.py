@@ -14,7 +14,7 @@ from exo_envs import ASSIST_WALK, EXO_WALK_3D
 from .common import ENV_ID, make_vec
 from .residual import ResidualAction
 
-DOMAIN_RANDOMISATION = ("reset_noise_scale", "reset_noise_max", "step_noise_scale")
+DOMAIN_RANDOMISATION = ("reset_noise_scale", "reset_noise_max", "step_noise_scale", "step_bias_angle", "step_bias_rate")
 """ImpulsiveWalk-v0's kwargs that randomise training: an evaluation condition sets its own."""
 
 

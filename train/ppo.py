@@ -7,7 +7,8 @@ Writes ``runs/<env>_<device>_s<seed>_<time>/`` with ``model.zip``, ``vecnormaliz
 (VecNormalize statistics), ``learning_curve.csv`` (the deterministic policy's mean W per
 walked step, steps survived and admissible-step rate against environment steps),
 ``config.yaml`` (the hyper-parameters and kwargs actually used, with the seed),
-``evaluations.npz`` (EvalCallback), ``checkpoints/`` and ``tb/`` (TensorBoard).
+``evaluations.npz`` (EvalCallback), ``checkpoints/`` and ``tb/`` (TensorBoard). ``--init RUN``
+starts from a run's policy and statistics (fine-tuning).
 """
 
 from __future__ import annotations
@@ -139,8 +140,11 @@ def train(
     eval_freq: int = 1000,
     eval_episodes: int = 3,
     progress_bar: bool = True,
+    init: Path | None = None,
 ) -> Path:
-    """Train and save a run; returns the run folder."""
+    """Train and save a run; returns the run folder. ``init``: a run folder whose model and
+    VecNormalize statistics the training starts from (fine-tuning, as RL Zoo's
+    ``--trained-agent``); its network must match ``config``'s."""
     kwargs = {**config.get("env_kwargs", {}), **env_kwargs}
     device = kwargs.get("device", "passive" if env_id == ENV_ID else "default")
     run = out / f"{env_id.split('/')[-1]}_{device}_s{seed}_{time.strftime('%Y%m%d-%H%M%S')}"
@@ -149,6 +153,8 @@ def train(
     ppo_kwargs = {k: v for k, v in config.items() if k not in _TRAINING_LAYER_KEYS}
     policy = config.get("policy", "MlpPolicy")
     model = PPO(policy, venv, seed=seed, verbose=0, tensorboard_log=str(run / "tb"), device="cpu", **ppo_kwargs)
+    if init is not None:
+        start_from(model, venv, Path(init))
     residual, base = config.get("residual_scale"), config.get("residual_base", "nominal")
     callbacks = [
         GreedyCurve(
@@ -173,6 +179,8 @@ def train(
         ),
     ]
     used = {"env_id": env_id, "env_kwargs": kwargs, "seed": seed, "timesteps": timesteps, "hyperparams": config}
+    if init is not None:
+        used["init"] = str(init)
     (run / "config.yaml").write_text(yaml.safe_dump(used, sort_keys=False))
     t0 = time.perf_counter()
     model.learn(total_timesteps=timesteps, callback=callbacks, progress_bar=progress_bar)
@@ -183,6 +191,22 @@ def train(
     venv.close()
     eval_env.close()
     return run
+
+
+def start_from(model: PPO, venv: VecNormalize, init: Path) -> None:
+    """Load ``init``'s policy weights into ``model`` and its normalisation statistics into
+    ``venv`` (the optimiser starts afresh)."""
+    if not (init / "model.zip").is_file() or not (init / "vecnormalize.pkl").is_file():
+        raise FileNotFoundError(f"--init {init}: not a run folder (needs model.zip and vecnormalize.pkl)")
+    trained = PPO.load(init / "model.zip", device="cpu")
+    mine, theirs = model.policy.state_dict(), trained.policy.state_dict()
+    if {k: v.shape for k, v in mine.items()} != {k: v.shape for k, v in theirs.items()}:
+        raise ValueError(f"--init {init}: its network does not match this config's (policy_kwargs)")
+    model.policy.load_state_dict(theirs)
+    stats = VecNormalize.load(str(init / "vecnormalize.pkl"), venv.venv)
+    for name in ("obs_rms", "ret_rms"):  # obs_rms exists only with norm_obs
+        if name in vars(stats):
+            setattr(venv, name, vars(stats)[name])
 
 
 @exit_on_error("python -m train.ppo")
@@ -198,6 +222,7 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path, default=Path("runs"))
     ap.add_argument("--eval-freq", type=number(">= 1", whole=True), default=1000)
     ap.add_argument("--no-progress", action="store_true")
+    ap.add_argument("--init", type=Path, default=None, help="a run folder to start from (fine-tuning)")
     args = ap.parse_args(argv)
     config = load_config(args.config, args.preset or args.env, parse_kv(args.hyperparams))
     env_id = config.pop("env_id", args.env)
@@ -210,6 +235,7 @@ def main(argv=None) -> int:
         args.out,
         args.eval_freq,
         progress_bar=not args.no_progress,
+        init=args.init,
     )
     print(run)
     return 0

@@ -31,6 +31,7 @@ from .policies import RunPolicy, checkpoint_statistics
 VALIDATION = {
     "noise 0.02": {"reset_noise_scale": 0.02},
     "drift 0.3 %": {"reset_noise_scale": 0.01, "step_noise_scale": 0.003},
+    "bias 3 mrad": {"step_bias_angle": 0.003, "step_bias_rate": 0.02},
     "PyBullet 0.25 ms": {"engine": "pybullet", "time_step": 2.5e-4},
 }
 """Validation conditions (env kwargs each adds); ``train.study.CONDITIONS`` is the test set."""

@@ -53,7 +53,9 @@ Starting state
     The periodic gait's pre-impact state from the reference BVP, its joint rates times ``1 + s
     N(0, 1)``, s = ``reset_noise_scale`` or per episode U(``reset_noise_scale``,
     ``reset_noise_max``); ``step_noise_scale`` does so after every single support too (an
-    engine's drift). Domain randomisation, off by default.
+    engine's noise). ``step_bias_angle``, ``step_bias_rate``: each episode draws offsets of the
+    five link angles and rates, N(0, sd), added after every single support (an engine's
+    systematic drift, as PyBullet's). Domain randomisation, off by default.
 
 Episode end
     Terminated on a fall, a blow-up (``info["reason"]``) or no touchdown within
@@ -123,6 +125,8 @@ class ImpulsiveWalkConfig(EnvConfig):
     reset_noise_scale: float = arg(0.0, "", "relative noise on the start rates", within="[0, 1]")
     reset_noise_max: float | None = arg(None, "", "None, or per episode U(reset_noise_scale, this)", **NOISE_MAX)
     step_noise_scale: float = arg(0.0, "", "relative noise on the rates after each single support", within="[0, 0.1]")
+    step_bias_angle: float = arg(0.0, "rad", "sd of a per-episode drift of the angles per step", within="[0, 0.05]")
+    step_bias_rate: float = arg(0.0, "rad/s", "sd of a per-episode drift of the rates per step", within="[0, 0.5]")
     engine: str = arg("exact", "", "'exact' or 'pybullet'", choices=ENGINES)
     time_step: float = arg(5e-4, "s", "PyBullet's physics step", **PYBULLET_TIME_STEP)
     impulse_scale: float = arg(50.0, "N m s", "impulse per action unit", **IMPULSE_SCALE)
@@ -183,7 +187,7 @@ class ImpulsiveWalkEnv(gym.Env):
                 ground_tolerance=c.ground_tolerance,
                 record_every=4,
             )
-        self.x = self.xdot = None
+        self.x = self.xdot = self.drift = None
         self.stance_leg, self.k, self.last_duration = 1, 0, step.step_period
         self.last_trace, self.last_projection = None, NO_PROJECTION
 
@@ -197,6 +201,12 @@ class ImpulsiveWalkEnv(gym.Env):
             noise = float(self.np_random.uniform(noise, c.reset_noise_max))
         self.x = nominal.x.copy()
         self.xdot = self.gait_step.perturbed(self.x, nominal.xdot_b, noise, self.np_random)
+        self.drift = None
+        if c.step_bias_angle > 0 or c.step_bias_rate > 0:  # this episode's systematic drift
+            self.drift = (
+                c.step_bias_angle * self.np_random.standard_normal(5),
+                c.step_bias_rate * self.np_random.standard_normal(5),
+            )
         self.stance_leg, self.k, self.last_duration = 1, 0, self.gait_step.step_period
         obs, clipped = self._observation()
         return obs, {"obs_clipped": clipped}
@@ -222,8 +232,10 @@ class ImpulsiveWalkEnv(gym.Env):
         out = self.gait_step.outcome(self.xdot, ds, ss, self.last_projection)  # from this step's xdot^b
         self.last_trace = ss.trace
         self.x, self.xdot, self.last_duration = ss.x, ss.xdot, ss.duration
-        if self.config.step_noise_scale > 0:  # an engine's drift, as domain randomisation
+        if self.config.step_noise_scale > 0:  # an engine's noise, as domain randomisation
             self.xdot = self.gait_step.perturbed(ss.x, ss.xdot, self.config.step_noise_scale, self.np_random)
+        if self.drift is not None:
+            self.x, self.xdot = self.gait_step.drifted(self.x, self.xdot, *self.drift)
         self.k += 1
         reward, terms, terminated = compose_reward(
             out.W, out.penalties, out.target, self.reward_weights, not out.touchdown, self.k

@@ -21,7 +21,7 @@ from exo_envs.model.coordinates import D, relabel_legs
 from exo_envs.model.double_support import I5, I6, IM, IP, DoubleSupportProblem
 from exo_envs.model.energy import device_joint_masks, human_joint_masks, impulse_work, split_work
 from exo_envs.model.gait import check_step
-from exo_envs.model.geometry import joint_positions
+from exo_envs.model.geometry import joint_positions, stance_state
 from exo_envs.model.impulses import (
     COP_MARGIN_NAMES,
     KNEE_MARGIN_NAMES,
@@ -156,6 +156,20 @@ class BallisticStep:
         if scale > 0:
             xd[:5] *= 1 + scale * rng.standard_normal(5)
         return self.pin.with_stance_foot_at_rest(x, xd)
+
+    def drifted(self, x, xdot, angle_offset: np.ndarray, rate_offset: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(x, xdot) with the link angles q1..q5 moved by ``angle_offset`` (rad) and their
+        rates by ``rate_offset`` (rad/s), the stance ankle kept where it was and at rest (eq.
+        12): an engine's systematic drift over one single support, as domain randomisation.
+        PyBullet at 0.5 ms ends each nominal step about (3, 3, 3, 3, -7) mrad and (0.02, 0.02,
+        0.02, 0.02, -0.05) rad/s off the exact engine (docs/training.md)."""
+        q = x[:5] + angle_offset
+        old_hip, _ = stance_state(self.model, x[:5], xdot[:5])
+        new_hip, _ = stance_state(self.model, q, xdot[:5])
+        xn = np.r_[q, x[5:] + new_hip[5:] - old_hip[5:]]
+        xd = np.array(xdot, dtype=float)
+        xd[:5] += rate_offset
+        return xn, self.pin.with_stance_foot_at_rest(xn, xd)
 
     # --- the action codec ---------------------------------------------------------------------
     @property

@@ -10,7 +10,7 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 from baselines.expert import BallisticExpert
 from exo_envs import IMPULSIVE_WALK as ID
 from exo_envs.model.coordinates import relabel_legs
-from exo_envs.model.geometry import stance_state
+from exo_envs.model.geometry import joint_positions, stance_state
 from exo_envs.model.impulses import KNEE_MARGIN_NAMES, MARGIN_NAMES
 from tests.conftest import nominal_gait
 
@@ -384,3 +384,33 @@ def test_domain_randomisation_is_seeded_and_keeps_the_stance_foot_at_rest():
     x, xdot = runs[0][2]
     J1, _ = step.pin.ankle_jacobians(x)
     np.testing.assert_allclose(J1 @ xdot, 0.0, atol=1e-9)
+
+
+def test_systematic_drift_moves_the_links_and_keeps_the_stance_ankle_in_place_and_at_rest():
+    """BallisticStep.drifted adds the angle and rate offsets exactly; the stance ankle stays
+    where it was and at rest (eq. 12); the env draws one drift per episode from its seed."""
+    e = gym.make(ID, step_bias_angle=0.005, step_bias_rate=0.03, max_steps=3)
+    step = e.unwrapped.gait_step
+    x, xdot = step.nominal.x, step.nominal.xdot_a
+    dq, dv = np.array([3e-3, 3e-3, 3e-3, 3e-3, -7e-3]), np.array([0.02, 0.02, 0.02, 0.02, -0.05])
+    xn, xdn = step.drifted(x, xdot, dq, dv)
+    np.testing.assert_allclose(xn[:5] - x[:5], dq, atol=1e-15)
+    np.testing.assert_allclose(xdn[:5] - xdot[:5], dv, atol=1e-15)
+    ankle = joint_positions(step.model, x)["ankle_1"]
+    np.testing.assert_allclose(joint_positions(step.model, xn)["ankle_1"], ankle, atol=1e-12)
+    J1, _ = step.pin.ankle_jacobians(xn)
+    np.testing.assert_allclose(J1 @ xdn, 0.0, atol=1e-9)
+    drifts = []
+    for seed in (1, 1, 2):
+        e.reset(seed=seed)
+        drifts.append(np.concatenate(e.unwrapped.drift))
+    np.testing.assert_array_equal(drifts[0], drifts[1])
+    assert not np.array_equal(drifts[0], drifts[2])
+    assert np.all(np.abs(drifts[0][:5]) < 0.05) and np.any(drifts[0] != 0)
+    e.reset(seed=1)
+    e.step(np.zeros(e.action_space.shape))
+    plain = gym.make(ID, max_steps=3)
+    plain.reset(seed=1)
+    plain.step(np.zeros(plain.action_space.shape))
+    np.testing.assert_allclose(e.unwrapped.x[:5] - plain.unwrapped.x[:5], drifts[0][:5], atol=1e-12)
+    e.close(), plain.close()

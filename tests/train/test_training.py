@@ -65,6 +65,28 @@ def test_report_and_plots(run, tmp_path):
     assert (tmp_path / "report.html").exists()
 
 
+def test_init_starts_from_a_run_and_refuses_another_network(run):
+    """train.ppo --init: the new model's policy is the run's, weight for weight, with the run's
+    return statistics; a network of another shape is refused by name."""
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    from train.common import make_vec
+    from train.ppo import start_from
+
+    trained = PPO.load(run / "model.zip", device="cpu")
+    venv = VecNormalize(make_vec(ID, {"max_steps": 5}, 1, 0))
+    fresh = PPO("MlpPolicy", venv, device="cpu", seed=1)
+    start_from(fresh, venv, run)
+    for key, value in trained.policy.state_dict().items():
+        np.testing.assert_array_equal(fresh.policy.state_dict()[key].numpy(), value.numpy())
+    assert venv.ret_rms.count == VecNormalize.load(str(run / "vecnormalize.pkl"), venv.venv).ret_rms.count
+    other = PPO("MlpPolicy", venv, device="cpu", policy_kwargs={"net_arch": [8]})
+    with pytest.raises(ValueError, match="does not match"):
+        start_from(other, venv, run)
+    venv.close()
+
+
 def test_bad_hyperparameter_and_kv():
     from pathlib import Path
 

@@ -5,7 +5,8 @@
 From the solver's x(0), xdot^a (L = 0.5 m, T = 0.45 s) each engine runs for T (the exact
 engine to its touchdown); printed: the largest joint error at T (deg), ground reaction
 error (max, % of its peak), brake torque error (max and RMS, % of its peak), W_ss error
-(%), and the wall time of the step. The exact engine integrates the solver's equations, so
+(%), the wall time of the step, and each link angle's and rate's drift at T (the size of
+ImpulsiveWalk's ``step_bias_angle``, ``step_bias_rate`` randomisation). The exact engine integrates the solver's equations, so
 it is the reference PyBullet is measured against.
 """
 
@@ -61,6 +62,13 @@ def main():
                 line += f", brake max {100 * b.max():5.1f} % rms {100 * np.sqrt(np.mean(b**2)):4.2f} %"
             line += f", W_ss {100 * (run.W_ss / g.W_ss - 1):+6.2f} %, wall {wall * 1e3:6.1f} ms"
             print(line, flush=True)
+            drift_q = 1e3 * (run.x[:5] - g.motion.x[-1][:5])
+            drift_v = run.xdot[:5] - g.motion.final_velocity[:5]
+            print(
+                f"{'':8s} drift of q1..q5 at T: {np.array2string(drift_q, precision=1)} mrad, "
+                f"of their rates {np.array2string(drift_v, precision=3)} rad/s",
+                flush=True,
+            )
 
 
 if __name__ == "__main__":

@@ -6,8 +6,8 @@ From the solver's x(0), xdot^a (L = 0.5 m, T = 0.45 s) each engine runs for T (t
 engine to its touchdown); printed: the largest joint error at T (deg), ground reaction
 error (max, % of its peak), brake torque error (max and RMS, % of its peak), W_ss error
 (%), the wall time of the step, and each link angle's and rate's drift at T (the size of
-ImpulsiveWalk's ``step_bias_angle``, ``step_bias_rate`` randomisation). The exact engine integrates the solver's equations, so
-it is the reference PyBullet is measured against.
+ImpulsiveWalk's ``step_bias_angle``, ``step_bias_rate`` randomisation). The exact engine
+integrates the solver's equations, so it is the reference PyBullet is measured against.
 """
 
 from __future__ import annotations

@@ -25,7 +25,8 @@ from exo_envs.model.gait import TRUNK_ANGLE, boundary_configurations
 from exo_envs.model.geometry import joint_positions
 from exo_envs.model.parameters import BipedModel
 
-from .compiled import flow_batch, parameters
+from .compiled import flow_batch, flow_record, parameters
+from .compiled import rate as compiled_rate
 from .integrate import MAX_STEP, integrate, n_steps
 from .single_support import SingleSupport
 
@@ -130,9 +131,10 @@ class BallisticBVP:
         shooting: str = "complex_step",
     ):
         """``start`` replaces the angles of x(0) (an off-nominal start: the expert's replanning).
-        ``shooting``: the flow of the Newton iterations, ``"complex_step"`` (the reference,
-        numpy) or ``"compiled"`` (:func:`exo_envs.gait.compiled.flow_batch`, the expert's);
-        both differentiate the discrete flow exactly by complex steps."""
+        ``shooting``: the flow of the Newton iterations and of the recorded motion,
+        ``"complex_step"`` (the reference, numpy) or ``"compiled"``
+        (:mod:`exo_envs.gait.compiled`, the expert's); both differentiate the discrete flow
+        exactly by complex steps."""
         if shooting not in SHOOTING:
             raise ValueError(f"unknown shooting {shooting!r}; valid: {', '.join(SHOOTING)}")
         self.shooting = shooting
@@ -258,8 +260,14 @@ class BallisticBVP:
         """Record the motion from the initial rates ``S u`` on a fine time grid."""
         dyn = self.dynamics
         with np.errstate(all="ignore"):
-            t_steps, s_steps = integrate(dyn.rate, self.initial_state(u), self.T, self.steps, record=True)
-            rates = np.stack([dyn.rate(tt, ss) for tt, ss in zip(t_steps, s_steps)])
+            if self.shooting == "compiled":
+                t_steps = np.linspace(0.0, self.T, self.steps + 1)
+                states = flow_record(np.append(self.initial_state(u), 0.0), self._P, self.T / self.steps, self.steps)
+                s_steps = states[:, :10]
+                rates = np.stack([compiled_rate(tt, ss, self._P)[0][:10] for tt, ss in zip(t_steps, states)])
+            else:
+                t_steps, s_steps = integrate(dyn.rate, self.initial_state(u), self.T, self.steps, record=True)
+                rates = np.stack([dyn.rate(tt, ss) for tt, ss in zip(t_steps, s_steps)])
             t = np.linspace(0.0, self.T, samples)
             s = CubicHermiteSpline(t_steps, s_steps, rates, axis=0)(t)
             s[-1] = s_steps[-1]

@@ -237,20 +237,31 @@ def rate(t, s, P):
 
 
 @nb.njit(cache=True)
-def flow(s0, P, h, steps):
-    """``steps`` fixed steps of size h from s0 (q, dq, W_ss): the compiled twin of
-    :func:`exo_envs.gait.integrate.integrate`; NaN if the dynamics turn singular. A complex
-    s0 gives complex-step derivatives of q and dq (not of W_ss, whose integrand is |.|)."""
+def flow_record(s0, P, h, steps):
+    """The states (steps + 1, 11) at the step points of ``steps`` fixed steps of size h from
+    s0 (q, dq, W_ss): the compiled twin of :func:`exo_envs.gait.integrate.integrate` with
+    ``record``; NaN from where the dynamics turn singular. A complex s0 gives complex-step
+    derivatives of q and dq (not of W_ss, whose integrand is |.|)."""
     dt = s0.dtype  # real, or complex for complex-step derivatives (the dynamics are analytic)
     K, rhs = np.empty((10, 10), dtype=dt), np.empty(10, dtype=dt)
     k, sj, aux = np.empty((STAGES, STATE_SIZE), dtype=dt), np.empty(STATE_SIZE, dtype=dt), np.empty(4, dtype=dt)
-    s, out, k0 = s0.copy(), np.empty(STATE_SIZE, dtype=dt), np.empty(STATE_SIZE, dtype=dt)
+    states, k0 = np.full((steps + 1, STATE_SIZE), np.nan, dtype=dt), np.empty(STATE_SIZE, dtype=dt)
+    states[0] = s0
     for i in range(steps):
-        if not (rate_into(i * h, s, P, K, rhs, k0, aux) and rk_step(i * h, s, h, k0, P, K, rhs, k, sj, aux, out)):
-            s[:] = np.nan
+        s = states[i]
+        if not (
+            rate_into(i * h, s, P, K, rhs, k0, aux) and rk_step(i * h, s, h, k0, P, K, rhs, k, sj, aux, states[i + 1])
+        ):
+            states[i + 1 :] = np.nan
             break
-        s[:] = out
-    return s
+    return states
+
+
+@nb.njit(cache=True)
+def flow(s0, P, h, steps):
+    """The state at the end of :func:`flow_record`: the twin of
+    :func:`exo_envs.gait.integrate.integrate`; NaN if the dynamics turn singular."""
+    return flow_record(s0, P, h, steps)[steps].copy()
 
 
 @nb.njit(cache=True, parallel=True)

@@ -77,7 +77,8 @@ def test_compiled_shooting_equals_the_reference(device):
 @pytest.mark.parametrize("device", ["none", "passive"])
 def test_compiled_solve_equals_the_reference_along_a_sweep(device):
     """solve_gait's compiled flow (the sweep's) and the numpy reference find the same root
-    from a warm start one sweep point away."""
+    from a warm start one sweep point away, and record the same motion (states, reactions,
+    W_ss; the biped alone's free knee amplifies round-off, test_compiled)."""
     from tests.conftest import nominal_gait
 
     g = nominal_gait(device)
@@ -86,3 +87,8 @@ def test_compiled_solve_equals_the_reference_along_a_sweep(device):
     )
     assert ref.converged and fast.converged
     np.testing.assert_allclose(fast.initial_velocity, ref.initial_velocity, atol=1e-9)
+    np.testing.assert_allclose(fast.x, ref.x, atol=1e-8)
+    np.testing.assert_allclose(fast.xdot, ref.xdot, atol=1e-6)
+    np.testing.assert_allclose(fast.reaction, ref.reaction, atol=1e-6 * np.abs(ref.reaction).max())
+    assert fast.W_ss == pytest.approx(ref.W_ss, rel=1e-8)
+    assert {k: c.ok for k, c in fast.checks.items()} == {k: c.ok for k, c in ref.checks.items()}

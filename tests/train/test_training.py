@@ -149,8 +149,9 @@ def test_video_of_a_walk(tmp_path):
 
 
 def test_study_table_of_a_run_against_the_optimum(run, tmp_path):
-    """train.study: a run, the experts, zero and random against the solver's optimum, on the
-    exact engine and under reset noise (PyBullet conditions are the same code path)."""
+    """train.study: a run, the expert and zero against the solver's optimum, on the exact
+    engine and under reset noise (PyBullet conditions and the other baselines are the same
+    code path)."""
     from train.study import main
 
     assert (
@@ -163,6 +164,9 @@ def test_study_table_of_a_run_against_the_optimum(run, tmp_path):
                 "--conditions",
                 "exact",
                 "noise 0.01",
+                "--baselines",
+                "expert",
+                "zero",
                 "--out",
                 str(tmp_path),
             ]

@@ -84,7 +84,11 @@ def solve_double_support(
     u0, N, residual = problem.affine_solutions()
     extra = [N.T @ (np.asarray(u) - u0) for u in starts]
 
-    def cost(u):
+    weights = tuple(np.asarray(m, dtype=float) for m in human_masks)
+
+    def cost(u):  # one point compiled, a batch (the scan) in numpy: the same W_ds
+        if u.ndim == 1:
+            return problem.work_and_gradient(u, weights)[0]
         return split_work(*problem.joint_works(u), human_masks)
 
     best_p = minimise_on_affine_set(
@@ -97,6 +101,7 @@ def solve_double_support(
         extra,
         n_local_starts,
         SLSQP_STARTS_PER_DIMENSION if N.shape[1] > 3 else 0,
+        gradient=lambda u: problem.work_and_gradient(u, weights)[1],
     )
     return _solution(problem, u0 + N @ best_p, human_masks, residual, N.shape[1])
 
@@ -112,6 +117,7 @@ def minimise_on_affine_set(
     n_local_starts: int = 3,
     slsqp_starts_per_dimension: int = 0,
     local_only: bool = False,
+    gradient=None,
 ) -> np.ndarray:
     """The p minimising ``cost(u0 + N p)`` (batched over leading axes) under
     ``constraints(u) >= 0``: a Halton scan of the null-space box ranks start points by an
@@ -121,12 +127,15 @@ def minimise_on_affine_set(
     crosses the criterion's kinks) then SLSQP polish; the best feasible point wins (else the
     least infeasible). ``local_only``: SLSQP from ``extra_starts`` alone (a replanning
     expert's, whose previous optimum is near), the full search if none ends feasible.
+    ``gradient``: d cost / du at one u, for SLSQP (default: its finite differences).
     ``constraints`` must be affine in u (:func:`affine_constraints`). Shared by both seeds'
     double supports."""
     k = N.shape[1]
 
     def cost_p(p):
         return cost(u0 + p @ N.T)
+
+    jac_p = None if gradient is None else (lambda p: N.T @ gradient(u0 + N @ p))
 
     c0, G = affine_constraints(constraints, u0, N)
 
@@ -142,7 +151,7 @@ def minimise_on_affine_set(
         return cost_p(p) + penalty * violation(p)
 
     if local_only and len(extra_starts):
-        found = [q for q in (_slsqp(cost_p, constraints_p, G, p) for p in extra_starts) if violation(q) <= 1e-9]
+        found = [q for q in (_slsqp(cost_p, constraints_p, G, p, jac_p) for p in extra_starts) if violation(q) <= 1e-9]
         if found:
             return min(found, key=cost_p)
 
@@ -154,7 +163,7 @@ def minimise_on_affine_set(
     if slsqp_starts_per_dimension:  # many local minima: SLSQP from many scan points first
         found = []
         for p in ranked[: slsqp_starts_per_dimension * k]:
-            q = _slsqp(cost_p, constraints_p, G, p)
+            q = _slsqp(cost_p, constraints_p, G, p, jac_p)
             if violation(q) <= 1e-9:
                 found.append((cost_p(q), q))
         extra += [q for _, q in sorted(found, key=lambda f: f[0])[:2]]
@@ -167,6 +176,7 @@ def minimise_on_affine_set(
         np.vstack([ranked[:n_local_starts]] + extra),
         np.zeros(k),
         merit(np.zeros(k)),
+        jac_p,
     )
     return best_p
 
@@ -187,18 +197,20 @@ def affine_constraints(constraints, u0, N) -> tuple[np.ndarray, np.ndarray]:
     return c0, G
 
 
-def _slsqp(cost, constraints, G, p):
-    """SQP from p on ``constraints(p) >= 0`` (null-space coordinates; constant Jacobian G)."""
+def _slsqp(cost, constraints, G, p, jac=None):
+    """SQP from p on ``constraints(p) >= 0`` (null-space coordinates; constant Jacobian G);
+    ``jac``: the cost's gradient (None: finite differences)."""
     return minimize(
         cost,
         p,
+        jac=jac,
         method="SLSQP",
         constraints=[{"type": "ineq", "fun": constraints, "jac": lambda q: G}],
         options={"ftol": 1e-12, "maxiter": 200},
     ).x
 
 
-def _polish(cost, constraints, G, merit, violation, starts, best_p, best_val):
+def _polish(cost, constraints, G, merit, violation, starts, best_p, best_val, jac=None):
     """Nelder-Mead on the exact-penalty merit, then SLSQP on the constraints, from each
     start; the best feasible point (or the least infeasible) wins."""
     for p_start in starts:
@@ -209,7 +221,7 @@ def _polish(cost, constraints, G, merit, violation, starts, best_p, best_val):
             options={"xatol": 1e-10, "fatol": 1e-12, "maxiter": 2000, "adaptive": True},
         )
         p = res.x
-        for cand in (p, _slsqp(cost, constraints, G, p)):
+        for cand in (p, _slsqp(cost, constraints, G, p, jac)):
             if violation(cand) <= 1e-9 and cost(cand) < best_val - 1e-12:
                 best_p, best_val = cand, cost(cand)
             elif violation(best_p) > 1e-9 and merit(cand) < merit(best_p):

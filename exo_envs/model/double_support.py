@@ -10,8 +10,10 @@ the env's velocity actions pick points of it (:mod:`exo_envs.envs.impulsive_walk
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
+import numba as nb
 import numpy as np
 
 from .coordinates import D
@@ -98,6 +100,22 @@ class DoubleSupportProblem:
         th_p, th_a = u[..., XP] @ D, self.xdot_after @ D
         return impulse_work(Im, th_b, th_m), impulse_work(Ip, th_p, th_a)
 
+    def work_and_gradient(self, u: np.ndarray, masks) -> tuple[float, np.ndarray]:
+        """W_ds of one unknown vector u over the joints in ``masks`` (eqs. 33/41 of the works
+        34-38) and its gradient dW_ds/du (31,), compiled: the twin of
+        ``split_work(*self.joint_works(u), masks)``. At a kink (a zero work or a velocity sign
+        change) the gradient is one side's."""
+        gradient = np.zeros(N_UNKNOWNS)
+        theta_before, theta_after = self._boundary_joint_rates
+        m1, m3 = np.asarray(masks[0], dtype=float), np.asarray(masks[1], dtype=float)
+        W = _double_support_work(np.asarray(u, dtype=float), theta_before, theta_after, D, m1, m3, gradient)
+        return W, gradient
+
+    @functools.cached_property
+    def _boundary_joint_rates(self) -> tuple[np.ndarray, np.ndarray]:
+        """The joint rates (eq. 4) of xdot^b and xdot^a."""
+        return self.xdot_before @ D, self.xdot_after @ D
+
     @property
     def knee_constraints_apply(self) -> bool:
         """(44) is imposed: as asked, or by default (the paper) for the biped alone."""
@@ -142,3 +160,48 @@ class DoubleSupportProblem:
 FRICTION_CONSTRAINT_NAMES = tuple(
     f"|{r}x| <= mu {r}y ({side})" for r in ("I_r1^-", "I_r2", "I_r2^+") for side in ("+", "-")
 )
+
+
+@nb.njit(cache=True)
+def _impulse_work_slopes(I, a, b):
+    """(W, dW/dI, dW/da, dW/db) of :func:`exo_envs.model.energy.impulse_work` for scalars
+    (eqs. 34-38, the appendix's eq. 51/55)."""
+    if a * b >= 0:
+        g = I * (a + b) / 2
+        s = 1.0 if g >= 0 else -1.0
+        return abs(g), s * (a + b) / 2, s * I / 2, s * I / 2
+    d = b - a
+    r = a * a + b * b
+    g = I / 2 * r / d
+    s = 1.0 if g >= 0 else -1.0
+    return abs(g), s * r / (2 * d), s * I / 2 * (2 * a * d + r) / d**2, s * I / 2 * (2 * b * d - r) / d**2
+
+
+@nb.njit(cache=True)
+def _double_support_work(u, theta_before, theta_after, D, m1, m3, gradient):
+    """W_ds of u and, added into ``gradient``, dW_ds/du: sub-phase 1 from theta^b to the
+    joint rates of u[XM], I^- = (u[IM], u[I5], 0); sub-phase 3 from those of u[XP] to
+    theta^a, I^+ = (u[IP], 0, u[I6]) (eqs. 19, 20, 33/41)."""
+    W = 0.0
+    for phase in range(2):
+        rates, masks = (XM.start, m1) if phase == 0 else (XP.start, m3)
+        for i in range(6):
+            if masks[i] == 0.0:
+                continue
+            if phase == 0:
+                k = IM.start + i if i < 4 else (I5.start if i == 4 else -1)
+            else:
+                k = IP.start + i if i < 4 else (I6.start if i == 5 else -1)
+            impulse = u[k] if k >= 0 else 0.0
+            theta = 0.0
+            for j in range(7):
+                theta += u[rates + j] * D[j, i]
+            a, b = (theta_before[i], theta) if phase == 0 else (theta, theta_after[i])
+            w, dI, da, db = _impulse_work_slopes(impulse, a, b)
+            W += masks[i] * w
+            if k >= 0:
+                gradient[k] += masks[i] * dI
+            slope = db if phase == 0 else da
+            for j in range(7):
+                gradient[rates + j] += masks[i] * slope * D[j, i]
+    return W

@@ -61,6 +61,34 @@ def test_impulse_energy_theorem(gait, problem):
     assert ke["after_sub3"] - ke["after_impact"] == pytest.approx(w3, rel=1e-8, abs=1e-8)
 
 
+@pytest.mark.parametrize("reading", ["cop", "free"])
+def test_compiled_work_equals_the_plain_one_and_its_gradient_the_finite_differences(gait, reading):
+    """DoubleSupportProblem.work_and_gradient (the optimiser's, compiled) against the plain
+    split_work(joint_works(u)) at random points of the solution set, both branches of eq. (55)
+    met; its gradient against central differences of the plain one."""
+    from exo_envs.model.energy import split_work
+
+    problem = double_support_problem(gait.model, gait.motion, ankle_impulses=reading)
+    masks = human_joint_masks(gait.model.device)
+    u0, N, _ = problem.affine_solutions()
+    rng = np.random.default_rng(0)
+    branches = set()
+    for scale in (0.0, 0.3, 1.0, 5.0, 5.0):  # the particular solution, then farther out
+        u = u0 + N @ (scale * rng.standard_normal(N.shape[1]))
+        W, gradient = problem.work_and_gradient(u, masks)
+        assert W == pytest.approx(split_work(*problem.joint_works(u), masks), rel=1e-13, abs=1e-12)
+        h, eye = 1e-6, np.eye(len(u))
+        fd = [
+            (split_work(*problem.joint_works(u + h * e), masks) - split_work(*problem.joint_works(u - h * e), masks))
+            / (2 * h)
+            for e in eye
+        ]
+        np.testing.assert_allclose(gradient, fd, atol=1e-6 * max(1.0, np.abs(fd).max()))
+        th_b, th_m, th_p, th_a = (v @ D for v in (problem.xdot_before, u[0:7], u[13:20], problem.xdot_after))
+        branches |= set(np.sign(np.r_[th_b * th_m, th_p * th_a]).astype(int))
+    assert {-1, 1} <= branches  # both of eq. (55)'s branches were evaluated
+
+
 def test_dimension_of_the_solution_set(gait, problem):
     _, N, residual = problem.affine_solutions()
     assert N.shape[1] == (2 if gait.model.has_exoskeleton else 3)  # 31 - 29, 30 - 27

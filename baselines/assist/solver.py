@@ -157,7 +157,9 @@ def optimal_impulses(
     u0, N, residual = problem.affine_solutions()
     weight = 1.0 if criterion == "total" else TIE_BREAK
 
-    def cost(u):
+    def cost(u):  # one point compiled, a batch (the scan) in numpy: the same criterion
+        if u.ndim == 1:
+            return problem.weighted_work(u, weight)[0]
         W_b, W_ad = problem.works(u)
         return W_b + weight * W_ad
 
@@ -171,6 +173,7 @@ def optimal_impulses(
         [N.T @ (np.asarray(u) - u0) for u in starts],
         n_local_starts=n_local_starts,
         local_only=local_only,
+        gradient=lambda u: problem.weighted_work(u, weight)[1],
     )
     return u0 + N @ p, N.shape[1], residual
 

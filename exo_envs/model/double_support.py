@@ -13,11 +13,10 @@ from __future__ import annotations
 import functools
 from dataclasses import dataclass
 
-import numba as nb
 import numpy as np
 
 from .coordinates import D
-from .energy import impulse_work
+from .energy import impulse_work, weighted_impulse_work
 from .impulses import ANKLE_IMPULSES, COP_MARGIN_NAMES, KNEE_MARGIN_NAMES, MARGIN_NAMES, cop_margins, impulse_margins
 from .linear_equations import LinearEquations, affine_solutions
 from .parameters import FootGeometry
@@ -28,6 +27,14 @@ XP, IK, R2 = slice(13, 20), slice(20, 21), slice(21, 23)  # xdot^+, I_4 (impact 
 IP, RP = slice(23, 27), slice(27, 29)  # I^+_1..4, I_r2^+
 I5, I6 = slice(29, 30), slice(30, 31)  # the ankle impulses I5^-, I6^+
 N_UNKNOWNS = 31
+_LAYOUT = (
+    np.array([IM.start, IM.start + 1, IM.start + 2, IM.start + 3, I5.start, -1]),
+    XM.start,
+    np.array([IP.start, IP.start + 1, IP.start + 2, IP.start + 3, -1, I6.start]),
+    XP.start,
+)
+"""Where in u each joint's impulse is (-1: none), sub-phases 1 and 3 (eqs. 19, 20), and where
+xdot^-, xdot^+ start: :func:`~exo_envs.model.energy.weighted_impulse_work`'s layout."""
 
 
 @dataclass
@@ -105,11 +112,8 @@ class DoubleSupportProblem:
         34-38) and its gradient dW_ds/du (31,), compiled: the twin of
         ``split_work(*self.joint_works(u), masks)``. At a kink (a zero work or a velocity sign
         change) the gradient is one side's."""
-        gradient = np.zeros(N_UNKNOWNS)
         theta_before, theta_after = self._boundary_joint_rates
-        m1, m3 = np.asarray(masks[0], dtype=float), np.asarray(masks[1], dtype=float)
-        W = _double_support_work(np.asarray(u, dtype=float), theta_before, theta_after, D, m1, m3, gradient)
-        return W, gradient
+        return weighted_impulse_work(u, D, theta_before, theta_after, _LAYOUT, masks)
 
     @functools.cached_property
     def _boundary_joint_rates(self) -> tuple[np.ndarray, np.ndarray]:
@@ -160,48 +164,3 @@ class DoubleSupportProblem:
 FRICTION_CONSTRAINT_NAMES = tuple(
     f"|{r}x| <= mu {r}y ({side})" for r in ("I_r1^-", "I_r2", "I_r2^+") for side in ("+", "-")
 )
-
-
-@nb.njit(cache=True)
-def _impulse_work_slopes(I, a, b):
-    """(W, dW/dI, dW/da, dW/db) of :func:`exo_envs.model.energy.impulse_work` for scalars
-    (eqs. 34-38, the appendix's eq. 51/55)."""
-    if a * b >= 0:
-        g = I * (a + b) / 2
-        s = 1.0 if g >= 0 else -1.0
-        return abs(g), s * (a + b) / 2, s * I / 2, s * I / 2
-    d = b - a
-    r = a * a + b * b
-    g = I / 2 * r / d
-    s = 1.0 if g >= 0 else -1.0
-    return abs(g), s * r / (2 * d), s * I / 2 * (2 * a * d + r) / d**2, s * I / 2 * (2 * b * d - r) / d**2
-
-
-@nb.njit(cache=True)
-def _double_support_work(u, theta_before, theta_after, D, m1, m3, gradient):
-    """W_ds of u and, added into ``gradient``, dW_ds/du: sub-phase 1 from theta^b to the
-    joint rates of u[XM], I^- = (u[IM], u[I5], 0); sub-phase 3 from those of u[XP] to
-    theta^a, I^+ = (u[IP], 0, u[I6]) (eqs. 19, 20, 33/41)."""
-    W = 0.0
-    for phase in range(2):
-        rates, masks = (XM.start, m1) if phase == 0 else (XP.start, m3)
-        for i in range(6):
-            if masks[i] == 0.0:
-                continue
-            if phase == 0:
-                k = IM.start + i if i < 4 else (I5.start if i == 4 else -1)
-            else:
-                k = IP.start + i if i < 4 else (I6.start if i == 5 else -1)
-            impulse = u[k] if k >= 0 else 0.0
-            theta = 0.0
-            for j in range(7):
-                theta += u[rates + j] * D[j, i]
-            a, b = (theta_before[i], theta) if phase == 0 else (theta, theta_after[i])
-            w, dI, da, db = _impulse_work_slopes(impulse, a, b)
-            W += masks[i] * w
-            if k >= 0:
-                gradient[k] += masks[i] * dI
-            slope = db if phase == 0 else da
-            for j in range(7):
-                gradient[rates + j] += masks[i] * slope * D[j, i]
-    return W

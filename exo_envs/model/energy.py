@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numba as nb
 import numpy as np
 
 
@@ -13,6 +14,63 @@ def impulse_work(impulse, before, after):
     same_sign = a * b >= 0
     safe = np.where(same_sign, 1.0, b - a)
     return np.where(same_sign, np.abs(I * (a + b) / 2), np.abs(I / 2 * (a**2 + b**2) / safe))
+
+
+def weighted_impulse_work(u, D, theta_before, theta_after, layout, weights) -> tuple[float, np.ndarray]:
+    """sum_i w1_i W_i^- + w3_i W_i^+ of one unknown vector u of a double support and its
+    gradient d/du, compiled: W_i^- of the impulse on joint i in sub-phase 1, its rate going
+    from ``theta_before`` to those of xdot^- (eqs. 34-38 of seed 000; 15-18 of seed 001), W_i^+
+    from those of xdot^+ to ``theta_after``. ``layout``: (joint i's impulse index in u
+    in sub-phase 1, or -1; where xdot^- starts; the same for sub-phase 3 and xdot^+);
+    ``weights``: (w1, w3), e.g. :func:`human_joint_masks`. The twin of
+    :func:`impulse_work` summed with the weights; at a kink the gradient is one side's (at a
+    zero work, e.g. a passive joint's zero impulse, the mean of both sides': 0)."""
+    gradient = np.zeros(len(u))
+    w1, w3 = (np.asarray(w, dtype=float) for w in weights)
+    u = np.asarray(u, dtype=float)
+    W = _weighted_impulse_work(
+        u, D, theta_before, theta_after, layout[0], layout[1], w1, layout[2], layout[3], w3, gradient
+    )
+    return W, gradient
+
+
+@nb.njit(cache=True)
+def _impulse_work_slopes(I, a, b):
+    """(W, dW/dI, dW/da, dW/db) of :func:`impulse_work` for scalars."""
+    if a * b >= 0:
+        g = I * (a + b) / 2
+        s = np.sign(g)
+        return abs(g), s * (a + b) / 2, s * I / 2, s * I / 2
+    d = b - a
+    r = a * a + b * b
+    g = I / 2 * r / d
+    s = np.sign(g)
+    return abs(g), s * r / (2 * d), s * I / 2 * (2 * a * d + r) / d**2, s * I / 2 * (2 * b * d - r) / d**2
+
+
+@nb.njit(cache=True)
+def _weighted_impulse_work(u, D, theta_before, theta_after, index1, start1, w1, index3, start3, w3, gradient):
+    W = 0.0
+    n_coordinates, n_joints = D.shape
+    for phase in range(2):
+        index, start, w = (index1, start1, w1) if phase == 0 else (index3, start3, w3)
+        for i in range(n_joints):
+            if w[i] == 0.0:
+                continue
+            k = index[i]
+            impulse = u[k] if k >= 0 else 0.0
+            theta = 0.0
+            for j in range(n_coordinates):
+                theta += u[start + j] * D[j, i]
+            a, b = (theta_before[i], theta) if phase == 0 else (theta, theta_after[i])
+            work, dI, da, db = _impulse_work_slopes(impulse, a, b)
+            W += w[i] * work
+            if k >= 0:
+                gradient[k] += w[i] * dI
+            slope = db if phase == 0 else da
+            for j in range(n_coordinates):
+                gradient[start + j] += w[i] * slope * D[j, i]
+    return W
 
 
 def single_support_work(t, ankle_torque, ankle_velocity) -> float:

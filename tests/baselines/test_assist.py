@@ -42,6 +42,29 @@ def test_impact_balances_momentum_and_dissipates_carnot_s_loss(knees):
     assert np.allclose(u[IM][passive], 0, atol=1e-12) and np.allclose(u[IP][passive], 0, atol=1e-12)
 
 
+@pytest.mark.parametrize("weight", [1.0, 1e-3])
+def test_compiled_weighted_work_equals_the_plain_one_and_its_gradient_the_finite_differences(knees, weight):
+    """AssistDoubleSupport.weighted_work (the optimiser's, compiled) against the plain
+    W^b + weight W^ad of works(u) at random points of the solution set; its gradient along the
+    set (N^T grad, what the optimiser uses) against central differences of the plain one (off
+    the set the passive joints' zero impulses are kinks)."""
+    pb = knees["total"].problem
+    u0, N, _ = pb.affine_solutions()
+    rng = np.random.default_rng(1)
+
+    def plain(u):
+        W_b, W_ad = pb.works(u)
+        return W_b + weight * W_ad
+
+    for scale in (0.0, 0.5, 3.0):
+        u = u0 + N @ (scale * rng.standard_normal(N.shape[1]))
+        W, gradient = pb.weighted_work(u, weight)
+        assert W == pytest.approx(plain(u), rel=1e-13, abs=1e-12)
+        h = 1e-6
+        fd = [(plain(u + h * n) - plain(u - h * n)) / (2 * h) for n in N.T]
+        np.testing.assert_allclose(N.T @ gradient, fd, atol=1e-6 * max(1.0, np.abs(fd).max()))
+
+
 def test_knees_only_against_the_paper(knees):
     """Paper (section 5.2), knees only minimising (19): W^b = 25.1012 J, W^ad = 3.6554 J
     (W = 28.76 J). Ours on the straight branch under the readings of DESIGN.md: W about

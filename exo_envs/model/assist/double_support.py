@@ -15,11 +15,12 @@ moving down before the impact (V_2y^- <= 0) and the rear sole up after it (V_1y^
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
 
-from ..energy import impulse_work
+from ..energy import impulse_work, weighted_impulse_work
 from ..linear_equations import LinearEquations, affine_solutions
 from .parameters import DEVICE_JOINTS, HUMAN_JOINTS, D
 
@@ -27,6 +28,9 @@ XM, IM, FM, RM = slice(0, 15), slice(15, 27), slice(27, 33), slice(33, 36)
 XP, FC, R2 = slice(36, 51), slice(51, 57), slice(57, 60)
 IP, FP, RP = slice(60, 72), slice(72, 78), slice(78, 81)
 N_UNKNOWNS = 81
+_LAYOUT = (np.arange(IM.start, IM.stop), XM.start, np.arange(IP.start, IP.stop), XP.start)
+"""Each joint's impulse in u in sub-phases 1 and 3, and where xdot^-, xdot^+ start
+(:func:`~exo_envs.model.energy.weighted_impulse_work`)."""
 CONSTRAINT_NAMES = ("I_r1y^- >= 0", "I_r2y >= 0", "I_r2y^+ >= 0", "V_2y^- <= 0", "V_1y^+ >= 0")
 
 DISTRIBUTIONS = {
@@ -116,6 +120,16 @@ class AssistDoubleSupport:
         w1, w3 = self.joint_works(u)
         w = w1 + w3
         return w[..., :6].sum(-1), w[..., 6:].sum(-1)
+
+    def weighted_work(self, u: np.ndarray, device_weight: float) -> tuple[float, np.ndarray]:
+        """W^b + device_weight W^ad of one u and its gradient d/du, compiled: the twin of
+        :meth:`works` (eqs. 17, 18; criterion (19) at weight 1)."""
+        w = np.r_[np.ones(6), np.full(6, float(device_weight))]
+        return weighted_impulse_work(u, D, *self._boundary_joint_rates, _LAYOUT, (w, w))
+
+    @functools.cached_property
+    def _boundary_joint_rates(self) -> tuple[np.ndarray, np.ndarray]:
+        return self.xdot_before @ D, self.xdot_after @ D
 
     def constraints(self, u: np.ndarray) -> np.ndarray:
         """The sign constraints (>= 0), in the order of :data:`CONSTRAINT_NAMES`."""

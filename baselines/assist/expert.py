@@ -35,6 +35,10 @@ class AssistExpert:
         self.action = self._checked(self.solution.u)
         self.replan = replan
         self.previous_u = self.solution.u
+        if replan:  # the periodic step's Jacobian: the replanned BVPs' chord Newton
+            bvp = AssistBVP(step.params, step.step_length, step.step_period)
+            u = np.linalg.lstsq(bvp.N, step.motion.initial_velocity, rcond=None)[0]
+            self.rate_jacobian = bvp.rate_jacobian(u)
         self.last_replan = None  # (converged, Newton iterations) of the last replanned step
 
     def _checked(self, u) -> np.ndarray:
@@ -53,7 +57,7 @@ class AssistExpert:
         step = self.step
         x, xdot = self.env.pre_impact_state
         bvp = AssistBVP(step.params, step.step_length, step.step_period, start=relabel_legs(x))
-        motion = bvp.solve(warm_start=step.motion, branch=step.branch)
+        motion = bvp.solve(warm_start=step.motion, branch=step.branch, rate_jacobian=self.rate_jacobian)
         self.last_replan = (motion.converged, motion.iterations)
         # no replanned step on the branch: aim at the periodic step's start
         xdot_a = motion.initial_velocity if motion.converged else step.motion.initial_velocity

@@ -87,7 +87,9 @@ class AssistWalkConfig(EnvConfig):
     step_period: float = arg(0.5, "s", "T, the single support's duration", **STEP_PERIOD)
     max_steps: int = arg(20, "", "gait steps per episode", **MAX_STEPS)
     reset_noise_scale: float = arg(0.0, "", "relative noise on the start rates", within="[0, 1]")
-    impulse_scale: float = arg(20.0, "N m s", "impulse per action unit", **IMPULSE_SCALE)
+    impulse_scale: float = arg(
+        60.0, "N m s", "impulse per action unit ((17)'s optimum needs 50-54 on the straight branch)", **IMPULSE_SCALE
+    )
     penalty_weight: float = arg(100.0, "J", "per unit of graded violation", **WEIGHT)
     fall_penalty: float = arg(1000.0, "J", "per unwalked step", **WEIGHT)
     step_length_tolerance: float = arg(0.01, "m", "dead band of the step-length term", within=">= 0")

@@ -212,19 +212,38 @@ class AssistBVP:
         xdot[Q4] -= knee_bend * np.pi / self.T
         return np.linalg.lstsq(self.N, xdot, rcond=None)[0]
 
+    def rate_jacobian(self, u) -> np.ndarray:
+        """dF/dxdot(0) at the initial rates N u (on the constraints' tangent space): a
+        Jacobian that another start's BVP can reuse in its own coordinates (its N)."""
+        return self.residual(u)[1] @ self.N.T
+
     def solve(
-        self, tol: float = 1e-10, warm_start: "AssistMotion | None" = None, branch: str = DEFAULT_BRANCH
+        self,
+        tol: float = 1e-10,
+        warm_start: "AssistMotion | None" = None,
+        branch: str = DEFAULT_BRANCH,
+        rate_jacobian: np.ndarray | None = None,
     ) -> AssistMotion:
         """Newton from the warm start's rates, else from the branch's guesses in turn
         (:data:`BRANCHES`); the first converged solution on ``branch`` whose swing leg tip
-        (the sole under the ankle) stays over the ground is kept, else the best failure."""
+        (the sole under the ankle) stays over the ground is kept, else the best failure.
+        ``rate_jacobian`` (:meth:`rate_jacobian` of a nearby step, e.g. the periodic one):
+        first the chord method from the warm start, that Jacobian held fixed and the flow
+        real (one trajectory per iteration instead of seven complex ones)."""
         if branch not in BRANCHES:
             raise ValueError(f"unknown branch {branch!r}; valid: {', '.join(BRANCHES)}")
-        seeds = [np.linalg.lstsq(self.N, warm_start.initial_velocity, rcond=None)[0]] if warm_start else []
-        seeds += [self.guess(kb) for kb in BRANCHES[branch]]
+        full = self.residual
+        seeds = []  # (start, residual with its Jacobian)
+        if warm_start is not None:
+            u_warm = np.linalg.lstsq(self.N, warm_start.initial_velocity, rcond=None)[0]
+            if rate_jacobian is not None:
+                chord = rate_jacobian @ self.N
+                seeds.append((u_warm, lambda u: (self.residual(u, jacobian=False), chord)))
+            seeds.append((u_warm, full))
+        seeds += [(self.guess(kb), full) for kb in BRANCHES[branch]]
         best, iterations = None, 0
-        for u0 in seeds:
-            u, norm, it = damped_newton(self.residual, u0, tol)
+        for u0, residual in seeds:
+            u, norm, it = damped_newton(residual, u0, tol)
             iterations += it
             converged = bool(norm <= CONVERGED_FACTOR * tol)
             if best is not None and norm >= best.residual and not converged:

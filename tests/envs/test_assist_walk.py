@@ -23,8 +23,11 @@ def test_gymnasium_and_sb3_check_env(env):
     sb3_check_env(env.unwrapped, warn=False)
 
 
-@pytest.mark.parametrize("distribution,criterion", [("knees", "total"), ("none", "human")])
+@pytest.mark.parametrize("distribution,criterion", [("knees", "total"), ("none", "human"), ("knees", "human")])
 def test_the_expert_s_first_step_is_the_solver_s_and_returns_to_the_periodic_state(distribution, criterion):
+    """The open-loop expert's first step costs the solver's W^b, W^ad and ends in the periodic
+    state; ("knees", "human") is the env's default, whose optimal impulses the default
+    impulse_scale must hold."""
     e = gym.make(ID, assisted_joints=distribution, criterion=criterion, max_steps=3)
     expert = AssistExpert(e, replan=False)
     obs, _ = e.reset(seed=0)
@@ -122,3 +125,21 @@ def test_the_replanning_expert_walks_off_the_nominal_start():
         assert not term and info["admissible"] and expert.last_replan[0]
         assert info["W"] < 1.2 * expert.solution.W
     assert trunc
+
+
+def test_the_chord_replanning_finds_the_full_newton_root():
+    """The replanned BVP by the chord method (the periodic step's Jacobian, real flows) and by
+    full Newton (complex-step Jacobians) from the same measured start: the same root."""
+    from exo_envs.gait.assist import AssistBVP
+    from exo_envs.model.assist import relabel_legs
+
+    e = gym.make(ID, assisted_joints="knees", criterion="total", reset_noise_scale=0.03, max_steps=3)
+    expert = AssistExpert(e)
+    obs, _ = e.reset(seed=2)
+    e.step(expert.predict(obs)[0])
+    step, (x, _) = e.unwrapped.gait_step, e.unwrapped.pre_impact_state
+    bvp = AssistBVP(step.params, step.step_length, step.step_period, start=relabel_legs(x))
+    chord = bvp.solve(warm_start=step.motion, branch=step.branch, rate_jacobian=expert.rate_jacobian)
+    full = bvp.solve(warm_start=step.motion, branch=step.branch)
+    assert chord.converged and full.converged
+    np.testing.assert_allclose(chord.initial_velocity, full.initial_velocity, atol=1e-8)

@@ -46,6 +46,12 @@ DISTRIBUTIONS = {
 """The device joints (0-based theta indices, 6-11) each distribution of section 5.2 actuates."""
 
 
+@functools.lru_cache(maxsize=8)
+def _joint_weights(device_weight: float) -> np.ndarray:
+    """1 on the human joints 1-6, ``device_weight`` on the device's 7-12."""
+    return np.r_[np.ones(6), np.full(6, device_weight)]
+
+
 def impulsive_response(A: np.ndarray, C: np.ndarray, momentum: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The velocity v and constraint impulses lam of one sub-phase: ``A v = momentum + C^T
     lam``, ``C v = 0`` (eqs. 9-10, 11-13 or 14 given the joint impulses in ``momentum``)."""
@@ -124,7 +130,7 @@ class AssistDoubleSupport:
     def weighted_work(self, u: np.ndarray, device_weight: float) -> tuple[float, np.ndarray]:
         """W^b + device_weight W^ad of one u and its gradient d/du, compiled: the twin of
         :meth:`works` (eqs. 17, 18; criterion (19) at weight 1)."""
-        w = np.r_[np.ones(6), np.full(6, float(device_weight))]
+        w = _joint_weights(float(device_weight))
         return weighted_impulse_work(u, D, *self._boundary_joint_rates, _LAYOUT, (w, w))
 
     @functools.cached_property

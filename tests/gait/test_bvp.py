@@ -50,7 +50,8 @@ def test_human_like_branch_checks(gait):
 
 
 def test_warm_start_reproduces_cold_solution(gait):
-    bvp = BallisticBVP(gait.model, gait.step_length, gait.step_period + 0.02)
+    """Seeding logic, on the compiled flow (tested equal to the numpy reference below)."""
+    bvp = BallisticBVP(gait.model, gait.step_length, gait.step_period + 0.02, shooting="compiled")
     cold, warm = bvp.solve(), bvp.solve(warm_start=gait.motion)
     assert warm.converged and cold.converged
     np.testing.assert_allclose(warm.initial_velocity, cold.initial_velocity, atol=1e-7)

@@ -265,7 +265,12 @@ class AssistBVP:
         else:
             t, s = integrate(self.dynamics.rate, self.initial_state(u), self.T, self.steps, record=True)
         x, xdot = s[:, :15], s[:, 15:]
-        _, lam = self.dynamics.solve(x, xdot)
+        lam = np.full((len(s), 9), np.nan)  # (r_1, m_1z, f_c1, f_c2); NaN where the motion failed
+        finite = np.isfinite(s).all(-1)
+        try:
+            _, lam[finite] = self.dynamics.solve(x[finite], xdot[finite])
+        except np.linalg.LinAlgError:  # a diverged guess that ran into a singular configuration
+            pass
         return AssistMotion(
             converged, float(residual), iterations, self.x0, self.xT, t, x, xdot, lam, self.dynamics.zmp(lam)
         )

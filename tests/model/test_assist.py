@@ -153,6 +153,15 @@ def test_bad_input_is_a_clear_error():
         )  # legs at 70 deg: the seat joint 0.88 m from the ankle, the device reaches 0.81
 
 
+def test_a_bvp_whose_guesses_diverge_is_reported_not_raised():
+    """On a 10 ms grid the straight branch's guesses run into singular configurations: the
+    solve reports a failure (converged False, NaN reactions after the failure) instead of
+    raising LinAlgError."""
+    motion = AssistBVP(max_step=0.01).solve()
+    assert not motion.converged
+    assert motion.reaction.shape == (len(motion.t), 9)
+
+
 def test_compiled_rate_and_step_against_the_numpy_twin(motion):
     from exo_envs.gait.assist_compiled import CompiledAssist
     from exo_envs.gait.integrate import integrate

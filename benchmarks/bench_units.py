@@ -1,7 +1,8 @@
 """Serial against Ray on study units, measured in one run: the sweep's ankle re-reads
-("sole" then "free") of the passive exoskeleton's points along T at L = 0.5 m.
+("sole" then "free") of the points along T at L = 0.5 m, the biped alone's by default (the
+sweep's costly ones; the passive exoskeleton's take about a second each).
 
-    python benchmarks/bench_units.py [--points 7]
+    python benchmarks/bench_units.py [--points 7] [--device none|passive]
 
 Prints each backend's wall time and the ratio. Ray's figure includes its start-up (about
 8 s here) and each worker's cold numba cache; the machine's other load changes both.
@@ -21,8 +22,9 @@ from baselines.ballistic.sweep import FIXED_LENGTH, PERIODS, SweepPoint
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--points", type=int, default=len(PERIODS))
+    ap.add_argument("--device", choices=("none", "passive"), default="none")
     args = ap.parse_args()
-    points = [SweepPoint("T", solve_gait(FIXED_LENGTH, T, device="passive")) for T in PERIODS[: args.points]]
+    points = [SweepPoint("T", solve_gait(FIXED_LENGTH, T, device=args.device)) for T in PERIODS[: args.points]]
     seconds = {}
     for backend in ("serial", "ray"):
         with tempfile.TemporaryDirectory() as out:

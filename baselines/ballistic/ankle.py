@@ -126,7 +126,11 @@ def sweep_rows(by_reading: dict[str, list[SweepPoint]]):
 
 
 def _fmt(v):
-    return f"{v:.2f}" if isinstance(v, float) and np.isfinite(v) else ("inf" if isinstance(v, float) else str(v))
+    """Two decimals; a value that rounds to zero prints 0.00 whatever its sign (round-off)."""
+    if isinstance(v, float) and np.isfinite(v):
+        text = f"{v:.2f}"
+        return "0.00" if text == "-0.00" else text
+    return "inf" if isinstance(v, float) else str(v)
 
 
 def write(by_reading: dict[str, list[SweepPoint]], out: Path) -> list[Path]:

@@ -122,7 +122,7 @@ def _sweep(args) -> int:
     def progress(i, n, text):
         print(f"[{i:2d}/{n}] {time.perf_counter() - start:6.1f} s  {text}", file=sys.stderr, flush=True)
 
-    points = run_sweep(args.inertia_reading, args.payload_mass, progress)
+    points = run_sweep(args.inertia_reading, args.payload_mass, progress, args.out)
     csv_path, md_path = write_tables(points, args.out)
     fig = energy_figure(
         points,

@@ -4,12 +4,14 @@ passive exoskeleton, continued from point to point with warm starts."""
 from __future__ import annotations
 
 import csv
+import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from exo_envs.model.parameters import build_model
+from exo_envs.units import run_units
 
 from .solver import GaitSolution, solve_gait
 
@@ -32,20 +34,44 @@ def sweep_points() -> list[tuple[str, float, float]]:
     return [("T", FIXED_LENGTH, T) for T in PERIODS] + [("L", L, FIXED_PERIOD) for L in LENGTHS]
 
 
-def run_sweep(inertia_reading: str = "text", payload_mass: float = 40.0, progress=None) -> list[SweepPoint]:
-    """Solve every point for both devices; ``progress(i, n, text)`` is called after each."""
-    plan = [(dev, *p) for dev in SWEEP_DEVICES for p in sweep_points()]
-    points, warm = [], {}
-    for i, (device, series, L, T) in enumerate(plan):
-        model = build_model(device, payload_mass=payload_mass, inertia_reading=inertia_reading)
-        key = (device, series)
-        sol = solve_gait(L, T, model=model, warm_start=warm.get(key))
-        if sol.converged:
-            warm[key] = sol.motion
-        points.append(SweepPoint(series, sol))
+def run_sweep(
+    inertia_reading: str = "text", payload_mass: float = 40.0, progress=None, out: Path | None = None
+) -> list[SweepPoint]:
+    """Solve every point for both devices. Each (device, series) is one continuation chain,
+    each point warm-started from the one before it, and one unit of
+    :func:`exo_envs.units.run_units`: with ``out`` stored under ``out/chains/points/`` as it
+    finishes, and a rerun solves only the missing chains. The chains run serially: the four
+    take 15 s, and on a local Ray 27 s (its start-up and the workers' imports).
+    ``progress(i, n, text)`` is called after each chain."""
+    chains = [
+        {"device": device, "series": series, "inertia_reading": inertia_reading, "payload_mass": float(payload_mass)}
+        for device in SWEEP_DEVICES
+        for series in ("T", "L")
+    ]
+
+    def report(done, total, unit, result):
         if progress:
-            progress(i + 1, len(plan), f"{device:8s} L={L:.2f} m T={T:.2f} s W={sol.W:8.2f} J")
-    return points
+            last = result[-1]
+            progress(done, total, f"{unit['device']:8s} {unit['series']} series, last W={last.W:8.2f} J")
+
+    with tempfile.TemporaryDirectory(prefix="sweep-") as scratch:
+        where = Path(out) / "chains" if out is not None else Path(scratch)
+        solved = run_units(_solve_chain, chains, where, progress=report, store="pickle")
+    return [SweepPoint(c["series"], sol) for c, sols in zip(chains, solved) for sol in sols]
+
+
+def _solve_chain(unit: dict) -> list:
+    """The GaitSolutions of one (device, series) chain, in continuation order."""
+    model = build_model(unit["device"], payload_mass=unit["payload_mass"], inertia_reading=unit["inertia_reading"])
+    solutions, warm = [], None
+    for series, L, T in sweep_points():
+        if series != unit["series"]:
+            continue
+        sol = solve_gait(L, T, model=model, warm_start=warm)
+        if sol.converged:
+            warm = sol.motion
+        solutions.append(sol)
+    return solutions
 
 
 def economy(points: list[SweepPoint], L: float = ECONOMY_POINT[0], T: float = ECONOMY_POINT[1]) -> float:

@@ -34,3 +34,25 @@ def test_rereads_on_ray_equal_the_serial_ones(points, tmp_path):
     serial = ankle.reread(points, ("cop", "sole"))
     on_ray = ankle.reread(points, ("cop", "sole"), out=tmp_path, backend="ray")
     assert on_ray["sole"][0].solution.W == pytest.approx(serial["sole"][0].solution.W, rel=1e-10)
+
+
+def test_the_sweep_s_continuation_chains_are_stored_and_a_rerun_solves_none(tmp_path, monkeypatch):
+    """run_sweep: one unit per (device, series) chain, in the sweep's order; a rerun into the
+    same ``out`` loads them (a shortened sweep: two points a series)."""
+    from baselines.ballistic import sweep
+
+    monkeypatch.setattr(sweep, "PERIODS", (0.48, 0.5))
+    monkeypatch.setattr(sweep, "LENGTHS", (0.48, 0.5))
+    first = sweep.run_sweep(out=tmp_path)
+    assert len(list((tmp_path / "chains" / "points").glob("*.pkl"))) == 4
+    assert [(p.solution.model.device, p.series) for p in first] == [
+        (d, s) for d in sweep.SWEEP_DEVICES for s in ("T", "T", "L", "L")
+    ]
+    assert all(p.solution.converged for p in first)
+
+    def no_solve(*args, **kwargs):
+        raise AssertionError("a stored chain was solved again")
+
+    monkeypatch.setattr(sweep, "solve_gait", no_solve)
+    again = sweep.run_sweep(out=tmp_path)
+    assert [p.solution.W for p in again] == [p.solution.W for p in first]

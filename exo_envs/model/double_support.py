@@ -110,8 +110,7 @@ class DoubleSupportProblem:
     def work_and_gradient(self, u: np.ndarray, masks) -> tuple[float, np.ndarray]:
         """W_ds of one unknown vector u over the joints in ``masks`` (eqs. 33/41 of the works
         34-38) and its gradient dW_ds/du (31,), compiled: the twin of
-        ``split_work(*self.joint_works(u), masks)``. At a kink (a zero work or a velocity sign
-        change) the gradient is one side's."""
+        ``split_work(*self.joint_works(u), masks)`` (kinks: :func:`weighted_impulse_work`)."""
         theta_before, theta_after = self._boundary_joint_rates
         return weighted_impulse_work(u, D, theta_before, theta_after, _LAYOUT, masks)
 

@@ -3,8 +3,10 @@
 From the observed pre-impact state it replans the next ballistic step (the BVP of [AF17,
 sec. 3.3] from the actual configuration, relabelled, to the nominal x(T) in the nominal
 period) and returns the impulses of sub-phases 1 and 3 that minimise W_ds (eq. 33 or 41)
-under (43)/(44) between the actual pre-impact velocity and that step's initial velocity. It
-reads the env through ``pre_impact_state`` and the step object (``env.unwrapped.gait_step``).
+under (43)/(44) between the actual pre-impact velocity and that step's initial velocity. In
+the velocity action mode it returns that step's start rates (offsets from the nominal ones)
+with those impulses as the target. It reads the env through ``pre_impact_state`` and the
+step object (``env.unwrapped.gait_step``).
 """
 
 from __future__ import annotations
@@ -39,6 +41,9 @@ class BallisticExpert:
         ok = motion.converged and motion.checks["swing_knee_bends_forward"].ok
         xdot_a = motion.initial_velocity if ok else step.nominal.xdot_a
         action, _ = optimal_action(step, x, xdot, xdot_a, self.friction)
+        if step.action_mode == "velocity":  # the same step: its start rates, its impulses as the target
+            offset = np.linalg.lstsq(step.start_rate_basis, xdot_a[:5], rcond=None)[0] - step.nominal.start_rates
+            action = np.concatenate([np.clip(offset / step.velocity_scale, -1.0, 1.0), action])
         return action, None
 
 

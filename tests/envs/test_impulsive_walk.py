@@ -141,6 +141,25 @@ def test_expert_first_step_reproduces_the_solver(device):
     e.close()
 
 
+def test_the_expert_in_the_velocity_action_mode_takes_the_same_steps():
+    """In velocity mode the expert's action (its replanned start rates as offsets, its optimal
+    impulses as the target) gives the step of the impulses mode, under reset noise."""
+    runs = []
+    for kwargs in ({}, dict(action_mode="velocity", velocity_scale=0.05, obs_mode="relative")):
+        e = gym.make(ID, device="passive", reset_noise_scale=0.01, max_steps=3, **kwargs)
+        obs, _ = e.reset(seed=0)
+        expert = BallisticExpert(e)
+        W = []
+        for _ in range(3):
+            obs, r, term, trunc, info = e.step(expert.predict(obs)[0])
+            assert not term and info["admissible"]
+            W.append(info["W"])
+        runs.append((W, e.unwrapped.x.copy()))
+        e.close()
+    np.testing.assert_allclose(runs[1][0], runs[0][0], rtol=1e-8)
+    np.testing.assert_allclose(runs[1][1], runs[0][1], atol=1e-9)
+
+
 @pytest.mark.parametrize("device", ["none", "passive"])
 def test_expert_walks_at_the_solvers_cost(device):
     """On the exact engine the expert walks every step at the solver's W (0.1 %), each

@@ -87,6 +87,31 @@ def test_init_starts_from_a_run_and_refuses_another_network(run):
     venv.close()
 
 
+def test_imitation_writes_a_run_that_the_evaluation_loads(tmp_path):
+    """train.imitate (DAgger on the expert): two short iterations; the run folder loads as a
+    policy, and its network fits the expert's action on a state it was trained on (the first
+    episode's start, under the run's own randomisation)."""
+    import gymnasium as gym
+
+    from train.imitate import main as imitate_main
+
+    assert (
+        imitate_main(["--env-kwargs", "max_steps=2", "--iterations", "2", "--episodes", "1", "--out", str(tmp_path)])
+        == 0
+    )
+    (run,) = tmp_path.iterdir()
+    for name in ("model.zip", "vecnormalize.pkl", "config.yaml", "learning_curve.csv"):
+        assert (run / name).is_file(), name
+    policy = RunPolicy(run)
+    assert policy.config["imitation"]["algorithm"] == "DAgger"
+    env = gym.make(ID, **policy.config["env_kwargs"])
+    obs, _ = env.reset(seed=0)
+    from baselines.expert import BallisticExpert
+
+    assert np.abs(policy.predict(obs)[0] - BallisticExpert(env).predict(obs)[0]).max() < 0.05
+    assert imitate_main(["--preset", "exo_envs/ExoWalk3D-v0", "--out", str(tmp_path)]) == 2
+
+
 def test_bad_hyperparameter_and_kv():
     from pathlib import Path
 

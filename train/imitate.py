@@ -1,0 +1,177 @@
+"""Imitate the replanning expert (DAgger, Ross et al. 2011) into the PPO network of a preset.
+
+    python -m train.imitate --preset robust --env-kwargs step_bias_angle=0.005 step_bias_rate=0.03 \\
+        --iterations 4 --episodes 30 --out runs/
+
+Iteration 0 rolls out the expert (``baselines.expert.BallisticExpert``, which replans every
+step and works in either action mode) and records (observation, its action); each later
+iteration rolls out the network trained so far, labels every state it visits with the
+expert's action, adds them to the data set and trains again. The network is the preset's
+policy (its ``net_arch``); its mean action is fitted by least squares. The domain
+randomisation of the env kwargs (reset noise, step noise, drift) spreads the states.
+
+Writes a run folder as ``train.ppo`` does (``model.zip``, ``vecnormalize.pkl``,
+``config.yaml``, ``learning_curve.csv``: after each iteration the deterministic network's W
+per walked step, steps survived and admissible rate on the training env), so that
+``train.evaluate --run``, ``train.study --runs`` and ``train.ppo --init`` load it.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import torch
+import yaml
+from stable_baselines3 import PPO
+from stable_baselines3.common.vec_env import VecNormalize
+
+from exo_envs.cli import OneLineParser, exit_on_error, number
+
+from .common import ENV_ID, make_vec, parse_kv
+from .metrics import run_episodes, summary
+from .ppo import _TRAINING_LAYER_KEYS, load_config
+
+EPOCHS = 300
+"""Passes over the aggregated data set per iteration (full-batch Adam)."""
+LEARNING_RATE = 1e-3
+
+
+class _Network:
+    """The PPO model's policy as an SB3-style ``predict`` (its mean action, clipped)."""
+
+    def __init__(self, model: PPO):
+        self.model = model
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        action, _ = self.model.predict(np.asarray(observation)[None], deterministic=True)
+        return action[0], None
+
+
+def collect(env, learner, expert, episodes: int, seed: int) -> tuple[list, list, list]:
+    """(observations, expert actions, steps survived per episode) of ``episodes`` episodes in
+    which ``learner`` acts (the expert itself when None) and the expert labels every state."""
+    observations, actions, survived = [], [], []
+    for episode in range(episodes):
+        obs, _ = env.reset(seed=seed + episode)
+        steps = 0
+        while True:
+            label, _ = expert.predict(obs)
+            observations.append(obs), actions.append(label)
+            act = label if learner is None else learner.predict(obs)[0]
+            obs, _, terminated, truncated, _ = env.step(act)
+            if terminated:
+                break
+            steps += 1
+            if truncated:
+                break
+        survived.append(steps)
+    return observations, actions, survived
+
+
+def fit(model: PPO, observations: list, actions: list, epochs: int = EPOCHS, lr: float = LEARNING_RATE) -> float:
+    """Least-squares fit of the policy's mean action to the expert's; returns the final RMS error."""
+    policy = model.policy
+    obs = torch.as_tensor(np.asarray(observations), dtype=torch.float32)
+    target = torch.as_tensor(np.clip(np.asarray(actions), -1.0, 1.0), dtype=torch.float32)
+    params = [p for name, p in policy.named_parameters() if not name.startswith(("value_net", "mlp_extractor.value"))]
+    optimiser = torch.optim.Adam(params, lr=lr)
+    for _ in range(epochs):
+        optimiser.zero_grad()
+        mean = policy.get_distribution(obs).distribution.mean
+        loss = torch.mean((mean - target) ** 2)
+        loss.backward()
+        optimiser.step()
+    return float(loss.detach()) ** 0.5
+
+
+def imitate(
+    env_id: str,
+    env_kwargs: dict,
+    config: dict,
+    iterations: int,
+    episodes: int,
+    seed: int,
+    out: Path,
+    eval_episodes: int = 3,
+    say=print,
+) -> Path:
+    """Run DAgger and save the run folder; returns it."""
+    from baselines.expert import BallisticExpert
+
+    kwargs = {**config.get("env_kwargs", {}), **env_kwargs}
+    if config.get("residual_scale") is not None:
+        raise ValueError("train.imitate fits an absolute policy: the preset must have residual_scale null")
+    env = gym.make(env_id, **kwargs)
+    expert = BallisticExpert(env)
+    run = (
+        out
+        / f"{env_id.split('/')[-1]}_{kwargs.get('device', 'passive')}_imitate_s{seed}_{time.strftime('%Y%m%d-%H%M%S')}"
+    )
+    run.mkdir(parents=True, exist_ok=False)
+    norm = dict(config.get("normalize", {}))
+    if norm.get("norm_obs", False):
+        raise ValueError("train.imitate needs norm_obs false (the expert's data set is not normalised)")
+    venv = VecNormalize(make_vec(env_id, kwargs, 1, seed), **norm)
+    ppo_kwargs = {k: v for k, v in config.items() if k not in _TRAINING_LAYER_KEYS}
+    model = PPO(config.get("policy", "MlpPolicy"), venv, seed=seed, device="cpu", verbose=0, **ppo_kwargs)
+    learner = _Network(model)
+    observations, actions, rows = [], [], []
+    t0 = time.perf_counter()
+    for it in range(iterations):
+        o, a, survived = collect(env, None if it == 0 else learner, expert, episodes, seed + 10_000 * it)
+        observations += o
+        actions += a
+        rms = fit(model, observations, actions)
+        s = summary(run_episodes(env, learner, eval_episodes, seed + 2000, "eval", verbose=False))
+        rows.append((len(observations), s["W"], s["survived"], s["admissible"]))
+        say(
+            f"iteration {it + 1}/{iterations}: {len(observations)} labels, rollouts survived "
+            f"{np.mean(survived):.1f} steps, fit RMS {rms:.3f}; network: W {s['W']:.1f} J, "
+            f"survived {s['survived']:.1f}, admissible {100 * s['admissible']:.0f} % "
+            f"({time.perf_counter() - t0:.0f} s)"
+        )
+        header = "timesteps,mean_W_per_walked_step_J,steps_survived,admissible_rate"
+        np.savetxt(run / "learning_curve.csv", np.array(rows), delimiter=",", comments="", header=header)
+    model.save(run / "model.zip")
+    venv.save(str(run / "vecnormalize.pkl"))
+    used = {
+        "env_id": env_id,
+        "env_kwargs": kwargs,
+        "seed": seed,
+        "timesteps": len(observations),
+        "hyperparams": config,
+        "imitation": {"algorithm": "DAgger", "teacher": "expert", "iterations": iterations, "episodes": episodes},
+        "wall_clock_s": round(time.perf_counter() - t0, 1),
+    }
+    (run / "config.yaml").write_text(yaml.safe_dump(used, sort_keys=False))
+    venv.close()
+    env.close()
+    return run
+
+
+@exit_on_error("python -m train.imitate")
+def main(argv=None) -> int:
+    ap = OneLineParser(prog="python -m train.imitate", description=__doc__.split("\n\n")[0])
+    ap.add_argument("--env", default=ENV_ID)
+    ap.add_argument("--env-kwargs", nargs="*", default=[], metavar="K=V")
+    ap.add_argument("--config", type=Path, default=Path(__file__).parent / "configs" / "ppo.yaml")
+    ap.add_argument("--preset", default="robust", help="entry of --config whose network and env kwargs are used")
+    ap.add_argument("--iterations", type=number(">= 1", whole=True), default=4)
+    ap.add_argument("--episodes", type=number(">= 1", whole=True), default=30, help="rollouts per iteration")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--out", type=Path, default=Path("runs"))
+    args = ap.parse_args(argv)
+    config = load_config(args.config, args.preset, {})
+    env_id = config.pop("env_id", args.env)
+    if env_id != ENV_ID:
+        raise ValueError(f"train.imitate's teacher is ImpulsiveWalk-v0's expert; the preset is for {env_id}")
+    run = imitate(env_id, parse_kv(args.env_kwargs), config, args.iterations, args.episodes, args.seed, args.out)
+    print(run)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

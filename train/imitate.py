@@ -32,7 +32,7 @@ from exo_envs.cli import OneLineParser, exit_on_error, number
 
 from .common import ENV_ID, make_vec, parse_kv
 from .metrics import run_episodes, summary
-from .ppo import _TRAINING_LAYER_KEYS, load_config
+from .ppo import load_config, ppo_kwargs
 
 EPOCHS = 300
 """Passes over the aggregated data set per iteration (full-batch Adam)."""
@@ -115,8 +115,7 @@ def imitate(
     if norm.get("norm_obs", False):
         raise ValueError("train.imitate needs norm_obs false (the expert's data set is not normalised)")
     venv = VecNormalize(make_vec(env_id, kwargs, 1, seed), **norm)
-    ppo_kwargs = {k: v for k, v in config.items() if k not in _TRAINING_LAYER_KEYS}
-    model = PPO(config.get("policy", "MlpPolicy"), venv, seed=seed, device="cpu", verbose=0, **ppo_kwargs)
+    model = PPO(config.get("policy", "MlpPolicy"), venv, seed=seed, device="cpu", verbose=0, **ppo_kwargs(config))
     learner = _Network(model)
     observations, actions, rows = [], [], []
     t0 = time.perf_counter()

@@ -71,6 +71,11 @@ _PPO_KEYS = {
 } | _TRAINING_LAYER_KEYS
 
 
+def ppo_kwargs(config: dict) -> dict:
+    """The entries of a config that go to SB3's ``PPO(...)`` (not the training layer's)."""
+    return {k: v for k, v in config.items() if k not in _TRAINING_LAYER_KEYS}
+
+
 class GreedyCurve(BaseCallback):
     """Every ``eval_freq`` env steps, the deterministic policy's mean W per walked step, steps
     survived and admissible rate over ``eval_episodes`` episodes of ``make_env()``, into
@@ -150,9 +155,8 @@ def train(
     run = out / f"{env_id.split('/')[-1]}_{device}_s{seed}_{time.strftime('%Y%m%d-%H%M%S')}"
     n_envs = int(config.get("n_envs", 1))
     venv, eval_env = _training_envs(env_id, kwargs, config, seed, run)
-    ppo_kwargs = {k: v for k, v in config.items() if k not in _TRAINING_LAYER_KEYS}
     policy = config.get("policy", "MlpPolicy")
-    model = PPO(policy, venv, seed=seed, verbose=0, tensorboard_log=str(run / "tb"), device="cpu", **ppo_kwargs)
+    model = PPO(policy, venv, seed=seed, verbose=0, tensorboard_log=str(run / "tb"), device="cpu", **ppo_kwargs(config))
     if init is not None:
         start_from(model, venv, Path(init))
     residual, base = config.get("residual_scale"), config.get("residual_base", "nominal")

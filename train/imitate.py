@@ -12,7 +12,8 @@ randomisation of the env kwargs (reset noise, step noise, drift) spreads the sta
 
 Writes a run folder as ``train.ppo`` does (``model.zip``, ``vecnormalize.pkl``,
 ``config.yaml``, ``learning_curve.csv``: after each iteration the deterministic network's W
-per walked step, steps survived and admissible rate on the training env), so that
+per walked step, steps survived and admissible rate on the training env) and
+``dataset.npz`` (the aggregated observations and expert actions), so that
 ``train.evaluate --run``, ``train.study --runs`` and ``train.ppo --init`` load it.
 """
 
@@ -34,8 +35,9 @@ from .common import ENV_ID, make_vec, parse_kv
 from .metrics import run_episodes, summary
 from .ppo import load_config, ppo_kwargs
 
-EPOCHS = 300
-"""Passes over the aggregated data set per iteration (full-batch Adam)."""
+EPOCHS = 2000
+"""Passes over the aggregated data set per iteration (full-batch Adam): the impulse targets
+need a fit well under a N m s."""
 LEARNING_RATE = 1e-3
 
 
@@ -97,6 +99,7 @@ def imitate(
     out: Path,
     eval_episodes: int = 3,
     say=print,
+    epochs: int = EPOCHS,
 ) -> Path:
     """Run DAgger and save the run folder; returns it."""
     from baselines.expert import BallisticExpert
@@ -123,7 +126,8 @@ def imitate(
         o, a, survived = collect(env, None if it == 0 else learner, expert, episodes, seed + 10_000 * it)
         observations += o
         actions += a
-        rms = fit(model, observations, actions)
+        rms = fit(model, observations, actions, epochs)
+        np.savez(run / "dataset.npz", observations=np.asarray(observations), actions=np.asarray(actions))
         s = summary(run_episodes(env, learner, eval_episodes, seed + 2000, "eval", verbose=False))
         rows.append((len(observations), s["W"], s["survived"], s["admissible"]))
         say(
@@ -142,7 +146,13 @@ def imitate(
         "seed": seed,
         "timesteps": len(observations),
         "hyperparams": config,
-        "imitation": {"algorithm": "DAgger", "teacher": "expert", "iterations": iterations, "episodes": episodes},
+        "imitation": {
+            "algorithm": "DAgger",
+            "teacher": "expert",
+            "iterations": iterations,
+            "episodes": episodes,
+            "epochs": epochs,
+        },
         "wall_clock_s": round(time.perf_counter() - t0, 1),
     }
     (run / "config.yaml").write_text(yaml.safe_dump(used, sort_keys=False))
@@ -160,6 +170,7 @@ def main(argv=None) -> int:
     ap.add_argument("--preset", default="robust", help="entry of --config whose network and env kwargs are used")
     ap.add_argument("--iterations", type=number(">= 1", whole=True), default=4)
     ap.add_argument("--episodes", type=number(">= 1", whole=True), default=30, help="rollouts per iteration")
+    ap.add_argument("--epochs", type=number(">= 1", whole=True), default=EPOCHS, help="fit passes per iteration")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--out", type=Path, default=Path("runs"))
     args = ap.parse_args(argv)
@@ -167,7 +178,16 @@ def main(argv=None) -> int:
     env_id = config.pop("env_id", args.env)
     if env_id != ENV_ID:
         raise ValueError(f"train.imitate's teacher is ImpulsiveWalk-v0's expert; the preset is for {env_id}")
-    run = imitate(env_id, parse_kv(args.env_kwargs), config, args.iterations, args.episodes, args.seed, args.out)
+    run = imitate(
+        env_id,
+        parse_kv(args.env_kwargs),
+        config,
+        args.iterations,
+        args.episodes,
+        args.seed,
+        args.out,
+        epochs=args.epochs,
+    )
     print(run)
     return 0
 

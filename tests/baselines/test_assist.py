@@ -76,11 +76,12 @@ def test_knees_only_against_the_paper(knees):
 
 
 def test_the_flexed_branch_reproduces_its_reference_optimum():
-    """The flexed branch (swing knee 73 deg), knees only minimising (19): W^b 17.262 J,
-    W^ad 7.551 J (docs/results.md), a well-conditioned optimum."""
+    """The flexed branch (swing knee 73 deg), knees only minimising (19): W = 24.81 J
+    (docs/results.md). The split is less sure: W^b 17.262 J single-threaded, 16.998 J with
+    BLAS on 2 threads (another local minimum 1 mJ higher)."""
     t = solve_assist("knees", "total", branch="flexed")
     assert t.W == pytest.approx(24.81, abs=0.05)
-    assert t.W_b == pytest.approx(17.26, abs=0.1)
+    assert 16.9 < t.W_b < 17.4
 
 
 def test_criterion_19_spends_less_device_energy_than_17(knees):

@@ -23,6 +23,7 @@ import numpy as np
 
 import exo_envs  # noqa: F401  (registers the envs)
 from baselines.expert import BallisticExpert
+from train.imitate import engine_offsets
 from train.policies import RunPolicy
 
 STEPS = 20
@@ -49,27 +50,11 @@ def main():
     ap.add_argument("--time-step", type=float, default=5e-4)
     ap.add_argument("--run", type=Path, default=Path("policies/impulsive-walk-passive-robust"))
     args = ap.parse_args()
-    exact = gym.make(exo_envs.IMPULSIVE_WALK, device="passive")
-    bullet = gym.make(exo_envs.IMPULSIVE_WALK, device="passive", engine="pybullet", time_step=args.time_step)
-    expert = BallisticExpert(exact)
-    env = exact.unwrapped
-    obs, _ = env.reset(seed=0)
-    dq, dv = [], []
-    for _ in range(STEPS):
-        ds, x, xdot, _ = env.begin_step(expert.predict(obs)[0])
-        ours = env.engine.single_support(x, xdot, env.stance_leg)
-        theirs = bullet.unwrapped.engine.single_support(x, xdot, env.stance_leg)
-        dq.append(theirs.x[:5] - ours.x[:5])
-        dv.append(theirs.xdot[:5] - ours.xdot[:5])
-        obs, _, terminated, _, _ = env.end_step(ds, ours, False)
-        if terminated:
-            break
-    dq, dv = np.array(dq), np.array(dv)
+    dq, dv = engine_offsets({"device": "passive"}, {"engine": "pybullet", "time_step": args.time_step}, STEPS)
     print(f"PyBullet at {1e3 * args.time_step:g} ms against the exact engine, per single support ({len(dq)} steps):")
     print(f"  q1..q5 {np.array2string(1e3 * dq.mean(0), precision=2)} mrad (sd {1e3 * dq.std(0).max():.2g})")
     print(f"  rates  {np.array2string(dv.mean(0), precision=4)} rad/s (sd {dv.std(0).max():.2g})")
     drift = (dq.mean(0), dv.mean(0))
-    bullet.close()
     engines = {"exact + drift": ({}, drift), "PyBullet": ({"engine": "pybullet", "time_step": args.time_step}, None)}
     for name, run in (("expert", None), (args.run.name, RunPolicy(args.run))):
         row = []

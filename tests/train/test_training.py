@@ -112,6 +112,19 @@ def test_imitation_writes_a_run_that_the_evaluation_loads(tmp_path):
     assert imitate_main(["--preset", "exo_envs/ExoWalk3D-v0", "--out", str(tmp_path)]) == 2
 
 
+def test_pybullet_s_offset_per_step_is_first_order_in_its_time_step():
+    """train.imitate.engine_offsets: PyBullet's end of each single support off the exact
+    engine's from the same start, along the expert's walk. At 0.5 ms the trunk ends about
+    7 mrad behind, every step alike; at 0.25 ms about half as far."""
+    from train.imitate import engine_offsets
+
+    dq, dv = engine_offsets({"device": "passive"}, {"engine": "pybullet", "time_step": 5e-4}, steps=2)
+    assert -8e-3 < dq[:, 4].mean() < -6e-3 and np.ptp(dq[:, 4]) < 1e-3
+    assert -0.06 < dv[:, 4].mean() < -0.04
+    half, _ = engine_offsets({"device": "passive"}, {"engine": "pybullet", "time_step": 2.5e-4}, steps=1)
+    assert 0.35 < half[0, 4] / dq[0, 4] < 0.65
+
+
 def test_bad_hyperparameter_and_kv():
     from pathlib import Path
 

@@ -273,17 +273,18 @@ def main(argv=None) -> int:
             groups["PPO residual"] = evaluate_runs(residual, args.episodes, conditions)
         baselines = evaluate_baselines(device, args.episodes, conditions, names=tuple(args.baselines))
         lines += table(device, optimum[device], groups, baselines) + [""] + aggregate_lines(groups) + [""]
+    ppo_runs = [r for r in runs if not imitated(r)]  # an imitation's curve counts labels, not env steps
     figure = (
         learning_curves_figure(
             {
-                f"scratch, {d}": [r for r in runs if device_of(r) == d]
+                f"scratch, {d}": [r for r in ppo_runs if device_of(r) == d]
                 for d in optimum
-                if any(device_of(r) == d for r in runs)
+                if any(device_of(r) == d for r in ppo_runs)
             },
             optimum,
             args.out / "learning_curves.png",
         )
-        if runs
+        if ppo_runs
         else None
     )
     lines += [

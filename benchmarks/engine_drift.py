@@ -64,9 +64,7 @@ def main():
                 act = functools.partial(lambda o, p: p.predict(o)[0], p=BallisticExpert(e))
             else:
                 e = run.wrap(gym.make(run.config["env_id"], **run.task_kwargs, **kwargs))
-                act = functools.partial(
-                    lambda o, r: r.model.predict(r.norm.normalize_obs(o[None]), deterministic=True)[0][0], r=run
-                )
+                act = functools.partial(lambda o, r: r.predict(o)[0], r=run)
             n, W = walk(e, act, d)
             e.close()
             row.append(f"{n:2d} steps, {W:6.1f} J")

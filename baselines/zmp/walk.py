@@ -1,7 +1,7 @@
 """Seed 002's walk in PyBullet: the planned joint trajectories (:mod:`exo_envs.gait.zmp_plan`)
-tracked by the position-controlled motors of :class:`exo_envs.sim.exo3d_world.Exo3DWorld`
-at its physics rate towards :meth:`exo_envs.gait.zmp_plan.Plan.targets`; the ZMP is
-measured from the contact forces.
+tracked by the servo of :class:`exo_envs.sim.exo3d_world.Exo3DWorld` at its physics rate, on
+the gait clock of one of :data:`exo_envs.task.zmp_walk.CONTROLLERS` (the paper's open-loop
+tracking, or the balanced walk); the ZMP is measured from the contact forces.
 """
 
 from __future__ import annotations
@@ -13,6 +13,9 @@ import numpy as np
 from exo_envs.gait.prioritised_ik import PrioritisedIK
 from exo_envs.gait.zmp_plan import START, Plan
 from exo_envs.sim.exo3d_world import RATE, Exo3DWorld
+from exo_envs.task.zmp_walk import CONTROLLERS, Perturbation, ZMPWalker
+
+__all__ = ["Perturbation", "Walk", "simulate"]
 
 
 @dataclass
@@ -52,25 +55,6 @@ class Walk:
         return float(np.nanmin(self.zmp_margin)) if np.isfinite(self.zmp_margin).any() else float("nan")
 
 
-@dataclass(frozen=True)
-class Perturbation:
-    """What disturbs a walk: white Gaussian noise of ``target_noise`` rad on every joint target,
-    fresh every IK period (10 ms, as a residual policy explores), and a ``push`` (N s, world x
-    and y) on the pelvis, spread over ``push_duration`` s from ``push_at`` s into the walk."""
-
-    target_noise: float = 0.0
-    push: tuple[float, float] = (0.0, 0.0)
-    push_at: float = 0.0
-    push_duration: float = 0.1
-    seed: int = 0
-
-    def force(self, elapsed: float) -> np.ndarray | None:
-        """The push's force (N) at ``elapsed`` s into the walk, None outside it."""
-        if not any(self.push) or not self.push_at <= elapsed < self.push_at + self.push_duration - 1e-12:
-            return None
-        return np.r_[self.push, 0.0] / self.push_duration
-
-
 def simulate(
     plan: Plan,
     ik: PrioritisedIK,
@@ -78,27 +62,38 @@ def simulate(
     start: float = START,
     perturbation: Perturbation | None = None,
     until: float | None = None,
+    controller: str = "open_loop",
 ) -> Walk:
-    """Track the plan's joints in PyBullet from the plan's state at ``start`` (s: its
+    """Walk the plan in PyBullet with ``controller`` (a name of
+    :data:`exo_envs.task.zmp_walk.CONTROLLERS`) from the plan's state at ``start`` (s: its
     configuration and rates, base included; :data:`exo_envs.gait.zmp_plan.START`), disturbed by
     ``perturbation``, for ``until`` s (default: to the plan's end); stop on a fall (pelvis below
     0.5 m or torso roll beyond 45 deg)."""
-    world = Exo3DWorld(ik.params, ik.model, rate)
+    if controller not in CONTROLLERS:
+        raise ValueError(f"unknown controller {controller!r}; valid: {', '.join(CONTROLLERS)}")
+    spec = CONTROLLERS[controller]
+    world = Exo3DWorld(ik.params, ik.model, rate, servo=spec["servo"])
+    walker = ZMPWalker(plan, rate, spec["step_timing_gain"])
     perturbation = perturbation or Perturbation()
     rng = np.random.default_rng(perturbation.seed)
     per_tick = int(round(ik.T * rate))
     try:
         k0 = int(round(start / ik.T))
         world.reset(plan.q[k0], plan.v[k0], plan.t[k0])
+        walker.reset(plan.t[k0])
+        m = world.measure()
         out = {key: [] for key in ("t", "com", "zmp", "roll", "yaw", "left", "right", "fz", "err", "margin")}
         fell, energy, noise = False, 0.0, np.zeros(len(ik.lo))
         end = plan.t[-1] - plan.t[k0] if until is None else min(until, plan.t[-1] - plan.t[k0])
         for i in range(int(round(end * rate)) + 1):
             t = plan.t[k0] + i / rate
-            if perturbation.target_noise and i % per_tick == 0:
-                noise = perturbation.target_noise * rng.standard_normal(len(noise))
-            q_ref, v_ref = plan.targets(t)
-            energy += world.step(np.clip(q_ref + noise, ik.lo, ik.hi), v_ref, perturbation.force(i / rate))
+            if i % per_tick == 0:
+                walker.update(m)
+                if perturbation.target_noise:
+                    noise = perturbation.target_noise * rng.standard_normal(len(noise))
+            q_ref, v_ref, tau_ff = walker.references()
+            energy += world.step(np.clip(q_ref + noise, ik.lo, ik.hi), v_ref, perturbation.force(i / rate), tau_ff)
+            walker.advance()
             m = world.measure()
             for key, value in (
                 ("t", t),

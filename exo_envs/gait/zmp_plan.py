@@ -1,6 +1,7 @@
 """Seed 002's planned walk: the ZMP gait (:mod:`.zmp`, eqs. 12-25) turned into joint
 trajectories by the task-prioritised IK (:mod:`.prioritised_ik`, eqs. 4-11) at the paper's
-100 Hz. The 3-D env's nominal motion and the baseline's (``baselines.zmp``) references."""
+100 Hz, and the joint torques that move the lumped model so (its inverse dynamics). The 3-D
+env's nominal motion and the baseline's (``baselines.zmp``) references."""
 
 from __future__ import annotations
 
@@ -47,6 +48,7 @@ class Plan:
     torso_roll_ik: np.ndarray = None  # deg
     params: object = None
     gait: ZMPGait = None
+    torques: np.ndarray = None  # (n, 8) N m: the planned motion's inverse dynamics (inverse_dynamics)
 
     def com_error(self) -> np.ndarray:
         """|IK COM - generator COM| (n, 3), m: how much of the COM task the IK met."""
@@ -61,6 +63,14 @@ class Plan:
         k = min(int(t / T), len(self.t) - 2)
         a = (t - self.t[k]) / T
         return (1 - a) * self.q[k, 7:] + a * self.q[k + 1, 7:], self.v[k + 1, 6:]
+
+    def torque(self, t: float) -> np.ndarray:
+        """The joints' feedforward torques (N m) at time ``t``: :attr:`torques`, linear between
+        the samples."""
+        T = self.t[1] - self.t[0]
+        k = min(int(t / T), len(self.t) - 2)
+        a = (t - self.t[k]) / T
+        return (1 - a) * self.torques[k] + a * self.torques[k + 1]
 
 
 def plan_walk(gait: ZMPGait, ik: PrioritisedIK, duration: float = 10.0) -> Plan:
@@ -96,10 +106,11 @@ def plan_walk(gait: ZMPGait, ik: PrioritisedIK, duration: float = 10.0) -> Plan:
         ik.update(q)
         qs.append(q), vs.append(s.v), coms.append(com), zmps.append(gait.zmp(t + T)), stance.append(st)
         hi.append(s.high_residual), lo.append(s.low_residual), com_ik.append(ik.com(q)), roll.append(_roll(ik))
+    qs, vs = np.array(qs), np.array(vs)
     return Plan(
         T * np.arange(n),
-        np.array(qs),
-        np.array(vs),
+        qs,
+        vs,
         np.array(coms),
         np.array(zmps),
         stance,
@@ -109,7 +120,40 @@ def plan_walk(gait: ZMPGait, ik: PrioritisedIK, duration: float = 10.0) -> Plan:
         np.array(roll),
         ik.params,
         gait,
+        inverse_dynamics(qs, vs, gait, ik),
     )
+
+
+def inverse_dynamics(q: np.ndarray, v: np.ndarray, gait: ZMPGait, ik: PrioritisedIK) -> np.ndarray:
+    """The joint torques (n, 8) of the planned motion, by Pinocchio's RNEA on
+    M(q) a + h(q, v) = S^T tau + sum_c J_c^T lambda_c, with each sample's rate and acceleration
+    the central differences of the IK's rates (``v[k]`` moves sample k - 1 to k). The floating
+    base's six rows fix the contact wrenches lambda: the stance sole's alone in single
+    support; in double support the least-norm pair, each foot weighted by its share of the
+    ZMP's way from the old foot to the new one (eqs. 15-16)."""
+    model, data = ik.model, ik.model.createData()
+    T, n = ik.T, len(q)
+    tau = np.zeros((n, 8))
+    for k in range(n):
+        after = v[min(k + 1, n - 1)]
+        rate, acc = (0.5 * (v[k] + after), (after - v[k]) / T) if k > 0 else (after, np.zeros_like(after))
+        b = pin.rnea(model, data, q[k], rate, acc)
+        pin.computeJointJacobians(model, data, q[k])
+        pin.updateFramePlacements(model, data)
+        J = {s: pin.getFrameJacobian(model, data, ik.sole[s], pin.LOCAL) for s in ("left", "right")}
+        _, single, local = gait.phase(k * T)
+        stance = gait.stance_side(k * T)
+        if single:
+            lam = {stance: np.linalg.solve(J[stance][:, :6].T, b[:6])}
+        else:
+            share = local / gait.t_d  # of the ZMP's way to the new foot (the swing side's)
+            weight = {stance: max(1.0 - share, 1e-3), ("right" if stance == "left" else "left"): max(share, 1e-3)}
+            A = np.hstack([J["left"][:, :6].T, J["right"][:, :6].T])
+            W = np.repeat([weight["left"], weight["right"]], 6)
+            both = W * (A.T @ np.linalg.solve((A * W) @ A.T, b[:6]))
+            lam = {"left": both[:6], "right": both[6:]}
+        tau[k] = b[6:] - sum(J[s][:, 6:].T @ f for s, f in lam.items())
+    return tau
 
 
 def _roll(ik: PrioritisedIK) -> float:

@@ -1,8 +1,14 @@
 """Seed 002's lumped human + exoskeleton in PyBullet (in place of the paper's MSC.ADAMS): a
-floating pelvis, 8 position-controlled motors with the URDF's torque limits, box feet in
-real contact with a plane. Physics at ``rate`` Hz; each :meth:`Exo3DWorld.step` is one
-physics step towards joint targets; :meth:`Exo3DWorld.measure` reads what a robot's sensors
-would (the ZMP as a force plate sampling every ``zmp_window`` s would see it)."""
+floating pelvis, 8 motors with the URDF's torque limits, box feet in real contact with a
+plane. Physics at ``rate`` Hz; each :meth:`Exo3DWorld.step` is one physics step towards joint
+targets; :meth:`Exo3DWorld.measure` reads what a robot's sensors would (the ZMP as a force
+plate sampling every ``zmp_window`` s would see it).
+
+Two servos: ``"position"``, PyBullet's position motors (a velocity constraint that closes
+the gap at up to the torque limit within a few physics steps: stiff), and ``"torque"``, a
+joint PD of finite stiffness around a feedforward torque, tau = tau_ff + K_p (q_ref - q) +
+K_d (v_ref - v), clipped at the limits (the computed-torque servo of a torque-controlled
+exoskeleton; the plan's feedforward is :attr:`exo_envs.gait.zmp_plan.Plan.torques`)."""
 
 from __future__ import annotations
 
@@ -23,6 +29,10 @@ RATE = 1000.0
 """Physics and motor rate (Hz)."""
 POSITION_GAIN, VELOCITY_GAIN = 0.3, 1.0
 """PyBullet's position-control gains (its normalised Kp, Kd)."""
+SERVO_STIFFNESS, SERVO_DAMPING = 2000.0, 50.0
+"""N m/rad, N m s/rad: the torque servo's PD (a 5 mrad target error costs 10 N m, against the
+stance knee's 170 N m of feedforward)."""
+SERVOS = ("position", "torque")
 FRICTION = 1.0
 """Coulomb friction of the feet and the ground."""
 SOLE_STIFFNESS, SOLE_DAMPING = 1.0e7, 1.5e5
@@ -76,9 +86,14 @@ class Exo3DWorld:
         velocity_gain: float = VELOCITY_GAIN,
         friction: float = FRICTION,
         sole_contact: tuple[float, float] | None = (SOLE_STIFFNESS, SOLE_DAMPING),
+        servo: str = "position",
+        servo_gains: tuple[float, float] = (SERVO_STIFFNESS, SERVO_DAMPING),
     ):
+        if servo not in SERVOS:
+            raise ValueError(f"servo must be one of {SERVOS}, got {servo!r}")
         self.params, self.pin_model, self.pin_data = params, pin_model, pin_model.createData()
         self.rate, self.gains = float(rate), (float(position_gain), float(velocity_gain))
+        self.servo, self.servo_gains = servo, (float(servo_gains[0]), float(servo_gains[1]))
         with quiet(1):
             self.client = bullet_client.BulletClient(connection_mode=p.DIRECT)
         c = self.client
@@ -104,6 +119,8 @@ class Exo3DWorld:
             for link in self.foot_links:
                 c.changeDynamics(self.body, link, contactStiffness=sole_contact[0], contactDamping=sole_contact[1])
         self.forces = [EFFORT[n.split("_", 1)[1]] for n in self.joint_names]
+        if servo == "torque":  # PyBullet's default velocity motors off: the PD alone drives the joints
+            c.setJointMotorControlArray(self.body, self.joints, p.VELOCITY_CONTROL, forces=[0.0] * len(self.joints))
         self.com_local = np.array([0.0, 0.0, params.segments["upper_body"].com])  # PyBullet's base is the pelvis COM
         self.window = collections.deque(maxlen=max(1, int(round(ZMP_WINDOW * self.rate))))
         self.t = 0.0
@@ -125,25 +142,32 @@ class Exo3DWorld:
         self.window.clear()
         self.t = float(t)
 
-    def step(self, q_ref: np.ndarray, v_ref: np.ndarray, push: np.ndarray | None = None) -> float:
-        """One physics step of the motors towards ``q_ref`` (rates ``v_ref``), with ``push`` (N,
-        world frame) on the pelvis at its centre of mass during it; returns the actuators'
-        energy of the step, sum |tau qdot| dt (J, non-regenerative)."""
+    def step(
+        self, q_ref: np.ndarray, v_ref: np.ndarray, push: np.ndarray | None = None, tau_ff: np.ndarray | None = None
+    ) -> float:
+        """One physics step of the servo towards ``q_ref`` (rates ``v_ref``; the torque servo
+        adds ``tau_ff``, N m), with ``push`` (N, world frame) on the pelvis at its centre of
+        mass during it; returns the actuators' energy of the step, sum |tau qdot| dt (J,
+        non-regenerative)."""
         c = self.client
-        kp, kd = self.gains
         if push is not None:  # at the base's COM, world frame; PyBullet clears it after each step
             at = c.getBasePositionAndOrientation(self.body)[0]
             c.applyExternalForce(self.body, -1, list(map(float, push)), list(at), p.WORLD_FRAME)
-        c.setJointMotorControlArray(
-            self.body,
-            self.joints,
-            p.POSITION_CONTROL,
-            targetPositions=q_ref,
-            targetVelocities=v_ref,
-            forces=self.forces,
-            positionGains=[kp] * 8,
-            velocityGains=[kd] * 8,
-        )
+        if self.servo == "torque":
+            tau = self._pd(q_ref, v_ref, tau_ff)
+            c.setJointMotorControlArray(self.body, self.joints, p.TORQUE_CONTROL, forces=tau)
+        else:
+            kp, kd = self.gains
+            c.setJointMotorControlArray(
+                self.body,
+                self.joints,
+                p.POSITION_CONTROL,
+                targetPositions=q_ref,
+                targetVelocities=v_ref,
+                forces=self.forces,
+                positionGains=[kp] * 8,
+                velocityGains=[kd] * 8,
+            )
         c.stepSimulation()
         self.t += 1.0 / self.rate
         contacts = c.getContactPoints(self.body, self.plane)
@@ -152,7 +176,18 @@ class Exo3DWorld:
         touching = frozenset(self.foot_links[cp[3]] for cp in contacts if cp[3] in self.foot_links and cp[9] > 0)
         self.window.append((fz, moment, touching))
         states = c.getJointStates(self.body, self.joints)
-        return float(sum(abs(s[3] * s[1]) for s in states)) / self.rate
+        applied = tau if self.servo == "torque" else [s[3] for s in states]
+        return float(sum(abs(t * s[1]) for t, s in zip(applied, states))) / self.rate
+
+    def _pd(self, q_ref, v_ref, tau_ff) -> np.ndarray:
+        """The torque servo's command (N m), clipped at the joints' limits."""
+        states = self.client.getJointStates(self.body, self.joints)
+        q, v = np.array([s[0] for s in states]), np.array([s[1] for s in states])
+        kp, kd = self.servo_gains
+        tau = kp * (np.asarray(q_ref) - q) + kd * (np.asarray(v_ref) - v)
+        if tau_ff is not None:
+            tau = tau + tau_ff
+        return np.clip(tau, -np.asarray(self.forces), self.forces)
 
     def configuration(self) -> tuple[np.ndarray, np.ndarray]:
         """The Pinocchio configuration (15) and the joint rates (8)."""
@@ -163,12 +198,22 @@ class Exo3DWorld:
         q = np.r_[np.array(pos) - R @ self.com_local, orn, [s[0] for s in states]]
         return q, np.array([s[1] for s in states])
 
+    def velocity(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+        """Pinocchio's rates (14: the base origin's in the base frame, then the joints') at
+        configuration ``q`` with joint rates ``dq``: :meth:`reset`'s conversion inverted."""
+        lin, ang = (np.array(x) for x in self.client.getBaseVelocity(self.body))
+        R = pin.Quaternion(q[6], *q[3:6]).toRotationMatrix()
+        w = R.T @ ang
+        return np.r_[R.T @ lin - np.cross(w, self.com_local), w, dq]
+
     def measure(self) -> dict:
-        """What the sensors read now: configuration, joint rates, COM, torso roll/pitch/yaw
-        (deg), base rates (world), soles, the ZMP over the last ``ZMP_WINDOW`` and its margin
-        inside the support polygon of the feet in contact during that window (NaN in the air)."""
+        """What the sensors read now: configuration, joint rates, COM and its velocity, torso
+        roll/pitch/yaw (deg), base rates (world), soles, the ZMP over the last ``ZMP_WINDOW`` and
+        its margin inside the support polygon of the feet in contact during that window (NaN in
+        the air)."""
         c = self.client
         q, dq = self.configuration()
+        pin.centerOfMass(self.pin_model, self.pin_data, q, self.velocity(q, dq))
         rpy = np.rad2deg(pin.rpy.matrixToRpy(pin.Quaternion(q[6], *q[3:6]).toRotationMatrix()))
         lin, ang = c.getBaseVelocity(self.body)
         soles = {side: c.getLinkState(self.body, link)[4:6] for side, link in self.sole_links.items()}
@@ -184,7 +229,8 @@ class Exo3DWorld:
         return {
             "q": q,
             "dq": dq,
-            "com": pin.centerOfMass(self.pin_model, self.pin_data, q).copy(),
+            "com": self.pin_data.com[0].copy(),
+            "com_velocity": self.pin_data.vcom[0].copy(),
             "rpy": rpy,
             "base_velocity": np.array(lin),
             "base_angular_velocity": np.array(ang),

@@ -1,0 +1,104 @@
+"""Seed 002's walk as one object under ``ExoWalk3D-v0`` and ``baselines.zmp``: the plan's joint
+references and feedforward torques read on a gait clock, the balance feedback that sets the
+clock's rate, and the disturbances a walk is measured under.
+
+The balance feedback is step timing by the divergent component of motion (DCM, the capture
+point; Pratt et al. 2006, Englsberger et al. 2011): xi = c_y + cdot_y / omega, measured from the
+simulated state relative to the stance sole, against the generator's (eqs. 13-16) relative to
+its foothold. The legs have no ankle roll, so a foot lands flat only under its hip: the step's
+width is fixed and the lateral lever is when the swing foot lands. In single support the
+clock runs at ``1 + step_timing_gain * e`` (clipped to ``RATE_RANGE``), e the DCM's error
+towards the next foot: a body falling towards the swing side lands it sooner, one falling
+outwards waits on the stance foot.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from exo_envs.gait.zmp_plan import Plan
+
+STEP_TIMING_GAIN = 30.0
+"""1/m: the clock's rate change per m of DCM error towards the next foot, in single support
+(at 60 the unperturbed walk falls; docs/results.md, seed 002)."""
+RATE_RANGE = (0.0, 2.0)
+"""The gait clock's rate bounds (plan seconds per second)."""
+CONTROLLERS = {
+    "open_loop": dict(servo="position", step_timing_gain=0.0),
+    "computed_torque": dict(servo="torque", step_timing_gain=0.0),
+    "balanced": dict(servo="torque", step_timing_gain=STEP_TIMING_GAIN),
+}
+"""The walk's controllers: the plan through PyBullet's position motors; through the torque
+servo with the plan's inverse dynamics as feedforward; and that with the step timing."""
+
+
+@dataclass(frozen=True)
+class Perturbation:
+    """What disturbs a walk: white Gaussian noise of ``target_noise`` rad on every joint target,
+    fresh every control period (10 ms, as a residual policy explores), and a ``push`` (N s, world
+    x and y) on the pelvis, spread over ``push_duration`` s from ``push_at`` s into the walk."""
+
+    target_noise: float = 0.0
+    push: tuple[float, float] = (0.0, 0.0)
+    push_at: float = 0.0
+    push_duration: float = 0.1
+    seed: int = 0
+
+    def force(self, elapsed: float) -> np.ndarray | None:
+        """The push's force (N) at ``elapsed`` s into the walk, None outside it."""
+        if not any(self.push) or not self.push_at <= elapsed < self.push_at + self.push_duration - 1e-12:
+            return None
+        return np.r_[self.push, 0.0] / self.push_duration
+
+
+class ZMPWalker:
+    """The controller of one walk at ``physics_rate`` Hz: :meth:`reset` at a plan time, then per
+    control period :meth:`update` from the measurement, and per physics step :meth:`references`
+    and :meth:`advance`. The clock is the time of the last rate change plus the physics steps
+    since, times the rate: at a constant rate 1, start + i / physics_rate, the bits of the
+    references the walk's survival is sensitive to (docs/results.md, seed 002)."""
+
+    def __init__(
+        self, plan: Plan, physics_rate: float, step_timing_gain: float = STEP_TIMING_GAIN, rate_range=RATE_RANGE
+    ):
+        self.plan, self.gait, self.hz = plan, plan.gait, float(physics_rate)
+        self.step_timing_gain, self.rate_range = float(step_timing_gain), tuple(map(float, rate_range))
+        self.reset(0.0)
+
+    def reset(self, t: float) -> None:
+        self.anchor, self.steps, self.rate = float(t), 0, 1.0
+
+    @property
+    def t(self) -> float:
+        """s: the plan time now."""
+        return self.anchor + self.rate * self.steps / self.hz  # (1.0 * n) / hz is n / hz to the bit
+
+    def references(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The joints' position (rad), rate (rad/s, the plan's times the clock's rate) and
+        feedforward torque (N m) references now."""
+        q_ref, v_ref = self.plan.targets(self.t)
+        return q_ref, self.rate * v_ref, self.plan.torque(self.t)
+
+    def advance(self) -> None:
+        """One physics step on."""
+        self.steps += 1
+
+    def dcm_error(self, m: dict) -> float:
+        """m: the lateral DCM relative to the stance sole, measured (``m`` of
+        :meth:`exo_envs.sim.exo3d_world.Exo3DWorld.measure`) minus the plan's."""
+        g = self.gait
+        k, _, _ = g.phase(self.t)
+        ref = g.com(self.t)[1]
+        xi = m["com"][1] + m["com_velocity"][1] / g.omega - m["soles"][g.stance_side(self.t)][1]
+        return float(xi - (ref[0] + ref[1] / g.omega - g.foothold(k)[1]))
+
+    def update(self, m: dict) -> None:
+        """The clock's rate for the next control period, from the measurement ``m``."""
+        if not self.step_timing_gain:
+            return
+        _, single, _ = self.gait.phase(self.t)
+        towards_next = 1.0 if self.gait.stance_side(self.t) == "right" else -1.0  # the next foot's side (+y: left)
+        rate = 1.0 + self.step_timing_gain * towards_next * self.dcm_error(m) if single else 1.0
+        self.anchor, self.steps, self.rate = self.t, 0, float(np.clip(rate, *self.rate_range))

@@ -3,7 +3,7 @@
     python -m baselines.zmp walk --out results/zmp [--speed 0.042] [--duration 10] [--hip-width 0.0702]
     python -m baselines.zmp speeds --out results/zmp_speeds [--speeds 0.042 0.1 0.2 0.4]
     python -m baselines.zmp planar [--step-length 0.5] [--step-period 0.5]
-    python -m baselines.zmp robustness --out results/zmp_robustness [--episodes 5] [--json] [--quick]
+    python -m baselines.zmp robustness --out results/zmp_robustness [--episodes 5] [--json] [--quick] [--workers 2]
 
 Writes Figs. 4-8 and ``walk.md`` (how much of each IK level is met, the ZMP's margin in the
 support polygon, the torso roll, whether and when PyBullet's walk fell). Exit codes: 0
@@ -49,6 +49,7 @@ def main(argv=None) -> int:
     rb.add_argument("--episodes", type=number(">= 1", whole=True), default=5, help="noisy 10 s walks")
     rb.add_argument("--json", action="store_true", help="print one JSON object")
     rb.add_argument("--quick", action="store_true", help="one noisy walk, two phases, forward and left")
+    rb.add_argument("--workers", type=number(">= 1", whole=True), default=2, help="processes (walks are independent)")
     args = ap.parse_args(argv)
     if args.command == "robustness":
         return _robustness(args)
@@ -191,8 +192,11 @@ def _speeds(out: Path, speeds: list[float]) -> int:
 def _robustness(args) -> int:
     import json
 
-    from .plots import push_figure
-    from .robustness import DIRECTIONS, NOISE, PHASES, measure
+    from exo_envs.task.zmp_walk import CONTROLLERS, Perturbation
+
+    from . import robustness as rb
+    from .plots import push_figure, push_response_figure
+    from .robustness import DIRECTIONS, LABELS, NOISE, PHASES, measure
 
     phases = {k: PHASES[k] for k in ("mid single support", "double support")} if args.quick else PHASES
     directions = {k: DIRECTIONS[k] for k in ("forward", "left")} if args.quick else DIRECTIONS
@@ -203,26 +207,51 @@ def _robustness(args) -> int:
     def progress(text):
         print(f"{time.perf_counter() - start:6.0f} s  {text}", file=sys.stderr, flush=True)
 
-    r = measure(episodes, phases, directions, progress)
-    result = {"open_loop": r.as_dict(), "balanced": None}  # no balanced controller yet (issue: seed 002 balanced)
+    found = measure(tuple(CONTROLLERS), episodes, phases, directions, progress, args.workers)
+    result = {c: r.as_dict() for c, r in found.items()}
     (args.out / "robustness.json").write_text(json.dumps(result, indent=1))
-    figure = push_figure(r.pushes, args.out / "pushes.png")
+    figure = push_figure({LABELS[c]: r.pushes for c, r in found.items()}, args.out / "pushes.png")
+    # the response to one lateral push at mid single support, larger than the open loop survives
+    push = (0.0, 1.5 * found["open_loop"].pushes["left"]["mid single support"] or 4.0)
+    at = rb.push_time(rb.table_i_plan().gait, PHASES["mid single support"])
+    walks = {c: rb.table_i_walk(c, Perturbation(push=push, push_at=at), until=at + rb.AFTER_PUSH) for c in LABELS}
+    response = push_response_figure(
+        {c: walks[c] for c in ("open_loop", "balanced")},
+        LABELS,
+        push,
+        at,
+        rb.table_i_plan().gait,
+        args.out / "push_response.png",
+    )
     lines = [
         "# Seed 002: disturbances the walk survives (PyBullet, Table I's gait)",
         "",
         "| controller | white noise %g mrad: walks survived | push lateral (N s) | push forward (N s) | "
         "ZMP on an edge | energy (J/m) |" % (1e3 * NOISE),
         "| --- | ---: | ---: | ---: | ---: | ---: |",
-        f"| open-loop ZMP + IK tracker | {r.white_noise_survived} of {r.episodes} | {r.push_lateral_Ns:.2f} | "
-        f"{r.push_forward_Ns:.2f} | {100 * r.edge_fraction:.0f} % | {r.J_per_m:.0f} |",
+        *(
+            f"| {LABELS[c]} | {r.white_noise_survived} of {r.episodes} | {r.push_lateral_Ns:.2f} | "
+            f"{r.push_forward_Ns:.2f} | {100 * r.edge_fraction:.0f} % | {r.J_per_m:.0f} |"
+            for c, r in found.items()
+        ),
         "",
         "A push lasts 0.1 s on the pelvis; survived means no fall within 4 s of it; the least over the phases "
-        f"({', '.join(phases)}). No balanced controller exists yet. Wall time {time.perf_counter() - start:.0f} s.",
+        f"({', '.join(phases)}) and, lateral, over both sides. Wall time {time.perf_counter() - start:.0f} s.",
+        "",
+        "| controller | direction | " + " | ".join(phases) + " |",
+        "| --- | --- | " + " | ".join("---:" for _ in phases) + " |",
+        *(
+            f"| {LABELS[c]} | {d} | " + " | ".join(f"{r.pushes[d][p]:.1f}" for p in phases) + " |"
+            for c, r in found.items()
+            for d in directions
+        ),
         "",
         f"![pushes survived against the phase]({figure.name})",
+        "",
+        f"![a {push[1]:g} N s push to the left at mid single support]({response.name})",
     ]
     (args.out / "robustness.md").write_text("\n".join(lines) + "\n")
-    print(json.dumps(result) if args.json else "\n".join(lines[:6]))
+    print(json.dumps(result) if args.json else "\n".join(lines[: 4 + len(found)]))
     return 0
 
 

@@ -88,15 +88,43 @@ def gait_half_extent(plan, axis: int):
 
 
 def push_figure(pushes: dict, path: Path) -> Path:
-    """The largest push survived (N s) at each phase, one bar per direction."""
-    fig = Figure(figsize=(8, 3.6))
-    ax = fig.add_subplot(1, 1, 1)
-    phases = list(next(iter(pushes.values())))
+    """The largest push survived (N s) at each phase: one panel per direction, one bar per
+    controller (``pushes``: {controller label: {direction: {phase: N s}}})."""
+    directions = list(next(iter(pushes.values())))
+    phases = list(next(iter(next(iter(pushes.values())).values())))
+    fig = Figure(figsize=(4.2 * len(directions), 3.8))
     width = 0.8 / len(pushes)
-    for k, (direction, per) in enumerate(pushes.items()):
-        ax.bar(np.arange(len(phases)) + k * width, [per[p] for p in phases], width, label=direction)
-    ax.set_xticks(np.arange(len(phases)) + width * (len(pushes) - 1) / 2, phases)
-    ax.set(ylabel="largest push survived (N s)", title="Seed 002, open-loop tracker: 0.1 s pelvis pushes")
-    ax.legend()
-    ax.grid(alpha=0.3, axis="y")
+    for j, direction in enumerate(directions):
+        ax = fig.add_subplot(1, len(directions), j + 1)
+        for k, (label, per) in enumerate(pushes.items()):
+            ax.bar(np.arange(len(phases)) + k * width, [per[direction][p] for p in phases], width, label=label)
+        ax.set_xticks(np.arange(len(phases)) + width * (len(pushes) - 1) / 2, [p.replace(" ", "\n") for p in phases])
+        ax.set(title=f"push {direction}", ylabel="largest push survived (N s)" if j == 0 else None)
+        ax.grid(alpha=0.3, axis="y")
+    fig.axes[0].legend(fontsize=7, loc="upper left")
+    fig.suptitle("Seed 002: 0.1 s pelvis pushes in the second step (PyBullet)")
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def push_response_figure(walks: dict, labels: dict, push, at: float, gait: ZMPGait, path: Path) -> Path:
+    """The lateral COM, capture point (DCM) and the soles on the ground against time under one
+    push, one panel per controller; the foot's width shaded around each sole in contact."""
+    fig = Figure(figsize=(11, 3.8))
+    for j, (name, walk) in enumerate(walks.items()):
+        ax = fig.add_subplot(1, len(walks), j + 1)
+        t = walk.t - walk.t[0]
+        for side, colour in (("left", "tab:green"), ("right", "tab:purple")):
+            y = 1e3 * walk.feet[side][:, 1]
+            down = walk.feet[side][:, 2] < 2e-3  # the sole on the ground
+            ax.fill_between(t, y - 30, y + 30, where=down, color=colour, alpha=0.15, lw=0, label=f"{side} sole (60 mm)")
+        ax.plot(t, 1e3 * walk.com[:, 1], color="k", lw=1.2, label="COM")
+        ax.plot(t, 1e3 * walk.dcm[:, 1], color="tab:red", lw=1.0, label="capture point (DCM)")
+        ax.axvspan(at, at + 0.1, color="tab:orange", alpha=0.4, label=f"push {push[1]:g} N s")
+        end = "fell" if walk.fell else "walks on"
+        ax.set(title=f"{labels[name]}: {end}", xlabel="time (s)", ylim=(-150, 150))
+        ax.set_ylabel("lateral position (mm)" if j == 0 else None)
+        ax.grid(alpha=0.3)
+    fig.axes[0].legend(fontsize=7, loc="lower left")
+    fig.tight_layout()
     return _save(fig, path)

@@ -1,9 +1,10 @@
-"""How much disturbance seed 002's walk survives in PyBullet: white noise on the joint
-targets, and the largest pelvis push at several phases of the gait.
+"""How much disturbance seed 002's walk survives in PyBullet, for each controller of
+:data:`exo_envs.task.zmp_walk.CONTROLLERS`: white noise on the joint targets, and the largest
+pelvis push at several phases of the gait.
 
-    python -m baselines.zmp robustness --out DIR [--episodes 5] [--json] [--quick]
+    python -m baselines.zmp robustness --out DIR [--episodes 5] [--json] [--quick] [--workers 2]
 
-Measured for each controller (today the open-loop tracker of the ZMP + IK plan):
+Measured for each controller:
 
 - ``white_noise_survived`` of ``episodes``: 10 s walks with ``NOISE`` rad of white noise on every
   joint target, fresh every 10 ms;
@@ -11,23 +12,30 @@ Measured for each controller (today the open-loop tracker of the ZMP + IK plan):
   survived at every phase of :data:`PHASES`, the least over the phases (lateral: the least of
   both sides); a walk survives a push if it does not fall within ``AFTER_PUSH`` s;
 - ``edge_fraction`` and ``J_per_m`` of the unperturbed 10 s walk.
+
+Each walk is one unit fixed by its own parameters, so ``workers`` processes give the same
+numbers as one.
 """
 
 from __future__ import annotations
 
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
 
 from exo_envs.gait.prioritised_ik import PrioritisedIK
 from exo_envs.gait.zmp_plan import START, TABLE_I_HIP_WIDTH, cached_plan
+from exo_envs.task.zmp_walk import CONTROLLERS, Perturbation
 
-from .walk import Perturbation, simulate
+from .walk import simulate
 
 NOISE = 0.005
 """rad: the white noise on the joint targets."""
 DURATION = 10.0
 """s of each noisy and unperturbed walk."""
+CLOCK_MARGIN = 3.0
+"""s of plan beyond DURATION: the balanced walk's clock may run ahead of time."""
 PUSH_DURATION = 0.1
 """s over which a push acts."""
 AFTER_PUSH = 4.0
@@ -37,6 +45,11 @@ PHASES = {"early single support": 0.1, "mid single support": 0.5, "late single s
 DIRECTIONS = {"forward": (1.0, 0.0), "left": (0.0, 1.0), "right": (0.0, -1.0)}
 FIRST_PUSH, LARGEST_PUSH, BISECTIONS = 2.0, 64.0, 3
 """N s: the push bracket is doubled from FIRST_PUSH until a fall (or LARGEST_PUSH), then bisected."""
+LABELS = {
+    "open_loop": "open-loop ZMP + IK tracker (position motors)",
+    "computed_torque": "computed torque (plan's inverse dynamics + joint PD)",
+    "balanced": "balanced (computed torque + DCM step timing)",
+}
 
 
 @dataclass
@@ -53,6 +66,17 @@ class Robustness:
         return dict(self.__dict__)
 
 
+def table_i_plan():
+    """The plan of Table I's gait (0.042 m/s), long enough for the clock's margin."""
+    return cached_plan(float(TABLE_I_HIP_WIDTH), 0.042, float(START + DURATION + CLOCK_MARGIN))
+
+
+def table_i_walk(controller: str, perturbation: Perturbation | None = None, until: float = DURATION):
+    """One walk of :func:`table_i_plan` from START with ``controller``."""
+    plan = table_i_plan()
+    return simulate(plan, PrioritisedIK(plan.params), perturbation=perturbation, until=until, controller=controller)
+
+
 def push_time(gait, phase: float | None) -> float:
     """s into the walk (which starts at START) of a push at ``phase`` of the second step."""
     k_start = gait.period  # single support 1 begins
@@ -60,13 +84,13 @@ def push_time(gait, phase: float | None) -> float:
     return t - START
 
 
-def largest_push(plan, ik, direction, at: float) -> float:
+def largest_push(controller: str, direction, at: float) -> float:
     """The largest push (N s) along ``direction`` at ``at`` s survived, to the bracket's resolution."""
 
     def survives(impulse: float) -> bool:
         push = tuple(impulse * np.asarray(direction))
         perturbation = Perturbation(push=push, push_at=at, push_duration=PUSH_DURATION)
-        return not simulate(plan, ik, perturbation=perturbation, until=at + AFTER_PUSH).fell
+        return not table_i_walk(controller, perturbation, until=at + AFTER_PUSH).fell
 
     lo, hi = 0.0, FIRST_PUSH
     while hi <= LARGEST_PUSH and survives(hi):
@@ -79,30 +103,57 @@ def largest_push(plan, ik, direction, at: float) -> float:
     return lo
 
 
-def measure(episodes: int = 5, phases: dict = PHASES, directions: dict = DIRECTIONS, progress=None) -> Robustness:
-    """The open-loop tracker's :class:`Robustness` (Table I's gait, 0.042 m/s)."""
-    plan = cached_plan(float(TABLE_I_HIP_WIDTH), 0.042, float(START + DURATION))
-    ik = PrioritisedIK(plan.params)
+def run_unit(unit: tuple) -> tuple:
+    """One unit: ("nominal", controller), ("noise", controller, seed) or ("push", controller,
+    direction, phase name); returns (unit, result)."""
+    kind, controller, *rest = unit
+    if kind == "nominal":
+        walk = table_i_walk(controller)
+        return unit, (walk.fell, walk.edge_fraction(), walk.energy_per_metre())
+    if kind == "noise":
+        walk = table_i_walk(controller, Perturbation(target_noise=NOISE, seed=rest[0]))
+        return unit, (walk.fell, float(walk.t[-1] - START))
+    direction, phase = rest
+    return unit, largest_push(controller, DIRECTIONS[direction], push_time(table_i_plan().gait, PHASES[phase]))
+
+
+def measure(
+    controllers=tuple(CONTROLLERS),
+    episodes: int = 5,
+    phases: dict = PHASES,
+    directions: dict = DIRECTIONS,
+    progress=None,
+    workers: int = 1,
+) -> dict[str, Robustness]:
+    """{controller: :class:`Robustness`} on Table I's gait (0.042 m/s)."""
     say = progress or (lambda text: None)
-    nominal = simulate(plan, ik)
-    survived = 0
+    units = [(kind, c, *rest) for c in controllers for kind, *rest in _units(episodes, phases, directions)]
+    results = {}
+    with ProcessPoolExecutor(max(1, workers)) as pool:
+        for unit, result in pool.map(run_unit, units):
+            results[unit] = result
+            say(f"{' '.join(map(str, unit))}: {result}")
+    out = {}
+    for c in controllers:
+        _, edge, per_m = results[("nominal", c)]
+        pushes = {d: {p: results[("push", c, d, p)] for p in phases} for d in directions}
+        lateral = [v for side in ("left", "right") if side in pushes for v in pushes[side].values()]
+        out[c] = Robustness(
+            sum(not results[("noise", c, s)][0] for s in range(episodes)),
+            episodes,
+            float(min(lateral)) if lateral else float("nan"),
+            float(min(pushes["forward"].values())) if "forward" in pushes else float("nan"),
+            pushes,
+            edge,
+            per_m,
+        )
+    return out
+
+
+def _units(episodes, phases, directions):
+    yield ("nominal",)
     for seed in range(episodes):
-        walk = simulate(plan, ik, perturbation=Perturbation(target_noise=NOISE, seed=seed))
-        survived += not walk.fell
-        say(f"white noise {1e3 * NOISE:g} mrad, episode {seed + 1}/{episodes}: {walk.t[-1] - START:.2f} s")
-    pushes = {}
-    for name, direction in directions.items():
-        pushes[name] = {}
-        for phase_name, phase in phases.items():
-            pushes[name][phase_name] = largest_push(plan, ik, direction, push_time(plan.gait, phase))
-            say(f"push {name} at {phase_name}: {pushes[name][phase_name]:.2f} N s survived")
-    lateral = [v for side in ("left", "right") if side in pushes for v in pushes[side].values()]
-    return Robustness(
-        survived,
-        episodes,
-        float(min(lateral)) if lateral else float("nan"),
-        float(min(pushes["forward"].values())) if "forward" in pushes else float("nan"),
-        pushes,
-        nominal.edge_fraction(),
-        nominal.energy_per_metre(),
-    )
+        yield ("noise", seed)
+    for d in directions:
+        for p in phases:
+            yield ("push", d, p)

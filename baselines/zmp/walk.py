@@ -33,6 +33,8 @@ class Walk:
     zmp_margin: np.ndarray = None  # (n,) the ZMP's distance inside the support polygon (m), NaN in the air
     torso_yaw: np.ndarray = None  # deg
     energy: float = 0.0  # J: the actuators' sum |tau qdot| dt over the walk
+    dcm: np.ndarray = None  # (n, 2): the COM plus its velocity over omega (the capture point), m
+    clock: np.ndarray = None  # (n,): the gait clock's plan time, s (the step timing's; t at rate 1)
 
     def edge_fraction(self, where: np.ndarray | None = None) -> float:
         """Share of the samples on the ground (of those ``where`` is true at) whose ZMP is within
@@ -82,7 +84,8 @@ def simulate(
         world.reset(plan.q[k0], plan.v[k0], plan.t[k0])
         walker.reset(plan.t[k0])
         m = world.measure()
-        out = {key: [] for key in ("t", "com", "zmp", "roll", "yaw", "left", "right", "fz", "err", "margin")}
+        keys = ("t", "com", "zmp", "roll", "yaw", "left", "right", "fz", "err", "margin", "dcm", "clock")
+        out = {key: [] for key in keys}
         fell, energy, noise = False, 0.0, np.zeros(len(ik.lo))
         end = plan.t[-1] - plan.t[k0] if until is None else min(until, plan.t[-1] - plan.t[k0])
         for i in range(int(round(end * rate)) + 1):
@@ -106,6 +109,8 @@ def simulate(
                 ("fz", m["normal_force"]),
                 ("err", np.abs(q_ref - m["q"][7:]).max()),
                 ("margin", m["zmp_margin"]),
+                ("dcm", m["com"][:2] + m["com_velocity"][:2] / plan.gait.omega),
+                ("clock", walker.t),
             ):
                 out[key].append(value)
             if m["fell"]:
@@ -126,4 +131,6 @@ def simulate(
         arrays["margin"],
         arrays["yaw"],
         energy,
+        arrays["dcm"],
+        arrays["clock"],
     )

@@ -26,7 +26,7 @@ import numpy as np
 
 from exo_envs.gait.prioritised_ik import PrioritisedIK
 from exo_envs.gait.zmp_plan import START, TABLE_I_HIP_WIDTH, cached_plan
-from exo_envs.task.zmp_walk import CONTROLLERS, Perturbation
+from exo_envs.task.zmp_walk import CLOCK_MARGIN, CONTROLLERS, Perturbation
 
 from .walk import simulate
 
@@ -34,8 +34,6 @@ NOISE = 0.005
 """rad: the white noise on the joint targets."""
 DURATION = 10.0
 """s of each noisy and unperturbed walk."""
-CLOCK_MARGIN = 3.0
-"""s of plan beyond DURATION: the balanced walk's clock may run ahead of time."""
 PUSH_DURATION = 0.1
 """s over which a push acts."""
 AFTER_PUSH = 4.0

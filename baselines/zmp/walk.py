@@ -83,15 +83,15 @@ def simulate(
         k0 = int(round(start / ik.T))
         world.reset(plan.q[k0], plan.v[k0], plan.t[k0])
         walker.reset(plan.t[k0])
-        m = world.measure()
         keys = ("t", "com", "zmp", "roll", "yaw", "left", "right", "fz", "err", "margin", "dcm", "clock")
         out = {key: [] for key in keys}
-        fell, energy, noise = False, 0.0, np.zeros(len(ik.lo))
+        fell, energy, noise, m = False, 0.0, np.zeros(len(ik.lo)), None
         end = plan.t[-1] - plan.t[k0] if until is None else min(until, plan.t[-1] - plan.t[k0])
         for i in range(int(round(end * rate)) + 1):
             t = plan.t[k0] + i / rate
             if i % per_tick == 0:
-                walker.update(m)
+                if i:  # the first period at rate 1, as the env's
+                    walker.update(m)
                 if perturbation.target_noise:
                     noise = perturbation.target_noise * rng.standard_normal(len(noise))
             q_ref, v_ref, tau_ff = walker.references()

@@ -1,16 +1,26 @@
 """ExoWalk3D-v0: seed 002's lumped human + exoskeleton (123 kg, 4 joints per leg) walking in
-PyBullet by joint-position motors at 100 Hz, around the ZMP gait + task-prioritised IK plan.
+PyBullet at 100 Hz around the ZMP gait + task-prioritised IK plan, balanced by default.
 
 Each env step is one control period of 10 ms (the IK's sampling period T of Table I): the
-action sets the 8 motors' position targets, held for ``physics_rate / 100`` physics steps
-(the motors' own rate references follow the plan).
+action sets the 8 joints' position targets, held for ``physics_rate / 100`` physics steps.
+The references come from :class:`exo_envs.task.zmp_walk.ZMPWalker`: the plan read on a gait
+clock whose rate the balance feedback sets once per step (step timing by the capture point,
+``step_timing_gain``; 0 reads the plan at the wall clock). ``servo="torque"`` drives the
+joints by a PD around the plan's inverse-dynamics torques; ``"position"`` by PyBullet's stiff
+position motors (the paper's open-loop tracking with ``step_timing_gain=0``).
 
 Action space
     ``Box(-1, 1, (8,))``, joints in the Pinocchio model's order (left hip F/E, hip A/A, knee,
-    ankle, then right). ``action_mode="residual"``: target = the plan's reference +
-    ``action_scale`` x action (rad); action 0 is the ZMP + IK expert. ``"absolute"``: the
+    ankle, then right). ``action_mode="residual"``: target = the walker's reference +
+    ``action_scale`` x action (rad); action 0 is the balanced expert. ``"absolute"``: the
     action spans each joint's range linearly. A NaN, an inf or a wrong shape raises
     ``ValueError``; an action outside [-1, 1] is clipped (``info["action_clipped"]``).
+
+Disturbances (for training; default off)
+    ``target_noise``: white Gaussian noise (rad) on every joint target, fresh every step.
+    ``push_max`` > 0: pelvis pushes of 0.1 s, uniform in [``push_min``, ``push_max``] N s, in a
+    uniformly random horizontal direction, every U(0.5, 1.5) x ``push_interval`` s
+    (``info["push"]``, N s, world x and y, on the step a push begins).
 
 Observation space
     ``Box(35,)`` float32: joint angles (8, rad) and rates (8, rad/s); torso roll, pitch, yaw
@@ -44,7 +54,9 @@ Arguments
     ``TypeError``, a value out of range a ``ValueError`` naming the range.
 
 Version history
-    v0: initial version.
+    v0: initial version; 2026-12-21: the torque servo, the plan's feedforward and the step
+    timing by default (``servo="position", step_timing_gain=0`` is the earlier walk), and the
+    disturbance kwargs.
 """
 
 from __future__ import annotations
@@ -55,7 +67,8 @@ import gymnasium as gym
 import numpy as np
 
 from exo_envs.gait.zmp_plan import START, TABLE_I_HIP_WIDTH, cached_plan
-from exo_envs.sim.exo3d_world import FALL_ROLL, Exo3DWorld
+from exo_envs.sim.exo3d_world import FALL_ROLL, SERVOS, Exo3DWorld
+from exo_envs.task.zmp_walk import CLOCK_MARGIN, STEP_TIMING_GAIN, ZMPWalker
 
 from .action_checks import checked_action
 from .config import EnvConfig, arg
@@ -65,6 +78,8 @@ CONTROL_PERIOD = 0.01
 """s: one env step (the IK's sampling period T, Table I)."""
 PROGRESS_SCALE = 0.05
 """m of forward COM error at which the progress reward falls to 1/e."""
+PUSH_DURATION = 0.1
+"""s over which a training push acts."""
 
 
 @dataclass(frozen=True)
@@ -85,6 +100,21 @@ class ExoWalk3DConfig(EnvConfig):
     roll_weight: float = arg(0.1, "1/deg", "per deg of torso roll beyond roll_tolerance", within="[0, 1e9]")
     roll_tolerance: float = arg(14.1, "deg", "the paper's roll amplitude", within=f"[0, {FALL_ROLL})")
     fall_penalty: float = arg(100.0, "", "on a fall", within="[0, 1e9]")
+    servo: str = arg("torque", "", "'torque' (PD around the plan's inverse dynamics) or 'position'", choices=SERVOS)
+    step_timing_gain: float = arg(
+        STEP_TIMING_GAIN, "1/m", "gait clock rate per m of capture-point error (0: off)", within="[0, 200]"
+    )
+    target_noise: float = arg(0.0, "rad", "white noise on every joint target", within="[0, 0.05]")
+    push_min: float = arg(0.0, "N s", "smallest training push", within="[0, 100]")
+    push_max: float = arg(
+        0.0,
+        "N s",
+        "largest training push (0: none)",
+        within="[0, 100]",
+        check=lambda v, c: v >= c.push_min,
+        valid="in [push_min, 100] N s",
+    )
+    push_interval: float = arg(2.0, "s", "mean time between pushes", within="[0.2, 60]")
     physics_rate: float = arg(
         1000.0,
         "Hz",
@@ -104,13 +134,14 @@ class ExoWalk3DEnv(gym.Env):
     def __init__(self, render_mode: str | None = None, **kwargs):
         self.config = c = ExoWalk3DConfig.for_env(self, render_mode, **kwargs)
         self.render_mode, self.lifecycle = render_mode, Lifecycle(c.ENV_NAME)
-        self.plan = cached_plan(float(c.hip_width), float(c.speed), float(c.duration + START + 2 * CONTROL_PERIOD))
+        self.plan = cached_plan(float(c.hip_width), float(c.speed), float(c.duration + START + CLOCK_MARGIN))
         self.gait = self.plan.gait
         self.substeps = int(round(c.physics_rate * CONTROL_PERIOD))
         from exo_envs.gait.prioritised_ik import PrioritisedIK
 
         self.ik = PrioritisedIK(self.plan.params)
-        self.world = Exo3DWorld(self.plan.params, self.ik.model, c.physics_rate)
+        self.world = Exo3DWorld(self.plan.params, self.ik.model, c.physics_rate, servo=c.servo)
+        self.walker = ZMPWalker(self.plan, c.physics_rate, c.step_timing_gain)
         self.lo, self.hi = self.ik.lo, self.ik.hi
         self.action_space = gym.spaces.Box(-1.0, 1.0, (8,), np.float32)
         high = np.full(35, np.inf, np.float32)
@@ -118,6 +149,7 @@ class ExoWalk3DEnv(gym.Env):
         self.k0 = int(round(START / CONTROL_PERIOD))
         self.tick = 0
         self.last = None
+        self.next_push, self.push, self.push_steps = np.inf, np.zeros(2), 0
 
     # --- the action layout ------------------------------------------------------------------
     @property
@@ -125,24 +157,24 @@ class ExoWalk3DEnv(gym.Env):
         """The joint each action entry moves."""
         return list(self.world.joint_names)
 
-    def targets_from_action(self, action, t: float) -> tuple[np.ndarray, np.ndarray]:
-        """The motors' position and rate targets (rad, rad/s) of ``action`` at time ``t``."""
-        q_ref, v_ref = self.plan.targets(t)
+    def targets_from_action(self, action, q_ref: np.ndarray, v_ref: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The joints' position and rate targets (rad, rad/s) of ``action`` about the walker's
+        references ``q_ref``, ``v_ref``."""
         if self.config.action_mode == "residual":
             return q_ref + self.config.action_scale * action, v_ref
         return self.lo + 0.5 * (action + 1.0) * (self.hi - self.lo), np.zeros(8)
 
     def nominal_action(self) -> np.ndarray:
-        """The action that commands the plan's references at the next step (the expert's)."""
+        """The action that commands the walker's references over the next step (the expert's)."""
         if self.config.action_mode == "residual":
             return np.zeros(8, np.float32)
-        q_ref, _ = self.plan.targets(self.time + CONTROL_PERIOD)
+        q_ref, _ = self.plan.targets(self.time + self.walker.rate * CONTROL_PERIOD)
         return np.clip(2 * (q_ref - self.lo) / (self.hi - self.lo) - 1, -1, 1).astype(np.float32)
 
     @property
     def time(self) -> float:
-        """s: the walk's time on the plan's clock (it starts at START)."""
-        return self.plan.t[self.k0] + self.tick * CONTROL_PERIOD
+        """s: the walk's time on the gait clock (it starts at START)."""
+        return self.walker.t
 
     def _plan_sample(self) -> int:
         """The plan's sample at :attr:`time`."""
@@ -156,21 +188,38 @@ class ExoWalk3DEnv(gym.Env):
         if self.config.reset_noise_scale > 0:
             q[7:] = np.clip(q[7:] + self.config.reset_noise_scale * self.np_random.standard_normal(8), self.lo, self.hi)
         self.world.reset(q, v, self.plan.t[self.k0])
-        self.tick = 0
+        self.walker.reset(self.plan.t[self.k0])
+        self.tick, self.push_steps = 0, 0
+        self.next_push = self._push_wait() if self.config.push_max > 0 else np.inf
         self.last = self.world.measure()
         return self._observation(self.last), {}
+
+    def _push_wait(self) -> float:
+        """s until the next training push."""
+        return float(self.np_random.uniform(0.5, 1.5) * self.config.push_interval)
 
     def step(self, action):
         self.lifecycle.step()
         action, clipped = checked_action(action, self.action_space)
         c = self.config
-        energy = 0.0
-        for j in range(self.substeps):  # the clock of baselines.zmp.walk.simulate, to the last bit
-            t = self.plan.t[self.k0] + (self.tick * self.substeps + j) / c.physics_rate
-            q_ref, v_ref = self.targets_from_action(action, t)
-            energy += self.world.step(np.clip(q_ref, self.lo, self.hi), v_ref)
+        energy, pushed = 0.0, np.zeros(2)
+        noise = c.target_noise * self.np_random.standard_normal(8) if c.target_noise else 0.0
+        if self.tick * CONTROL_PERIOD >= self.next_push - 1e-9:  # a push begins on this step
+            angle = self.np_random.uniform(0.0, 2 * np.pi)
+            pushed = self.np_random.uniform(c.push_min, c.push_max) * np.array([np.cos(angle), np.sin(angle)])
+            self.push, self.push_steps = pushed, int(round(PUSH_DURATION * c.physics_rate))
+            self.next_push += PUSH_DURATION + self._push_wait()
+        for _ in range(self.substeps):  # the loop of baselines.zmp.walk.simulate, to the last bit
+            q_ref, v_ref, tau_ff = self.walker.references()
+            q_ref, v_ref = self.targets_from_action(action, q_ref, v_ref)
+            force = None
+            if self.push_steps > 0:
+                force, self.push_steps = np.r_[self.push, 0.0] / PUSH_DURATION, self.push_steps - 1
+            energy += self.world.step(np.clip(q_ref + noise, self.lo, self.hi), v_ref, force, tau_ff)
+            self.walker.advance()
         self.tick += 1
         m = self.last = self.world.measure()
+        self.walker.update(m)
         roll = float(m["rpy"][0])
         fell = m["fell"]
         dx = float(m["com"][0] - self.plan.com_des[self._plan_sample(), 0, 0])
@@ -183,7 +232,8 @@ class ExoWalk3DEnv(gym.Env):
             "reward_fall": -c.fall_penalty * fell,
         }
         reward = float(sum(terms.values()))
-        truncated = bool(not fell and self.tick * CONTROL_PERIOD >= c.duration - 1e-9)
+        out_of_plan = self.time >= self.plan.t[-1] - CONTROL_PERIOD  # the clock ran CLOCK_MARGIN ahead
+        truncated = bool(not fell and (self.tick * CONTROL_PERIOD >= c.duration - 1e-9 or out_of_plan))
         info = {
             **terms,
             "energy": energy,
@@ -195,6 +245,8 @@ class ExoWalk3DEnv(gym.Env):
             "torso_yaw": float(m["rpy"][2]),
             "fell": fell,
             "t": self.time,
+            "clock_rate": self.walker.rate,
+            "push": pushed,
             "admissible": bool(np.isfinite(margin) and margin >= 0 and abs(roll) <= c.roll_tolerance),
             "event": "fall" if fell else "step",
             "action_clipped": clipped,

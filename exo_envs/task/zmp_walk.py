@@ -25,6 +25,8 @@ STEP_TIMING_GAIN = 30.0
 (at 60 the unperturbed walk falls; docs/results.md, seed 002)."""
 RATE_RANGE = (0.0, 2.0)
 """The gait clock's rate bounds (plan seconds per second)."""
+CLOCK_MARGIN = 3.0
+"""s of plan beyond a walk's duration: the balanced walk's clock may run ahead of time."""
 CONTROLLERS = {
     "open_loop": dict(servo="position", step_timing_gain=0.0),
     "computed_torque": dict(servo="torque", step_timing_gain=0.0),

@@ -238,9 +238,9 @@ def test_planar_zmp_gait_on_seed_000s_biped_balances_energy(device):
 def test_a_pelvis_push_in_the_air_changes_the_momentum_by_its_impulse():
     """Momentum balance: lifted clear of the ground, the robot's total linear momentum changes by
     the push's impulse sideways and forwards (gravity acts along z only; the motors are internal)."""
-    from baselines.zmp.walk import Perturbation
     from exo_envs.gait.zmp_plan import START, TABLE_I_HIP_WIDTH, cached_plan
     from exo_envs.sim.exo3d_world import Exo3DWorld
+    from exo_envs.task.zmp_walk import Perturbation
 
     ik, _ = _table_i_ik()
     plan = cached_plan(TABLE_I_HIP_WIDTH, 0.042, START + 0.1)

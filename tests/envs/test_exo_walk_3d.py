@@ -10,6 +10,7 @@ import pytest
 from baselines.zmp.expert import ZMPTracker
 from exo_envs import EXO_WALK_3D as ID
 from exo_envs.rollout import rollout
+from exo_envs.task.zmp_walk import CONTROLLERS
 
 
 def test_check_env_gymnasium_and_sb3():
@@ -31,15 +32,17 @@ def test_same_seed_same_trajectory():
     np.testing.assert_array_equal(np.array(run()), np.array(run()))
 
 
-def test_expert_is_the_baselines_walk():
-    """Action 0 commands exactly what baselines.zmp.walk.simulate tracks: the same COM, to round-off."""
+@pytest.mark.parametrize("controller", list(CONTROLLERS))
+def test_expert_is_the_baselines_walk(controller):
+    """Action 0 commands exactly what baselines.zmp.walk.simulate does with each controller: the
+    same COM, to round-off."""
     from baselines.zmp.walk import simulate
 
-    env = gym.make(ID, duration=1.0)
+    env = gym.make(ID, duration=1.0, **CONTROLLERS[controller])
     (episode,) = rollout(env, ZMPTracker(env))
     assert episode.length == 100 and not episode.terminated
     e = env.unwrapped
-    walk = simulate(e.plan, e.ik)
+    walk = simulate(e.plan, e.ik, controller=controller, until=1.0)
     i = int(round(1.0 * e.config.physics_rate)) - 1  # the walk's sample after 1.0 s of physics
     np.testing.assert_allclose(e.last["com"], walk.com[i], atol=1e-9)
     info = episode.infos[-1]
@@ -52,6 +55,21 @@ def test_expert_is_the_baselines_walk():
         "reward_fall",
     }
     assert np.isclose(sum(info[k] for k in info if k.startswith("reward_")), episode.rewards[-1])
+
+
+def test_the_expert_survives_training_pushes_and_they_are_seeded():
+    """6 N s pelvis pushes in random directions every ~1 s: the balanced expert walks on; the
+    pushes appear in ``info`` and repeat with the seed."""
+
+    def run():
+        env = gym.make(ID, duration=3.0, push_min=6.0, push_max=6.0, push_interval=1.0)
+        (episode,) = rollout(env, ZMPTracker(env))
+        return episode, [i["push"] for i in episode.infos if np.any(i["push"])]
+
+    (episode, pushes), (_, again) = run(), run()
+    assert not episode.terminated and episode.length == 300
+    assert len(pushes) >= 2 and all(np.linalg.norm(p) == pytest.approx(6.0) for p in pushes)
+    np.testing.assert_array_equal(pushes, again)
 
 
 def test_absolute_mode_nominal_action_walks_like_the_residual_one():
@@ -68,6 +86,9 @@ def test_absolute_mode_nominal_action_walks_like_the_residual_one():
         (dict(physics_rate=250.0), ValueError, "multiple of 100"),
         (dict(duration=float("nan")), ValueError, "finite"),
         (dict(bogus=1), TypeError, "bogus"),
+        (dict(servo="motor"), ValueError, "servo"),
+        (dict(push_min=5.0, push_max=2.0), ValueError, "push_max"),
+        (dict(target_noise=-0.1), ValueError, "target_noise"),
     ],
 )
 def test_bad_kwargs_fail_at_make(kwargs, error, match):

@@ -86,12 +86,11 @@ robust:
                reset_noise_max: 0.03, step_noise_scale: 0.005}
 
 # Seed 002's 3-D exoskeleton (exo_envs/ExoWalk3D-v0): residual joint targets of at most
-# action_scale = 0.1 rad around the ZMP + IK plan, whose tracker (action 0) walks the 10 s but
-# open loop: 2 mrad of target noise, or a constant 2 mrad on one joint, topple it within 3-10 s
-# (docs/results.md, seed 002). Exploration
-# exp(-2.5) x 0.1 rad = 8 mrad; the policy's initial mean is ~0 (SB3's small-gain action
-# head), so training starts from the expert.
-exo_envs/ExoWalk3D-v0:
+# action_scale = 0.1 rad around the balanced walker (the plan's inverse dynamics through the
+# torque servo, step timing by the capture point), which walks 10 s under 5 mrad of target
+# noise (docs/results.md, seed 002). Exploration exp(-2.5) x 0.1 rad = 8 mrad; the policy's
+# initial mean is ~0 (SB3's small-gain action head), so training starts from the expert.
+exo_envs/ExoWalk3D-v0: &exo3d
   policy: MlpPolicy
   n_envs: 2
   vec_env: subproc
@@ -109,6 +108,21 @@ exo_envs/ExoWalk3D-v0:
   policy_kwargs: {net_arch: [128, 128], log_std_init: -2.5}
   normalize: {norm_obs: true, norm_reward: true, clip_reward: 10.0, gamma: 0.99}
   env_kwargs: {action_mode: residual}
+
+# The residual trained under disturbances: 2-10 N s pelvis pushes every ~2 s and 2 mrad of
+# target noise (the balanced walker survives about 7 N s sideways at its weakest phase).
+exo3d-pushes:
+  <<: *exo3d
+  env_id: exo_envs/ExoWalk3D-v0
+  env_kwargs: {action_mode: residual, push_min: 2.0, push_max: 10.0, push_interval: 2.0, target_noise: 0.002}
+
+# From scratch: absolute joint targets over each joint's range (no expert under the policy);
+# the torque servo's feedforward still follows the plan's clock.
+exo3d-scratch:
+  <<: *exo3d
+  env_id: exo_envs/ExoWalk3D-v0
+  policy_kwargs: {net_arch: [128, 128], log_std_init: -1.0}
+  env_kwargs: {action_mode: absolute}
 
 # AssistWalk-v0 (seed 001): residuals of at most residual_scale N m s around the periodic
 # step's optimal impulses (the open-loop expert, which walks 3 steps and falls at step 6), so

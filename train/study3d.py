@@ -1,11 +1,14 @@
-"""PPO (residual) against the ZMP + IK expert on ExoWalk3D-v0: torso roll, the ZMP's time on a
-foot edge, energy per metre, falls.
+"""PPO on ExoWalk3D-v0 against the balanced expert, in the conditions of :data:`CONDITIONS`:
+steps walked, falls, pushes withstood, torso roll, the ZMP's time on a foot edge, energy per
+metre.
 
-    python -m train.study3d --runs runs/ExoWalk3D-v0_* [--episodes 3] [--out study3d/]
+    python -m train.study3d --runs runs/ExoWalk3D-v0_* [--episodes 3] [--conditions ...] [--out study3d/]
 
-Each policy walks ``--episodes`` episodes (seeds 0, 1, ...; the start has reset noise when the
-run was trained with it); the table (Markdown, printed and written to ``--out``) gives per
-policy the mean over episodes and, for several PPO runs, mean +- sd over runs.
+Each policy walks ``--episodes`` episodes (seeds 0, 1, ...) per condition, in its own run's env
+kwargs (its action mode) with the condition's disturbances on top; the table (Markdown,
+printed and written to ``--out``) gives per policy and condition the mean over episodes and,
+for several runs of one kind, mean +- sd over runs. Runs are grouped by their preset's action
+mode: "PPO residual" or "PPO from scratch" (absolute targets).
 """
 
 from __future__ import annotations
@@ -22,20 +25,33 @@ from exo_envs.rollout import rollout
 
 from .policies import RunPolicy, make_policy
 
+CONDITIONS = {
+    "nominal": {},
+    "noise 5 mrad": {"target_noise": 0.005},
+    "pushes 2-10 N s": {"push_min": 2.0, "push_max": 10.0, "push_interval": 2.0},
+}
+"""The evaluation conditions: ExoWalk3D-v0 kwargs over each run's own (its disturbances off)."""
+DISTURBANCES = ("target_noise", "push_min", "push_max", "push_interval")
+WITHSTOOD = 2.0
+"""s: a push is withstood if the walk does not fall within this time after it (or the episode ends first)."""
+
 
 def walk_metrics(env, policy, episodes: int) -> dict:
-    """Per episode: steps, fell, max |roll| (deg), share of ground samples with the ZMP within
-    1 mm of the polygon's edge, energy per metre (J/m), mean reward."""
+    """Per episode: steps, fell, pushes withstood, max |roll| (deg), share of ground samples with
+    the ZMP within 1 mm of the polygon's edge, energy per metre (J/m), mean reward; the means."""
     rows = []
     for ep in rollout(env, policy, episodes):
         margins = np.array([i["zmp_margin"] for i in ep.infos], dtype=float)
         on_ground = margins[np.isfinite(margins)]
         x0 = env.unwrapped.plan.com_des[env.unwrapped.k0, 0, 0]
         distance = env.unwrapped.last["com"][0] - x0
+        pushed = [k for k, i in enumerate(ep.infos) if np.any(i["push"])]
+        end = ep.length - (WITHSTOOD / 0.01 if ep.terminated else 0)
         rows.append(
             {
                 "steps": ep.length,
                 "fell": ep.terminated,
+                "pushes": sum(k < end for k in pushed),
                 "roll": max(abs(i["torso_roll"]) for i in ep.infos),
                 "edge": float(np.mean(on_ground < 1e-3)) if len(on_ground) else np.nan,
                 "J_per_m": sum(i["energy"] for i in ep.infos) / max(distance, 1e-9),
@@ -45,40 +61,50 @@ def walk_metrics(env, policy, episodes: int) -> dict:
     return {k: float(np.mean([r[k] for r in rows])) for k in rows[0]}
 
 
+def _kind(policy: RunPolicy) -> str:
+    return "PPO from scratch" if policy.config["env_kwargs"].get("action_mode") == "absolute" else "PPO residual"
+
+
 def main(argv=None) -> int:
     ap = OneLineParser(prog="python -m train.study3d", description=__doc__.split("\n\n")[0])
     ap.add_argument("--runs", type=Path, nargs="*", default=[])
     ap.add_argument("--episodes", type=int, default=3)
+    ap.add_argument("--conditions", nargs="+", choices=list(CONDITIONS), default=list(CONDITIONS))
     ap.add_argument("--out", type=Path, default=None)
     args = ap.parse_args(argv)
-    results = {}
+    results = {}  # (policy kind, condition) -> [metrics per run]
     try:
-        env = gym.make(EXO_WALK_3D)
-        results["expert (ZMP + IK)"] = [walk_metrics(env, make_policy("expert", env), args.episodes)]
+        policies = [(None, "expert (balanced)", {})]
         for run in args.runs:
             policy = RunPolicy(run)
             if policy.config["env_id"] != EXO_WALK_3D:
                 raise ValueError(f"{run} is a run of {policy.config['env_id']}, not {EXO_WALK_3D}")
-            env = gym.make(EXO_WALK_3D, **policy.config["env_kwargs"])
-            results.setdefault("PPO residual", []).append(walk_metrics(env, policy, args.episodes))
+            own = {k: v for k, v in policy.config["env_kwargs"].items() if k not in DISTURBANCES}
+            policies.append((policy, _kind(policy), own))
+        for policy, kind, own in policies:
+            for condition in args.conditions:
+                env = gym.make(EXO_WALK_3D, **{**own, **CONDITIONS[condition]})
+                acting = policy if policy is not None else make_policy("expert", env)
+                results.setdefault((kind, condition), []).append(walk_metrics(env, acting, args.episodes))
+                env.close()
     except (ValueError, OSError) as exc:
         print(f"python -m train.study3d: error: {exc}", file=sys.stderr)
         return 2
     lines = [
-        "| policy | runs | steps walked (of 1000) | falls | max roll (deg) | ZMP on an edge | energy (J/m) | "
-        "mean reward |",
-        "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
+        "| policy | condition | runs | steps walked (of 1000) | falls | pushes withstood | max roll (deg) | "
+        "ZMP on an edge | energy (J/m) | mean reward |",
+        "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
     ]
-    for name, runs in results.items():
+    for (name, condition), runs in results.items():
 
         def cell(key, fmt):
             v = np.array([r[key] for r in runs])
             return fmt.format(v.mean()) + (f" +- {fmt.format(v.std())}" if len(v) > 1 else "")
 
         lines.append(
-            f"| {name} | {len(runs)} | {cell('steps', '{:.0f}')} | {cell('fell', '{:.0%}')} | "
-            f"{cell('roll', '{:.1f}')} | {cell('edge', '{:.0%}')} | {cell('J_per_m', '{:.0f}')} | "
-            f"{cell('reward', '{:.3f}')} |"
+            f"| {name} | {condition} | {len(runs)} | {cell('steps', '{:.0f}')} | {cell('fell', '{:.0%}')} | "
+            f"{cell('pushes', '{:.1f}')} | {cell('roll', '{:.1f}')} | {cell('edge', '{:.0%}')} | "
+            f"{cell('J_per_m', '{:.0f}')} | {cell('reward', '{:.3f}')} |"
         )
     text = "\n".join(lines) + "\n"
     print(text)

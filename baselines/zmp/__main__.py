@@ -23,6 +23,8 @@ from exo_envs.cli import OneLineParser, exit_on_error, number
 
 @exit_on_error("python -m baselines.zmp")
 def main(argv=None) -> int:
+    from exo_envs.task.zmp_walk import CONTROLLERS
+
     ap = OneLineParser(prog="python -m baselines.zmp", description=__doc__.split("\n\n")[0])
     sub = ap.add_subparsers(dest="command", required=True)
     w = sub.add_parser("walk", help="plan, IK and PyBullet tracking; Figs. 4-8")
@@ -38,9 +40,13 @@ def main(argv=None) -> int:
         help="m; the single-support ZMPs are as far apart. The default gives Table I's y_so = 8.28 mm "
         "(feet 60 mm wide); 0.18 is a human pelvis (y_so = 21.5 mm, feet 100 mm wide)",
     )
+    w.add_argument(
+        "--controller", choices=list(CONTROLLERS), default="open_loop", help="the paper's open loop by default"
+    )
     sp = sub.add_parser("speeds", help="where the 4-DoF gait stops being balanced: one 10 s walk per speed")
     sp.add_argument("--out", type=Path, required=True)
-    sp.add_argument("--speeds", type=number("(0, 0.5]"), nargs="+", default=[0.042, 0.1, 0.2, 0.4])
+    sp.add_argument("--speeds", type=number("(0, 0.5]"), nargs="+", default=[0.042, 0.1, 0.2, 0.3, 0.4])
+    sp.add_argument("--controllers", choices=list(CONTROLLERS), nargs="+", default=["open_loop", "balanced"])
     pl = sub.add_parser("planar", help="seed 002's sagittal ZMP gait on seed 000's biped against the ballistic W")
     pl.add_argument("--step-length", type=number("> 0"), default=0.5)
     pl.add_argument("--step-period", type=number("> 0"), default=0.5)
@@ -56,8 +62,9 @@ def main(argv=None) -> int:
     if args.command == "planar":
         return _planar(args.step_length, args.step_period)
     if args.command == "speeds":
-        return _speeds(args.out, args.speeds)
+        return _speeds(args.out, args.speeds, args.controllers)
     from exo_envs.gait.zmp_plan import START, plan_walk, table_i_model
+    from exo_envs.task.zmp_walk import CLOCK_MARGIN
 
     from .plots import com_figure, tracking_figure
     from .walk import simulate
@@ -67,10 +74,10 @@ def main(argv=None) -> int:
     ik, gait = table_i_model(args.hip_width, args.speed)
     args.out.mkdir(parents=True, exist_ok=True)
     wall = time.perf_counter()
-    plan = plan_walk(gait, ik, args.duration + START)
-    walk = simulate(plan, ik, start=START)
+    plan = plan_walk(gait, ik, args.duration + START + CLOCK_MARGIN)
+    walk = simulate(plan, ik, start=START, until=args.duration, controller=args.controller)
     figs = [
-        com_figure(gait, plan, args.out / "com.png", plan.t[-1]),
+        com_figure(gait, plan, args.out / "com.png", START + args.duration),
         tracking_figure(gait, plan, walk, args.out / "tracking.png"),
     ]
     dsp = np.array([not gait.phase(t)[1] for t in plan.t])
@@ -157,8 +164,9 @@ def _planar(step_length: float, step_period: float) -> int:
     return 0
 
 
-def _speeds(out: Path, speeds: list[float]) -> int:
+def _speeds(out: Path, speeds: list[float], controllers: list[str]) -> int:
     from exo_envs.gait.zmp_plan import START, plan_walk, table_i_model
+    from exo_envs.task.zmp_walk import CLOCK_MARGIN
 
     from .walk import simulate
 
@@ -169,22 +177,23 @@ def _speeds(out: Path, speeds: list[float]) -> int:
     lines = [
         "# Seed 002: the 4-DoF-per-leg gait against speed (Table I otherwise, 10 s in PyBullet)",
         "",
-        "| v_m (m/s) | step (mm) | IK COM error x, y, z max (mm) | IK roll (deg) | PyBullet | roll (deg) | "
-        "ZMP on an edge | energy (J/m) |",
-        "| ---: | ---: | --- | ---: | --- | ---: | ---: | ---: |",
+        "| v_m (m/s) | step (mm) | IK COM error x, y, z max (mm) | IK roll (deg) | controller | PyBullet | "
+        "roll (deg) | ZMP on an edge | energy (J/m) |",
+        "| ---: | ---: | --- | ---: | --- | --- | ---: | ---: | ---: |",
     ]
     for v in speeds:
         ik, gait = table_i_model(v_m=v)
-        plan = plan_walk(gait, ik, 10.0 + START)
-        walk = simulate(plan, ik)
+        plan = plan_walk(gait, ik, 10.0 + START + CLOCK_MARGIN)
         err = ", ".join(f"{1e3 * e:.1f}" for e in plan.com_error().max(axis=0))
-        lines.append(
-            f"| {v:g} | {1e3 * gait.step_length:.0f} | {err} | {np.abs(plan.torso_roll_ik).max():.1f} | "
-            f"{'fell at %.1f s' % walk.t[-1] if walk.fell else 'walked 10 s'} | "
-            f"{np.abs(walk.torso_roll).max():.1f} | {100 * walk.edge_fraction():.0f} % | "
-            f"{walk.energy_per_metre():.0f} |"
-        )
-        print(lines[-1], flush=True)
+        for controller in controllers:
+            walk = simulate(plan, ik, until=10.0, controller=controller)
+            lines.append(
+                f"| {v:g} | {1e3 * gait.step_length:.0f} | {err} | {np.abs(plan.torso_roll_ik).max():.1f} | "
+                f"{controller} | {'fell at %.1f s' % (walk.t[-1] - START) if walk.fell else 'walked 10 s'} | "
+                f"{np.abs(walk.torso_roll).max():.1f} | {100 * walk.edge_fraction():.0f} % | "
+                f"{walk.energy_per_metre():.0f} |"
+            )
+            print(lines[-1], flush=True)
     (out / "speeds.md").write_text("\n".join(lines) + "\n")
     return 0
 

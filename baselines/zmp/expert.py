@@ -1,5 +1,6 @@
-"""The ZMP + IK tracker as ExoWalk3D-v0's expert: it commands the plan's joint references
-(in residual mode, action 0)."""
+"""ExoWalk3D-v0's expert: it commands the env's walker's references (in residual mode, action
+0): the balanced walk by default (:mod:`exo_envs.task.zmp_walk`), the paper's open-loop tracking
+of the ZMP + IK plan with ``servo="position", step_timing_gain=0``."""
 
 from __future__ import annotations
 

@@ -290,9 +290,11 @@ def test_train_ppo_and_evaluate_work_unchanged_on_exo_walk_3d(tmp_path):
     assert "# ExoWalk3D-v0 evaluation" in text and "| expert | " in text
     from train.study3d import main as study3d_main
 
-    assert study3d_main(["--runs", str(run), "--episodes", "1", "--out", str(tmp_path / "study3d")]) == 0
+    conditions = ["--conditions", "nominal", "pushes 2-10 N s"]
+    assert study3d_main(["--runs", str(run), "--episodes", "1", *conditions, "--out", str(tmp_path / "study3d")]) == 0
     table = (tmp_path / "study3d" / "study3d.md").read_text()
-    assert "| expert (ZMP + IK) | 1 | 1000 | 0% |" in table and "| PPO residual | 1 |" in table
+    assert "| expert (balanced) | nominal | 1 | 1000 | 0% | 0.0 |" in table
+    assert "| PPO residual | pushes 2-10 N s | 1 |" in table
 
 
 def test_study_trains_its_runs_as_units_and_a_rerun_trains_none(tmp_path):

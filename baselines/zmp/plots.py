@@ -13,9 +13,10 @@ from matplotlib.figure import Figure
 from exo_envs.gait.zmp import ZMPGait
 
 
-def _save(fig, path: Path) -> Path:
+def _save(fig, path: Path, rect=(0, 0, 1, 1)) -> Path:
+    """Lay out within ``rect`` (figure fractions: room for a figure legend) and write a PNG."""
     FigureCanvasAgg(fig)
-    fig.tight_layout()
+    fig.tight_layout(rect=rect)
     fig.savefig(path, dpi=110)
     return path
 
@@ -92,19 +93,23 @@ def push_figure(pushes: dict, path: Path) -> Path:
     controller (``pushes``: {controller label: {direction: {phase: N s}}})."""
     directions = list(next(iter(pushes.values())))
     phases = list(next(iter(next(iter(pushes.values())).values())))
-    fig = Figure(figsize=(4.2 * len(directions), 3.8))
+    fig = Figure(figsize=(4.2 * len(directions), 4.3))
     width = 0.8 / len(pushes)
     for j, direction in enumerate(directions):
         ax = fig.add_subplot(1, len(directions), j + 1)
         for k, (label, per) in enumerate(pushes.items()):
             ax.bar(np.arange(len(phases)) + k * width, [per[direction][p] for p in phases], width, label=label)
-        ax.set_xticks(np.arange(len(phases)) + width * (len(pushes) - 1) / 2, [p.replace(" ", "\n") for p in phases])
+        ax.set_xticks(
+            np.arange(len(phases)) + width * (len(pushes) - 1) / 2, [p.replace(" support", "\nsupport") for p in phases]
+        )
         ax.set(title=f"push {direction}", ylabel="largest push survived (N s)" if j == 0 else None)
         ax.grid(alpha=0.3, axis="y")
-    fig.axes[0].legend(fontsize=7, loc="upper left")
+    handles, labels = fig.axes[0].get_legend_handles_labels()
+    fig.legend(
+        handles, labels, loc="lower center", ncol=len(labels), fontsize=8, frameon=False, bbox_to_anchor=(0.5, 0.0)
+    )
     fig.suptitle("Seed 002: 0.1 s pelvis pushes in the second step (PyBullet)")
-    fig.tight_layout()
-    return _save(fig, path)
+    return _save(fig, path, rect=(0, 0.07, 1, 1))
 
 
 def push_response_figure(walks: dict, labels: dict, push, at: float, gait: ZMPGait, path: Path) -> Path:
@@ -126,5 +131,4 @@ def push_response_figure(walks: dict, labels: dict, push, at: float, gait: ZMPGa
         ax.set_ylabel("lateral position (mm)" if j == 0 else None)
         ax.grid(alpha=0.3)
     fig.axes[0].legend(fontsize=7, loc="lower left")
-    fig.tight_layout()
     return _save(fig, path)

@@ -38,7 +38,8 @@ WITHSTOOD = 2.0
 
 def walk_metrics(env, policy, episodes: int) -> dict:
     """Per episode: steps, fell, pushes withstood, max |roll| (deg), share of ground samples with
-    the ZMP within 1 mm of the polygon's edge, energy per metre (J/m), mean reward; the means."""
+    the ZMP within 1 mm of the polygon's edge, energy per metre (J/m; NaN for a walk of under
+    1 cm), mean reward; the means."""
     rows = []
     for ep in rollout(env, policy, episodes):
         margins = np.array([i["zmp_margin"] for i in ep.infos], dtype=float)
@@ -54,7 +55,7 @@ def walk_metrics(env, policy, episodes: int) -> dict:
                 "pushes": sum(k < end for k in pushed),
                 "roll": max(abs(i["torso_roll"]) for i in ep.infos),
                 "edge": float(np.mean(on_ground < 1e-3)) if len(on_ground) else np.nan,
-                "J_per_m": sum(i["energy"] for i in ep.infos) / max(distance, 1e-9),
+                "J_per_m": sum(i["energy"] for i in ep.infos) / distance if distance >= 0.01 else np.nan,
                 "reward": float(np.mean(ep.rewards)),
             }
         )

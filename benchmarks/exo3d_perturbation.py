@@ -1,12 +1,14 @@
 """How much perturbation the ZMP + IK expert of ExoWalk3D-v0 survives (the room a residual
 policy has to explore in).
 
-    python benchmarks/exo3d_perturbation.py [--episodes 3]
+    python benchmarks/exo3d_perturbation.py [--episodes 3] [--controller balanced]
 
-The expert is action 0 (the plan's joint targets). Printed: steps walked (of 1000 = 10 s)
-with, added to its targets, white Gaussian noise (fresh every 10 ms tick, as PPO explores),
-smooth noise (a first-order filter of time constant 0.5 s, the same stationary spread), and a
-constant offset on each of the 8 joints in turn.
+The expert is action 0 (the walker's joint targets) of ``--controller`` (a name of
+:data:`exo_envs.task.zmp_walk.CONTROLLERS`; the env's default is the balanced one).
+Printed: steps walked (of 1000 = 10 s) with, added to its targets, white Gaussian noise
+(fresh every 10 ms tick, as PPO explores), smooth noise (a first-order filter of time
+constant 0.5 s, the same stationary spread), and a constant offset on each of the 8 joints in
+turn.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ import numpy as np
 
 from exo_envs import EXO_WALK_3D
 from exo_envs.rollout import rollout
+from exo_envs.task.zmp_walk import CONTROLLERS
 
 NOISE_LEVELS = (0.002, 0.005, 0.01)  # rad
 OFFSETS = (0.002, 0.005)  # rad
@@ -40,8 +43,9 @@ def noise_policy(env, sigma: float, tau: float | None, seed: int):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--episodes", type=int, default=3)
+    ap.add_argument("--controller", choices=list(CONTROLLERS), default="balanced")
     args = ap.parse_args()
-    env = gym.make(EXO_WALK_3D)
+    env = gym.make(EXO_WALK_3D, **CONTROLLERS[args.controller])
     scale = env.unwrapped.config.action_scale
     (clean,) = rollout(env, lambda obs: np.zeros(env.action_space.shape))
     print(f"expert alone: {clean.length} steps")

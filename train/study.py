@@ -255,25 +255,31 @@ def main(argv=None) -> int:
     def imitated(r):  # a train.imitate run (DAgger on the expert), not PPO
         return "imitation" in yaml.safe_load((r / "config.yaml").read_text())
 
+    def fine_tuned(r):  # PPO started from another run's weights (train.ppo --init)
+        return "init" in yaml.safe_load((r / "config.yaml").read_text())
+
     lines = ["# PPO against the optimum on ImpulsiveWalk-v0 (L = 0.5 m, T = 0.5 s)", ""]
     optimum = {}
     conditions = {c: CONDITIONS[c] for c in args.conditions}
     for device in sorted({device_of(r) for r in runs + args.runs_residual}):
         optimum[device] = solve_gait(0.5, 0.5, device=device).W
         groups = {}
-        scratch = [r for r in runs if device_of(r) == device and not imitated(r)]
+        scratch = [r for r in runs if device_of(r) == device and not imitated(r) and not fine_tuned(r)]
         dagger = [r for r in runs if device_of(r) == device and imitated(r)]
+        tuned = [r for r in runs if device_of(r) == device and fine_tuned(r) and not imitated(r)]
         residual = [r for r in args.runs_residual if device_of(r) == device]
         print(f"device {device}: {len(scratch)} scratch runs, {len(residual)} residual runs", flush=True)
         if scratch:
             groups["PPO from scratch"] = evaluate_runs(scratch, args.episodes, conditions)
         if dagger:
             groups["DAgger (imitates the expert)"] = evaluate_runs(dagger, args.episodes, conditions)
+        if tuned:
+            groups["PPO fine-tuned (--init)"] = evaluate_runs(tuned, args.episodes, conditions)
         if residual:
             groups["PPO residual"] = evaluate_runs(residual, args.episodes, conditions)
         baselines = evaluate_baselines(device, args.episodes, conditions, names=tuple(args.baselines))
         lines += table(device, optimum[device], groups, baselines) + [""] + aggregate_lines(groups) + [""]
-    ppo_runs = [r for r in runs if not imitated(r)]  # an imitation's curve counts labels, not env steps
+    ppo_runs = [r for r in runs if not imitated(r) and not fine_tuned(r)]  # the curves start from scratch
     figure = (
         learning_curves_figure(
             {
@@ -291,6 +297,7 @@ def main(argv=None) -> int:
         "W per walked step: mean over the steps that end in a touchdown; +- is the sd over seeds.",
         "PPO from scratch: the `scratch` preset (velocity actions, relative observations, no expert).",
         "DAgger: `train.imitate`, the expert's actions fitted into the same network.",
+        "PPO fine-tuned: `train.ppo --init RUN`, PPO started from another run's weights.",
         f"Runs: {', '.join(r.name for r in runs + args.runs_residual)}.",
         f"Wall time of this command: {time.perf_counter() - start:.0f} s.",
         "",

@@ -1,5 +1,7 @@
 """Training smoke run, reload reproducibility and the evaluation report."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from PIL import Image
@@ -184,6 +186,17 @@ def test_video_of_a_walk(tmp_path):
         env.close()
     path = write_video(frames, tmp_path / "walk.gif", 10)
     assert Image.open(path).n_frames == len(frames)
+
+
+def test_study_labels_a_fine_tuned_run_by_its_init(tmp_path):
+    """A run trained with ``train.ppo --init`` is "PPO fine-tuned", not "PPO from scratch"."""
+    from train.study import main
+
+    finetuned = Path(__file__).parents[2] / "policies" / "impulsive-walk-passive-finetuned"
+    args = ["--runs", str(finetuned), "--episodes", "1", "--conditions", "exact", "--baselines", "zero"]
+    assert main([*args, "--out", str(tmp_path)]) == 0
+    text = (tmp_path / "study.md").read_text()
+    assert "| PPO fine-tuned (--init) | exact |" in text and "| PPO from scratch |" not in text
 
 
 def test_study_table_of_a_run_against_the_optimum(run, tmp_path):

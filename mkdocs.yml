@@ -35,3 +35,6 @@ nav:
   - Training: training.md
   - Studies at scale: studies.md
   - API reference: reference/api.md
+
+extra_css:
+  - stylesheets/extra.css

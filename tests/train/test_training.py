@@ -324,3 +324,20 @@ def test_study_trains_its_runs_as_units_and_a_rerun_trains_none(tmp_path):
     assert main(argv) == 0
     assert sorted((tmp_path / "runs").iterdir()) == runs
     assert f"Runs: {runs[0].name}." in (tmp_path / "study.md").read_text()
+
+
+def test_assist_study_compares_a_run_with_the_expert_and_the_optimum(tmp_path):
+    """train.study_assist: a tiny AssistWalk-v0 residual run (2-step episodes) beside the
+    replanning expert and the solver's optimum of its assistance and criterion."""
+    from train.ppo import main as ppo_main
+    from train.study_assist import main as study_main
+
+    args = ["--env", "exo_envs/AssistWalk-v0", "--env-kwargs", "max_steps=2", "criterion=total"]
+    args += ["--hyperparams", "n_steps=16", "batch_size=16", "n_epochs=1", "vec_env=dummy", "n_envs=1"]
+    assert ppo_main([*args, "--timesteps", "32", "--eval-freq", "32", "--out", str(tmp_path), "--no-progress"]) == 0
+    (run,) = tmp_path.glob("AssistWalk-v0_*")
+    assert study_main(["--runs", str(run), "--episodes", "1", "--out", str(tmp_path / "study")]) == 0
+    table = (tmp_path / "study" / "study_assist.md").read_text()
+    assert "### `knees` assisted, criterion (19)" in table
+    assert "| solver's optimum | - |" in table and "| expert (replanning) | 1 |" in table
+    assert "| PPO residual | 1 |" in table

@@ -146,4 +146,7 @@ exo_envs/AssistWalk-v0:
   shaping: null
   policy_kwargs: {net_arch: [64, 64], log_std_init: -3.0}
   normalize: {norm_obs: true, norm_reward: true, clip_reward: 10.0, gamma: 0.95}
-  env_kwargs: {assisted_joints: knees, criterion: total}
+  # fall_penalty 1e5 J per unwalked step: one step's graded violations reach 3e5 J (the open-loop
+  # expert's fourth step), more than the default 1000 J x 20 of falling at once, so PPO learnt to
+  # fall at the first step (0 steps survived at 5k and 10k, 2 seeds)
+  env_kwargs: {assisted_joints: knees, criterion: total, fall_penalty: 100000.0}

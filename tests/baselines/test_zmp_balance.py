@@ -81,13 +81,15 @@ def test_step_timing_lands_sooner_when_the_body_falls_towards_the_swing_side(sta
 
 
 def test_the_balanced_walk_survives_the_noise_that_topples_the_open_loop():
-    """5 mrad of white noise on every joint target (fresh every 10 ms): the open loop falls within
-    3 s, the balanced walk walks 10 s with the ZMP inside the polygon (docs/results.md, seed 002)."""
+    """5 mrad of white noise on every joint target (fresh every 10 ms): the open loop falls (at
+    2.7 s here; 2.4-8.6 s over 5 seeds), the balanced walk walks 10 s with the ZMP inside the
+    polygon (docs/results.md, seed 002). The walks are chaotic: a fall's time moves with the
+    last bits, so only the outcome is tested."""
     from baselines.zmp.walk import simulate
 
     plan, ik = _plan(10.0)
     noise = Perturbation(target_noise=0.005, seed=0)
-    assert simulate(plan, ik, perturbation=noise, until=10.0, controller="open_loop").t[-1] < START + 3.0
+    assert simulate(plan, ik, perturbation=noise, until=10.0, controller="open_loop").fell
     walk = simulate(plan, ik, perturbation=noise, until=10.0, controller="balanced")
     assert not walk.fell and walk.t[-1] == pytest.approx(START + 10.0)
     assert walk.min_margin() > -1e-3 and walk.energy_per_metre() < 1000.0

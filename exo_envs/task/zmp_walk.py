@@ -88,8 +88,9 @@ class ZMPWalker:
         self.steps += 1
 
     def dcm_error(self, m: dict) -> float:
-        """m: the lateral DCM relative to the stance sole, measured (``m`` of
-        :meth:`exo_envs.sim.exo3d_world.Exo3DWorld.measure`) minus the plan's."""
+        """m: the lateral DCM xi = c_y + cdot_y / omega relative to the stance sole, measured (``m``
+        of :meth:`exo_envs.sim.exo3d_world.Exo3DWorld.measure`), minus the generator's (its COM
+        of eqs. 13-16) relative to its foothold."""
         g = self.gait
         k, _, _ = g.phase(self.t)
         ref = g.com(self.t)[1]

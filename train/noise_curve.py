@@ -1,0 +1,77 @@
+"""Steps survived against the reset noise on ImpulsiveWalk-v0 (passive device, exact engine):
+the replanning expert and each run, one line each.
+
+    python -m train.noise_curve --runs policies/impulsive-walk-passive-* [--levels 0 0.01 0.02 0.03 0.05]
+        [--episodes 10] --out DIR
+
+Each level is a ``train.study`` condition ``reset_noise_scale`` = level (the start rates'
+relative noise); each policy walks ``--episodes`` episodes (seeds 0, 1, ...) per level.
+Written: ``noise_curve.png`` and ``noise_curve.md`` (steps survived of 20, and W per walked
+step).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from exo_envs.cli import OneLineParser, number
+
+from .study import evaluate_baselines, evaluate_runs
+
+LEVELS = (0.0, 0.01, 0.02, 0.03, 0.05)
+"""The reset noise levels (relative noise on the start rates)."""
+
+
+def noise_figure(levels, curves: dict[str, list[float]], path: Path) -> Path:
+    """Steps survived (of 20) against the reset noise, one line per policy."""
+    fig = Figure(figsize=(6.5, 4.0))
+    ax = fig.add_subplot(1, 1, 1)
+    for (name, survived), marker in zip(curves.items(), "osD^v<>"):
+        ax.plot(levels, survived, marker=marker, label=name)
+    ax.set(xlabel="reset noise (relative, on the start rates)", ylabel="steps survived (of 20)", ylim=(0, 21))
+    ax.set_title("ImpulsiveWalk-v0, passive device, exact engine")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="lower left")
+    FigureCanvasAgg(fig)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    return path
+
+
+def main(argv=None) -> int:
+    ap = OneLineParser(prog="python -m train.noise_curve", description=__doc__.split("\n\n")[0])
+    ap.add_argument("--runs", type=Path, nargs="+", required=True)
+    ap.add_argument("--levels", type=number("[0, 1]"), nargs="+", default=list(LEVELS))
+    ap.add_argument("--episodes", type=number(">= 1", whole=True), default=10)
+    ap.add_argument("--out", type=Path, required=True)
+    args = ap.parse_args(argv)
+    conditions = {f"noise {x:g}": {"reset_noise_scale": x} for x in args.levels}
+    episodes = int(args.episodes)
+    found = {"expert (replanning)": evaluate_baselines("passive", episodes, conditions, names=("expert",))["expert"]}
+    per_run = evaluate_runs(args.runs, episodes, conditions)
+    for i, run in enumerate(args.runs):
+        found[run.name] = {c: per_run[c][i] for c in conditions}
+    args.out.mkdir(parents=True, exist_ok=True)
+    curves = {name: [per[c]["survived"] for c in conditions] for name, per in found.items()}
+    figure = noise_figure(args.levels, curves, args.out / "noise_curve.png")
+    lines = [
+        f"# Steps survived (of 20) against the reset noise ({episodes} episodes per level)",
+        "",
+        "| policy | " + " | ".join(conditions) + " |",
+        "| --- | " + " | ".join("---:" for _ in conditions) + " |",
+    ]
+    for name, per in found.items():
+        cells = (f"{per[c]['survived']:.1f} ({per[c]['W']:.0f} J)" for c in conditions)
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    lines += ["", "In brackets: W per walked step.", "", f"![steps survived against the noise]({figure.name})"]
+    text = "\n".join(lines) + "\n"
+    (args.out / "noise_curve.md").write_text(text)
+    print(text)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,4 +1,4 @@
-"""Shared helpers of the training layer: env construction and ``k=v`` parsing."""
+"""Shared helpers of the training layer: env construction, ``k=v`` parsing, a study's Markdown out."""
 
 from __future__ import annotations
 
@@ -25,6 +25,14 @@ def parse_kv(pairs: list[str] | None) -> dict:
                 pass
         out[key] = parsed
     return out
+
+
+def publish(text: str, out, name: str) -> None:
+    """Print a study's Markdown and, if ``out`` (a folder) is given, write it there as ``name``."""
+    print(text)
+    if out:
+        out.mkdir(parents=True, exist_ok=True)
+        (out / name).write_text(text)
 
 
 MONITOR_KEYWORDS = ("W", "admissible")

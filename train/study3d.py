@@ -23,6 +23,7 @@ from exo_envs import EXO_WALK_3D
 from exo_envs.cli import OneLineParser
 from exo_envs.rollout import rollout
 
+from .common import publish
 from .policies import RunPolicy, make_policy
 
 CONDITIONS = {
@@ -107,11 +108,7 @@ def main(argv=None) -> int:
             f"{cell('pushes', '{:.1f}')} | {cell('roll', '{:.1f}')} | {cell('edge', '{:.0%}')} | "
             f"{cell('J_per_m', '{:.0f}')} | {cell('reward', '{:.3f}')} |"
         )
-    text = "\n".join(lines) + "\n"
-    print(text)
-    if args.out:
-        args.out.mkdir(parents=True, exist_ok=True)
-        (args.out / "study3d.md").write_text(text)
+    publish("\n".join(lines) + "\n", args.out, "study3d.md")
     return 0
 
 

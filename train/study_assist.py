@@ -22,6 +22,7 @@ import numpy as np
 from exo_envs import ASSIST_WALK
 from exo_envs.cli import OneLineParser
 
+from .common import publish
 from .metrics import run_episodes, summary
 from .policies import RunPolicy, make_policy
 
@@ -83,11 +84,7 @@ def main(argv=None) -> int:
             lines.append(f"| {name} | {len(rows)} | {cells} |")
         lines.append("")
     lines.append(f"Runs: {', '.join(p.name for ps in groups.values() for p in ps)}.")
-    text = "\n".join(lines) + "\n"
-    print(text)
-    if args.out:
-        args.out.mkdir(parents=True, exist_ok=True)
-        (args.out / "study_assist.md").write_text(text)
+    publish("\n".join(lines) + "\n", args.out, "study_assist.md")
     return 0
 
 

@@ -223,9 +223,11 @@ def _robustness(args) -> int:
     # the response to one lateral push at mid single support, larger than the open loop survives
     push = (0.0, 1.5 * found["open_loop"].pushes["left"]["mid single support"] or 4.0)
     at = rb.push_time(rb.table_i_plan().gait, PHASES["mid single support"])
-    walks = {c: rb.table_i_walk(c, Perturbation(push=push, push_at=at), until=at + rb.AFTER_PUSH) for c in LABELS}
     response = push_response_figure(
-        {c: walks[c] for c in ("open_loop", "balanced")},
+        {
+            c: rb.table_i_walk(c, Perturbation(push=push, push_at=at), until=at + rb.AFTER_PUSH)
+            for c in ("open_loop", "balanced")
+        },
         LABELS,
         push,
         at,

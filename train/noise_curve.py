@@ -19,6 +19,7 @@ from matplotlib.figure import Figure
 
 from exo_envs.cli import OneLineParser, number
 
+from .common import publish
 from .study import evaluate_baselines, evaluate_runs
 
 LEVELS = (0.0, 0.01, 0.02, 0.03, 0.05)
@@ -67,9 +68,7 @@ def main(argv=None) -> int:
         cells = (f"{per[c]['survived']:.1f} ({per[c]['W']:.0f} J)" for c in conditions)
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
     lines += ["", "In brackets: W per walked step.", "", f"![steps survived against the noise]({figure.name})"]
-    text = "\n".join(lines) + "\n"
-    (args.out / "noise_curve.md").write_text(text)
-    print(text)
+    publish("\n".join(lines) + "\n", args.out, "noise_curve.md")
     return 0
 
 

@@ -11,6 +11,10 @@ retried (``max_retries``); a finished unit is on the driver's disk, so a lost no
 
     results = run_units(solve_point, units, out_dir, backend="ray", address="auto")
 
+    with session("ray"):  # several studies on one Ray start-up
+        first = run_units(f, units_f, out_f, backend="ray")
+        second = run_units(g, units_g, out_g, backend="ray")
+
 ``address``: None starts a local Ray on this machine's cores; ``"auto"`` or ``"host:port"``
 joins a cluster started by ``ray start --head`` (the other machines: ``ray start
 --address=host:port``; each needs exo-gym installed).
@@ -18,6 +22,7 @@ joins a cluster started by ``ray start --head`` (the other machines: ``ray start
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import os
@@ -130,15 +135,34 @@ def run_units(
     return [done[k] for k in keys]
 
 
-def _run_on_ray(fn, todo: list[dict], address, max_retries: int, record) -> None:
+@contextlib.contextmanager
+def session(backend: str = "serial", address: str | None = None):
+    """One Ray session around several :func:`run_units` calls (they share its start-up, about
+    8 s, and its warm workers); nothing for ``backend="serial"`` or a Ray already running."""
+    if backend not in BACKENDS:
+        raise ValueError(f"unknown backend {backend!r}; valid: {', '.join(BACKENDS)}")
+    if backend == "serial":
+        if address is not None:
+            raise ValueError("--address joins a Ray cluster: use it with --backend ray")
+        yield
+        return
     require("ray")
     import ray
 
-    started = not ray.is_initialized()
-    if started:  # one unit per core: no numba or BLAS threads of its own
-        threads = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
-        ray.init(address=address, include_dashboard=False, log_to_driver=False, runtime_env={"env_vars": threads})
+    if ray.is_initialized():
+        yield
+        return
+    threads = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}  # one unit per core
+    ray.init(address=address, include_dashboard=False, log_to_driver=False, runtime_env={"env_vars": threads})
     try:
+        yield
+    finally:
+        ray.shutdown()
+
+
+def _run_on_ray(fn, todo: list[dict], address, max_retries: int, record) -> None:
+    with session("ray", address):
+        import ray
 
         def call(unit):  # ray.remote takes functions only (not a functools.partial)
             return fn(unit)
@@ -149,9 +173,6 @@ def _run_on_ray(fn, todo: list[dict], address, max_retries: int, record) -> None
             ready, _ = ray.wait(list(pending), num_returns=1)
             for ref in ready:
                 record(pending.pop(ref), ray.get(ref))
-    finally:
-        if started:
-            ray.shutdown()
 
 
 def timed(fn: Callable[[dict], dict]) -> Callable[[dict], dict]:

@@ -6,7 +6,7 @@ import json
 import pytest
 
 from exo_envs.optional import installed
-from exo_envs.units import POINTS_FILE, load_points, run_units
+from exo_envs.units import POINTS_FILE, load_points, run_units, session
 
 UNITS = [{"a": a, "b": b} for a in (1, 2, 3) for b in (0.5, 1.5)]
 
@@ -47,6 +47,20 @@ def test_bad_arguments_are_clear_errors(tmp_path):
         run_units(square, UNITS, tmp_path, address="auto")
     with pytest.raises(ValueError, match="same parameters"):
         run_units(square, [UNITS[0], dict(UNITS[0])], tmp_path)
+    with pytest.raises(ValueError, match="--backend ray"), session("serial", address="auto"):
+        pass
+
+
+@pytest.mark.skipif(not installed("ray"), reason="the 'studies' extra")
+def test_one_ray_session_serves_several_studies_and_ends_with_them(tmp_path):
+    import ray
+
+    with session("ray"):
+        first = run_units(square, UNITS[:3], tmp_path / "a", backend="ray")
+        assert ray.is_initialized()  # still up for the next study
+        second = run_units(square, UNITS[3:], tmp_path / "b", backend="ray")
+    assert not ray.is_initialized()
+    assert first + second == [square(u) for u in UNITS]
 
 
 def slow_square(unit):

@@ -6,9 +6,10 @@
                                         [--backend serial|ray] [--address auto]
     python -m baselines.ballistic sensitivity --out results/sensitivity
 
-The sweep's continuation runs serially; its ankle re-reads (each point's double support
+The sweep's four continuation chains and its ankle re-reads (each point's double support
 re-optimised, the sweep's cost) are units of :func:`exo_envs.units.run_units`, stored in
-``--out``/points/ as they finish: a rerun redoes only the missing points.
+``--out``/chains/ and ``--out``/points/ as they finish (a rerun redoes only the missing ones),
+serially or in one Ray session.
 
 Exit codes: 0 success, 1 a boundary value problem did not converge (reported, no
 traceback), 2 bad input.
@@ -25,7 +26,7 @@ from pathlib import Path
 from exo_envs.cli import OneLineParser, exit_on_error, number
 from exo_envs.model.impulses import ANKLE_IMPULSES
 from exo_envs.model.parameters import INERTIA_READINGS
-from exo_envs.units import BACKENDS
+from exo_envs.units import BACKENDS, session
 
 from .solver import solve_gait
 from .sweep import SWEEP_DEVICES
@@ -58,7 +59,7 @@ def _parser() -> argparse.ArgumentParser:
         choices=ANKLE_IMPULSES,
         help="readings of the ankle impulses to report beside the paper's (ankle_impulses.md)",
     )
-    w.add_argument("--backend", default="serial", choices=list(BACKENDS), help="where the ankle re-reads run")
+    w.add_argument("--backend", default="serial", choices=list(BACKENDS), help="where the chains and re-reads run")
     w.add_argument("--address", default=None, help="join a Ray cluster ('auto' or host:port)")
     v = sub.add_parser("sensitivity", help="which reading of the text moves the headline economy")
     v.add_argument("--out", type=Path, required=True)
@@ -122,7 +123,13 @@ def _sweep(args) -> int:
     def progress(i, n, text):
         print(f"[{i:2d}/{n}] {time.perf_counter() - start:6.1f} s  {text}", file=sys.stderr, flush=True)
 
-    points = run_sweep(args.inertia_reading, args.payload_mass, progress, args.out)
+    with session(args.backend, args.address):  # one Ray start-up for the chains and the re-reads
+        points = run_sweep(args.inertia_reading, args.payload_mass, progress, args.out, args.backend, args.address)
+        readings = list(dict.fromkeys(["cop", *args.ankle_impulses]))
+        if len(readings) > 1:
+            from . import ankle
+
+            by_reading = ankle.reread(points, readings, progress, args.out, args.backend, args.address)
     csv_path, md_path = write_tables(points, args.out)
     fig = energy_figure(
         points,
@@ -144,11 +151,7 @@ def _sweep(args) -> int:
         f"energy economy 1 - W_passive / W_none at L = 0.5 m, T = 0.5 s: {100 * economy(points):.1f} % "
         f"(paper: about 28 %; inertia reading '{args.inertia_reading}')"
     )
-    readings = list(dict.fromkeys(["cop", *args.ankle_impulses]))
     if len(readings) > 1:
-        from . import ankle
-
-        by_reading = ankle.reread(points, readings, progress, args.out, args.backend, args.address)
         written = ankle.write(by_reading, args.out)
         print(f"wrote {', '.join(map(str, written))}")
         for r in ankle.headline_rows(by_reading):

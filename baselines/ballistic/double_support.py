@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import minimize
 from scipy.stats import qmc
+from threadpoolctl import ThreadpoolController
 
 from exo_envs.model.double_support import IK, R2, RM, RP, XM, XP, DoubleSupportProblem
 from exo_envs.model.energy import device_joint_masks, split_work
@@ -31,6 +32,12 @@ SLSQP_STARTS_PER_DIMENSION = 8
 """With more than 3 free parameters (ankle impulses "sole", "free") SLSQP runs from this many
 scan points per dimension before the polish: the criterion has several local minima there
 (at L = 0.5 m, T = 0.46 s alone, "sole": 289 J and 341 J)."""
+
+BLAS = ThreadpoolController()
+"""numpy's and scipy's BLAS libraries. SLSQP's iterates depend on BLAS's summation order,
+which depends on its thread count, and its local minima are far apart (seed 001's knees
+under (19): 17.755 J on 2 threads, 17.633 J on 1): the optimiser runs on one BLAS thread, so
+that its optimum is the same on any number of cores, serially or in a Ray worker."""
 
 
 @dataclass
@@ -106,6 +113,7 @@ def solve_double_support(
     return _solution(problem, u0 + N @ best_p, human_masks, residual, N.shape[1])
 
 
+@BLAS.wrap(limits=1, user_api="blas")
 def minimise_on_affine_set(
     u0,
     N,

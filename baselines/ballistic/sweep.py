@@ -35,14 +35,19 @@ def sweep_points() -> list[tuple[str, float, float]]:
 
 
 def run_sweep(
-    inertia_reading: str = "text", payload_mass: float = 40.0, progress=None, out: Path | None = None
+    inertia_reading: str = "text",
+    payload_mass: float = 40.0,
+    progress=None,
+    out: Path | None = None,
+    backend: str = "serial",
+    address: str | None = None,
 ) -> list[SweepPoint]:
     """Solve every point for both devices. Each (device, series) is one continuation chain,
     each point warm-started from the one before it, and one unit of
     :func:`exo_envs.units.run_units`: with ``out`` stored under ``out/chains/points/`` as it
-    finishes, and a rerun solves only the missing chains. The chains run serially: the four
-    take 15 s, and on a local Ray 27 s (its start-up and the workers' imports).
-    ``progress(i, n, text)`` is called after each chain."""
+    finishes, and a rerun solves only the missing chains (serial or on Ray: the four take 15 s
+    serially; on Ray, share a :func:`exo_envs.units.session` with the ankle re-reads, or its
+    start-up costs more than the chains). ``progress(i, n, text)`` is called after each chain."""
     chains = [
         {"device": device, "series": series, "inertia_reading": inertia_reading, "payload_mass": float(payload_mass)}
         for device in SWEEP_DEVICES
@@ -56,7 +61,7 @@ def run_sweep(
 
     with tempfile.TemporaryDirectory(prefix="sweep-") as scratch:
         where = Path(out) / "chains" if out is not None else Path(scratch)
-        solved = run_units(_solve_chain, chains, where, progress=report, store="pickle")
+        solved = run_units(_solve_chain, chains, where, backend, address, report, store="pickle")
     return [SweepPoint(c["series"], sol) for c, sols in zip(chains, solved) for sol in sols]
 
 

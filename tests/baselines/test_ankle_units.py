@@ -29,11 +29,10 @@ def test_rereads_are_stored_and_a_rerun_recomputes_nothing(points, tmp_path, mon
 
 @pytest.mark.skipif(not installed("ray"), reason="the 'studies' extra")
 def test_rereads_on_ray_equal_the_serial_ones(points, tmp_path):
-    """Equal to round-off: Ray's workers run BLAS on one thread, which rounds differently
-    (3e-12 J here), far below the tables' digits."""
+    """Equal to the bit: the optimiser runs BLAS on one thread, in a Ray worker or not."""
     serial = ankle.reread(points, ("cop", "sole"))
     on_ray = ankle.reread(points, ("cop", "sole"), out=tmp_path, backend="ray")
-    assert on_ray["sole"][0].solution.W == pytest.approx(serial["sole"][0].solution.W, rel=1e-10)
+    assert on_ray["sole"][0].solution.W == serial["sole"][0].solution.W
 
 
 def test_the_sweep_s_continuation_chains_are_stored_and_a_rerun_solves_none(tmp_path, monkeypatch):

@@ -76,12 +76,11 @@ def test_knees_only_against_the_paper(knees):
 
 
 def test_the_flexed_branch_reproduces_its_reference_optimum():
-    """The flexed branch (swing knee 73 deg), knees only minimising (19): W = 24.81 J
-    (docs/results.md). The split is less sure: W^b 17.262 J single-threaded, 16.998 J with
-    BLAS on 2 threads (another local minimum 1 mJ higher)."""
+    """The flexed branch (swing knee 73 deg), knees only minimising (19): W = 24.81 J,
+    W^b 17.262 J (docs/results.md; another local minimum 1 mJ higher has W^b 16.998 J)."""
     t = solve_assist("knees", "total", branch="flexed")
-    assert t.W == pytest.approx(24.81, abs=0.05)
-    assert 16.9 < t.W_b < 17.4
+    assert t.W == pytest.approx(24.813, abs=1e-3)
+    assert t.W_b == pytest.approx(17.262, abs=1e-3)
 
 
 def test_criterion_19_spends_less_device_energy_than_17(knees):
@@ -104,3 +103,16 @@ def test_cli_solve_json_and_bad_input(capsys):
         main(["solve", "--assist", "elbows"])
     assert exc.value.code == 2
     assert main(["solve", "--step-length", "5"]) == 2
+
+
+def test_the_optimum_is_the_same_on_any_number_of_blas_threads():
+    """The optimiser runs BLAS on one thread (baselines.ballistic.double_support.BLAS).
+    Without that, SLSQP from the same start ends elsewhere on 2 threads (knees, (19): 17.755 J
+    against 17.633 J on 1), and Ray's single-threaded workers would disagree with a serial run."""
+    from threadpoolctl import threadpool_limits
+
+    found = []
+    for threads in (1, 2):
+        with threadpool_limits(threads, user_api="blas"):
+            found.append(solve_assist("knees", "total"))
+    assert (found[0].W_b, found[0].W_ad) == (found[1].W_b, found[1].W_ad)

@@ -7,7 +7,8 @@ kernels), each compared bit for bit with the first default run.
 
 The computations: the replanning expert's 20 steps under reset noise 0.03 (seed 000), random
 velocity actions through ImpulsiveWalk-v0, a short PPO training from scratch (the `scratch`
-preset; its policy weights and its greedy walk), and seed 001's knees-only optimum. Prints
+preset; its policy weights and its greedy walk), a shipped agent's walks under reset noise
+0.03, and seed 001's knees-only optimum. Prints
 one row per setting: for each computation "same" (every bit) or its largest difference.
 The generic-CPU numba setting compiles into a cache of its own (a minute or two, once).
 """
@@ -77,6 +78,10 @@ def child(timesteps: int) -> dict:
         env = policy.wrap(gym.make(policy.config["env_id"], **policy.task_kwargs))
         s = summary(run_episodes(env, policy, 1, seed=0, label="ppo", verbose=False))
         out["PPO: its walk's W (J)"] = [s["W"], s["survived"]]
+    shipped = RunPolicy(Path("policies/impulsive-walk-passive-finetuned"))
+    env = shipped.wrap(gym.make(shipped.config["env_id"], **{**shipped.task_kwargs, "reset_noise_scale": 0.03}))
+    s = summary(run_episodes(env, shipped, 3, seed=0, label="shipped", verbose=False))
+    out["shipped agent, noise 0.03: W (J)"] = [s["W"], s["survived"]]
     knees = solve_assist("knees", "total")
     out["seed 001 knees (19): W^b, W^ad (J)"] = [knees.W_b, knees.W_ad]
     return out

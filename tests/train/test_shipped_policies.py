@@ -24,7 +24,8 @@ def test_a_shipped_agent_walks_the_nominal_task(folder):
     s = summary(run_episodes(env, policy, 2, seed=0, label=folder.name, verbose=False))
     env.close()
     assert s["survived"] == 20
-    assert s["W"] == pytest.approx(card["nominal_W_J"], rel=0.02)  # the card's number, to RL's spread here
+    # the card's W to 0.1 %: an evaluation differs across CPUs by about 1e-5 J (docs/training.md)
+    assert s["W"] == pytest.approx(card["nominal_W_J"], rel=1e-3)
 
 
 def test_policies_are_shipped():

@@ -43,11 +43,13 @@ CONDITIONS = {
     "PyBullet 0.1 ms": {"engine": "pybullet", "time_step": 1e-4},
     "payload -15 %": {"payload_mass": 34.0},
     "payload +15 %": {"payload_mass": 46.0},
+    "link masses -5 %": {"link_mass_scale": 0.95},
+    "link masses +5 %": {"link_mass_scale": 1.05},
     "L -5 %": {"step_length": 0.475},
     "L +5 %": {"step_length": 0.525},
 }
-"""Evaluation conditions (the test set): the env kwargs each adds. The payload and step-length
-rows rebuild the env for another task, its periodic gait re-solved: the expert replans on it, a
+"""Evaluation conditions (the test set): the env kwargs each adds. The payload, link-mass and
+step-length rows rebuild the env for another task, its periodic gait re-solved: the expert replans on it, a
 relative observation is relative to it. ``train.select.VALIDATION`` is apart."""
 BASELINES = ("expert", "linear_expert", "zero", "random")
 

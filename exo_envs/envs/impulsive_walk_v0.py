@@ -119,6 +119,9 @@ class ImpulsiveWalkConfig(EnvConfig):
     device: str = arg("passive", "", "'none', 'passive' (braked stance knee), 'actuated'", choices=DEVICES)
     assisted_joints: tuple = arg((), "", "subset of 'hip', 'knee', 'ankle' (actuated only)", choices=JOINT_GROUPS)
     payload_mass: float = arg(40.0, "kg", "on the trunk, 0.1 m above the hip", **PAYLOAD_MASS)
+    link_mass_scale: float = arg(
+        1.0, "", "every link's mass and moment times this (not the payload's)", within="[0.5, 2]"
+    )
     step_length: float = arg(0.5, "m", "L of the task and of the start gait", **STEP_LENGTH)
     step_period: float = arg(0.5, "s", "T", **STEP_PERIOD)
     max_steps: int = arg(20, "", "gait steps per episode", **MAX_STEPS)

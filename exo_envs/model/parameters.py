@@ -155,20 +155,30 @@ def build_model(
     foot: FootGeometry | None = None,
     human: SegmentSet | None = None,
     exoskeleton_mass_scale: float = 1.0,
+    link_mass_scale: float = 1.0,
 ) -> BipedModel:
     """The combined model for ``device`` (one of :data:`DEVICES`); ``human`` replaces the
     human links of Table 1 (for sensitivity studies); ``exoskeleton_mass_scale`` multiplies
     the exoskeleton links' masses and moments (a lighter or heavier device of the same shape;
-    design studies)."""
+    design studies); ``link_mass_scale`` every link's, the human's and the exoskeleton's,
+    not the payload (a model error of a few percent)."""
     if device not in DEVICES:
         raise ValueError(f"unknown device {device!r}; valid: {', '.join(DEVICES)}")
     _check_reading(inertia_reading)
     if payload_mass < 0:
         raise ValueError(f"payload_mass must be >= 0, got {payload_mass}")
+    for name, scale in (("exoskeleton_mass_scale", exoskeleton_mass_scale), ("link_mass_scale", link_mass_scale)):
+        if not 0 < scale < float("inf"):
+            raise ValueError(f"{name} must be > 0, got {scale}")
     human = human or human_parameters(inertia_reading)
-    if not exoskeleton_mass_scale > 0 or exoskeleton_mass_scale == float("inf"):
-        raise ValueError(f"exoskeleton_mass_scale must be > 0, got {exoskeleton_mass_scale}")
-    exo = exoskeleton_parameters(exoskeleton_mass_scale) if device != "none" else None
+    if link_mass_scale != 1.0:
+        human = SegmentSet(
+            *(
+                dataclasses.replace(p, mass=p.mass * link_mass_scale, inertia=p.inertia * link_mass_scale)
+                for p in (human.shin, human.thigh, human.trunk)
+            )
+        )
+    exo = exoskeleton_parameters(exoskeleton_mass_scale * link_mass_scale) if device != "none" else None
 
     def link(role: str, extra: list[tuple[float, float, float]] = ()) -> RigidLink:
         parts = [getattr(human, role)] + ([getattr(exo, role)] if exo else [])

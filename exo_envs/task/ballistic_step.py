@@ -123,7 +123,9 @@ class BallisticStep:
 
     def __init__(self, config):
         c = config
-        self.model = build_model(c.device, payload_mass=c.payload_mass, inertia_reading=c.inertia_reading)
+        self.model = build_model(
+            c.device, payload_mass=c.payload_mass, inertia_reading=c.inertia_reading, link_mass_scale=c.link_mass_scale
+        )
         check_step(self.model, c.step_length, c.step_period)
         self.step_length, self.step_period = float(c.step_length), float(c.step_period)
         self.braked = self.model.has_exoskeleton

@@ -26,6 +26,7 @@ def test_assist_walk_on_pybullet_takes_reset_noise():
     [
         (ID, dict(step_period=50.0), "step_period must be in"),
         (ID, dict(payload_mass=1e7), "payload_mass must be in"),
+        (ID, dict(link_mass_scale=0.0), "link_mass_scale must be in"),
         (ASSIST, dict(step_period=50.0), "step_period must be in"),
         (ID, dict(fall_penalty=1e308), "fall_penalty must be in"),
         (ID, dict(engine="pybullet", time_step=1e-9), "time_step must be in"),

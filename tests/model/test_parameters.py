@@ -48,3 +48,15 @@ def test_models_are_frozen():
     with pytest.raises(dataclasses.FrozenInstanceError):
         m.device = "passive"  # type: ignore[misc]
     assert np.isfinite(m.trunk.inertia) and m.trunk.inertia > 0
+
+
+def test_the_link_mass_scale_scales_every_link_but_not_the_payload():
+    """A 5 % model error: the links' masses and moments times 1.05, the geometry unchanged."""
+    nominal, heavy = build_model("passive"), build_model("passive", link_mass_scale=1.05)
+    payload = nominal.payload.mass
+    assert heavy.total_mass - payload == pytest.approx(1.05 * (nominal.total_mass - payload))
+    for role in ("shin", "thigh"):
+        a, b = getattr(nominal, role), getattr(heavy, role)
+        assert (b.mass, b.inertia, b.com, b.length) == pytest.approx((1.05 * a.mass, 1.05 * a.inertia, a.com, a.length))
+    with pytest.raises(ValueError, match="link_mass_scale"):
+        build_model("passive", link_mass_scale=-1.0)

@@ -77,6 +77,29 @@ def score(scores: dict) -> tuple[float, float]:
     return survived, W
 
 
+def choose(run: Path, conditions: dict, episodes: int, min_steps: int = 0, progress: bool = True):
+    """(the best candidate, every candidate) of ``run`` from ``min_steps`` on, ranked by
+    :func:`score` under ``conditions``; each a dict with ``env_steps``, ``checkpoint`` (None:
+    the final model), ``survived``, ``W`` and ``scores``."""
+    todo = [c for c in candidates(run) if c[0] >= min_steps]
+    if not todo:
+        raise FileNotFoundError(f"{run} has no model.zip and no checkpoint from {min_steps} steps")
+    start, rows = time.perf_counter(), []
+    for i, (steps, checkpoint) in enumerate(todo):
+        scores = validate(run, checkpoint, episodes, conditions)
+        survived, W = score(scores)
+        rows.append({"env_steps": steps, "checkpoint": checkpoint, "survived": survived, "W": W, "scores": scores})
+        if progress:
+            print(
+                f"[{i + 1}/{len(todo)}] {time.perf_counter() - start:6.0f} s  {steps:8d} steps: "
+                f"mean survived {survived:5.2f}, W {W:7.1f} J",
+                file=sys.stderr,
+                flush=True,
+            )
+    best = min(rows, key=lambda r: (-r["survived"], r["W"] if np.isfinite(r["W"]) else np.inf))
+    return best, rows
+
+
 def ship(run: Path, checkpoint: Path | None, out: Path, steps: int, conditions: dict = VALIDATION) -> Path:
     """Write ``out`` as a run folder holding ``checkpoint`` (None: the final model)."""
     out.mkdir(parents=True, exist_ok=True)
@@ -104,21 +127,7 @@ def main(argv=None) -> int:
     conditions = SELECTIONS[args.on]
     if not (args.run / "config.yaml").is_file():
         raise FileNotFoundError(f"{args.run} is not a train.ppo run folder (no config.yaml)")
-    todo = [c for c in candidates(args.run) if c[0] >= args.min_steps]
-    if not todo:
-        raise FileNotFoundError(f"{args.run} has no model.zip and no checkpoint from {args.min_steps} steps")
-    start, rows = time.perf_counter(), []
-    for i, (steps, checkpoint) in enumerate(todo):
-        scores = validate(args.run, checkpoint, args.episodes, conditions)
-        survived, W = score(scores)
-        rows.append({"env_steps": steps, "checkpoint": checkpoint, "survived": survived, "W": W, "scores": scores})
-        print(
-            f"[{i + 1}/{len(todo)}] {time.perf_counter() - start:6.0f} s  {steps:8d} steps: "
-            f"mean survived {survived:5.2f}, W {W:7.1f} J",
-            file=sys.stderr,
-            flush=True,
-        )
-    best = min(rows, key=lambda r: (-r["survived"], r["W"] if np.isfinite(r["W"]) else np.inf))
+    best, rows = choose(args.run, conditions, args.episodes, args.min_steps)
     ship(args.run, best["checkpoint"], args.out, best["env_steps"], conditions)
     _write_selection(rows, best, args.out, args.episodes, list(conditions))
     print(args.out)

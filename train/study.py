@@ -33,7 +33,8 @@ from exo_envs.units import BACKENDS, run_units
 
 from .common import ENV_ID, parse_kv
 from .metrics import run_episodes, summary
-from .policies import RunPolicy, make_policy
+from .policies import DOMAIN_RANDOMISATION, RunPolicy, make_policy
+from .select import SELECTIONS, choose
 
 CONDITIONS = {
     "exact": {},
@@ -65,11 +66,14 @@ def _rollout(policy_factory, kwargs: dict, episodes: int, seed: int, label: str)
         env.close()
 
 
-def evaluate_runs(runs: list[Path], episodes: int, conditions: dict, seed: int = 0, progress=print) -> dict:
-    """Each run under each condition: {condition: [summary per run]}."""
+def evaluate_runs(
+    runs: list[Path], episodes: int, conditions: dict, seed: int = 0, progress=print, checkpoints=None
+) -> dict:
+    """Each run under each condition: {condition: [summary per run]}; ``checkpoints``: one
+    checkpoint per run (None: its final model) instead of the final models."""
     out = {c: [] for c in conditions}
-    for run in runs:
-        pol = RunPolicy(run)
+    for run, checkpoint in zip(runs, checkpoints or [None] * len(runs)):
+        pol = RunPolicy(run, checkpoint)
         for cond, extra in conditions.items():
             kwargs = {**pol.task_kwargs, **extra}
             out[cond].append(_rollout(lambda env: (pol, pol.wrap(env)), kwargs, episodes, seed, run.name))
@@ -113,18 +117,39 @@ def _fmt(values, key, scale=1.0, digits=1):
 BOOTSTRAP_RESAMPLES = 2000
 
 
+def stratified_resamples(scores: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    """:data:`BOOTSTRAP_RESAMPLES` copies of ``scores`` (runs, conditions), the runs drawn with
+    replacement within each condition."""
+    picks = rng.integers(0, scores.shape[0], (BOOTSTRAP_RESAMPLES, *scores.shape))
+    return np.take_along_axis(np.broadcast_to(scores, picks.shape), picks, axis=1)
+
+
 def iqm_interval(scores: np.ndarray, confidence: float = 0.95, seed: int = 0) -> tuple[float, float, float]:
     """The interquartile mean of ``scores`` (runs, conditions) and its stratified bootstrap
     confidence interval: runs resampled with replacement within each condition (Agarwal et
     al., NeurIPS 2021, "Deep RL at the edge of the statistical precipice"; rliable's method)."""
     scores = np.asarray(scores, float)
-    rng = np.random.default_rng(seed)
-    n_runs, n_conditions = scores.shape
-    picks = rng.integers(0, n_runs, (BOOTSTRAP_RESAMPLES, n_runs, n_conditions))
-    resampled = np.take_along_axis(np.broadcast_to(scores, picks.shape), picks, axis=1)
+    resampled = stratified_resamples(scores, np.random.default_rng(seed))
     iqms = trim_mean(resampled.reshape(BOOTSTRAP_RESAMPLES, -1), 0.25, axis=1)
     tail = 100 * (1 - confidence) / 2
     return float(trim_mean(scores, 0.25, axis=None)), *map(float, np.percentile(iqms, [tail, 100 - tail]))
+
+
+def probability_of_improvement(x: np.ndarray, y: np.ndarray, confidence: float = 0.95, seed: int = 0):
+    """P(X > Y) of two groups' scores (runs, conditions): for each condition the chance that a
+    run of X scores above a run of Y (ties count one half, the Mann-Whitney statistic), averaged
+    over the conditions, with its stratified bootstrap interval (Agarwal et al. 2021;
+    rliable's ``probability_of_improvement``)."""
+    x, y = np.asarray(x, float), np.asarray(y, float)
+
+    def poi(a, b):  # a (..., n, m), b (..., k, m)
+        a, b = a[..., :, None, :], b[..., None, :, :]
+        return np.mean((a > b) + 0.5 * (a == b), axis=(-3, -2, -1))
+
+    rng = np.random.default_rng(seed)
+    resampled = [stratified_resamples(v, rng) for v in (x, y)]
+    tail = 100 * (1 - confidence) / 2
+    return float(poi(x, y)), *map(float, np.percentile(poi(*resampled), [tail, 100 - tail]))
 
 
 def aggregate_lines(groups: dict[str, dict]) -> list[str]:
@@ -139,7 +164,21 @@ def aggregate_lines(groups: dict[str, dict]) -> list[str]:
             f"- {name}: steps survived / 20 over {survived.shape[1]} conditions, IQM {iqm:.2f} {spread} "
             f"({survived.shape[0]} runs, 95 % stratified bootstrap)"
         )
+    names = list(groups)
+    for i, a in enumerate(names):
+        for b in names[i + 1 :]:
+            for what, key in (("steps survived", "survived"), ("W, less is better", "W")):
+                x, y = (_scores(groups[g], key) for g in (a, b))
+                p, lo, hi = probability_of_improvement(x, y)
+                out.append(f"- P({a} > {b}) in {what}: {p:.2f} [{lo:.2f}, {hi:.2f}]")
     return out
+
+
+def _scores(per: dict, key: str) -> np.ndarray:
+    """(runs, conditions) scores of a group, higher better: steps survived, or -W (a run that
+    walks no step scores below every walking one)."""
+    v = np.array([[s[key] for s in runs] for runs in per.values()], float).T
+    return v if key == "survived" else -np.where(np.isnan(v), np.inf, v)
 
 
 def table(device: str, optimum: float, groups: dict[str, dict], baselines: dict) -> list[str]:
@@ -223,6 +262,12 @@ def main(argv=None) -> int:
     ap.add_argument("--baselines", nargs="*", default=list(BASELINES), choices=BASELINES, help="compared policies")
     ap.add_argument("--preset", default="scratch", help="the train.ppo preset of --train (e.g. robust)")
     ap.add_argument("--hyperparams", nargs="*", default=[], help="k=v overrides of the preset (--train)")
+    ap.add_argument(
+        "--select",
+        choices=list(SELECTIONS),
+        help="also evaluate each PPO run's best checkpoint, chosen by train.select on these conditions",
+    )
+    ap.add_argument("--select-episodes", type=int, default=5, help="episodes per candidate and condition of --select")
     ap.add_argument("--backend", default="serial", choices=list(BACKENDS), help="where --train's runs train")
     ap.add_argument("--address", default=None, help="join a Ray cluster ('auto' or host:port)")
     ap.add_argument("--out", type=Path, required=True)
@@ -260,6 +305,10 @@ def main(argv=None) -> int:
     def fine_tuned(r):  # PPO started from another run's weights (train.ppo --init)
         return "init" in yaml.safe_load((r / "config.yaml").read_text())
 
+    def randomised(r):  # trained under domain randomisation (the robust presets)
+        kwargs = yaml.safe_load((r / "config.yaml").read_text())["env_kwargs"]
+        return any(kwargs.get(k) for k in DOMAIN_RANDOMISATION)
+
     lines = ["# PPO against the optimum on ImpulsiveWalk-v0 (L = 0.5 m, T = 0.5 s)", ""]
     optimum = {}
     conditions = {c: CONDITIONS[c] for c in args.conditions}
@@ -271,14 +320,23 @@ def main(argv=None) -> int:
         tuned = [r for r in runs if device_of(r) == device and fine_tuned(r) and not imitated(r)]
         residual = [r for r in args.runs_residual if device_of(r) == device]
         print(f"device {device}: {len(scratch)} scratch runs, {len(residual)} residual runs", flush=True)
-        if scratch:
-            groups["PPO from scratch"] = evaluate_runs(scratch, args.episodes, conditions)
-        if dagger:
-            groups["DAgger (imitates the expert)"] = evaluate_runs(dagger, args.episodes, conditions)
-        if tuned:
-            groups["PPO fine-tuned (--init)"] = evaluate_runs(tuned, args.episodes, conditions)
-        if residual:
-            groups["PPO residual"] = evaluate_runs(residual, args.episodes, conditions)
+        members = {
+            "PPO from scratch": [r for r in scratch if not randomised(r)],
+            "PPO from scratch, randomised": [r for r in scratch if randomised(r)],
+            "DAgger (imitates the expert)": dagger,
+            "PPO fine-tuned (--init)": tuned,
+            "PPO residual": residual,
+        }
+        for name, group in members.items():
+            if not group:
+                continue
+            groups[name] = evaluate_runs(group, args.episodes, conditions)
+            if args.select and name != "DAgger (imitates the expert)":
+                best = [choose(r, SELECTIONS[args.select], args.select_episodes, progress=False)[0] for r in group]
+                print(f"  best checkpoints: {', '.join(str(b['env_steps']) for b in best)} steps", flush=True)
+                groups[f"{name}, best checkpoint ({args.select})"] = evaluate_runs(
+                    group, args.episodes, conditions, checkpoints=[b["checkpoint"] for b in best]
+                )
         baselines = evaluate_baselines(device, args.episodes, conditions, names=tuple(args.baselines))
         lines += table(device, optimum[device], groups, baselines) + [""] + aggregate_lines(groups) + [""]
     ppo_runs = [r for r in runs if not imitated(r) and not fine_tuned(r)]  # the curves start from scratch
@@ -298,6 +356,9 @@ def main(argv=None) -> int:
     lines += [
         "W per walked step: mean over the steps that end in a touchdown; +- is the sd over seeds.",
         "PPO from scratch: the `scratch` preset (velocity actions, relative observations, no expert).",
+        "Randomised: trained under domain randomisation (reset noise, per-step noise or drift; the `robust` preset).",
+        "Best checkpoint: the one `train.select` ranks first on its conditions (never the test set).",
+        "P(A > B): the probability of improvement of A over B, a 95 % stratified bootstrap interval.",
         "DAgger: `train.imitate`, the expert's actions fitted into the same network.",
         "PPO fine-tuned: `train.ppo --init RUN`, PPO started from another run's weights.",
         f"Runs: {', '.join(r.name for r in runs + args.runs_residual)}.",

@@ -80,3 +80,18 @@ def test_iqm_and_its_stratified_bootstrap_interval():
     assert lo < iqm < hi and 1 <= lo and hi <= 8
     assert iqm_interval(np.full((5, 3), 0.7)) == (0.7, 0.7, 0.7)  # no spread, no interval
     assert iqm_interval(scores, seed=1) == iqm_interval(scores, seed=1)  # seeded: the same interval
+
+
+def test_probability_of_improvement_counts_ties_as_halves_and_bootstraps_within_conditions():
+    """P(X > Y) = mean over conditions of the pairs' wins, ties one half (Mann-Whitney)."""
+    import numpy as np
+
+    from train.study import probability_of_improvement
+
+    assert probability_of_improvement([[1.0], [3.0]], [[2.0]])[0] == 0.5
+    x = np.array([[3.0, 1.0], [3.0, 2.0]])  # condition 1: always better; condition 2: tie once, lose once
+    y = np.array([[2.0, 2.0]])
+    p, lo, hi = probability_of_improvement(x, y)
+    assert p == (1.0 + (0.0 + 0.5) / 2) / 2 and 0.0 <= lo <= p <= hi <= 1.0
+    never = -np.full((3, 2), np.inf)  # runs that walk no step tie with each other
+    assert probability_of_improvement(never, never) == (0.5, 0.5, 0.5)

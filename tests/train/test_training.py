@@ -188,6 +188,20 @@ def test_video_of_a_walk(tmp_path):
     assert Image.open(path).n_frames == len(frames)
 
 
+def test_study_tells_the_randomised_agent_from_the_nominal_one_and_compares_them(tmp_path):
+    """The shipped robust agent (trained under domain randomisation) and the nominal one are
+    two groups, and the study gives the probability that one improves on the other."""
+    from train.study import main
+
+    policies = Path(__file__).parents[2] / "policies"
+    runs = [str(policies / f"impulsive-walk-passive-{name}") for name in ("nominal", "robust")]
+    args = ["--runs", *runs, "--episodes", "1", "--conditions", "exact", "noise 0.03", "--baselines", "zero"]
+    assert main([*args, "--out", str(tmp_path)]) == 0
+    text = (tmp_path / "study.md").read_text()
+    assert "| PPO from scratch | noise 0.03 |" in text and "| PPO from scratch, randomised | noise 0.03 |" in text
+    assert "- P(PPO from scratch > PPO from scratch, randomised) in W, less is better: " in text
+
+
 def test_study_labels_a_fine_tuned_run_by_its_init(tmp_path):
     """A run trained with ``train.ppo --init`` is "PPO fine-tuned", not "PPO from scratch"."""
     from train.study import main
@@ -218,6 +232,8 @@ def test_study_table_of_a_run_against_the_optimum(run, tmp_path):
                 "--baselines",
                 "expert",
                 "zero",
+                "--select",
+                "nominal",
                 "--out",
                 str(tmp_path),
             ]
@@ -225,7 +241,14 @@ def test_study_table_of_a_run_against_the_optimum(run, tmp_path):
         == 0
     )
     text = (tmp_path / "study.md").read_text()
-    for row in ("| solver's optimum |", "| PPO residual | exact |", "| expert | noise 0.01 |", "| zero | exact |"):
+    for row in (
+        "| solver's optimum |",
+        "| PPO residual | exact |",
+        "| PPO residual, best checkpoint (nominal) | exact |",  # beside the final model
+        "| expert | noise 0.01 |",
+        "| zero | exact |",
+        "- P(PPO residual > PPO residual, best checkpoint (nominal)) in steps survived: ",
+    ):
         assert row in text, row
     assert main(["--out", str(tmp_path)]) == 2  # no runs
 

@@ -159,18 +159,17 @@ def aggregate_lines(groups: dict[str, dict]) -> list[str]:
     for name, per in groups.items():
         survived = np.array([[s["survived"] for s in runs] for runs in per.values()]).T / 20  # (runs, conditions)
         iqm, lo, hi = iqm_interval(survived)
-        spread = f"[{lo:.2f}, {hi:.2f}]" if survived.shape[0] > 1 else "(1 run: no interval)"
-        out.append(
-            f"- {name}: steps survived / 20 over {survived.shape[1]} conditions, IQM {iqm:.2f} {spread} "
-            f"({survived.shape[0]} runs, 95 % stratified bootstrap)"
-        )
+        n = survived.shape[0]
+        spread = f"[{lo:.2f}, {hi:.2f}] ({n} runs, 95 % stratified bootstrap)" if n > 1 else "(1 run: no interval)"
+        out.append(f"- {name}: steps survived / 20 over {survived.shape[1]} conditions, IQM {iqm:.2f} {spread}")
     names = list(groups)
     for i, a in enumerate(names):
         for b in names[i + 1 :]:
             for what, key in (("steps survived", "survived"), ("W, less is better", "W")):
                 x, y = (_scores(groups[g], key) for g in (a, b))
                 p, lo, hi = probability_of_improvement(x, y)
-                out.append(f"- P({a} > {b}) in {what}: {p:.2f} [{lo:.2f}, {hi:.2f}]")
+                spread = f"[{lo:.2f}, {hi:.2f}]" if len(x) > 1 or len(y) > 1 else "(1 run each: no interval)"
+                out.append(f"- P({a} > {b}) in {what}: {p:.2f} {spread}")
     return out
 
 

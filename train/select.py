@@ -77,7 +77,7 @@ def score(scores: dict) -> tuple[float, float]:
     return survived, W
 
 
-def choose(run: Path, conditions: dict, episodes: int, min_steps: int = 0, progress: bool = True):
+def choose(run: Path, conditions: dict, episodes: int, min_steps: int = 0):
     """(the best candidate, every candidate) of ``run`` from ``min_steps`` on, ranked by
     :func:`score` under ``conditions``; each a dict with ``env_steps``, ``checkpoint`` (None:
     the final model), ``survived``, ``W`` and ``scores``."""
@@ -89,13 +89,12 @@ def choose(run: Path, conditions: dict, episodes: int, min_steps: int = 0, progr
         scores = validate(run, checkpoint, episodes, conditions)
         survived, W = score(scores)
         rows.append({"env_steps": steps, "checkpoint": checkpoint, "survived": survived, "W": W, "scores": scores})
-        if progress:
-            print(
-                f"[{i + 1}/{len(todo)}] {time.perf_counter() - start:6.0f} s  {steps:8d} steps: "
-                f"mean survived {survived:5.2f}, W {W:7.1f} J",
-                file=sys.stderr,
-                flush=True,
-            )
+        print(
+            f"[{i + 1}/{len(todo)}] {time.perf_counter() - start:6.0f} s  {steps:8d} steps: "
+            f"mean survived {survived:5.2f}, W {W:7.1f} J",
+            file=sys.stderr,
+            flush=True,
+        )
     best = min(rows, key=lambda r: (-r["survived"], r["W"] if np.isfinite(r["W"]) else np.inf))
     return best, rows
 

@@ -331,7 +331,7 @@ def main(argv=None) -> int:
                 continue
             groups[name] = evaluate_runs(group, args.episodes, conditions)
             if args.select and name != "DAgger (imitates the expert)":
-                best = [choose(r, SELECTIONS[args.select], args.select_episodes, progress=False)[0] for r in group]
+                best = [choose(r, SELECTIONS[args.select], args.select_episodes)[0] for r in group]
                 print(f"  best checkpoints: {', '.join(str(b['env_steps']) for b in best)} steps", flush=True)
                 groups[f"{name}, best checkpoint ({args.select})"] = evaluate_runs(
                     group, args.episodes, conditions, checkpoints=[b["checkpoint"] for b in best]

@@ -137,8 +137,8 @@ def run_units(
 
 @contextlib.contextmanager
 def session(backend: str = "serial", address: str | None = None):
-    """One Ray session around several :func:`run_units` calls (they share its start-up, about
-    8 s, and its warm workers); nothing for ``backend="serial"`` or a Ray already running."""
+    """One Ray session around several :func:`run_units` calls (they share its start-up, 3-4 s
+    on 2 cores, and its warm workers); nothing for ``backend="serial"`` or a Ray already running."""
     if backend not in BACKENDS:
         raise ValueError(f"unknown backend {backend!r}; valid: {', '.join(BACKENDS)}")
     if backend == "serial":

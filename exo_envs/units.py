@@ -91,6 +91,13 @@ def _store(out: Path, store: str, unit: dict, result) -> None:
     os.replace(tmp, folder / f"{name}.pkl")  # atomic: a crash leaves the old state or the new
 
 
+def _check_backend(backend: str, address: str | None) -> None:
+    if backend not in BACKENDS:
+        raise ValueError(f"unknown backend {backend!r}; valid: {', '.join(BACKENDS)}")
+    if address is not None and backend != "ray":
+        raise ValueError("--address joins a Ray cluster: use it with --backend ray")
+
+
 def run_units(
     fn: Callable[[dict], dict],
     units: list[dict],
@@ -104,12 +111,9 @@ def run_units(
     """``fn(unit) -> result`` for every unit not yet stored under ``out``; the results in the
     order of ``units``. ``store``: ``"jsonl"`` (results of JSON values) or ``"pickle"``.
     ``progress(done, total, unit, result)`` is called as each finishes."""
-    if backend not in BACKENDS:
-        raise ValueError(f"unknown backend {backend!r}; valid: {', '.join(BACKENDS)}")
+    _check_backend(backend, address)
     if store not in STORES:
         raise ValueError(f"unknown store {store!r}; valid: {', '.join(STORES)}")
-    if address is not None and backend != "ray":
-        raise ValueError("--address joins a Ray cluster: use it with --backend ray")
     keys = [unit_key(u) for u in units]
     if len(set(keys)) != len(keys):
         raise ValueError("two units have the same parameters")
@@ -139,11 +143,8 @@ def run_units(
 def session(backend: str = "serial", address: str | None = None):
     """One Ray session around several :func:`run_units` calls (they share its start-up, 3-4 s
     on 2 cores, and its warm workers); nothing for ``backend="serial"`` or a Ray already running."""
-    if backend not in BACKENDS:
-        raise ValueError(f"unknown backend {backend!r}; valid: {', '.join(BACKENDS)}")
+    _check_backend(backend, address)
     if backend == "serial":
-        if address is not None:
-            raise ValueError("--address joins a Ray cluster: use it with --backend ray")
         yield
         return
     require("ray")

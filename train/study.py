@@ -105,7 +105,8 @@ def evaluate_baselines(
     return out
 
 
-def _fmt(values, key, scale=1.0, digits=1):
+def mean_sd(values, key, scale=1.0, digits=1) -> str:
+    """``values``' ``key`` as mean +- sd (one value alone; "-" if none is a number)."""
     v = np.array([x[key] for x in values], float) * scale
     if np.all(np.isnan(v)):
         return "-"
@@ -157,7 +158,7 @@ def aggregate_lines(groups: dict[str, dict]) -> list[str]:
     its 95 % stratified bootstrap interval (one line per group)."""
     out = []
     for name, per in groups.items():
-        survived = np.array([[s["survived"] for s in runs] for runs in per.values()]).T / 20  # (runs, conditions)
+        survived = _scores(per, "survived") / 20  # (runs, conditions)
         iqm, lo, hi = iqm_interval(survived)
         n = survived.shape[0]
         spread = f"[{lo:.2f}, {hi:.2f}] ({n} runs, 95 % stratified bootstrap)" if n > 1 else "(1 run: no interval)"
@@ -195,8 +196,8 @@ def table(device: str, optimum: float, groups: dict[str, dict], baselines: dict)
         W = np.array([v["W"] for v in vals])
         gap = [{"g": w - optimum, "p": 100 * (w / optimum - 1)} for w in W]
         lines.append(
-            f"| {name} | {cond} | {_fmt(vals, 'W')} | {_fmt(gap, 'g')} | {_fmt(gap, 'p')} | "
-            f"{_fmt(vals, 'survived')} | {_fmt(vals, 'admissible', 100, 0)} % |"
+            f"| {name} | {cond} | {mean_sd(vals, 'W')} | {mean_sd(gap, 'g')} | {mean_sd(gap, 'p')} | "
+            f"{mean_sd(vals, 'survived')} | {mean_sd(vals, 'admissible', 100, 0)} % |"
         )
     return lines
 

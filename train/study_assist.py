@@ -17,7 +17,6 @@ import sys
 from pathlib import Path
 
 import gymnasium as gym
-import numpy as np
 
 from exo_envs import ASSIST_WALK
 from exo_envs.cli import OneLineParser
@@ -25,16 +24,11 @@ from exo_envs.cli import OneLineParser
 from .common import publish
 from .metrics import run_episodes, summary
 from .policies import RunPolicy, make_policy
+from .study import mean_sd
 
 COLUMNS = (("W_b", "W^b (J)", 1, 2), ("W_ad", "W^ad (J)", 1, 2), ("W", "W (J)", 1, 2))
 COLUMNS += (("survived", "steps survived (of 20)", 1, 1), ("admissible", "admissible (%)", 100, 0))
 """(summary key, header, scale, decimals) of the table's numeric columns."""
-
-
-def cell(values: list[dict], key: str, scale: float, decimals: int) -> str:
-    v = scale * np.array([x[key] for x in values], dtype=float)
-    text = f"{np.mean(v):.{decimals}f}"
-    return text + (f" +- {np.std(v):.{decimals}f}" if len(v) > 1 else "")
 
 
 def main(argv=None) -> int:
@@ -76,11 +70,11 @@ def main(argv=None) -> int:
             header,
             "| --- | ---: | " + " | ".join("---:" for _ in COLUMNS) + " |",
             "| solver's optimum | - | "
-            + " | ".join(cell([best], k, s, d) if k in best else "100" for k, _, s, d in COLUMNS)
+            + " | ".join(mean_sd([best], k, s, d) if k in best else "100" for k, _, s, d in COLUMNS)
             + " |",
         ]
         for name, rows in (("expert (replanning)", [expert]), ("PPO residual", ppo)):
-            cells = " | ".join(cell(rows, k, s, d) for k, _, s, d in COLUMNS)
+            cells = " | ".join(mean_sd(rows, k, s, d) for k, _, s, d in COLUMNS)
             lines.append(f"| {name} | {len(rows)} | {cells} |")
         lines.append("")
     lines.append(f"Runs: {', '.join(p.name for ps in groups.values() for p in ps)}.")

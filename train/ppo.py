@@ -14,6 +14,7 @@ starts from a run's policy and statistics (fine-tuning).
 from __future__ import annotations
 
 import time
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -122,7 +123,9 @@ def _training_envs(env_id: str, kwargs: dict, config: dict, seed: int, run: Path
         )
     eval_inner = make_vec(env_id, kwargs, 1, seed + 1000, residual_scale=residual, residual_base=base)
     if vec_kind == "native":  # the same wrapper depth as the training env, for the statistics' sync
-        eval_inner = VecMonitor(eval_inner)
+        with warnings.catch_warnings():  # its episodes are counted by the Monitor below it, as SB3 warns
+            warnings.filterwarnings("ignore", "The environment is already wrapped with a `Monitor`", UserWarning)
+            eval_inner = VecMonitor(eval_inner)
     eval_env = VecNormalize(
         eval_inner, training=False, norm_reward=False, **{k: v for k, v in norm.items() if k not in ("norm_reward",)}
     )

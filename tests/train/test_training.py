@@ -145,8 +145,10 @@ def test_bad_env_kwarg_fails_before_training(tmp_path):
     assert list(tmp_path.iterdir()) == []  # no run folder left behind
 
 
+@pytest.mark.filterwarnings("error:The environment is already wrapped:UserWarning")
 def test_smoke_training_from_scratch_on_the_native_vector_env(tmp_path):
-    """The 'scratch' preset: velocity actions, native vector env (SB3 adapter), no base."""
+    """The 'scratch' preset: velocity actions, native vector env (SB3 adapter), no base; SB3's
+    double-Monitor warning stays silent."""
     from pathlib import Path
 
     config = load_config(

@@ -1,7 +1,9 @@
 """Command line of seed 002's walk.
 
-    python -m baselines.zmp walk --out results/zmp [--speed 0.042] [--duration 10] [--hip-width 0.0702]
-    python -m baselines.zmp speeds --out results/zmp_speeds [--speeds 0.042 0.1 0.2 0.4]
+    python -m baselines.zmp walk --out results/zmp [--speed 0.042] [--single-support 1] [--duration 10]
+                                 [--hip-width 0.0702] [--controller open_loop]
+    python -m baselines.zmp speeds --out results/zmp_speeds [--speeds 0.042 0.1 0.2 0.3 0.4]
+                                   [--single-support 1 1 1 0.7 0.6]
     python -m baselines.zmp planar [--step-length 0.5] [--step-period 0.5]
     python -m baselines.zmp robustness --out results/zmp_robustness [--episodes 5] [--json] [--quick] [--workers 2]
 
@@ -19,6 +21,10 @@ from pathlib import Path
 import numpy as np
 
 from exo_envs.cli import OneLineParser, exit_on_error, number
+
+SPEEDS = {0.042: 1.0, 0.1: 1.0, 0.2: 1.0, 0.3: 0.7, 0.4: 0.6}
+"""The speeds command's default speeds (m/s) and their single supports (s): Table I's 1 s up to
+0.2 m/s, shorter at 0.3 and 0.4 m/s, where 1 s puts the step beyond the stance leg."""
 
 
 @exit_on_error("python -m baselines.zmp")
@@ -43,9 +49,16 @@ def main(argv=None) -> int:
     w.add_argument(
         "--controller", choices=list(CONTROLLERS), default="open_loop", help="the paper's open loop by default"
     )
+    w.add_argument("--single-support", type=number("[0.3, 2]"), default=1.0, help="t_s (s; Table I's 1 s)")
     sp = sub.add_parser("speeds", help="where the 4-DoF gait stops being balanced: one 10 s walk per speed")
     sp.add_argument("--out", type=Path, required=True)
-    sp.add_argument("--speeds", type=number("(0, 0.5]"), nargs="+", default=[0.042, 0.1, 0.2, 0.3, 0.4])
+    sp.add_argument("--speeds", type=number("(0, 0.5]"), nargs="+", default=list(SPEEDS))
+    sp.add_argument(
+        "--single-support",
+        type=number("[0.3, 2]"),
+        nargs="+",
+        help="t_s (s) of each speed; by default Table I's 1 s, and 0.7 / 0.6 s at 0.3 / 0.4 m/s",
+    )
     sp.add_argument("--controllers", choices=list(CONTROLLERS), nargs="+", default=["open_loop", "balanced"])
     pl = sub.add_parser("planar", help="seed 002's sagittal ZMP gait on seed 000's biped against the ballistic W")
     pl.add_argument("--step-length", type=number("> 0"), default=0.5)
@@ -62,7 +75,11 @@ def main(argv=None) -> int:
     if args.command == "planar":
         return _planar(args.step_length, args.step_period)
     if args.command == "speeds":
-        return _speeds(args.out, args.speeds, args.controllers)
+        single = args.single_support or [SPEEDS.get(v, 1.0) for v in args.speeds]
+        if len(single) != len(args.speeds):
+            print("python -m baselines.zmp speeds: give one --single-support per speed", file=sys.stderr)
+            return 2
+        return _speeds(args.out, args.speeds, single, args.controllers)
     from exo_envs.gait.zmp_plan import START, plan_walk, table_i_model
     from exo_envs.task.zmp_walk import CLOCK_MARGIN
 
@@ -71,10 +88,10 @@ def main(argv=None) -> int:
 
     if not 0.02 <= args.hip_width <= 0.4:
         raise ValueError("--hip-width must be in [0.02, 0.4] m")
-    ik, gait = table_i_model(args.hip_width, args.speed)
+    ik, gait = table_i_model(args.hip_width, args.speed, args.single_support)
     args.out.mkdir(parents=True, exist_ok=True)
     wall = time.perf_counter()
-    plan = plan_walk(gait, ik, args.duration + START + CLOCK_MARGIN)
+    plan = plan_walk(gait, ik, args.duration + START + CLOCK_MARGIN, CONTROLLERS[args.controller]["zmp_passes"])
     walk = simulate(plan, ik, start=START, until=args.duration, controller=args.controller)
     figs = [
         com_figure(gait, plan, args.out / "com.png", START + args.duration),
@@ -164,9 +181,9 @@ def _planar(step_length: float, step_period: float) -> int:
     return 0
 
 
-def _speeds(out: Path, speeds: list[float], controllers: list[str]) -> int:
-    from exo_envs.gait.zmp_plan import START, plan_walk, table_i_model
-    from exo_envs.task.zmp_walk import CLOCK_MARGIN
+def _speeds(out: Path, speeds: list[float], single_support: list[float], controllers: list[str]) -> int:
+    from exo_envs.gait.zmp_plan import START, TABLE_I_HIP_WIDTH, table_i_model
+    from exo_envs.task.zmp_walk import CLOCK_MARGIN, controller_plan
 
     from .walk import simulate
 
@@ -177,18 +194,18 @@ def _speeds(out: Path, speeds: list[float], controllers: list[str]) -> int:
     lines = [
         "# Seed 002: the 4-DoF-per-leg gait against speed (Table I otherwise, 10 s in PyBullet)",
         "",
-        "| v_m (m/s) | step (mm) | IK COM error x, y, z max (mm) | IK roll (deg) | controller | PyBullet | "
+        "| v_m (m/s) | t_s (s) | step (mm) | IK COM error x, y, z max (mm) | IK roll (deg) | controller | PyBullet | "
         "roll (deg) | ZMP on an edge | energy (J/m) |",
-        "| ---: | ---: | --- | ---: | --- | --- | ---: | ---: | ---: |",
+        "| ---: | ---: | ---: | --- | ---: | --- | --- | ---: | ---: | ---: |",
     ]
-    for v in speeds:
-        ik, gait = table_i_model(v_m=v)
-        plan = plan_walk(gait, ik, 10.0 + START + CLOCK_MARGIN)
-        err = ", ".join(f"{1e3 * e:.1f}" for e in plan.com_error().max(axis=0))
+    for v, t_s in zip(speeds, single_support):
+        ik, gait = table_i_model(v_m=v, t_s=t_s)
         for controller in controllers:
+            plan = controller_plan(controller, TABLE_I_HIP_WIDTH, v, 10.0 + START + CLOCK_MARGIN, t_s)
+            err = ", ".join(f"{1e3 * e:.1f}" for e in plan.com_error().max(axis=0))
             walk = simulate(plan, ik, until=10.0, controller=controller)
             lines.append(
-                f"| {v:g} | {1e3 * gait.step_length:.0f} | {err} | {np.abs(plan.torso_roll_ik).max():.1f} | "
+                f"| {v:g} | {t_s:g} | {1e3 * gait.step_length:.0f} | {err} | {np.abs(plan.torso_roll_ik).max():.1f} | "
                 f"{controller} | {'fell at %.1f s' % (walk.t[-1] - START) if walk.fell else 'walked 10 s'} | "
                 f"{np.abs(walk.torso_roll).max():.1f} | {100 * walk.edge_fraction():.0f} % | "
                 f"{walk.energy_per_metre():.0f} |"
@@ -222,7 +239,7 @@ def _robustness(args) -> int:
     figure = push_figure({LABELS[c]: r.pushes for c, r in found.items()}, args.out / "pushes.png")
     # the response to one lateral push at mid single support, larger than the open loop survives
     push = (0.0, 1.5 * found["open_loop"].pushes["left"]["mid single support"] or 4.0)
-    at = rb.push_time(rb.table_i_plan().gait, PHASES["mid single support"])
+    at = rb.push_time(rb.table_i_plan("balanced").gait, PHASES["mid single support"])
     response = push_response_figure(
         {
             c: rb.table_i_walk(c, Perturbation(push=push, push_at=at), until=at + rb.AFTER_PUSH)
@@ -231,7 +248,7 @@ def _robustness(args) -> int:
         LABELS,
         push,
         at,
-        rb.table_i_plan().gait,
+        rb.table_i_plan("balanced").gait,
         args.out / "push_response.png",
     )
     lines = [

@@ -4,6 +4,7 @@ polygon), Fig. 8 (torso roll); matplotlib's object API."""
 
 from __future__ import annotations
 
+import textwrap
 from pathlib import Path
 
 import numpy as np
@@ -105,11 +106,10 @@ def push_figure(pushes: dict, path: Path) -> Path:
         ax.set(title=f"push {direction}", ylabel="largest push survived (N s)" if j == 0 else None)
         ax.grid(alpha=0.3, axis="y")
     handles, labels = fig.axes[0].get_legend_handles_labels()
-    fig.legend(
-        handles, labels, loc="lower center", ncol=len(labels), fontsize=8, frameon=False, bbox_to_anchor=(0.5, 0.0)
-    )
+    rows = (len(labels) + 1) // 2
+    fig.legend(handles, labels, loc="lower center", ncol=2, fontsize=8, frameon=False, bbox_to_anchor=(0.5, 0.0))
     fig.suptitle("Seed 002: 0.1 s pelvis pushes in the second step (PyBullet)")
-    return _save(fig, path, rect=(0, 0.07, 1, 1))
+    return _save(fig, path, rect=(0, 0.05 + 0.04 * rows, 1, 1))
 
 
 def push_response_figure(walks: dict, labels: dict, push, at: float, gait: ZMPGait, path: Path) -> Path:
@@ -127,7 +127,8 @@ def push_response_figure(walks: dict, labels: dict, push, at: float, gait: ZMPGa
         ax.plot(t, 1e3 * walk.dcm[:, 1], color="tab:red", lw=1.0, label="capture point (DCM)")
         ax.axvspan(at, at + 0.1, color="tab:orange", alpha=0.4, label=f"push {push[1]:g} N s")
         end = "fell" if walk.fell else "walks on"
-        ax.set(title=f"{labels[name]}: {end}", xlabel="time (s)", ylim=(-150, 150))
+        ax.set(xlabel="time (s)", ylim=(-150, 150))
+        ax.set_title(textwrap.fill(f"{labels[name]}: {end}", 60), fontsize=9)
         ax.set_ylabel("lateral position (mm)" if j == 0 else None)
         ax.grid(alpha=0.3)
     fig.axes[0].legend(fontsize=7, loc="lower left")

@@ -25,8 +25,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from exo_envs.gait.prioritised_ik import PrioritisedIK
-from exo_envs.gait.zmp_plan import START, TABLE_I_HIP_WIDTH, cached_plan
-from exo_envs.task.zmp_walk import CLOCK_MARGIN, CONTROLLERS, Perturbation
+from exo_envs.gait.zmp_plan import START, TABLE_I_HIP_WIDTH
+from exo_envs.task.zmp_walk import CLOCK_MARGIN, CONTROLLERS, Perturbation, controller_plan
 
 from .walk import simulate
 
@@ -46,7 +46,8 @@ FIRST_PUSH, LARGEST_PUSH, BISECTIONS = 2.0, 64.0, 3
 LABELS = {
     "open_loop": "open-loop ZMP + IK tracker (position motors)",
     "computed_torque": "computed torque (plan's inverse dynamics + joint PD)",
-    "balanced": "balanced (computed torque + DCM step timing)",
+    "corrected_plan": "computed torque on the plan corrected for the multibody ZMP",
+    "balanced": "balanced (corrected plan + computed torque + DCM step timing)",
 }
 
 
@@ -64,14 +65,14 @@ class Robustness:
         return dict(self.__dict__)
 
 
-def table_i_plan():
-    """The plan of Table I's gait (0.042 m/s), long enough for the clock's margin."""
-    return cached_plan(float(TABLE_I_HIP_WIDTH), 0.042, float(START + DURATION + CLOCK_MARGIN))
+def table_i_plan(controller: str):
+    """``controller``'s plan of Table I's gait (0.042 m/s), long enough for the clock's margin."""
+    return controller_plan(controller, TABLE_I_HIP_WIDTH, 0.042, START + DURATION + CLOCK_MARGIN)
 
 
 def table_i_walk(controller: str, perturbation: Perturbation | None = None, until: float = DURATION):
     """One walk of :func:`table_i_plan` from START with ``controller``."""
-    plan = table_i_plan()
+    plan = table_i_plan(controller)
     return simulate(plan, PrioritisedIK(plan.params), perturbation=perturbation, until=until, controller=controller)
 
 
@@ -112,7 +113,8 @@ def run_unit(unit: tuple) -> tuple:
         walk = table_i_walk(controller, Perturbation(target_noise=NOISE, seed=rest[0]))
         return unit, (walk.fell, float(walk.t[-1] - START))
     direction, phase = rest
-    return unit, largest_push(controller, DIRECTIONS[direction], push_time(table_i_plan().gait, PHASES[phase]))
+    at = push_time(table_i_plan(controller).gait, PHASES[phase])
+    return unit, largest_push(controller, DIRECTIONS[direction], at)
 
 
 def measure(

@@ -70,12 +70,18 @@ def simulate(
     :data:`exo_envs.task.zmp_walk.CONTROLLERS`) from the plan's state at ``start`` (s: its
     configuration and rates, base included; :data:`exo_envs.gait.zmp_plan.START`), disturbed by
     ``perturbation``, for ``until`` s (default: to the plan's end); stop on a fall (pelvis below
-    0.5 m or torso roll beyond 45 deg)."""
+    0.5 m or torso roll beyond 45 deg). The plan must be the controller's
+    (:func:`exo_envs.task.zmp_walk.controller_plan`)."""
     if controller not in CONTROLLERS:
         raise ValueError(f"unknown controller {controller!r}; valid: {', '.join(CONTROLLERS)}")
     spec = CONTROLLERS[controller]
+    if bool(spec["zmp_passes"]) != bool(plan.com_offset is not None and np.any(plan.com_offset)):
+        raise ValueError(
+            f"controller {controller!r} walks a plan with zmp_passes={spec['zmp_passes']}: build it with "
+            "exo_envs.task.zmp_walk.controller_plan"
+        )
     world = Exo3DWorld(ik.params, ik.model, rate, servo=spec["servo"])
-    walker = ZMPWalker(plan, rate, spec["step_timing_gain"])
+    walker = ZMPWalker(plan, rate, spec["step_timing_gain"], spec["step_timing_dead_band"])
     perturbation = perturbation or Perturbation()
     rng = np.random.default_rng(perturbation.seed)
     per_tick = int(round(ik.T * rate))

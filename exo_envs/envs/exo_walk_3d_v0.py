@@ -7,7 +7,8 @@ The references come from :class:`exo_envs.task.zmp_walk.ZMPWalker`: the plan rea
 clock whose rate the balance feedback sets once per step (step timing by the capture point,
 ``step_timing_gain``; 0 reads the plan at the wall clock). ``servo="torque"`` drives the
 joints by a PD around the plan's inverse-dynamics torques; ``"position"`` by PyBullet's stiff
-position motors (the paper's open-loop tracking with ``step_timing_gain=0``).
+position motors (the paper's open-loop tracking with ``step_timing_gain=0, zmp_passes=0``).
+The plan's COM is corrected for the multibody ZMP (``zmp_passes``).
 
 Action space
     ``Box(-1, 1, (8,))``, joints in the Pinocchio model's order (left hip F/E, hip A/A, knee,
@@ -56,7 +57,9 @@ Arguments
 Version history
     v0: initial version; 2026-12-21: the torque servo, the plan's feedforward and the step
     timing by default (``servo="position", step_timing_gain=0`` is the earlier walk), and the
-    disturbance kwargs.
+    disturbance kwargs; 2026-12-22: the multibody ZMP correction of the plan and the step
+    timing's dead band by default (``zmp_passes=0, step_timing_dead_band=0`` is the earlier
+    walk), and the ``single_support`` kwarg.
 """
 
 from __future__ import annotations
@@ -66,9 +69,9 @@ from dataclasses import dataclass
 import gymnasium as gym
 import numpy as np
 
-from exo_envs.gait.zmp_plan import START, TABLE_I_HIP_WIDTH, cached_plan
+from exo_envs.gait.zmp_plan import START, TABLE_I_HIP_WIDTH, ZMP_PASSES, cached_plan
 from exo_envs.sim.exo3d_world import FALL_ROLL, SERVOS, Exo3DWorld
-from exo_envs.task.zmp_walk import CLOCK_MARGIN, STEP_TIMING_GAIN, ZMPWalker
+from exo_envs.task.zmp_walk import CLOCK_MARGIN, STEP_TIMING_DEAD_BAND, STEP_TIMING_GAIN, ZMPWalker
 
 from .action_checks import checked_action
 from .config import EnvConfig, arg
@@ -92,6 +95,9 @@ class ExoWalk3DConfig(EnvConfig):
     )
     action_scale: float = arg(0.1, "rad", "residual per action unit", within="(0, 1]")
     speed: float = arg(0.042, "m/s", "v_m of the ZMP gait (Table I)", within="(0, 0.5]")
+    single_support: float = arg(
+        1.0, "s", "t_s of the ZMP gait (Table I; 0.7 s walks 0.3 m/s, 0.6 s 0.4 m/s)", within="[0.3, 2]"
+    )
     hip_width: float = arg(TABLE_I_HIP_WIDTH, "m", "the ZMPs' separation (Table I's y_so)", within="[0.02, 0.4]")
     duration: float = arg(10.0, "s", "of walking per episode", within="(0, 60]")
     reset_noise_scale: float = arg(0.0, "rad", "noise on the start joint angles", within="[0, 0.1]")
@@ -103,6 +109,16 @@ class ExoWalk3DConfig(EnvConfig):
     servo: str = arg("torque", "", "'torque' (PD around the plan's inverse dynamics) or 'position'", choices=SERVOS)
     step_timing_gain: float = arg(
         STEP_TIMING_GAIN, "1/m", "gait clock rate per m of capture-point error (0: off)", within="[0, 200]"
+    )
+    step_timing_dead_band: float = arg(
+        STEP_TIMING_DEAD_BAND, "m", "capture-point error the step timing ignores", within="[0, 0.1]"
+    )
+    zmp_passes: int = arg(
+        ZMP_PASSES,
+        "",
+        "passes of the plan's multibody ZMP correction (0: the generator's COM)",
+        within="[0, 10]",
+        whole=True,
     )
     target_noise: float = arg(0.0, "rad", "white noise on every joint target", within="[0, 0.05]")
     push_min: float = arg(0.0, "N s", "smallest training push", within="[0, 100]")
@@ -134,14 +150,20 @@ class ExoWalk3DEnv(gym.Env):
     def __init__(self, render_mode: str | None = None, **kwargs):
         self.config = c = ExoWalk3DConfig.for_env(self, render_mode, **kwargs)
         self.render_mode, self.lifecycle = render_mode, Lifecycle(c.ENV_NAME)
-        self.plan = cached_plan(float(c.hip_width), float(c.speed), float(c.duration + START + CLOCK_MARGIN))
+        self.plan = cached_plan(
+            float(c.hip_width),
+            float(c.speed),
+            float(c.duration + START + CLOCK_MARGIN),
+            int(c.zmp_passes),
+            float(c.single_support),
+        )
         self.gait = self.plan.gait
         self.substeps = int(round(c.physics_rate * CONTROL_PERIOD))
         from exo_envs.gait.prioritised_ik import PrioritisedIK
 
         self.ik = PrioritisedIK(self.plan.params)
         self.world = Exo3DWorld(self.plan.params, self.ik.model, c.physics_rate, servo=c.servo)
-        self.walker = ZMPWalker(self.plan, c.physics_rate, c.step_timing_gain)
+        self.walker = ZMPWalker(self.plan, c.physics_rate, c.step_timing_gain, c.step_timing_dead_band)
         self.lo, self.hi = self.ik.lo, self.ik.hi
         self.action_space = gym.spaces.Box(-1.0, 1.0, (8,), np.float32)
         high = np.full(35, np.inf, np.float32)

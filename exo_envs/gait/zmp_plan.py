@@ -1,7 +1,13 @@
 """Seed 002's planned walk: the ZMP gait (:mod:`.zmp`, eqs. 12-25) turned into joint
 trajectories by the task-prioritised IK (:mod:`.prioritised_ik`, eqs. 4-11) at the paper's
 100 Hz, and the joint torques that move the lumped model so (its inverse dynamics). The 3-D
-env's nominal motion and the baseline's (``baselines.zmp``) references."""
+env's nominal motion and the baseline's (``baselines.zmp``) references.
+
+The generator's COM is a linear inverted pendulum's: the whole body's ZMP misses it by the
+legs' and the trunk's own dynamics (11 mm rms at Table I's speed, 0.1 m at 0.4 m/s). With
+``zmp_passes`` > 0 the plan is corrected as Kajita et al. (ICRA 2003, sec. IV) correct theirs:
+the ZMP error of the planned motion, measured by :func:`multibody_zmp`, is cancelled by a COM
+offset through the cart-table model (:func:`cart_table_offset`), and the IK is run again."""
 
 from __future__ import annotations
 
@@ -10,6 +16,7 @@ from functools import lru_cache
 
 import numpy as np
 import pinocchio as pin
+from scipy.linalg import solve_banded
 
 from exo_envs.model.exo3d import Exo3DParameters
 
@@ -23,13 +30,22 @@ START = 0.5
 """s: where a walk starts, mid single support (t_s / 2 of Table I): the COM is at rest
 sideways there, so a robot put down at rest is where the plan is (at t = 0 the plan's COM
 already moves sideways at 0.18 m/s)."""
+ZMP_PASSES = 4
+"""Passes of the multibody ZMP correction in the balanced walk's plan (the rms error falls
+from 11 to 1 mm at Table I's speed, docs/results.md)."""
+ZMP_RELAXATION = 0.5
+"""Share of each pass's cart-table offset applied (1 diverges at 0.4 m/s: the IK does not
+move the multibody ZMP as the cart table does)."""
 
 
-def table_i_model(hip_width: float = TABLE_I_HIP_WIDTH, v_m: float = 0.042) -> tuple[PrioritisedIK, ZMPGait]:
+def table_i_model(
+    hip_width: float = TABLE_I_HIP_WIDTH, v_m: float = 0.042, t_s: float = 1.0
+) -> tuple[PrioritisedIK, ZMPGait]:
     """The IK of the lumped model with feet ``hip_width - 0.01`` m wide (at most 0.10 m) and
-    the gait whose single-support ZMPs are under the hips."""
+    the gait whose single-support ZMPs are under the hips, its single support ``t_s`` s long
+    (Table I's 1 s; at 0.3-0.4 m/s it puts the step beyond the stance leg, docs/results.md)."""
     ik = PrioritisedIK(Exo3DParameters(hip_width=hip_width, foot_width=min(0.10, hip_width - 0.01)))
-    return ik, ZMPGait.for_foot_separation(ik.params.hip_width, v_m=v_m)
+    return ik, ZMPGait.for_foot_separation(ik.params.hip_width, v_m=v_m, t_s=t_s)
 
 
 @dataclass
@@ -49,6 +65,7 @@ class Plan:
     params: object = None
     gait: ZMPGait = None
     torques: np.ndarray = None  # (n, 8) N m: the planned motion's inverse dynamics (inverse_dynamics)
+    com_offset: np.ndarray = None  # (n, 2) m: the COM's x, y offset from the generator's (plan_walk's zmp_passes)
 
     def com_error(self) -> np.ndarray:
         """|IK COM - generator COM| (n, 3), m: how much of the COM task the IK met."""
@@ -73,17 +90,41 @@ class Plan:
         return (1 - a) * self.torques[k] + a * self.torques[k + 1]
 
 
-def plan_walk(gait: ZMPGait, ik: PrioritisedIK, duration: float = 10.0) -> Plan:
-    """Run the IK along the gait from a posture on both feet at the gait's start."""
+def plan_walk(gait: ZMPGait, ik: PrioritisedIK, duration: float = 10.0, zmp_passes: int = 0) -> Plan:
+    """Run the IK along the gait from a posture on both feet at the gait's start; then
+    ``zmp_passes`` times, offset the COM references by :data:`ZMP_RELAXATION` of the
+    cart-table offset that cancels the plan's multibody ZMP error after :data:`START`, and run
+    the IK again (module docstring)."""
+    n = int(round(duration / ik.T)) + 1
+    offset = np.zeros((n, 2))
+    plan = _track(gait, ik, offset)
+    for _ in range(zmp_passes):
+        error = multibody_zmp(plan, ik) - plan.zmp_des
+        error[: int(round(START / ik.T))] = 0.0  # the standing start's transient
+        offset = offset + ZMP_RELAXATION * cart_table_offset(-error, gait.z_b, ik.T, gait.gravity)
+        plan = _track(gait, ik, offset)
+    return plan
+
+
+def _track(gait: ZMPGait, ik: PrioritisedIK, offset: np.ndarray) -> Plan:
+    """The IK along the gait, the COM's x, y references moved by ``offset`` (n, 2) m and their
+    rates by its central differences."""
     off = ik.sole_centre_offset()
-    T = ik.T
-    n = int(round(duration / T)) + 1
+    T, n = ik.T, len(offset)
+    offset_rate = np.gradient(offset, T, axis=0) if n > 1 else np.zeros_like(offset)
+
+    def com_at(i: int) -> np.ndarray:
+        com = gait.com(i * T)
+        com[:2, 0] += offset[i]
+        com[:2, 1] += offset_rate[i]
+        return com
+
     left, right = np.r_[gait.foothold(0), 0.0] - off, np.r_[gait.foothold(-1), 0.0] - off
-    q = ik.posture(gait.com(0.0)[:, 0], left, right)
+    q = ik.posture(com_at(0)[:, 0], left, right)
     qs, vs, coms, zmps, stance, hi, lo, com_ik, roll = (
         [q],
         [np.zeros(14)],
-        [gait.com(0.0)],
+        [com_at(0)],
         [gait.zmp(0.0)],
         [],
         [0.0],
@@ -99,7 +140,7 @@ def plan_walk(gait: ZMPGait, ik: PrioritisedIK, duration: float = 10.0) -> Plan:
         k, _, _ = gait.phase(t)
         st = gait.stance_side(t)
         sw = "right" if st == "left" else "left"
-        feet, com = gait.feet(t + T), gait.com(t + T)
+        feet, com = gait.feet(t + T), com_at(i + 1)
         hold = pin.SE3(np.eye(3), np.r_[gait.foothold(k), 0.0] - off)
         s = ik.step(q, st, com[:, :2].T, feet[sw][0] - off, feet[sw][1], stance_pose=hold)
         q = s.q
@@ -121,7 +162,45 @@ def plan_walk(gait: ZMPGait, ik: PrioritisedIK, duration: float = 10.0) -> Plan:
         ik.params,
         gait,
         inverse_dynamics(qs, vs, gait, ik),
+        offset,
     )
+
+
+def _rate_and_acceleration(v: np.ndarray, k: int, T: float) -> tuple[np.ndarray, np.ndarray]:
+    """Sample k's rate and acceleration: the central differences of the IK's rates (``v[k]``
+    moves sample k - 1 to k); at k = 0 no acceleration."""
+    after = v[min(k + 1, len(v) - 1)]
+    return (0.5 * (v[k] + after), (after - v[k]) / T) if k > 0 else (after, np.zeros_like(after))
+
+
+def multibody_zmp(plan: Plan, ik: PrioritisedIK) -> np.ndarray:
+    """(n, 2) m: the ZMP of the planned whole-body motion, from the rate of its centroidal
+    momentum (Pinocchio's ``computeCentroidalMomentumTimeVariation``): the ground wrench is
+    f = dh_lin + m g e_z with moment n = dh_ang about the COM c, and the point p of the ground
+    where its horizontal moment vanishes is p_x = c_x - (n_y + c_z f_x) / f_z,
+    p_y = c_y + (n_x - c_z f_y) / f_z."""
+    model, data = ik.model, ik.model.createData()
+    weight = pin.computeTotalMass(model) * plan.gait.gravity
+    zmp = np.empty((len(plan.q), 2))
+    for k in range(len(plan.q)):
+        rate, acc = _rate_and_acceleration(plan.v, k, ik.T)
+        dh = pin.computeCentroidalMomentumTimeVariation(model, data, plan.q[k], rate, acc)
+        c, (fx, fy, fz), (nx, ny, _) = data.com[0], dh.linear + np.r_[0.0, 0.0, weight], dh.angular
+        zmp[k] = c[0] - (ny + c[2] * fx) / fz, c[1] + (nx - c[2] * fy) / fz
+    return zmp
+
+
+def cart_table_offset(zmp_shift: np.ndarray, z_b: float, T: float, gravity: float) -> np.ndarray:
+    """(n, k) m: the COM offset dc whose cart-table ZMP dc - (z_b / g) dc'' (Kajita et al. 2003,
+    eq. (3)) is ``zmp_shift`` (n, k), sampled every ``T`` s, with dc = 0 at both ends: central
+    second differences, one tridiagonal solve."""
+    n, a = len(zmp_shift), z_b / gravity / T**2
+    bands = np.zeros((3, n))
+    bands[0, 2:], bands[1, 1:-1], bands[2, :-2] = -a, 1.0 + 2.0 * a, -a
+    bands[1, [0, -1]] = 1.0
+    rhs = np.array(zmp_shift, dtype=float)
+    rhs[[0, -1]] = 0.0
+    return solve_banded((1, 1), bands, rhs)
 
 
 def inverse_dynamics(q: np.ndarray, v: np.ndarray, gait: ZMPGait, ik: PrioritisedIK) -> np.ndarray:
@@ -135,8 +214,7 @@ def inverse_dynamics(q: np.ndarray, v: np.ndarray, gait: ZMPGait, ik: Prioritise
     T, n = ik.T, len(q)
     tau = np.zeros((n, 8))
     for k in range(n):
-        after = v[min(k + 1, n - 1)]
-        rate, acc = (0.5 * (v[k] + after), (after - v[k]) / T) if k > 0 else (after, np.zeros_like(after))
+        rate, acc = _rate_and_acceleration(v, k, T)
         b = pin.rnea(model, data, q[k], rate, acc)
         pin.computeJointJacobians(model, data, q[k])
         pin.updateFramePlacements(model, data)
@@ -161,7 +239,7 @@ def _roll(ik: PrioritisedIK) -> float:
 
 
 @lru_cache(maxsize=8)
-def cached_plan(hip_width: float, v_m: float, duration: float) -> Plan:
+def cached_plan(hip_width: float, v_m: float, duration: float, zmp_passes: int = 0, t_s: float = 1.0) -> Plan:
     """:func:`plan_walk` of :func:`table_i_model`, computed once per process (the env's nominal)."""
-    ik, gait = table_i_model(hip_width, v_m)
-    return plan_walk(gait, ik, duration)
+    ik, gait = table_i_model(hip_width, v_m, t_s)
+    return plan_walk(gait, ik, duration, zmp_passes)

@@ -8,8 +8,14 @@ simulated state relative to the stance sole, against the generator's (eqs. 13-16
 its foothold. The legs have no ankle roll, so a foot lands flat only under its hip: the step's
 width is fixed and the lateral lever is when the swing foot lands. In single support the
 clock runs at ``1 + step_timing_gain * e`` (clipped to ``RATE_RANGE``), e the DCM's error
-towards the next foot: a body falling towards the swing side lands it sooner, one falling
-outwards waits on the stance foot.
+towards the next foot less a dead band (``step_timing_dead_band``): a body falling towards the
+swing side lands it sooner, one falling outwards waits on the stance foot. The dead band keeps
+the clock at rate 1 on the unperturbed walk, whose own DCM error reaches 15-21 mm at 0.3-0.4
+m/s, where a running clock topples it.
+
+The balanced walk reads a plan whose COM is corrected for the multibody ZMP
+(:func:`exo_envs.gait.zmp_plan.plan_walk`'s ``zmp_passes``); :func:`controller_plan` builds
+each controller's.
 """
 
 from __future__ import annotations
@@ -18,22 +24,32 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from exo_envs.gait.zmp_plan import Plan
+from exo_envs.gait.zmp_plan import ZMP_PASSES, Plan, cached_plan
 
 STEP_TIMING_GAIN = 30.0
 """1/m: the clock's rate change per m of DCM error towards the next foot, in single support
 (at 60 the unperturbed walk falls; docs/results.md, seed 002)."""
+STEP_TIMING_DEAD_BAND = 0.01
+"""m: the DCM error the step timing ignores."""
 RATE_RANGE = (0.0, 2.0)
 """The gait clock's rate bounds (plan seconds per second)."""
 CLOCK_MARGIN = 3.0
 """s of plan beyond a walk's duration: the balanced walk's clock may run ahead of time."""
 CONTROLLERS = {
-    "open_loop": dict(servo="position", step_timing_gain=0.0),
-    "computed_torque": dict(servo="torque", step_timing_gain=0.0),
-    "balanced": dict(servo="torque", step_timing_gain=STEP_TIMING_GAIN),
+    "open_loop": dict(servo="position", step_timing_gain=0.0, step_timing_dead_band=0.0, zmp_passes=0),
+    "computed_torque": dict(servo="torque", step_timing_gain=0.0, step_timing_dead_band=0.0, zmp_passes=0),
+    "corrected_plan": dict(servo="torque", step_timing_gain=0.0, step_timing_dead_band=0.0, zmp_passes=ZMP_PASSES),
+    "balanced": dict(
+        servo="torque",
+        step_timing_gain=STEP_TIMING_GAIN,
+        step_timing_dead_band=STEP_TIMING_DEAD_BAND,
+        zmp_passes=ZMP_PASSES,
+    ),
 }
-"""The walk's controllers: the plan through PyBullet's position motors; through the torque
-servo with the plan's inverse dynamics as feedforward; and that with the step timing."""
+"""The walk's controllers, each a set of ``ExoWalk3D-v0`` kwargs: the generator's plan through
+PyBullet's position motors (the paper's); through the torque servo with the plan's inverse
+dynamics as feedforward; that on the plan corrected for the multibody ZMP; and that with the
+step timing."""
 
 
 @dataclass(frozen=True)
@@ -63,10 +79,16 @@ class ZMPWalker:
     references the walk's survival is sensitive to (docs/results.md, seed 002)."""
 
     def __init__(
-        self, plan: Plan, physics_rate: float, step_timing_gain: float = STEP_TIMING_GAIN, rate_range=RATE_RANGE
+        self,
+        plan: Plan,
+        physics_rate: float,
+        step_timing_gain: float = STEP_TIMING_GAIN,
+        step_timing_dead_band: float = STEP_TIMING_DEAD_BAND,
+        rate_range=RATE_RANGE,
     ):
         self.plan, self.gait, self.hz = plan, plan.gait, float(physics_rate)
         self.step_timing_gain, self.rate_range = float(step_timing_gain), tuple(map(float, rate_range))
+        self.dead_band = float(step_timing_dead_band)
         self.reset(0.0)
 
     def reset(self, t: float) -> None:
@@ -103,5 +125,16 @@ class ZMPWalker:
             return
         _, single, _ = self.gait.phase(self.t)
         towards_next = 1.0 if self.gait.stance_side(self.t) == "right" else -1.0  # the next foot's side (+y: left)
-        rate = 1.0 + self.step_timing_gain * towards_next * self.dcm_error(m) if single else 1.0
+        e = towards_next * self.dcm_error(m)
+        e = np.sign(e) * max(abs(e) - self.dead_band, 0.0)
+        rate = 1.0 + self.step_timing_gain * e if single else 1.0
         self.anchor, self.steps, self.rate = self.t, 0, float(np.clip(rate, *self.rate_range))
+
+
+def controller_plan(controller: str, hip_width: float, v_m: float, duration: float, t_s: float = 1.0) -> Plan:
+    """The plan ``controller`` (of :data:`CONTROLLERS`) walks: :func:`cached_plan` with its
+    ``zmp_passes``."""
+    if controller not in CONTROLLERS:
+        raise ValueError(f"unknown controller {controller!r}; valid: {', '.join(CONTROLLERS)}")
+    passes = int(CONTROLLERS[controller]["zmp_passes"])
+    return cached_plan(float(hip_width), float(v_m), float(duration), passes, float(t_s))

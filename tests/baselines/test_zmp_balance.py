@@ -6,15 +6,15 @@ import numpy as np
 import pytest
 
 from exo_envs.gait.prioritised_ik import PrioritisedIK
-from exo_envs.gait.zmp_plan import START, TABLE_I_HIP_WIDTH, cached_plan
+from exo_envs.gait.zmp_plan import START, TABLE_I_HIP_WIDTH
 from exo_envs.sim.exo3d_world import Exo3DWorld
-from exo_envs.task.zmp_walk import CONTROLLERS, Perturbation, ZMPWalker
+from exo_envs.task.zmp_walk import CONTROLLERS, Perturbation, ZMPWalker, controller_plan
 
 RATE = 1000.0
 
 
-def _plan(walk: float):
-    plan = cached_plan(TABLE_I_HIP_WIDTH, 0.042, START + walk + 3.0)
+def _plan(walk: float, controller: str = "computed_torque"):
+    plan = controller_plan(controller, TABLE_I_HIP_WIDTH, 0.042, START + walk + 3.0)
     return plan, PrioritisedIK(plan.params)
 
 
@@ -58,13 +58,23 @@ def test_world_velocity_is_resets_conversion_inverted():
         world.close()
 
 
-@pytest.mark.parametrize("stance_time,shift,faster", [(0.5, -0.01, True), (0.5, 0.01, False), (1.7, 0.01, True)])
-def test_step_timing_lands_sooner_when_the_body_falls_towards_the_swing_side(stance_time, shift, faster):
+@pytest.mark.parametrize(
+    "stance_time,shift,dead_band,rate",
+    [
+        (0.5, -0.01, 0.0, 1.3),
+        (0.5, 0.01, 0.0, 0.7),
+        (1.7, 0.01, 0.0, 1.3),
+        (0.5, -0.015, 0.01, 1.15),
+        (0.5, 0.008, 0.01, 1.0),
+    ],
+)
+def test_step_timing_lands_sooner_when_the_body_falls_towards_the_swing_side(stance_time, shift, dead_band, rate):
     """A capture point ``shift`` m sideways off the plan's: on the left foot (t = 0.5 s) 10 mm
     towards the next foot (-y) speeds the clock up by gain x error, 10 mm outwards slows it
-    down; on the right foot (t = 1.7 s) +y is towards the next foot."""
+    down; on the right foot (t = 1.7 s) +y is towards the next foot. The dead band is taken off
+    the error: 15 mm less 10 mm acts as 5 mm, 8 mm not at all."""
     plan, _ = _plan(2.0)
-    walker = ZMPWalker(plan, RATE, step_timing_gain=30.0)
+    walker = ZMPWalker(plan, RATE, step_timing_gain=30.0, step_timing_dead_band=dead_band)
     walker.reset(stance_time)
     g = plan.gait
     k, single, _ = g.phase(stance_time)
@@ -77,7 +87,7 @@ def test_step_timing_lands_sooner_when_the_body_falls_towards_the_swing_side(sta
     }
     assert walker.dcm_error(m) == pytest.approx(shift, abs=1e-12)
     walker.update(m)
-    assert walker.rate == pytest.approx(1.3 if faster else 0.7)
+    assert walker.rate == pytest.approx(rate)
 
 
 def test_the_balanced_walk_survives_the_noise_that_topples_the_open_loop():
@@ -87,9 +97,10 @@ def test_the_balanced_walk_survives_the_noise_that_topples_the_open_loop():
     last bits, so only the outcome is tested."""
     from baselines.zmp.walk import simulate
 
-    plan, ik = _plan(10.0)
     noise = Perturbation(target_noise=0.005, seed=0)
+    plan, ik = _plan(10.0, "open_loop")
     assert simulate(plan, ik, perturbation=noise, until=10.0, controller="open_loop").fell
+    plan, ik = _plan(10.0, "balanced")
     walk = simulate(plan, ik, perturbation=noise, until=10.0, controller="balanced")
     assert not walk.fell and walk.t[-1] == pytest.approx(START + 10.0)
     assert walk.min_margin() > -1e-3 and walk.energy_per_metre() < 1000.0
@@ -103,3 +114,13 @@ def test_controllers_are_the_envs_kwargs():
     assert {k: getattr(default, k) for k in CONTROLLERS["balanced"]} == CONTROLLERS["balanced"]
     for spec in CONTROLLERS.values():
         ExoWalk3DConfig(**spec)
+
+
+def test_a_walk_refuses_another_controllers_plan():
+    """The balanced walk on the generator's uncorrected plan is a different controller: an error
+    that names the plan builder, not a silently different walk."""
+    from baselines.zmp.walk import simulate
+
+    plan, ik = _plan(0.1, "computed_torque")
+    with pytest.raises(ValueError, match="controller_plan"):
+        simulate(plan, ik, until=0.1, controller="balanced")

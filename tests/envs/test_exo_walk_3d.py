@@ -58,18 +58,18 @@ def test_expert_is_the_baselines_walk(controller):
 
 
 def test_the_expert_survives_training_pushes_and_they_are_seeded():
-    """4 N s pelvis pushes in random directions every ~1 s (more than the open loop's 3.0 N s
-    sideways, under the balanced walk's 7.0 at its weakest phase): the balanced expert walks on;
-    the pushes appear in ``info`` and repeat with the seed."""
+    """8 N s pelvis pushes in random directions every ~1 s (more than twice the open loop's
+    3.0 N s sideways, under the balanced walk's 12.0 at its weakest phase): the balanced expert
+    walks on; the pushes appear in ``info`` and repeat with the seed."""
 
     def run():
-        env = gym.make(ID, duration=3.0, push_min=4.0, push_max=4.0, push_interval=1.0)
+        env = gym.make(ID, duration=3.0, push_min=8.0, push_max=8.0, push_interval=1.0)
         (episode,) = rollout(env, ZMPTracker(env))
         return episode, [i["push"] for i in episode.infos if np.any(i["push"])]
 
     (episode, pushes), (_, again) = run(), run()
     assert not episode.terminated and episode.length == 300
-    assert len(pushes) >= 2 and all(np.linalg.norm(p) == pytest.approx(4.0) for p in pushes)
+    assert len(pushes) >= 2 and all(np.linalg.norm(p) == pytest.approx(8.0) for p in pushes)
     np.testing.assert_array_equal(pushes, again)
 
 

@@ -110,7 +110,7 @@ exo_envs/ExoWalk3D-v0: &exo3d
   env_kwargs: {action_mode: residual}
 
 # The residual trained under disturbances: 2-10 N s pelvis pushes every ~2 s and 2 mrad of
-# target noise (the balanced walker survives about 7 N s sideways at its weakest phase).
+# target noise (the balanced walker survives 12 N s sideways at its weakest phase).
 exo3d-pushes:
   <<: *exo3d
   env_id: exo_envs/ExoWalk3D-v0

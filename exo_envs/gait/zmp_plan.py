@@ -68,7 +68,8 @@ class Plan:
     com_offset: np.ndarray = None  # (n, 2) m: the COM's x, y offset from the generator's (plan_walk's zmp_passes)
 
     def com_error(self) -> np.ndarray:
-        """|IK COM - generator COM| (n, 3), m: how much of the COM task the IK met."""
+        """|IK COM - COM reference| (n, 3), m (the generator's COM plus :attr:`com_offset`): how much
+        of the COM task the IK met."""
         return np.abs(self.com_ik - self.com_des[:, :, 0])
 
     def targets(self, t: float) -> tuple[np.ndarray, np.ndarray]:

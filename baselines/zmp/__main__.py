@@ -80,18 +80,20 @@ def main(argv=None) -> int:
             print("python -m baselines.zmp speeds: give one --single-support per speed", file=sys.stderr)
             return 2
         return _speeds(args.out, args.speeds, single, args.controllers)
-    from exo_envs.gait.zmp_plan import START, plan_walk, table_i_model
-    from exo_envs.task.zmp_walk import CLOCK_MARGIN
+    from exo_envs.gait.prioritised_ik import PrioritisedIK
+    from exo_envs.gait.zmp_plan import START
+    from exo_envs.task.zmp_walk import CLOCK_MARGIN, controller_plan
 
     from .plots import com_figure, tracking_figure
     from .walk import simulate
 
     if not 0.02 <= args.hip_width <= 0.4:
         raise ValueError("--hip-width must be in [0.02, 0.4] m")
-    ik, gait = table_i_model(args.hip_width, args.speed, args.single_support)
     args.out.mkdir(parents=True, exist_ok=True)
     wall = time.perf_counter()
-    plan = plan_walk(gait, ik, args.duration + START + CLOCK_MARGIN, CONTROLLERS[args.controller]["zmp_passes"])
+    duration = args.duration + START + CLOCK_MARGIN
+    plan = controller_plan(args.controller, args.hip_width, args.speed, duration, args.single_support)
+    ik, gait = PrioritisedIK(plan.params), plan.gait
     walk = simulate(plan, ik, start=START, until=args.duration, controller=args.controller)
     figs = [
         com_figure(gait, plan, args.out / "com.png", START + args.duration),
@@ -182,7 +184,8 @@ def _planar(step_length: float, step_period: float) -> int:
 
 
 def _speeds(out: Path, speeds: list[float], single_support: list[float], controllers: list[str]) -> int:
-    from exo_envs.gait.zmp_plan import START, TABLE_I_HIP_WIDTH, table_i_model
+    from exo_envs.gait.prioritised_ik import PrioritisedIK
+    from exo_envs.gait.zmp_plan import START, TABLE_I_HIP_WIDTH
     from exo_envs.task.zmp_walk import CLOCK_MARGIN, controller_plan
 
     from .walk import simulate
@@ -199,9 +202,9 @@ def _speeds(out: Path, speeds: list[float], single_support: list[float], control
         "| ---: | ---: | ---: | --- | ---: | --- | --- | ---: | ---: | ---: |",
     ]
     for v, t_s in zip(speeds, single_support):
-        ik, gait = table_i_model(v_m=v, t_s=t_s)
         for controller in controllers:
             plan = controller_plan(controller, TABLE_I_HIP_WIDTH, v, 10.0 + START + CLOCK_MARGIN, t_s)
+            ik, gait = PrioritisedIK(plan.params), plan.gait
             err = ", ".join(f"{1e3 * e:.1f}" for e in plan.com_error().max(axis=0))
             walk = simulate(plan, ik, until=10.0, controller=controller)
             lines.append(

@@ -27,20 +27,22 @@ class BallisticExpert:
         Off by default, as in the paper, whose optimum can need any coefficient: with the
         exoskeleton at L = 0.5 m, T = 0.5 s no impulses satisfy (43) and mu = 0.8 at once."""
         self.env = env.unwrapped
-        step = self.step = self.env.gait_step
-        self.nominal = BallisticBVP(step.model, step.step_length, step.step_period).solve()  # the continuation seed
-        self.friction = step.friction_coefficient if respect_friction else None
+        self.respect_friction = respect_friction
+        self.seeds = {}  # per gait step (model randomisation swaps it per episode): the continuation seed
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
-        step = self.step
+        step = self.env.gait_step
+        if step not in self.seeds:
+            self.seeds[step] = BallisticBVP(step.model, step.step_length, step.step_period).solve()
+        friction = step.friction_coefficient if self.respect_friction else None
         x, xdot = self.env.pre_impact_state  # the observation's state, in full precision
         start = relabel_legs(x)  # the next step starts from this configuration, legs swapped
         bvp = BallisticBVP(step.model, step.step_length, step.step_period, start=start[:5], shooting="compiled")
-        motion = bvp.solve(warm_start=self.nominal)
+        motion = bvp.solve(warm_start=self.seeds[step])
         # cannot replan onto the human-like branch: aim at the nominal start velocity
         ok = motion.converged and motion.checks["swing_knee_bends_forward"].ok
         xdot_a = motion.initial_velocity if ok else step.nominal.xdot_a
-        action, _ = optimal_action(step, x, xdot, xdot_a, self.friction)
+        action, _ = optimal_action(step, x, xdot, xdot_a, friction)
         if step.action_mode == "velocity":  # the same step: its start rates, its impulses as the target
             offset = np.linalg.lstsq(step.start_rate_basis, xdot_a[:5], rcond=None)[0] - step.nominal.start_rates
             action = np.concatenate([np.clip(offset / step.velocity_scale, -1.0, 1.0), action])

@@ -27,6 +27,8 @@ class LinearizedExpert:
 
     def __init__(self, env, warmup: int = 4, h: float = 1e-5, seed: int = 0):
         self.env = env.unwrapped
+        if self.env.randomised_model:
+            raise ValueError("the linear expert linearises one model's step: it needs the *_spread kwargs at 0")
         expert = BallisticExpert(env)
         obs, _ = env.reset(seed=seed)
         for _ in range(warmup):

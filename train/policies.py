@@ -10,11 +10,20 @@ import numpy as np
 import yaml
 
 from exo_envs import ASSIST_WALK, EXO_WALK_3D
+from exo_envs.envs.impulsive_walk_v0 import MODEL_SPREADS
 
 from .common import ENV_ID, make_vec
 from .residual import ResidualAction
 
-DOMAIN_RANDOMISATION = ("reset_noise_scale", "reset_noise_max", "step_noise_scale", "step_bias_angle", "step_bias_rate")
+DOMAIN_RANDOMISATION = (
+    "reset_noise_scale",
+    "reset_noise_max",
+    "step_noise_scale",
+    "step_bias_angle",
+    "step_bias_rate",
+    *MODEL_SPREADS.values(),
+    "model_grid",
+)
 """ImpulsiveWalk-v0's kwargs that randomise training: an evaluation condition sets its own."""
 
 

@@ -28,6 +28,8 @@ class GaitPotentialShaping(gym.Wrapper):
         cap: float = 100.0,
     ):
         super().__init__(env)
+        if env.unwrapped.randomised_model:
+            raise ValueError("the potential is the nominal gait's: shaping needs the *_spread kwargs at 0")
         nominal = env.unwrapped.gait_step.nominal
         self.nominal = np.concatenate([nominal.x[:5], nominal.xdot_b[:5]])
         self.scale = np.array([angle_scale] * 5 + [rate_scale] * 5)

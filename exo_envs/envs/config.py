@@ -57,6 +57,22 @@ WEIGHT = dict(within="[0, 1e9]", why="above, a step's energy (1e2 J) drowns in t
 """The range of a reward weight in J."""
 IMPULSE_SCALE = dict(within="(0, 1e4]", why="one unit beyond 1e4 N m s throws every joint past the blow-up rate")
 """The range of the impulse per action unit, N m s."""
+
+
+def spread(parameter: str, low: float, high: float) -> dict:
+    """The range of model randomisation's relative spread s of the field ``parameter`` p:
+    s in [0, 0.5] and p (1 +- s) within p's own range [low, high]."""
+
+    def check(v, c):
+        p = getattr(c, parameter)
+        return 0 <= v <= 0.5 and low <= p * (1 - v) and p * (1 + v) <= high
+
+    return dict(
+        check=check,
+        valid=f"in [0, 0.5], {parameter} x (1 +- it) in [{low}, {high}]",
+    )
+
+
 OPTIONAL_POSITIVE = dict(within="> 0", valid="None or > 0", optional=True)
 """A number that may be left unset (None)."""
 

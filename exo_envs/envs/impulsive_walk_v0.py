@@ -55,7 +55,12 @@ Starting state
     ``reset_noise_max``); ``step_noise_scale`` does so after every single support too (an
     engine's noise). ``step_bias_angle``, ``step_bias_rate``: each episode draws offsets of the
     five link angles and rates, N(0, sd), added after every single support (an engine's
-    systematic drift, as PyBullet's). Domain randomisation, off by default.
+    systematic drift, as PyBullet's). ``payload_spread``, ``link_mass_spread``,
+    ``step_length_spread``: each episode draws its model, each parameter its value times
+    ``1 + spread u``, u uniform on ``model_grid`` points of [-1, 1]; the episode is then the
+    plain env of that model (its periodic gait re-solved, once per model and process; the
+    observation relative to it; ``info["model"]`` of ``reset``). Domain randomisation, off by
+    default.
 
 Episode end
     Terminated on a fall, a blow-up (``info["reason"]``) or no touchdown within
@@ -73,6 +78,7 @@ Version history: v0, the initial version.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import gymnasium as gym
@@ -84,7 +90,7 @@ from exo_envs.model.geometry import joint_positions, stance_state
 from exo_envs.model.impulses import ANKLE_IMPULSES
 from exo_envs.model.parameters import DEVICES, INERTIA_READINGS
 from exo_envs.sim import ExactEngine
-from exo_envs.task import NO_PROJECTION, BallisticStep, RewardWeights, compose_reward
+from exo_envs.task import NO_PROJECTION, BallisticStep, RewardWeights, compose_reward, shared_step
 
 from .action_checks import checked_action
 from .config import (
@@ -99,6 +105,7 @@ from .config import (
     WEIGHT,
     EnvConfig,
     arg,
+    spread,
 )
 from .lifecycle import Lifecycle
 from .rendering import StickFigureFrames
@@ -130,6 +137,16 @@ class ImpulsiveWalkConfig(EnvConfig):
     step_noise_scale: float = arg(0.0, "", "relative noise on the rates after each single support", within="[0, 0.1]")
     step_bias_angle: float = arg(0.0, "rad", "sd of a per-episode drift of the angles per step", within="[0, 0.05]")
     step_bias_rate: float = arg(0.0, "rad/s", "sd of a per-episode drift of the rates per step", within="[0, 0.5]")
+    payload_spread: float = arg(
+        0.0, "", "per episode payload_mass x (1 + s u), u on model_grid", **spread("payload_mass", 0, 200)
+    )
+    link_mass_spread: float = arg(
+        0.0, "", "per episode link_mass_scale x (1 + s u), likewise", **spread("link_mass_scale", 0.5, 2)
+    )
+    step_length_spread: float = arg(
+        0.0, "", "per episode step_length x (1 + s u), likewise", **spread("step_length", 0.3, 0.7)
+    )
+    model_grid: int = arg(5, "", "points u of [-1, 1] a spread draws from", within="[2, 21]", whole=True)
     engine: str = arg("exact", "", "'exact' or 'pybullet'", choices=ENGINES)
     time_step: float = arg(5e-4, "s", "PyBullet's physics step", **PYBULLET_TIME_STEP)
     impulse_scale: float = arg(50.0, "N m s", "impulse per action unit", **IMPULSE_SCALE)
@@ -155,6 +172,28 @@ class ImpulsiveWalkConfig(EnvConfig):
         super().__post_init__()
         if self.assisted_joints and self.device != "actuated":
             raise ValueError("assisted_joints needs device='actuated'")
+        if self.engine != "exact" and any(getattr(self, f) for f in MODEL_SPREADS.values()):
+            raise ValueError("model randomisation (the *_spread kwargs) needs engine='exact'")
+
+    def model_variant(self, rng: np.random.Generator) -> ImpulsiveWalkConfig:
+        """Model randomisation: this config with the payload, the link masses and the step
+        length each drawn as value x (1 + spread u), u uniform on ``model_grid`` points of
+        [-1, 1] (so a few gaits, each solved once, serve every episode), spreads off."""
+        u = np.linspace(-1.0, 1.0, self.model_grid)
+        drawn = {
+            name: float(getattr(self, name) * (1 + getattr(self, s) * u[rng.integers(self.model_grid)]))
+            for name, s in MODEL_SPREADS.items()
+            if getattr(self, s) > 0
+        }
+        return dataclasses.replace(self, **drawn, **{s: 0.0 for s in MODEL_SPREADS.values()})
+
+
+MODEL_SPREADS = {
+    "payload_mass": "payload_spread",
+    "link_mass_scale": "link_mass_spread",
+    "step_length": "step_length_spread",
+}
+"""The model parameters that model randomisation draws, and the kwarg of each one's spread."""
 
 
 class ImpulsiveWalkEnv(gym.Env):
@@ -176,28 +215,43 @@ class ImpulsiveWalkEnv(gym.Env):
             else (np.full(13, -1e3, np.float32), np.full(13, 1e3, np.float32))
         )
         self.observation_space = gym.spaces.Box(self.obs_low, self.obs_high, dtype=np.float32)
-        max_step_time = c.max_step_time_factor * c.step_period
-        if c.engine == "exact":
-            self.engine = ExactEngine(step.model, step.step_period, max_step_time, c.ground_tolerance)
-        else:
-            from exo_envs.sim.world import BipedWorld  # PyBullet: the 'pybullet' extra
-
-            self.engine = BipedWorld(
-                step.model,
-                step.step_period,
-                max_step_time,
-                time_step=c.time_step,
-                ground_tolerance=c.ground_tolerance,
-                record_every=4,
-            )
+        self.engine = self._engine(step)
+        self.randomised_model = any(getattr(c, f) for f in MODEL_SPREADS.values())
+        self.model_variants: dict = {}  # model randomisation: (gait step, engine) of each drawn config
         self.x = self.xdot = self.drift = None
         self.stance_leg, self.k, self.last_duration = 1, 0, step.step_period
         self.last_trace, self.last_projection = None, NO_PROJECTION
+
+    def _engine(self, step: BallisticStep):
+        c = self.config
+        max_step_time = c.max_step_time_factor * c.step_period
+        if c.engine == "exact":
+            return ExactEngine(step.model, step.step_period, max_step_time, c.ground_tolerance)
+        from exo_envs.sim.world import BipedWorld  # PyBullet: the 'pybullet' extra
+
+        return BipedWorld(
+            step.model,
+            step.step_period,
+            max_step_time,
+            time_step=c.time_step,
+            ground_tolerance=c.ground_tolerance,
+            record_every=4,
+        )
+
+    def _draw_model(self) -> dict:
+        """Model randomisation: this episode's gait step and engine; its model's parameters."""
+        variant = self.config.model_variant(self.np_random)
+        if variant not in self.model_variants:
+            step = shared_step(variant)
+            self.model_variants[variant] = (step, self._engine(step))
+        self.gait_step, self.engine = self.model_variants[variant]
+        return {name: getattr(variant, name) for name in MODEL_SPREADS}
 
     # --- gymnasium API ----------------------------------------------------------------------
     def reset(self, *, seed=None, options=None):
         self.lifecycle.reset()
         super().reset(seed=seed)
+        info = {"model": self._draw_model()} if self.randomised_model else {}
         c, nominal = self.config, self.gait_step.nominal
         noise = float(c.reset_noise_scale)
         if c.reset_noise_max is not None:  # domain randomisation: each episode its own noise level
@@ -212,7 +266,7 @@ class ImpulsiveWalkEnv(gym.Env):
             )
         self.stance_leg, self.k, self.last_duration = 1, 0, self.gait_step.step_period
         obs, clipped = self._observation()
-        return obs, {"obs_clipped": clipped}
+        return obs, {"obs_clipped": clipped, **info}
 
     def step(self, action):
         ds, x_next, xdot_next, clipped = self.begin_step(action)

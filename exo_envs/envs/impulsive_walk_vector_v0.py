@@ -1,5 +1,6 @@
 """ImpulsiveWalk-v0 as a native vector env: N envs whose single supports run in one
-parallel batch of the exact engine (:meth:`exo_envs.sim.ExactEngine.single_support_batch`).
+parallel batch of the exact engine (:func:`exo_envs.sim.single_supports`; each env its own
+model under model randomisation).
 
 ``gymnasium.make_vec("exo_envs/ImpulsiveWalk-v0", num_envs=N, vectorization_mode="vector_entry_point",
 **kwargs)`` takes every kwarg of :class:`exo_envs.envs.impulsive_walk_v0.ImpulsiveWalkEnv`
@@ -21,6 +22,8 @@ import numbers
 import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
+
+from exo_envs.sim import single_supports
 
 from .impulsive_walk_v0 import ImpulsiveWalkEnv
 
@@ -48,7 +51,6 @@ class ImpulsiveWalkVectorEnv(VectorEnv):
         self.envs = [ImpulsiveWalkEnv(**kwargs) for _ in range(num_envs)]
         self.num_envs = int(num_envs)
         first = self.envs[0]
-        self.engine = first.engine
         self.single_observation_space, self.single_action_space = first.observation_space, first.action_space
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
@@ -93,8 +95,10 @@ class ImpulsiveWalkVectorEnv(VectorEnv):
         same_step = self.metadata["autoreset_mode"] == AutoresetMode.SAME_STEP
         if started:
             idx = list(started)
-            runs = self.engine.single_support_batch(
-                np.stack([started[i][1] for i in idx]), np.stack([started[i][2] for i in idx])
+            runs = single_supports(
+                [self.envs[i].engine for i in idx],
+                np.stack([started[i][1] for i in idx]),
+                np.stack([started[i][2] for i in idx]),
             )
             for i, run in zip(idx, runs):
                 ds, _, _, clipped = started[i]

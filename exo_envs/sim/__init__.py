@@ -5,7 +5,7 @@ dynamics, compiled) and ``BipedWorld`` (the same URDF in PyBullet); seed 001's
 :mod:`exo_envs.sim.assist_world`). Each returns a :class:`SingleSupportResult`."""
 
 from .engine import BatchedEngine, SingleSupportEngine
-from .exact import ExactEngine
+from .exact import ExactEngine, single_supports
 from .result import SingleSupportResult
 
 
@@ -17,4 +17,11 @@ def __getattr__(name):
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
-__all__ = ["BatchedEngine", "BipedWorld", "ExactEngine", "SingleSupportEngine", "SingleSupportResult"]
+__all__ = [
+    "BatchedEngine",
+    "BipedWorld",
+    "ExactEngine",
+    "SingleSupportEngine",
+    "SingleSupportResult",
+    "single_supports",
+]

@@ -214,9 +214,10 @@ def single_support_kernel(s0, P, h, n_max, times, states, auxes, stats):
 
 @nb.njit(cache=True, parallel=True)
 def single_support_batch(S0, P, h, n_max, times, states, auxes, stats):
-    """:func:`single_support_kernel` for every row of S0, in parallel."""
+    """:func:`single_support_kernel` for every row of S0 with its row of parameters P, in
+    parallel."""
     for e in nb.prange(S0.shape[0]):
-        single_support_kernel(S0[e], P, h, n_max, times[e], states[e], auxes[e], stats[e])
+        single_support_kernel(S0[e], P[e], h, n_max, times[e], states[e], auxes[e], stats[e])
 
 
 class ExactEngine:
@@ -249,14 +250,8 @@ class ExactEngine:
         """Nothing to free (the protocol's call)."""
 
     def single_support_batch(self, X: np.ndarray, XD: np.ndarray, record: bool = True) -> list[SingleSupportResult]:
-        X, XD = np.asarray(X, float), np.asarray(XD, float)
-        S0 = np.ascontiguousarray(np.concatenate([X[:, :5], XD[:, :5]], axis=1))
-        times, states, auxes, stats = self._buffers(len(X))
-        if len(X) == 1:
-            single_support_kernel(S0[0], self.P, self.h, self.n_max, times[0], states[0], auxes[0], stats[0])
-        else:
-            single_support_batch(S0, self.P, self.h, self.n_max, times, states, auxes, stats)
-        return [self._result(X[e], times[e], states[e], auxes[e], stats[e], record) for e in range(len(X))]
+        """:meth:`single_support` of each row of (X, XD), in one parallel batch."""
+        return single_supports([self] * len(X), X, XD, record)
 
     def _result(self, x0, times, states, auxes, stats, record) -> SingleSupportResult:
         event, rows = int(stats[_S_EVENT]), int(stats[_S_ROWS])  # blow-up: rows = the last good state
@@ -289,3 +284,22 @@ class ExactEngine:
             reason=REASONS[event],
             trace=trace,
         )
+
+
+def single_supports(engines: list[ExactEngine], X: np.ndarray, XD: np.ndarray, record: bool = True):
+    """The single support of each row of (X, XD) on its own engine (each its own model, as
+    under model randomisation), in one parallel batch of the kernel: the engines must share
+    the integration grid (step period and time limit)."""
+    grids = {(e.h, e.n_max) for e in engines}
+    if len(grids) != 1:
+        raise ValueError(f"one batch needs one integration grid (h, n_max), got {sorted(grids)}")
+    (h, n_max), first = grids.pop(), engines[0]
+    X, XD = np.asarray(X, float), np.asarray(XD, float)
+    S0 = np.ascontiguousarray(np.concatenate([X[:, :5], XD[:, :5]], axis=1))
+    times, states, auxes, stats = first._buffers(len(X))
+    if len(X) == 1:
+        single_support_kernel(S0[0], first.P, h, n_max, times[0], states[0], auxes[0], stats[0])
+    else:
+        P = np.ascontiguousarray(np.stack([e.P for e in engines]))
+        single_support_batch(S0, P, h, n_max, times, states, auxes, stats)
+    return [e._result(X[i], times[i], states[i], auxes[i], stats[i], record) for i, e in enumerate(engines)]

@@ -3,7 +3,7 @@ seed 001's :class:`AssistStep` (action codec, double support, checks, energy, ta
 terms), and the one reward composition they share (:mod:`exo_envs.task.reward`)."""
 
 from .assist_step import AssistOutcome, AssistStep
-from .ballistic_step import NO_PROJECTION, BallisticStep, Impulses, NominalGait, Projection, StepOutcome
+from .ballistic_step import NO_PROJECTION, BallisticStep, Impulses, NominalGait, Projection, StepOutcome, shared_step
 from .reward import TERMS, RewardWeights, admissible, compose_reward, dead_band, graded_violation, violations
 
 __all__ = [
@@ -21,5 +21,6 @@ __all__ = [
     "compose_reward",
     "dead_band",
     "graded_violation",
+    "shared_step",
     "violations",
 ]

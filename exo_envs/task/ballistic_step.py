@@ -10,6 +10,7 @@ experts share one instance (``env.unwrapped.gait_step``).
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -395,3 +396,11 @@ class BallisticStep:
             ss,
             projection,
         )
+
+
+@functools.lru_cache(maxsize=1024)
+def shared_step(config) -> BallisticStep:
+    """The gait step of a (hashable, frozen) config, built once per process: under model
+    randomisation every env of a vector env draws from the same few models, each one's
+    periodic gait solved once."""
+    return BallisticStep(config)

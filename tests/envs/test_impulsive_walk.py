@@ -14,12 +14,14 @@ from exo_envs.model.geometry import joint_positions, stance_state
 from exo_envs.model.impulses import KNEE_MARGIN_NAMES, MARGIN_NAMES
 from tests.conftest import nominal_gait
 
+MODEL_RANDOMISATION = dict(payload_spread=0.2, link_mass_spread=0.075, step_length_spread=0.075, model_grid=4)
 KWARGS = [
     dict(device="none"),
     dict(device="passive"),
     dict(device="actuated", assisted_joints=("hip",)),
     dict(device="none", engine="pybullet"),
     dict(device="passive", engine="pybullet"),
+    dict(device="passive", **MODEL_RANDOMISATION),
 ]
 
 
@@ -96,6 +98,10 @@ def test_violent_impulses_end_the_episode_cleanly(env):
         (dict(max_steps=2.5), "whole number"),
         (dict(friction_coefficient=-0.1), "None or > 0"),
         (dict(max_step_time_factor=0.5), "max_step_time_factor"),
+        (dict(step_length_spread=0.5), r"step_length x \(1 \+- it\) in \[0.3, 0.7\]"),
+        (dict(payload_spread=0.6), r"payload_spread must be in \[0, 0.5\]"),
+        (dict(model_grid=1), r"model_grid must be a whole number in \[2, 21\]"),
+        (dict(engine="pybullet", payload_spread=0.1), "model randomisation .* needs engine='exact'"),
     ],
 )
 def test_bad_kwargs_fail_at_make(kwargs, match):
@@ -433,3 +439,43 @@ def test_systematic_drift_moves_the_links_and_keeps_the_stance_ankle_in_place_an
     plain.step(np.zeros(plain.action_space.shape))
     np.testing.assert_allclose(e.unwrapped.x[:5] - plain.unwrapped.x[:5], drifts[0][:5], atol=1e-12)
     e.close(), plain.close()
+
+
+def test_model_randomisation_draws_seeded_models_on_the_grid():
+    """Each episode draws the payload, link masses and step length on model_grid points of
+    value x (1 +- spread), from the seed; the spreads off, the env draws nothing."""
+    e = gym.make(ID, max_steps=2, **MODEL_RANDOMISATION)
+    u = np.linspace(-1, 1, 4)
+    drawn = [e.reset(seed=s)[1]["model"] for s in (3, 3, 4, 5, 6, 7)]
+    assert drawn[0] == drawn[1] and len({tuple(d.values()) for d in drawn}) > 2
+    for d in drawn:
+        assert np.isclose(d["payload_mass"], 40 * (1 + 0.2 * u)).any()
+        assert np.isclose(d["link_mass_scale"], 1 + 0.075 * u).any()
+        assert np.isclose(d["step_length"], 0.5 * (1 + 0.075 * u)).any()
+    plain = gym.make(ID, max_steps=2)
+    assert "model" not in plain.reset(seed=3)[1] and not plain.unwrapped.randomised_model
+    e.close(), plain.close()
+
+
+def test_a_randomised_episode_is_the_plain_env_of_its_model():
+    """An episode under model randomisation is, step for step, the plain env built with the
+    drawn kwargs: the same start (on that model's periodic gait: a zero relative observation),
+    the same rewards, and the replanning expert (which follows the swapped gait step) walks
+    it at that env's cost."""
+    kwargs = dict(device="passive", action_mode="velocity", obs_mode="relative", max_steps=4)
+    e = gym.make(ID, **kwargs, **MODEL_RANDOMISATION)
+    expert = BallisticExpert(e)
+    for seed in (1, 2):
+        obs, info = e.reset(seed=seed)
+        plain = gym.make(ID, **kwargs, **info["model"])
+        obs_p, _ = plain.reset(seed=seed)
+        np.testing.assert_array_equal(obs, obs_p)
+        assert np.abs(obs).max() < 1e-3
+        for _ in range(4):
+            a = expert.predict(obs)[0]
+            obs, r, term, trunc, step = e.step(a)
+            obs_p, r_p, term_p, trunc_p, step_p = plain.step(a)
+            np.testing.assert_array_equal(obs, obs_p)
+            assert (r, term, trunc) == (r_p, term_p, trunc_p) and step["admissible"]
+        plain.close()
+    e.close()

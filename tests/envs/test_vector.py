@@ -8,11 +8,17 @@ from baselines.expert import nominal_action
 from exo_envs import IMPULSIVE_WALK as ID
 
 
-@pytest.mark.parametrize("device", ["none", "passive"])
-def test_vector_env_equals_single_envs(device):
+RANDOMISED_MODELS = dict(payload_spread=0.2, link_mass_spread=0.075, step_length_spread=0.075, model_grid=4)
+
+
+@pytest.mark.parametrize(
+    "device,extra", [("none", {}), ("passive", {}), ("passive", RANDOMISED_MODELS)], ids=["none", "passive", "models"]
+)
+def test_vector_env_equals_single_envs(device, extra):
     """Same seeds, same actions: observations, rewards, flags and energies equal to 1e-12,
-    across an autoreset (the biped alone falls within a few steps of constant impulses)."""
-    n, kwargs = 4, dict(device=device, reset_noise_scale=0.01, max_steps=3)
+    across an autoreset (the biped alone falls within a few steps of constant impulses);
+    under model randomisation each sub-env integrates its own model in the one batch."""
+    n, kwargs = 4, dict(device=device, reset_noise_scale=0.01, max_steps=3, **extra)
     vec = gym.make_vec(ID, num_envs=n, vectorization_mode="vector_entry_point", **kwargs)
     singles = [gym.make(ID, **kwargs) for _ in range(n)]
     obs_v, _ = vec.reset(seed=10)

@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from exo_envs.sim import ExactEngine
+from exo_envs.model.parameters import build_model
+from exo_envs.sim import ExactEngine, single_supports
 from tests.conftest import nominal_gait
 
 
@@ -37,6 +38,28 @@ def test_batch_equals_single_runs(gait):
         assert one.event == batch[e].event and one.duration == batch[e].duration
         np.testing.assert_array_equal(one.x, batch[e].x)
         assert one.W_ss == batch[e].W_ss
+
+
+def test_a_batch_of_different_models_equals_each_models_own_run(gait):
+    """single_supports runs each row on its own engine's parameters (model randomisation):
+    payloads of 34 and 46 kg in one batch give each engine's own single support, bit for
+    bit, and differ from each other; engines on other grids are refused."""
+    engines = [
+        ExactEngine(build_model("passive", payload_mass=m), gait.step_period, 2 * gait.step_period) for m in (34, 46)
+    ]
+    X = np.tile(gait.motion.x[0], (4, 1))
+    XD = np.tile(gait.motion.initial_velocity, (4, 1))
+    rows = [engines[0], engines[1], engines[1], engines[0]]
+    batch = single_supports(rows, X, XD)
+    for e, run in zip(rows, batch):
+        one = e.single_support(X[0], XD[0])
+        np.testing.assert_array_equal(one.x, run.x)
+        np.testing.assert_array_equal(one.xdot, run.xdot)
+        assert one.W_ss == run.W_ss and one.duration == run.duration
+    assert batch[0].W_ss != batch[1].W_ss
+    other = ExactEngine(engines[0].model, 0.6, 1.2)
+    with pytest.raises(ValueError, match="one integration grid"):
+        single_supports([engines[0], other], X[:2], XD[:2])
 
 
 def test_a_fall_is_an_event():

@@ -18,9 +18,10 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from exo_envs.cli import OneLineParser, number
+from exo_envs.units import BACKENDS
 
 from .common import publish
-from .study import evaluate_baselines, evaluate_runs
+from .study import baseline_units_of, by_condition, by_policy, run_rollouts, run_units_of
 
 LEVELS = (0.0, 0.01, 0.02, 0.03, 0.05)
 """The reset noise levels (relative noise on the start rates)."""
@@ -47,15 +48,19 @@ def main(argv=None) -> int:
     ap.add_argument("--runs", type=Path, nargs="+", required=True)
     ap.add_argument("--levels", type=number("[0, 1]"), nargs="+", default=list(LEVELS))
     ap.add_argument("--episodes", type=number(">= 1", whole=True), default=10)
-    ap.add_argument("--out", type=Path, required=True)
+    ap.add_argument("--backend", default="serial", choices=list(BACKENDS), help="where the rollouts run")
+    ap.add_argument("--address", default=None, help="join a Ray cluster ('auto' or host:port)")
+    ap.add_argument("--out", type=Path, required=True, help="the table, the figure and each rollout (resumable)")
     args = ap.parse_args(argv)
     conditions = {f"noise {x:g}": {"reset_noise_scale": x} for x in args.levels}
     episodes = int(args.episodes)
-    found = {"expert (replanning)": evaluate_baselines("passive", episodes, conditions, names=("expert",))["expert"]}
-    per_run = evaluate_runs(args.runs, episodes, conditions)
+    base = baseline_units_of("passive", episodes, conditions, names=("expert",))
+    runs = run_units_of(args.runs, episodes, conditions)
+    results = run_rollouts(base + runs, args.out, args.backend, args.address)
+    found = {"expert (replanning)": by_policy(base, results[: len(base)])["expert"]}
+    per_run = by_condition(runs, results[len(base) :], conditions)
     for i, run in enumerate(args.runs):
         found[run.name] = {c: per_run[c][i] for c in conditions}
-    args.out.mkdir(parents=True, exist_ok=True)
     curves = {name: [per[c]["survived"] for c in conditions] for name, per in found.items()}
     figure = noise_figure(args.levels, curves, args.out / "noise_curve.png")
     lines = [

@@ -6,9 +6,10 @@ under reset noise and on PyBullet (sim-to-sim).
     python -m train.study --train --seeds 0 1 2 --timesteps 1000000 --out results/study   # trains first
         [--backend ray [--address auto]]
 
-With ``--train`` each (device, seed) training is a unit of :func:`exo_envs.units.run_units`:
-serially or on Ray, recorded in ``--out``'s ``points.jsonl`` as it finishes, so a rerun into
-the same ``--out`` trains only the runs still missing (a training killed midway starts again).
+Each (device, seed) training of ``--train``, each checkpoint selection and each rollout (a
+policy under a condition) is a unit of :func:`exo_envs.units.run_units`: serially or on Ray,
+recorded in ``--out``'s ``points.jsonl`` as it finishes, so a rerun into the same ``--out``
+computes only what is missing (a unit killed midway starts again).
 
 Writes ``study.md``/``study.html`` (the table, with the gap to the solver's optimum) and
 ``learning_curves.png`` (the deterministic policies' curves, mean +- sd over seeds).
@@ -29,7 +30,8 @@ from matplotlib.figure import Figure
 from scipy.stats import trim_mean
 
 from exo_envs.cli import OneLineParser
-from exo_envs.units import BACKENDS, run_units
+from exo_envs.envs.impulsive_walk_v0 import MODEL_SPREADS
+from exo_envs.units import BACKENDS, run_units, unit_key
 
 from .common import ENV_ID, parse_kv
 from .metrics import run_episodes, summary
@@ -55,53 +57,84 @@ relative observation is relative to it. ``train.select.VALIDATION`` is apart."""
 BASELINES = ("expert", "linear_expert", "zero", "random")
 
 
-def _rollout(policy_factory, kwargs: dict, episodes: int, seed: int, label: str) -> dict:
+def rollout_unit(unit: dict) -> dict:
+    """One rollout of a study, a unit of :func:`exo_envs.units.run_units`: a PPO run (``run``,
+    at ``checkpoint``; None: its final model) or a baseline ``policy``, ``episodes`` episodes
+    of the env with the condition's ``kwargs``; their :func:`train.metrics.summary`."""
     import gymnasium as gym
 
-    env = gym.make(ENV_ID, **kwargs)
-    policy, env = policy_factory(env)
+    if "run" in unit:
+        pol = RunPolicy(Path(unit["run"]), None if unit["checkpoint"] is None else Path(unit["checkpoint"]))
+        env = pol.wrap(gym.make(ENV_ID, **{**pol.task_kwargs, **unit["kwargs"]}))
+    else:
+        env = gym.make(ENV_ID, **unit["kwargs"])
+        pol = make_policy(unit["policy"], env)
     try:
-        return summary(run_episodes(env, policy, episodes, seed, label, verbose=False))
+        return summary(run_episodes(env, pol, unit["episodes"], unit["seed"], unit.get("policy", ""), verbose=False))
     finally:
         env.close()
 
 
-def evaluate_runs(
-    runs: list[Path], episodes: int, conditions: dict, seed: int = 0, progress=print, checkpoints=None
-) -> dict:
-    """Each run under each condition: {condition: [summary per run]}; ``checkpoints``: one
-    checkpoint per run (None: its final model) instead of the final models."""
+def select_unit(unit: dict) -> dict:
+    """The checkpoint of the run ``select`` that :func:`train.select.choose` ranks first on the conditions
+    ``on``, a unit of :func:`exo_envs.units.run_units`."""
+    best = choose(Path(unit["select"]), SELECTIONS[unit["on"]], unit["episodes"])[0]
+    return {
+        "checkpoint": None if best["checkpoint"] is None else str(best["checkpoint"]),
+        "env_steps": best["env_steps"],
+    }
+
+
+def run_rollouts(units: list[dict], out: Path, backend: str = "serial", address=None, progress=print) -> list[dict]:
+    """The summaries of the rollout units, serially or on Ray, each stored in ``out`` as it
+    ends (a rerun into ``out`` rolls out only the missing ones)."""
+
+    def said(done, total, unit, s):
+        name = Path(unit["run"]).name if "run" in unit else unit["policy"]
+        at = f" at {Path(unit['checkpoint']).stem}" if unit.get("checkpoint") else ""
+        progress(f"  [{done}/{total}] {name}{at} {unit['condition']}: W {s['W']:.1f} J, survived {s['survived']:.1f}")
+
+    return run_units(rollout_unit, units, out, backend, address, said)
+
+
+def run_units_of(runs: list[Path], episodes: int, conditions: dict, seed: int = 0, checkpoints=None) -> list[dict]:
+    """The rollout units of each run (at its checkpoint; None: its final model) under each
+    condition, run by run."""
+    return [
+        {"run": str(run), "checkpoint": None if ck is None else str(ck), "condition": c, "kwargs": extra}
+        | {"episodes": episodes, "seed": seed}
+        for run, ck in zip(runs, checkpoints or [None] * len(runs))
+        for c, extra in conditions.items()
+    ]
+
+
+def baseline_units_of(device: str, episodes: int, conditions: dict, seed: int = 0, names=BASELINES) -> list[dict]:
+    """The rollout units of the experts, zero and random (impulse actions) under each condition
+    (zero and random on the exact task only, 3 episodes; the linear expert not on PyBullet: it
+    linearises the exact engine's flow)."""
+    return [
+        {"policy": name, "condition": c, "kwargs": {"device": device, **extra}, "seed": seed}
+        | {"episodes": episodes if name not in ("zero", "random") else 3}
+        for name in names
+        for c, extra in conditions.items()
+        if not (name in ("zero", "random") and c != "exact")
+        and not (name == "linear_expert" and extra.get("engine") == "pybullet")
+    ]
+
+
+def by_condition(units: list[dict], results: list[dict], conditions) -> dict:
+    """{condition: [summary per run, in the units' order]}."""
     out = {c: [] for c in conditions}
-    for run, checkpoint in zip(runs, checkpoints or [None] * len(runs)):
-        pol = RunPolicy(run, checkpoint)
-        for cond, extra in conditions.items():
-            kwargs = {**pol.task_kwargs, **extra}
-            out[cond].append(_rollout(lambda env: (pol, pol.wrap(env)), kwargs, episodes, seed, run.name))
-            progress(f"  {run.name} {cond}: W {out[cond][-1]['W']:.1f} J, survived {out[cond][-1]['survived']:.1f}")
+    for unit, result in zip(units, results):
+        out[unit["condition"]].append(result)
     return out
 
 
-def evaluate_baselines(
-    device: str, episodes: int, conditions: dict, seed: int = 0, progress=print, names=BASELINES
-) -> dict:
-    """{policy: {condition: summary}} for the experts, zero and random (impulse actions)."""
+def by_policy(units: list[dict], results: list[dict]) -> dict:
+    """{policy: {condition: summary}} of baseline units."""
     out = {}
-    for name in names:
-        out[name] = {}
-        for cond, extra in conditions.items():
-            if name in ("zero", "random") and cond != "exact":
-                continue
-            if name == "linear_expert" and extra.get("engine") == "pybullet":
-                continue  # it linearises the exact engine's flow
-            kwargs = {"device": device, **extra}
-            out[name][cond] = _rollout(
-                lambda env, n=name: (make_policy(n, env), env),
-                kwargs,
-                episodes if name not in ("zero", "random") else 3,
-                seed,
-                name,
-            )
-            progress(f"  {name} {cond}: W {out[name][cond]['W']:.1f} J, survived {out[name][cond]['survived']:.1f}")
+    for unit, result in zip(units, results):
+        out.setdefault(unit["policy"], {})[unit["condition"]] = result
     return out
 
 
@@ -249,6 +282,39 @@ def train_unit(unit: dict, runs_dir: str) -> dict:
     return {"run": str(run)}
 
 
+def evaluate(members: dict[str, list[Path]], device: str, conditions: dict, args) -> tuple[dict, dict]:
+    """The study's rollouts of one device, as units (``args``: the command line's): each group
+    of runs (and with ``--select`` each PPO run's best checkpoint) and the baselines under each
+    condition; (groups, baselines) of :func:`table`."""
+    groups = {name: run_units_of(group, args.episodes, conditions) for name, group in members.items()}
+    if args.select:
+        ppo = [r for name, group in members.items() if not name.startswith("DAgger") for r in group]
+        chosen = run_units(
+            select_unit,
+            [{"select": str(r), "on": args.select, "episodes": args.select_episodes} for r in ppo],
+            args.out,
+            args.backend,
+            args.address,
+            lambda done, total, unit, best: print(
+                f"[{done}/{total}] {Path(unit['select']).name}: best at {best['env_steps']} steps", flush=True
+            ),
+        )
+        best = {str(r): c["checkpoint"] for r, c in zip(ppo, chosen)}
+        for name, group in list(members.items()):
+            if not name.startswith("DAgger"):
+                groups[f"{name}, best checkpoint ({args.select})"] = run_units_of(
+                    group, args.episodes, conditions, checkpoints=[best[str(r)] for r in group]
+                )
+    base = baseline_units_of(device, args.episodes, conditions, names=tuple(args.baselines))
+    todo = {unit_key(u): u for units in [*groups.values(), base] for u in units}  # a best = final only once
+    found = dict(zip(todo, run_rollouts(list(todo.values()), args.out, args.backend, args.address)))
+    groups = {
+        name: by_condition(units, [found[unit_key(u)] for u in units], conditions) for name, units in groups.items()
+    }
+    baselines = by_policy(base, [found[unit_key(u)] for u in base])
+    return groups, baselines
+
+
 def main(argv=None) -> int:
     ap = OneLineParser(prog="python -m train.study", description=__doc__.split("\n\n")[0])
     ap.add_argument("--runs", type=Path, nargs="*", default=[], help="PPO-from-scratch runs")
@@ -268,7 +334,9 @@ def main(argv=None) -> int:
         help="also evaluate each PPO run's best checkpoint, chosen by train.select on these conditions",
     )
     ap.add_argument("--select-episodes", type=int, default=5, help="episodes per candidate and condition of --select")
-    ap.add_argument("--backend", default="serial", choices=list(BACKENDS), help="where --train's runs train")
+    ap.add_argument(
+        "--backend", default="serial", choices=list(BACKENDS), help="where the trainings and the rollouts run"
+    )
     ap.add_argument("--address", default=None, help="join a Ray cluster ('auto' or host:port)")
     ap.add_argument("--out", type=Path, required=True)
     args = ap.parse_args(argv)
@@ -305,39 +373,30 @@ def main(argv=None) -> int:
     def fine_tuned(r):  # PPO started from another run's weights (train.ppo --init)
         return "init" in yaml.safe_load((r / "config.yaml").read_text())
 
-    def randomised(r):  # trained under domain randomisation (the robust presets)
+    def randomised(r):  # trained under domain randomisation (the robust presets); of the model too
         kwargs = yaml.safe_load((r / "config.yaml").read_text())["env_kwargs"]
-        return any(kwargs.get(k) for k in DOMAIN_RANDOMISATION)
+        if any(kwargs.get(k) for k in MODEL_SPREADS.values()):
+            return ", randomised models"
+        return ", randomised" if any(kwargs.get(k) for k in DOMAIN_RANDOMISATION) else ""
 
     lines = ["# PPO against the optimum on ImpulsiveWalk-v0 (L = 0.5 m, T = 0.5 s)", ""]
     optimum = {}
     conditions = {c: CONDITIONS[c] for c in args.conditions}
     for device in sorted({device_of(r) for r in runs + args.runs_residual}):
         optimum[device] = solve_gait(0.5, 0.5, device=device).W
-        groups = {}
-        scratch = [r for r in runs if device_of(r) == device and not imitated(r) and not fine_tuned(r)]
-        dagger = [r for r in runs if device_of(r) == device and imitated(r)]
-        tuned = [r for r in runs if device_of(r) == device and fine_tuned(r) and not imitated(r)]
-        residual = [r for r in args.runs_residual if device_of(r) == device]
-        print(f"device {device}: {len(scratch)} scratch runs, {len(residual)} residual runs", flush=True)
-        members = {
-            "PPO from scratch": [r for r in scratch if not randomised(r)],
-            "PPO from scratch, randomised": [r for r in scratch if randomised(r)],
-            "DAgger (imitates the expert)": dagger,
-            "PPO fine-tuned (--init)": tuned,
-            "PPO residual": residual,
+        kinds = {
+            "PPO from scratch": [r for r in runs if not imitated(r) and not fine_tuned(r)],
+            "DAgger (imitates the expert)": [r for r in runs if imitated(r)],
+            "PPO fine-tuned (--init)": [r for r in runs if fine_tuned(r) and not imitated(r)],
+            "PPO residual": args.runs_residual,
         }
-        for name, group in members.items():
-            if not group:
-                continue
-            groups[name] = evaluate_runs(group, args.episodes, conditions)
-            if args.select and name != "DAgger (imitates the expert)":
-                best = [choose(r, SELECTIONS[args.select], args.select_episodes)[0] for r in group]
-                print(f"  best checkpoints: {', '.join(str(b['env_steps']) for b in best)} steps", flush=True)
-                groups[f"{name}, best checkpoint ({args.select})"] = evaluate_runs(
-                    group, args.episodes, conditions, checkpoints=[b["checkpoint"] for b in best]
-                )
-        baselines = evaluate_baselines(device, args.episodes, conditions, names=tuple(args.baselines))
+        members: dict[str, list[Path]] = {}
+        for kind, group in kinds.items():
+            for r in group:
+                if device_of(r) == device:
+                    members.setdefault(kind + randomised(r), []).append(r)
+        print(f"device {device}: " + ", ".join(f"{len(g)} {n}" for n, g in members.items()), flush=True)
+        groups, baselines = evaluate(members, device, conditions, args)
         lines += table(device, optimum[device], groups, baselines) + [""] + aggregate_lines(groups) + [""]
     ppo_runs = [r for r in runs if not imitated(r) and not fine_tuned(r)]  # the curves start from scratch
     figure = (
@@ -357,6 +416,7 @@ def main(argv=None) -> int:
         "W per walked step: mean over the steps that end in a touchdown; +- is the sd over seeds.",
         "PPO from scratch: the `scratch` preset (velocity actions, relative observations, no expert).",
         "Randomised: trained under domain randomisation (reset noise, per-step noise or drift; the `robust` preset).",
+        "Randomised models: also each episode's payload, link masses and step length (the `*_spread` kwargs).",
         "Best checkpoint: the one `train.select` ranks first on its conditions (never the test set).",
         "P(A > B): the probability of improvement of A over B, a 95 % stratified bootstrap interval.",
         "DAgger: `train.imitate`, the expert's actions fitted into the same network.",

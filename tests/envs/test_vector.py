@@ -7,7 +7,6 @@ import pytest
 from baselines.expert import nominal_action
 from exo_envs import IMPULSIVE_WALK as ID
 
-
 RANDOMISED_MODELS = dict(payload_spread=0.2, link_mass_spread=0.075, step_length_spread=0.075, model_grid=4)
 
 

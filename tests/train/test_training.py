@@ -205,14 +205,31 @@ def test_study_tells_the_randomised_agent_from_the_nominal_one_and_compares_them
 
 
 def test_study_labels_a_fine_tuned_run_by_its_init(tmp_path):
-    """A run trained with ``train.ppo --init`` is "PPO fine-tuned", not "PPO from scratch"."""
+    """A run trained with ``train.ppo --init`` is "PPO fine-tuned", not "PPO from scratch"
+    (this one under the robust preset's noise: "randomised")."""
     from train.study import main
 
     finetuned = Path(__file__).parents[2] / "policies" / "impulsive-walk-passive-finetuned"
     args = ["--runs", str(finetuned), "--episodes", "1", "--conditions", "exact", "--baselines", "zero"]
     assert main([*args, "--out", str(tmp_path)]) == 0
     text = (tmp_path / "study.md").read_text()
-    assert "| PPO fine-tuned (--init) | exact |" in text and "| PPO from scratch |" not in text
+    assert "| PPO fine-tuned (--init), randomised | exact |" in text and "| PPO from scratch |" not in text
+
+
+def test_study_rollouts_are_units_a_rerun_reads_back(tmp_path):
+    """Each rollout of train.study is a unit stored in points.jsonl: a rerun into the same
+    --out rolls out nothing again and writes the same table."""
+    from train.study import main
+
+    finetuned = Path(__file__).parents[2] / "policies" / "impulsive-walk-passive-finetuned"
+    args = ["--runs", str(finetuned), "--episodes", "1", "--conditions", "exact", "L +5 %", "--baselines", "zero"]
+    tables = []
+    for _ in range(2):
+        assert main([*args, "--out", str(tmp_path)]) == 0
+        tables.append((tmp_path / "study.md").read_text().split("Wall time")[0])
+        lines = (tmp_path / "points.jsonl").read_text().splitlines()
+        assert len(lines) == 3  # the run under 2 conditions, zero on the exact task
+    assert tables[0] == tables[1]
 
 
 def test_study_table_of_a_run_against_the_optimum(run, tmp_path):

@@ -155,7 +155,10 @@ def imitate(
     if norm.get("norm_obs", False):
         raise ValueError("train.imitate needs norm_obs false (the expert's data set is not normalised)")
     venv = VecNormalize(make_vec(env_id, kwargs, 1, seed), **norm)
-    model = PPO(config.get("policy", "MlpPolicy"), venv, seed=seed, device="cpu", verbose=0, **ppo_kwargs(config))
+    # the network alone: this PPO collects no rollout, so its one-env buffer is sized to one
+    # minibatch (the preset's n_steps would make SB3 warn of a truncated minibatch)
+    hyper = {**ppo_kwargs(config), "n_steps": int(config.get("batch_size", 64))}
+    model = PPO(config.get("policy", "MlpPolicy"), venv, seed=seed, device="cpu", verbose=0, **hyper)
     learner = _Network(model)
     offset = None
     if offset_engine:

@@ -89,6 +89,7 @@ def test_init_starts_from_a_run_and_refuses_another_network(run):
     venv.close()
 
 
+@pytest.mark.filterwarnings("error:You have specified a mini-batch size:UserWarning")
 def test_imitation_writes_a_run_that_the_evaluation_loads(tmp_path):
     """train.imitate (DAgger on the expert): two short iterations; the run folder loads as a
     policy, and its network fits the expert's action on a state it was trained on (the first

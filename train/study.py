@@ -262,6 +262,44 @@ def learning_curves_figure(groups: dict[str, list[Path]], optimum: dict[str, flo
     return path
 
 
+def conditions_figure(groups: dict[str, dict], baselines: dict[str, dict], optimum: float, path: Path) -> Path:
+    """Each group's steps survived and W per walked step under each condition: bars of the
+    mean over its runs, a dot per run; W against the expert's in the same condition (against
+    the solver's optimum if the expert was not rolled out)."""
+    conditions = list(next(iter(groups.values())))
+    expert = baselines.get("expert")
+    fig = Figure(figsize=(15, 6.4))
+    axes = [fig.add_subplot(2, 1, k + 1) for k in range(2)]
+    shown = {**groups, **({"expert (replanning)": {c: [expert[c]] for c in conditions}} if expert else {})}
+    width = 0.8 / len(shown)
+    x = np.arange(len(conditions))
+    for k, (name, per) in enumerate(shown.items()):
+        pos = x - 0.4 + (k + 0.5) * width
+        for ax, key in zip(axes, ("survived", "W")):
+            values = []
+            for c in conditions:
+                v = np.array([r[key] for r in per[c]], float)
+                if key == "W":
+                    ref = expert[c]["W"] if expert else optimum
+                    v = 100 * (v / ref - 1)
+                values.append(v)
+            ax.bar(pos, [np.nanmean(v) if np.any(np.isfinite(v)) else 0 for v in values], width, label=name)
+            for p, v in zip(pos, values):
+                ax.plot(np.full(len(v), p), v, "k.", ms=3)
+    axes[0].set(ylabel="steps survived (of 20)", ylim=(0, 21))
+    axes[1].set(ylabel=f"W per walked step, % over the {'expert' if expert else 'optimum'}")
+    axes[1].axhline(0, color="k", lw=0.8)
+    for ax in axes:
+        ax.set_xticks(x, conditions, fontsize=8)
+        ax.grid(axis="y", alpha=0.3)
+    axes[0].legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    fig.suptitle("ImpulsiveWalk-v0, test conditions: bars the mean over a group's runs, dots each run")
+    FigureCanvasAgg(fig)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    return path
+
+
 def train_unit(unit: dict, runs_dir: str) -> dict:
     """One training of ``--train`` (a unit of :func:`exo_envs.units.run_units`): the preset
     (with its ``hyperparams`` overrides) on one device and seed; the run folder it wrote."""
@@ -380,7 +418,7 @@ def main(argv=None) -> int:
         return ", randomised" if any(kwargs.get(k) for k in DOMAIN_RANDOMISATION) else ""
 
     lines = ["# PPO against the optimum on ImpulsiveWalk-v0 (L = 0.5 m, T = 0.5 s)", ""]
-    optimum = {}
+    optimum, figures = {}, []
     conditions = {c: CONDITIONS[c] for c in args.conditions}
     for device in sorted({device_of(r) for r in runs + args.runs_residual}):
         optimum[device] = solve_gait(0.5, 0.5, device=device).W
@@ -397,6 +435,7 @@ def main(argv=None) -> int:
                     members.setdefault(kind + randomised(r), []).append(r)
         print(f"device {device}: " + ", ".join(f"{len(g)} {n}" for n, g in members.items()), flush=True)
         groups, baselines = evaluate(members, device, conditions, args)
+        figures.append(conditions_figure(groups, baselines, optimum[device], args.out / f"conditions_{device}.png"))
         lines += table(device, optimum[device], groups, baselines) + [""] + aggregate_lines(groups) + [""]
     ppo_runs = [r for r in runs if not imitated(r) and not fine_tuned(r)]  # the curves start from scratch
     figure = (
@@ -425,13 +464,13 @@ def main(argv=None) -> int:
         f"Wall time of this command: {time.perf_counter() - start:.0f} s.",
         "",
     ]
-    if figure:
-        lines.append(f"![learning curves]({figure.name})")
+    figures += [figure] if figure else []
+    lines += [f"![{f.stem.replace('_', ' ')}]({f.name})" for f in figures]
     md = "\n".join(lines) + "\n"
     (args.out / "study.md").write_text(md)
     (args.out / "study.html").write_text(
         f"<html><body><pre>{html.escape(md)}</pre>"
-        + (f'<img src="{figure.name}" width="900">' if figure else "")
+        + "".join(f'<img src="{f.name}" width="900">' for f in figures)
         + "</body></html>"
     )
     print(md)

@@ -57,6 +57,8 @@ def _step_record(episode: int, index: int, reward: float, info: dict) -> dict:
         "admissible": info["admissible"],
         "reward": reward,
         "walked": info["event"] in ("touchdown", "step"),
+        # the reward's graded violations and task terms in J (0 on the paper's task exactly)
+        "off_task": -(info.get("reward_penalty", 0.0) + info.get("reward_target", 0.0)),
         **{key: info.get(key, np.nan) for key in ENERGY_SPLIT},
     }
     if "impulses_minus" in info:
@@ -65,7 +67,9 @@ def _step_record(episode: int, index: int, reward: float, info: dict) -> dict:
 
 
 def summary(result: dict) -> dict:
-    """Energies per walked step (a step that ends in a touchdown); rates over all steps."""
+    """Energies per walked step (a step that ends in a touchdown), and ``off_task``: the
+    reward's penalty and target terms per walked step, J (a step off the task, e.g. a touchdown
+    above the ground, can cost less W than the optimum); rates over all steps."""
     s = result["steps"]
     walked = [x for x in s if x["walked"]]
 
@@ -77,6 +81,7 @@ def summary(result: dict) -> dict:
         "W": mean("W"),
         **{key: mean(key) for key in ENERGY_SPLIT},
         "W_first": float(np.mean(first)) if first else float("nan"),
+        "off_task": mean("off_task"),
         "admissible": float(np.mean([x["admissible"] for x in s])),
         "walked": len(walked),
         "steps": len(s),

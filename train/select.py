@@ -6,7 +6,8 @@ Each checkpoint of ``R/checkpoints/`` (SB3's CheckpointCallback: ``rl_model_<n>_
 and its VecNormalize statistics) and the final model are rolled out under :data:`VALIDATION`,
 conditions apart from ``train.study``'s test set (other noise levels, a drifting engine, another
 PyBullet step, other episode seeds), and ranked by the mean steps survived over the conditions,
-then by the mean W per walked step. The winner is written to ``--out`` as a run folder that
+then by the mean cost per walked step (W and the reward's penalty and target terms). The
+winner is written to ``--out`` as a run folder that
 ``train.evaluate --run`` and ``train.study --runs`` load (``model.zip``, ``vecnormalize.pkl``,
 ``config.yaml`` with ``selected_checkpoint``, ``learning_curve.csv``), with ``selection.md`` and
 ``selection.csv``: every candidate's validation scores.
@@ -71,31 +72,35 @@ def validate(run: Path, checkpoint: Path | None, episodes: int, conditions: dict
 
 
 def score(scores: dict) -> tuple[float, float]:
-    """(mean steps survived, mean W per walked step) over the conditions: the ranking key."""
+    """(mean steps survived, mean cost per walked step) over the conditions: the ranking key.
+    The cost is the task's: W plus the reward's penalty and target terms (``off_task``), so
+    that a checkpoint cannot rank first by walking off the task for less W."""
     survived = float(np.mean([s["survived"] for s in scores.values()]))
-    W = float(np.nanmean([s["W"] for s in scores.values()]))
-    return survived, W
+    cost = float(np.nanmean([s["W"] + s["off_task"] for s in scores.values()]))
+    return survived, cost
 
 
 def choose(run: Path, conditions: dict, episodes: int, min_steps: int = 0):
     """(the best candidate, every candidate) of ``run`` from ``min_steps`` on, ranked by
     :func:`score` under ``conditions``; each a dict with ``env_steps``, ``checkpoint`` (None:
-    the final model), ``survived``, ``W`` and ``scores``."""
+    the final model), ``survived``, ``cost`` and ``scores``."""
     todo = [c for c in candidates(run) if c[0] >= min_steps]
     if not todo:
         raise FileNotFoundError(f"{run} has no model.zip and no checkpoint from {min_steps} steps")
     start, rows = time.perf_counter(), []
     for i, (steps, checkpoint) in enumerate(todo):
         scores = validate(run, checkpoint, episodes, conditions)
-        survived, W = score(scores)
-        rows.append({"env_steps": steps, "checkpoint": checkpoint, "survived": survived, "W": W, "scores": scores})
+        survived, cost = score(scores)
+        rows.append(
+            {"env_steps": steps, "checkpoint": checkpoint, "survived": survived, "cost": cost, "scores": scores}
+        )
         print(
             f"[{i + 1}/{len(todo)}] {time.perf_counter() - start:6.0f} s  {steps:8d} steps: "
-            f"mean survived {survived:5.2f}, W {W:7.1f} J",
+            f"mean survived {survived:5.2f}, cost {cost:7.1f} J",
             file=sys.stderr,
             flush=True,
         )
-    best = min(rows, key=lambda r: (-r["survived"], r["W"] if np.isfinite(r["W"]) else np.inf))
+    best = min(rows, key=lambda r: (-r["survived"], r["cost"] if np.isfinite(r["cost"]) else np.inf))
     return best, rows
 
 
@@ -136,15 +141,19 @@ def main(argv=None) -> int:
 def _write_selection(rows: list[dict], best: dict, out: Path, episodes: int, names: list[str]) -> None:
     with (out / "selection.csv").open("w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["env_steps", "mean_survived", "mean_W_J"] + [f"{n} {k}" for n in names for k in ("survived", "W")])
+        w.writerow(
+            ["env_steps", "mean_survived", "mean_cost_J"] + [f"{n} {k}" for n in names for k in ("survived", "W")]
+        )
         for r in rows:
             w.writerow(
-                [r["env_steps"], r["survived"], r["W"]] + [r["scores"][n][k] for n in names for k in ("survived", "W")]
+                [r["env_steps"], r["survived"], r["cost"]]
+                + [r["scores"][n][k] for n in names for k in ("survived", "W")]
             )
     lines = [
         f"# Checkpoint selection ({episodes} episodes per condition, seeds from {VALIDATION_SEED})",
         "",
-        f"Selected: {best['env_steps']} env steps (mean survived {best['survived']:.2f}, W {best['W']:.1f} J).",
+        f"Selected: {best['env_steps']} env steps (mean survived {best['survived']:.2f}, cost "
+        f"{best['cost']:.1f} J: W with the reward's penalty and target terms).",
         "",
         "| env steps | " + " | ".join(f"{n}: survived, W (J)" for n in names) + " | mean survived |",
         "| ---: | " + " | ".join("---:" for _ in names) + " | ---: |",

@@ -140,7 +140,7 @@ def by_policy(units: list[dict], results: list[dict]) -> dict:
 
 def mean_sd(values, key, scale=1.0, digits=1) -> str:
     """``values``' ``key`` as mean +- sd (one value alone; "-" if none is a number)."""
-    v = np.array([x[key] for x in values], float) * scale
+    v = np.array([x.get(key, np.nan) for x in values], float) * scale
     if np.all(np.isnan(v)):
         return "-"
     if len(v) == 1:
@@ -219,9 +219,9 @@ def table(device: str, optimum: float, groups: dict[str, dict], baselines: dict)
         f"### device `{device}`: solver optimum W = {optimum:.1f} J per step",
         "",
         "| policy | condition | W per walked step (J) | gap to the optimum (J) | gap (%) | steps survived (of 20) "
-        "| admissible |",
-        "| --- | --- | ---: | ---: | ---: | ---: | ---: |",
-        f"| solver's optimum | - | {optimum:.1f} | 0 | 0 | 20 | 100 % |",
+        "| admissible | off the task (J) |",
+        "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: |",
+        f"| solver's optimum | - | {optimum:.1f} | 0 | 0 | 20 | 100 % | 0 |",
     ]
     rows = [(name, cond, vals) for name, per in groups.items() for cond, vals in per.items()]
     rows += [(name, cond, [s]) for name, per in baselines.items() for cond, s in per.items()]
@@ -230,7 +230,7 @@ def table(device: str, optimum: float, groups: dict[str, dict], baselines: dict)
         gap = [{"g": w - optimum, "p": 100 * (w / optimum - 1)} for w in W]
         lines.append(
             f"| {name} | {cond} | {mean_sd(vals, 'W')} | {mean_sd(gap, 'g')} | {mean_sd(gap, 'p')} | "
-            f"{mean_sd(vals, 'survived')} | {mean_sd(vals, 'admissible', 100, 0)} % |"
+            f"{mean_sd(vals, 'survived')} | {mean_sd(vals, 'admissible', 100, 0)} % | {mean_sd(vals, 'off_task')} |"
         )
     return lines
 
@@ -453,6 +453,8 @@ def main(argv=None) -> int:
     )
     lines += [
         "W per walked step: mean over the steps that end in a touchdown; +- is the sd over seeds.",
+        "Off the task: the reward's penalty and target terms per walked step (J; e.g. 100 J per 0.1 mm of the swing "
+        "sole's height at touchdown): a policy off the task can walk for less W than the optimum.",
         "PPO from scratch: the `scratch` preset (velocity actions, relative observations, no expert).",
         "Randomised: trained under domain randomisation (reset noise, per-step noise or drift; the `robust` preset).",
         "Randomised models: also each episode's payload, link masses and step length (the `*_spread` kwargs).",

@@ -7,7 +7,7 @@ import yaml
 
 from train.policies import DOMAIN_RANDOMISATION, RunPolicy, checkpoint_statistics
 from train.ppo import load_config, train
-from train.select import VALIDATION, candidates, main
+from train.select import VALIDATION, candidates, main, score
 
 
 @pytest.fixture(scope="module")
@@ -47,7 +47,7 @@ def test_selection_ships_the_best_candidate_as_a_loadable_run(robust_run, tmp_pa
     with (out / "selection.csv").open() as f:
         rows = list(csv.DictReader(f))
     assert len(rows) == len(candidates(robust_run))
-    best = min(rows, key=lambda r: (-float(r["mean_survived"]), float(r["mean_W_J"])))
+    best = min(rows, key=lambda r: (-float(r["mean_survived"]), float(r["mean_cost_J"])))
     chosen = yaml.safe_load((out / "config.yaml").read_text())["selected_checkpoint"]
     assert chosen["env_steps"] == int(best["env_steps"]) and chosen["validation"] == list(VALIDATION)
     from train.evaluate import evaluate
@@ -62,6 +62,15 @@ def test_selection_on_the_nominal_task(robust_run, tmp_path):
     chosen = yaml.safe_load((out / "config.yaml").read_text())["selected_checkpoint"]
     assert chosen["validation"] == ["nominal"]
     assert "nominal: survived, W (J)" in (out / "selection.md").read_text()
+
+
+def test_a_candidate_off_the_task_ranks_below_one_on_it():
+    """The ranking's cost is W plus the reward's penalty and target terms: 280 J of W with 60 J
+    of touchdown-height terms ranks below 300 J on the task."""
+    off = score({"noise 0.02": {"survived": 20.0, "W": 280.0, "off_task": 60.0}})
+    on = score({"noise 0.02": {"survived": 20.0, "W": 300.0, "off_task": 0.0}})
+    assert off == (20.0, 340.0) and on == (20.0, 300.0)
+    assert min([off, on], key=lambda s: (-s[0], s[1])) == on
 
 
 def test_bad_run_folder_is_a_clear_error(tmp_path, capsys):

@@ -230,7 +230,7 @@ def test_study_rollouts_are_units_a_rerun_reads_back(tmp_path):
         tables.append((tmp_path / "study.md").read_text().split("Wall time")[0])
         lines = (tmp_path / "points.jsonl").read_text().splitlines()
         assert len(lines) == 3  # the run under 2 conditions, zero on the exact task
-    assert tables[0] == tables[1]
+    assert tables[0] == tables[1] and "| admissible | off the task (J) |" in tables[0]
     assert "![conditions passive](conditions_passive.png)" in (tmp_path / "study.md").read_text()
     assert (tmp_path / "conditions_passive.png").stat().st_size > 10_000
 

@@ -76,12 +76,12 @@ def rollout_unit(unit: dict) -> dict:
 
 
 def select_unit(unit: dict) -> dict:
-    """The checkpoint of the run ``select`` that :func:`train.select.choose` ranks first on the conditions
-    ``on``, a unit of :func:`exo_envs.units.run_units`."""
+    """The checkpoint of the run ``select`` that :func:`train.select.choose` ranks first on the
+    conditions ``on`` (with its validation scores), a unit of :func:`exo_envs.units.run_units`."""
     best = choose(Path(unit["select"]), SELECTIONS[unit["on"]], unit["episodes"])[0]
     return {
         "checkpoint": None if best["checkpoint"] is None else str(best["checkpoint"]),
-        "env_steps": best["env_steps"],
+        **{key: best[key] for key in ("env_steps", "survived", "cost")},
     }
 
 

@@ -290,7 +290,7 @@ def conditions_figure(groups: dict[str, dict], baselines: dict[str, dict], optim
     axes[1].set(ylabel=f"W per walked step, % over the {'expert' if expert else 'optimum'}")
     axes[1].axhline(0, color="k", lw=0.8)
     for ax in axes:
-        ax.set_xticks(x, conditions, fontsize=8)
+        ax.set_xticks(x, [c.replace(" ", "\n", 1) for c in conditions], fontsize=8)
         ax.grid(axis="y", alpha=0.3)
     axes[0].legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     fig.suptitle("ImpulsiveWalk-v0, test conditions: bars the mean over a group's runs, dots each run")

@@ -186,9 +186,10 @@ def probability_of_improvement(x: np.ndarray, y: np.ndarray, confidence: float =
     return float(poi(x, y)), *map(float, np.percentile(poi(*resampled), [tail, 100 - tail]))
 
 
-def aggregate_lines(groups: dict[str, dict]) -> list[str]:
+def aggregate_lines(groups: dict[str, dict], expert: dict | None = None) -> list[str]:
     """Each run group's steps survived (of the episode's 20) over all conditions, as an IQM with
-    its 95 % stratified bootstrap interval (one line per group)."""
+    its 95 % stratified bootstrap interval, and with the ``expert``'s summaries ({condition:
+    summary}) its W over the expert's in the same condition (%), likewise (lines per group)."""
     out = []
     for name, per in groups.items():
         survived = _scores(per, "survived") / 20  # (runs, conditions)
@@ -196,6 +197,11 @@ def aggregate_lines(groups: dict[str, dict]) -> list[str]:
         n = survived.shape[0]
         spread = f"[{lo:.2f}, {hi:.2f}] ({n} runs, 95 % stratified bootstrap)" if n > 1 else "(1 run: no interval)"
         out.append(f"- {name}: steps survived / 20 over {survived.shape[1]} conditions, IQM {iqm:.2f} {spread}")
+        if expert is not None and all(c in expert for c in per):
+            ratio = 100 * (-_scores(per, "W") / np.array([expert[c]["W"] for c in per]) - 1)
+            iqm, lo, hi = iqm_interval(ratio)
+            spread = f"[{lo:.1f}, {hi:.1f}]" if n > 1 else "(1 run: no interval)"
+            out.append(f"- {name}: W over the expert's in the same condition, IQM {iqm:+.1f} % {spread}")
     names = list(groups)
     for i, a in enumerate(names):
         for b in names[i + 1 :]:
@@ -436,7 +442,12 @@ def main(argv=None) -> int:
         print(f"device {device}: " + ", ".join(f"{len(g)} {n}" for n, g in members.items()), flush=True)
         groups, baselines = evaluate(members, device, conditions, args)
         figures.append(conditions_figure(groups, baselines, optimum[device], args.out / f"conditions_{device}.png"))
-        lines += table(device, optimum[device], groups, baselines) + [""] + aggregate_lines(groups) + [""]
+        lines += (
+            table(device, optimum[device], groups, baselines)
+            + [""]
+            + aggregate_lines(groups, baselines.get("expert"))
+            + [""]
+        )
     ppo_runs = [r for r in runs if not imitated(r) and not fine_tuned(r)]  # the curves start from scratch
     figure = (
         learning_curves_figure(

@@ -270,6 +270,7 @@ def test_study_table_of_a_run_against_the_optimum(run, tmp_path):
         "| expert | noise 0.01 |",
         "| zero | exact |",
         "- P(PPO residual > PPO residual, best checkpoint (nominal)) in steps survived: ",
+        "- PPO residual: W over the expert's in the same condition, IQM ",
     ):
         assert row in text, row
     assert main(["--out", str(tmp_path)]) == 2  # no runs

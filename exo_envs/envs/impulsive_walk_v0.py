@@ -204,7 +204,7 @@ class ImpulsiveWalkEnv(gym.Env):
     def __init__(self, render_mode: str | None = None, **kwargs):
         self.config = c = ImpulsiveWalkConfig.for_env(self, render_mode, **kwargs)
         self.render_mode, self.lifecycle = render_mode, Lifecycle(c.ENV_NAME)
-        self.gait_step = step = BallisticStep(c)
+        self.gait_step = step = shared_step(c)
         self.frames = StickFigureFrames(step.model)
         self.max_steps = int(c.max_steps)
         self.reward_weights = RewardWeights(float(c.penalty_weight), float(c.fall_penalty), self.max_steps)

@@ -400,7 +400,7 @@ class BallisticStep:
 
 @functools.lru_cache(maxsize=1024)
 def shared_step(config) -> BallisticStep:
-    """The gait step of a (hashable, frozen) config, built once per process: under model
-    randomisation every env of a vector env draws from the same few models, each one's
-    periodic gait solved once."""
+    """The gait step of a (hashable, frozen) config, built once per process and shared by
+    every env of that config (it holds no episode state): a vector env's envs, and under model
+    randomisation each drawn model, whose periodic gait is solved once."""
     return BallisticStep(config)

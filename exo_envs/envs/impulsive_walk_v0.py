@@ -28,7 +28,11 @@ Observation space
     (rad), ``dq1..dq5`` (rad/s), the hip velocity (m/s), the progress ``k / max_steps`` and the
     last step's duration over ``step_period``, clipped to the bounds (flag in ``info``).
     ``obs_mode="relative"``: ``Box(float32, (13,))``, the state minus the periodic gait's times
-    ``relative_obs_scale``, and the duration minus 1: zero on the gait.
+    ``relative_obs_scale``, and the duration minus 1: zero on the gait. ``observe_model=True``
+    appends three entries, the episode's model relative to the defaults: ``payload_mass / 40 -
+    1``, ``link_mass_scale - 1``, ``step_length / 0.5 - 1`` (the drawn model under model
+    randomisation; the relative observation alone cannot tell the models apart, as each is
+    relative to its own gait).
 
 Admissibility
     ``info["admissible"]``: the paper's a-posteriori checks [AF17, sec. 3.3-3.4] and nothing
@@ -167,6 +171,7 @@ class ImpulsiveWalkConfig(EnvConfig):
     obs_mode: str = arg("absolute", "", "'absolute' or 'relative'", choices=OBS_MODES)
     relative_obs_scale: float = arg(100.0, "", "gain of the relative observations", within="(0, 1e6]")
     project_impulses: bool = arg(False, "", "the nearest impulses that meet (43), (44)", choices=(False, True))
+    observe_model: bool = arg(False, "", "append the model's parameters to the observation", choices=(False, True))
 
     def __post_init__(self):
         super().__post_init__()
@@ -195,6 +200,9 @@ MODEL_SPREADS = {
 }
 """The model parameters that model randomisation draws, and the kwarg of each one's spread."""
 
+MODEL_LOW, MODEL_HIGH = -1.0, 4.0
+"""Bounds of ``observe_model``'s entries, value / default - 1 (payload 0-200 kg: -1 to 4)."""
+
 
 class ImpulsiveWalkEnv(gym.Env):
     """See the module docstring."""
@@ -209,15 +217,15 @@ class ImpulsiveWalkEnv(gym.Env):
         self.max_steps = int(c.max_steps)
         self.reward_weights = RewardWeights(float(c.penalty_weight), float(c.fall_penalty), self.max_steps)
         self.action_space = gym.spaces.Box(-1.0, 1.0, (step.action_size,), np.float32)
-        self.obs_low, self.obs_high = (
-            (OBS_LOW, OBS_HIGH)
-            if c.obs_mode == "absolute"
-            else (np.full(13, -1e3, np.float32), np.full(13, 1e3, np.float32))
-        )
+        low, high = (OBS_LOW, OBS_HIGH) if c.obs_mode == "absolute" else (np.full(13, -1e3), np.full(13, 1e3))
+        n_model = len(MODEL_SPREADS) if c.observe_model else 0
+        self.obs_low = np.r_[low, np.full(n_model, MODEL_LOW)].astype(np.float32)
+        self.obs_high = np.r_[high, np.full(n_model, MODEL_HIGH)].astype(np.float32)
         self.observation_space = gym.spaces.Box(self.obs_low, self.obs_high, dtype=np.float32)
         self.engine = self._engine(step)
         self.randomised_model = any(getattr(c, f) for f in MODEL_SPREADS.values())
         self.model_variants: dict = {}  # model randomisation: (gait step, engine) of each drawn config
+        self.model_parameters = {name: float(getattr(c, name)) for name in MODEL_SPREADS}  # this episode's
         self.x = self.xdot = self.drift = None
         self.stance_leg, self.k, self.last_duration = 1, 0, step.step_period
         self.last_trace, self.last_projection = None, NO_PROJECTION
@@ -245,7 +253,8 @@ class ImpulsiveWalkEnv(gym.Env):
             step = shared_step(variant)
             self.model_variants[variant] = (step, self._engine(step))
         self.gait_step, self.engine = self.model_variants[variant]
-        return {name: getattr(variant, name) for name in MODEL_SPREADS}
+        self.model_parameters = {name: float(getattr(variant, name)) for name in MODEL_SPREADS}
+        return dict(self.model_parameters)
 
     # --- gymnasium API ----------------------------------------------------------------------
     def reset(self, *, seed=None, options=None):
@@ -361,6 +370,9 @@ class ImpulsiveWalkEnv(gym.Env):
             obs = np.r_[
                 float(c.relative_obs_scale) * (state - ref), self.last_duration / self.gait_step.step_period - 1.0
             ]
+        if c.observe_model:
+            defaults = ImpulsiveWalkConfig.__dataclass_fields__
+            obs = np.r_[obs, [v / defaults[name].default - 1.0 for name, v in self.model_parameters.items()]]
         obs = obs.astype(np.float32)
         low, high = self.obs_low, self.obs_high
         clipped = bool(np.any(obs < low) or np.any(obs > high) or not np.all(np.isfinite(obs)))

@@ -35,21 +35,52 @@ def affine_solutions(E: np.ndarray, f: np.ndarray) -> tuple[np.ndarray, np.ndarr
     return u0, Vt[rank:].T, float(np.abs(E @ u0 - f).max())
 
 
+def affine_margins(margins, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """c0, C of an affine ``margins(p) = c0 + C p`` of n unknowns, probed exactly at 0 and the
+    unit vectors."""
+    c0 = np.asarray(margins(np.zeros(n)), float)
+    return c0, np.stack([np.asarray(margins(e), float) - c0 for e in np.eye(n)], axis=1)
+
+
 def nearest_feasible(A: np.ndarray, t: np.ndarray, margins, margin: float = 0.0) -> tuple[np.ndarray, bool]:
     """The p that minimises ||A p - t|| subject to ``margins(p) >= margin``, for an *affine*
-    ``margins`` (its Jacobian is probed exactly at 0 and the unit vectors): a small convex QP
-    (SLSQP, started from the unconstrained least-squares point, which is returned as it is
-    when it already holds). Returns p and whether the constraints hold at it (to 1e-9); when
-    they cannot be met, the unconstrained point and ``False``."""
+    ``margins`` (:func:`affine_margins`): a small convex QP, solved by Goldfarb and Idnani's
+    dual active-set method (``quadprog``; A^T A gets a ridge of 1e-12 of its trace, so a
+    rank-deficient A is allowed). The unconstrained least-squares point is returned as it is
+    when it already holds. Returns p and whether the constraints hold at it (to 1e-9); when
+    they cannot be met, the unconstrained point and ``False``. Plain twin:
+    :func:`nearest_feasible_slsqp`."""
+    import quadprog
+
     A, t = np.asarray(A, float), np.asarray(t, float)
     n = A.shape[1]
-    c0 = np.asarray(margins(np.zeros(n)), float)
-    C = np.stack([np.asarray(margins(e), float) - c0 for e in np.eye(n)], axis=1)
+    c0, C = affine_margins(margins, n)
     p_ls = np.linalg.lstsq(A, t, rcond=None)[0]
     if np.all(c0 + C @ p_ls >= margin):
         return p_ls, True
+    G = A.T @ A
+    G[np.diag_indices(n)] += 1e-12 * max(np.trace(G), 1.0)
+    try:  # min 1/2 p^T G p - (A^T t)^T p  s.t.  C p >= margin - c0
+        p = quadprog.solve_qp(G, A.T @ t, C.T.copy(), margin - c0)[0]
+    except ValueError:  # "constraints are inconsistent, no solution"
+        return p_ls, False
+    if np.all(c0 + C @ p >= margin - 1e-9):
+        return p, True
+    return p_ls, False
+
+
+def nearest_feasible_slsqp(A: np.ndarray, t: np.ndarray, margins, margin: float = 0.0) -> tuple[np.ndarray, bool]:
+    """:func:`nearest_feasible` by scipy's general SLSQP from the least-squares point: the plain
+    reference that tests and ``benchmarks/bench_projection.py`` compare it with. Where SLSQP
+    stops without success it reports no feasible point, as the QP solver does only when none
+    exists."""
     from scipy.optimize import minimize
 
+    A, t = np.asarray(A, float), np.asarray(t, float)
+    c0, C = affine_margins(margins, A.shape[1])
+    p_ls = np.linalg.lstsq(A, t, rcond=None)[0]
+    if np.all(c0 + C @ p_ls >= margin):
+        return p_ls, True
     res = minimize(
         lambda p: 0.5 * float(np.sum((A @ p - t) ** 2)),
         p_ls,

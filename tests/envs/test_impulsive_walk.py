@@ -21,7 +21,7 @@ KWARGS = [
     dict(device="actuated", assisted_joints=("hip",)),
     dict(device="none", engine="pybullet"),
     dict(device="passive", engine="pybullet"),
-    dict(device="passive", **MODEL_RANDOMISATION),
+    dict(device="passive", observe_model=True, **MODEL_RANDOMISATION),
 ]
 
 
@@ -347,7 +347,8 @@ def test_relative_observations_vanish_on_the_gait():
 def test_projected_impulses_meet_the_double_support_checks(device, action_mode):
     """project_impulses=True: whatever impulses are asked, every check of (43) (and (44)
     alone) holds after the projection when it can, and the impulses moved no further than
-    to the nearest point that meets them (the asked ones when they already do)."""
+    to the nearest point that meets them (the asked ones when they already do). These 8
+    draws all have a feasible projection (SLSQP, which the QP solver replaced, missed one)."""
     names = MARGIN_NAMES + (KNEE_MARGIN_NAMES if device == "none" else ())
     e = gym.make(ID, device=device, action_mode=action_mode, project_impulses=True, max_steps=2)
     rng, feasible, moved = np.random.default_rng(0), 0, 0
@@ -358,7 +359,7 @@ def test_projected_impulses_meet_the_double_support_checks(device, action_mode):
             feasible += 1
             moved += info["projection_distance"] > 1e-6
             assert min(info["checks"][n] for n in names) >= -1e-9
-    assert feasible >= 6 and moved >= 1
+    assert feasible == 8 and moved >= 1
     e.close()
 
 
@@ -479,3 +480,30 @@ def test_a_randomised_episode_is_the_plain_env_of_its_model():
             assert (r, term, trunc) == (r_p, term_p, trunc_p) and step["admissible"]
         plain.close()
     e.close()
+
+
+def test_observe_model_appends_the_drawn_model():
+    """``observe_model``: the observation is the plain one and then the episode's model
+    relative to the defaults (the drawn one under model randomisation), which the relative
+    observation alone cannot tell apart: each model starts on its own gait."""
+    kwargs = dict(device="passive", action_mode="velocity", obs_mode="relative", max_steps=2)
+    e = gym.make(ID, observe_model=True, **kwargs, **MODEL_RANDOMISATION)
+    blind = gym.make(ID, **kwargs, **MODEL_RANDOMISATION)
+    assert e.observation_space.shape == (16,)
+    seen = set()
+    for seed in (1, 2, 3):
+        obs, info = e.reset(seed=seed)
+        obs_b, _ = blind.reset(seed=seed)
+        m = info["model"]
+        relative = [m["payload_mass"] / 40 - 1, m["link_mass_scale"] - 1, m["step_length"] / 0.5 - 1]
+        np.testing.assert_array_equal(obs[:13], obs_b)
+        np.testing.assert_allclose(obs[13:], relative, rtol=1e-6)
+        assert e.observation_space.contains(obs)
+        seen.add(tuple(obs[13:]))
+        plain = gym.make(ID, observe_model=True, **kwargs, **m)  # the drawn model, fixed
+        np.testing.assert_array_equal(plain.reset(seed=seed)[0], obs)
+        plain.close()
+    assert len(seen) > 1
+    nominal = gym.make(ID, observe_model=True, obs_mode="absolute", step_length=0.525)
+    np.testing.assert_allclose(nominal.reset(seed=0)[0][14:], [0.0, 0.0, 0.05], atol=1e-7)
+    e.close(), blind.close(), nominal.close()

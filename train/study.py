@@ -420,7 +420,7 @@ def main(argv=None) -> int:
     def randomised(r):  # trained under domain randomisation (the robust presets); of the model too
         kwargs = yaml.safe_load((r / "config.yaml").read_text())["env_kwargs"]
         if any(kwargs.get(k) for k in MODEL_SPREADS.values()):
-            return ", randomised models"
+            return ", randomised models" + (", observed" if kwargs.get("observe_model") else "")
         return ", randomised" if any(kwargs.get(k) for k in DOMAIN_RANDOMISATION) else ""
 
     lines = ["# PPO against the optimum on ImpulsiveWalk-v0 (L = 0.5 m, T = 0.5 s)", ""]

@@ -29,7 +29,8 @@ Observation space
     COM minus the plan's COM at this time (3, m); the measured ZMP minus the COM (2, m; 0 in
     the air) and its margin inside the support polygon (1, m; 0 in the air); the gait phase:
     sin and cos of the stride's phase, 1 in single support (else 0), +1 left / -1 right
-    stance (4).
+    stance (4). Each entry is clipped to physical bounds (``OBS_HIGH``: pi rad, 50 rad/s,
+    10 m/s, 2 m, ...; ``info["obs_clipped"]``), which a walk stays far within.
 
 Rewards
     Per step: ``exp(-(dx / 0.05 m)^2)`` for the COM's forward position dx off the plan's
@@ -78,6 +79,11 @@ from .config import EnvConfig, arg
 from .lifecycle import Lifecycle
 
 CONTROL_PERIOD = 0.01
+OBS_HIGH = np.array(
+    [np.pi] * 8 + [50.0] * 8 + [np.pi] * 3 + [50.0] * 3 + [10.0] * 3 + [2.0] * 3 + [2.0] * 2 + [1.0] + [1.0] * 4,
+    np.float32,
+)
+"""Bounds of the observation (rad, rad/s, rad, rad/s, m/s, m, m, m, phase): far beyond a walk."""
 """s: one env step (the IK's sampling period T, Table I)."""
 PROGRESS_SCALE = 0.05
 """m of forward COM error at which the progress reward falls to 1/e."""
@@ -166,8 +172,8 @@ class ExoWalk3DEnv(gym.Env):
         self.walker = ZMPWalker(self.plan, c.physics_rate, c.step_timing_gain, c.step_timing_dead_band)
         self.lo, self.hi = self.ik.lo, self.ik.hi
         self.action_space = gym.spaces.Box(-1.0, 1.0, (8,), np.float32)
-        high = np.full(35, np.inf, np.float32)
-        self.observation_space = gym.spaces.Box(-high, high, dtype=np.float32)
+        self.observation_space = gym.spaces.Box(-OBS_HIGH, OBS_HIGH, dtype=np.float32)
+        self.obs_clipped = False
         self.k0 = int(round(START / CONTROL_PERIOD))
         self.tick = 0
         self.last = None
@@ -214,7 +220,8 @@ class ExoWalk3DEnv(gym.Env):
         self.tick, self.push_steps = 0, 0
         self.next_push = self._push_wait() if self.config.push_max > 0 else np.inf
         self.last = self.world.measure()
-        return self._observation(self.last), {}
+        obs = self._observation(self.last)
+        return obs, {"obs_clipped": self.obs_clipped}
 
     def _push_wait(self) -> float:
         """s until the next training push."""
@@ -274,7 +281,8 @@ class ExoWalk3DEnv(gym.Env):
             "action_clipped": clipped,
         }
         self.lifecycle.end(fell, truncated)
-        return self._observation(m), reward, fell, truncated, info
+        obs = self._observation(m)
+        return obs, reward, fell, truncated, {**info, "obs_clipped": self.obs_clipped}
 
     def _observation(self, m: dict) -> np.ndarray:
         k, t = self._plan_sample(), self.time
@@ -295,8 +303,9 @@ class ExoWalk3DEnv(gym.Env):
                 [margin],
                 [np.sin(phase), np.cos(phase), float(single), 1.0 if self.gait.stance_side(t) == "left" else -1.0],
             ]
-        )
-        return obs.astype(np.float32)
+        ).astype(np.float32)
+        self.obs_clipped = bool(np.any(np.abs(obs) > OBS_HIGH) or not np.all(np.isfinite(obs)))
+        return np.clip(np.nan_to_num(obs, nan=0.0), -OBS_HIGH, OBS_HIGH)
 
     def render(self):
         self.lifecycle.render()

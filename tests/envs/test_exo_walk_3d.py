@@ -47,6 +47,7 @@ def test_expert_is_the_baselines_walk(controller):
     np.testing.assert_allclose(e.last["com"], walk.com[i], atol=1e-9)
     info = episode.infos[-1]
     assert info["energy"] > 0 and np.isfinite(info["zmp_margin"]) and abs(info["torso_roll"]) < 14.1
+    assert not any(i["obs_clipped"] for i in episode.infos)  # the walk is far within the bounds
     assert set(k for k in info if k.startswith("reward_")) == {
         "reward_progress",
         "reward_energy",
@@ -115,6 +116,7 @@ def test_a_large_residual_falls_and_pays():
         if term:
             break
     assert term and info["fell"] and info["reward_fall"] < 0 and np.all(np.isfinite(obs))
+    assert env.observation_space.contains(obs)  # clipped to the bounds if the fall flung it past them
 
 
 def test_render_rgb_array():

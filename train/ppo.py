@@ -55,6 +55,7 @@ _TRAINING_LAYER_KEYS = {
     "residual_base",
     "env_id",
     "shaping",
+    "critic_warmup",
 }  # ours, not PPO's constructor's
 _PPO_KEYS = {
     "n_steps",
@@ -104,6 +105,33 @@ class GreedyCurve(BaseCallback):
                 self.logger.record(f"greedy/{key}", s[key])
             header = "timesteps,mean_W_per_walked_step_J,steps_survived,admissible_rate"
             np.savetxt(self.csv, np.array(self.rows), delimiter=",", comments="", header=header)
+        return True
+
+
+class CriticWarmup(BaseCallback):
+    """For the first ``steps`` env steps only the value function learns: the actor (its
+    network, action head and log std) is frozen. A policy started from another run's weights
+    (``--init``: imitation learns no critic) is then not moved by advantages that a random
+    critic makes up."""
+
+    def __init__(self, steps: int):
+        super().__init__()
+        self.steps = int(steps)
+
+    def _actor(self):
+        p = self.model.policy
+        return [*p.mlp_extractor.policy_net.parameters(), *p.action_net.parameters(), p.log_std]
+
+    def _on_training_start(self):
+        for param in self._actor():
+            param.requires_grad_(self.num_timesteps >= self.steps)
+
+    def _on_rollout_start(self):
+        if self.num_timesteps >= self.steps:
+            for param in self._actor():
+                param.requires_grad_(True)
+
+    def _on_step(self) -> bool:
         return True
 
 
@@ -184,7 +212,7 @@ def train(
         CheckpointCallback(
             save_freq=max(1, 5 * eval_freq // n_envs), save_path=str(run / "checkpoints"), save_vecnormalize=True
         ),
-    ]
+    ] + ([CriticWarmup(config["critic_warmup"])] if config.get("critic_warmup") else [])
     used = {"env_id": env_id, "env_kwargs": kwargs, "seed": seed, "timesteps": timesteps, "hyperparams": config}
     if init is not None:
         used["init"] = str(init)

@@ -89,6 +89,24 @@ def test_init_starts_from_a_run_and_refuses_another_network(run):
     venv.close()
 
 
+def test_critic_warmup_trains_the_value_function_alone_then_both(run, tmp_path):
+    """critic_warmup: a fine-tuning that ends within its warm-up leaves the actor (network,
+    action head, log std) weight for weight as --init gave it and moves the critic; one that
+    goes past it moves both."""
+    from stable_baselines3 import PPO
+
+    start = PPO.load(run / "model.zip", device="cpu").policy.state_dict()
+    small = {"n_steps": 64, "batch_size": 32, "n_epochs": 2, "vec_env": "dummy", "residual_base": "nominal"}
+    for warmup, actor_moves in ((512, False), (128, True)):
+        config = load_config(Path("train/configs/ppo.yaml"), ID, {**small, "critic_warmup": warmup})
+        tuned = train(ID, {"max_steps": 5}, config, 256, 0, tmp_path / str(warmup), 128, 1, False, init=run)
+        after = PPO.load(tuned / "model.zip", device="cpu").policy.state_dict()
+        moved = {k for k in start if not np.array_equal(start[k].numpy(), after[k].numpy())}
+        actor = {k for k in start if k.startswith(("mlp_extractor.policy_net", "action_net", "log_std"))}
+        assert any(k.startswith(("mlp_extractor.value_net", "value_net")) for k in moved)
+        assert bool(moved & actor) == actor_moves
+
+
 @pytest.mark.filterwarnings("error:You have specified a mini-batch size:UserWarning")
 def test_imitation_writes_a_run_that_the_evaluation_loads(tmp_path):
     """train.imitate (DAgger on the expert): two short iterations; the run folder loads as a

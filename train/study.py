@@ -417,6 +417,9 @@ def main(argv=None) -> int:
     def fine_tuned(r):  # PPO started from another run's weights (train.ppo --init)
         return "init" in yaml.safe_load((r / "config.yaml").read_text())
 
+    def warmed(r):  # its critic trained alone first (critic_warmup)
+        return bool(yaml.safe_load((r / "config.yaml").read_text()).get("hyperparams", {}).get("critic_warmup"))
+
     def randomised(r):  # trained under domain randomisation (the robust presets); of the model too
         kwargs = yaml.safe_load((r / "config.yaml").read_text())["env_kwargs"]
         if any(kwargs.get(k) for k in MODEL_SPREADS.values()):
@@ -431,7 +434,8 @@ def main(argv=None) -> int:
         kinds = {
             "PPO from scratch": [r for r in runs if not imitated(r) and not fine_tuned(r)],
             "DAgger (imitates the expert)": [r for r in runs if imitated(r)],
-            "PPO fine-tuned (--init)": [r for r in runs if fine_tuned(r) and not imitated(r)],
+            "PPO fine-tuned (--init)": [r for r in runs if fine_tuned(r) and not imitated(r) and not warmed(r)],
+            "PPO fine-tuned (--init), critic warm-up": [r for r in runs if fine_tuned(r) and warmed(r)],
             "PPO residual": args.runs_residual,
         }
         members: dict[str, list[Path]] = {}
@@ -468,11 +472,13 @@ def main(argv=None) -> int:
         "sole's height at touchdown): a policy off the task can walk for less W than the optimum.",
         "PPO from scratch: the `scratch` preset (velocity actions, relative observations, no expert).",
         "Randomised: trained under domain randomisation (reset noise, per-step noise or drift; the `robust` preset).",
-        "Randomised models: also each episode's payload, link masses and step length (the `*_spread` kwargs).",
+        "Randomised models: also each episode's payload, link masses and step length (the `*_spread` kwargs); "
+        "observed: that model in the observation (`observe_model`).",
         "Best checkpoint: the one `train.select` ranks first on its conditions (never the test set).",
         "P(A > B): the probability of improvement of A over B, a 95 % stratified bootstrap interval.",
         "DAgger: `train.imitate`, the expert's actions fitted into the same network.",
-        "PPO fine-tuned: `train.ppo --init RUN`, PPO started from another run's weights.",
+        "PPO fine-tuned: `train.ppo --init RUN`, PPO started from another run's weights; critic warm-up: "
+        "its value function trained alone first (`critic_warmup`).",
         f"Runs: {', '.join(r.name for r in runs + args.runs_residual)}.",
         f"Wall time of this command: {time.perf_counter() - start:.0f} s.",
         "",

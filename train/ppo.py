@@ -56,6 +56,7 @@ _TRAINING_LAYER_KEYS = {
     "env_id",
     "shaping",
     "critic_warmup",
+    "init_log_std",
 }  # ours, not PPO's constructor's
 _PPO_KEYS = {
     "n_steps",
@@ -180,7 +181,8 @@ def train(
 ) -> Path:
     """Train and save a run; returns the run folder. ``init``: a run folder whose model and
     VecNormalize statistics the training starts from (fine-tuning, as RL Zoo's
-    ``--trained-agent``); its network must match ``config``'s."""
+    ``--trained-agent``); its network must match ``config``'s. ``config["init_log_std"]``
+    then sets the policy's log std (its exploration) instead of the run's."""
     kwargs = {**config.get("env_kwargs", {}), **env_kwargs}
     device = kwargs.get("device", "passive" if env_id == ENV_ID else "default")
     run = out / f"{env_id.split('/')[-1]}_{device}_s{seed}_{time.strftime('%Y%m%d-%H%M%S')}"
@@ -190,6 +192,8 @@ def train(
     model = PPO(policy, venv, seed=seed, verbose=0, tensorboard_log=str(run / "tb"), device="cpu", **ppo_kwargs(config))
     if init is not None:
         start_from(model, venv, Path(init))
+        if config.get("init_log_std") is not None:  # the fine-tuning's own exploration
+            model.policy.log_std.data.fill_(float(config["init_log_std"]))
     residual, base = config.get("residual_scale"), config.get("residual_base", "nominal")
     callbacks = [
         GreedyCurve(

@@ -92,7 +92,7 @@ def test_init_starts_from_a_run_and_refuses_another_network(run):
 def test_critic_warmup_trains_the_value_function_alone_then_both(run, tmp_path):
     """critic_warmup: a fine-tuning that ends within its warm-up leaves the actor (network,
     action head, log std) weight for weight as --init gave it and moves the critic; one that
-    goes past it moves both."""
+    goes past it moves both. init_log_std replaces the run's exploration."""
     from stable_baselines3 import PPO
 
     start = PPO.load(run / "model.zip", device="cpu").policy.state_dict()
@@ -105,6 +105,10 @@ def test_critic_warmup_trains_the_value_function_alone_then_both(run, tmp_path):
         actor = {k for k in start if k.startswith(("mlp_extractor.policy_net", "action_net", "log_std"))}
         assert any(k.startswith(("mlp_extractor.value_net", "value_net")) for k in moved)
         assert bool(moved & actor) == actor_moves
+    config = load_config(Path("train/configs/ppo.yaml"), ID, {**small, "critic_warmup": 512, "init_log_std": -5.0})
+    tuned = train(ID, {"max_steps": 5}, config, 256, 0, tmp_path / "log_std", 128, 1, False, init=run)
+    log_std = PPO.load(tuned / "model.zip", device="cpu").policy.log_std.detach().numpy()
+    np.testing.assert_array_equal(log_std, -5.0)  # init_log_std, kept through the warm-up
 
 
 @pytest.mark.filterwarnings("error:You have specified a mini-batch size:UserWarning")

@@ -225,7 +225,7 @@ class ImpulsiveWalkEnv(gym.Env):
         self.engine = self._engine(step)
         self.randomised_model = any(getattr(c, f) for f in MODEL_SPREADS.values())
         self.model_variants: dict = {}  # model randomisation: (gait step, engine) of each drawn config
-        self.model_parameters = {name: float(getattr(c, name)) for name in MODEL_SPREADS}  # this episode's
+        self._set_model(c)
         self.x = self.xdot = self.drift = None
         self.stance_leg, self.k, self.last_duration = 1, 0, step.step_period
         self.last_trace, self.last_projection = None, NO_PROJECTION
@@ -253,8 +253,15 @@ class ImpulsiveWalkEnv(gym.Env):
             step = shared_step(variant)
             self.model_variants[variant] = (step, self._engine(step))
         self.gait_step, self.engine = self.model_variants[variant]
-        self.model_parameters = {name: float(getattr(variant, name)) for name in MODEL_SPREADS}
+        self._set_model(variant)
         return dict(self.model_parameters)
+
+    def _set_model(self, config) -> None:
+        """This episode's model parameters, and ``observe_model``'s entries of them (value /
+        default - 1), computed once per model rather than per step."""
+        defaults = ImpulsiveWalkConfig.__dataclass_fields__
+        self.model_parameters = {name: float(getattr(config, name)) for name in MODEL_SPREADS}
+        self.model_observation = np.array([v / defaults[k].default - 1.0 for k, v in self.model_parameters.items()])
 
     # --- gymnasium API ----------------------------------------------------------------------
     def reset(self, *, seed=None, options=None):
@@ -371,8 +378,7 @@ class ImpulsiveWalkEnv(gym.Env):
                 float(c.relative_obs_scale) * (state - ref), self.last_duration / self.gait_step.step_period - 1.0
             ]
         if c.observe_model:
-            defaults = ImpulsiveWalkConfig.__dataclass_fields__
-            obs = np.r_[obs, [v / defaults[name].default - 1.0 for name, v in self.model_parameters.items()]]
+            obs = np.r_[obs, self.model_observation]
         obs = obs.astype(np.float32)
         low, high = self.obs_low, self.obs_high
         clipped = bool(np.any(obs < low) or np.any(obs > high) or not np.all(np.isfinite(obs)))

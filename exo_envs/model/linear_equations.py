@@ -4,6 +4,7 @@ double supports of both seeds (seed 000's eqs. 21-29, seed 001's eqs. 9-14) are 
 from __future__ import annotations
 
 import numpy as np
+import quadprog
 
 
 class LinearEquations:
@@ -42,6 +43,14 @@ def affine_margins(margins, n: int) -> tuple[np.ndarray, np.ndarray]:
     return c0, np.stack([np.asarray(margins(e), float) - c0 for e in np.eye(n)], axis=1)
 
 
+def _least_squares_start(A, t, margins):
+    """A, t as float arrays, c0 and C of the affine margins, and the unconstrained
+    least-squares point: where both QP solvers start."""
+    A, t = np.asarray(A, float), np.asarray(t, float)
+    c0, C = affine_margins(margins, A.shape[1])
+    return A, t, c0, C, np.linalg.lstsq(A, t, rcond=None)[0]
+
+
 def nearest_feasible(A: np.ndarray, t: np.ndarray, margins, margin: float = 0.0) -> tuple[np.ndarray, bool]:
     """The p that minimises ||A p - t|| subject to ``margins(p) >= margin``, for an *affine*
     ``margins`` (:func:`affine_margins`): a small convex QP, solved by Goldfarb and Idnani's
@@ -50,14 +59,10 @@ def nearest_feasible(A: np.ndarray, t: np.ndarray, margins, margin: float = 0.0)
     when it already holds. Returns p and whether the constraints hold at it (to 1e-9); when
     they cannot be met, the unconstrained point and ``False``. Plain twin:
     :func:`nearest_feasible_slsqp`."""
-    import quadprog
-
-    A, t = np.asarray(A, float), np.asarray(t, float)
-    n = A.shape[1]
-    c0, C = affine_margins(margins, n)
-    p_ls = np.linalg.lstsq(A, t, rcond=None)[0]
+    A, t, c0, C, p_ls = _least_squares_start(A, t, margins)
     if np.all(c0 + C @ p_ls >= margin):
         return p_ls, True
+    n = A.shape[1]
     G = A.T @ A
     G[np.diag_indices(n)] += 1e-12 * max(np.trace(G), 1.0)
     try:  # min 1/2 p^T G p - (A^T t)^T p  s.t.  C p >= margin - c0
@@ -76,9 +81,7 @@ def nearest_feasible_slsqp(A: np.ndarray, t: np.ndarray, margins, margin: float 
     exists."""
     from scipy.optimize import minimize
 
-    A, t = np.asarray(A, float), np.asarray(t, float)
-    c0, C = affine_margins(margins, A.shape[1])
-    p_ls = np.linalg.lstsq(A, t, rcond=None)[0]
+    A, t, c0, C, p_ls = _least_squares_start(A, t, margins)
     if np.all(c0 + C @ p_ls >= margin):
         return p_ls, True
     res = minimize(

@@ -1,5 +1,6 @@
 """The policies a report compares, by name: a saved PPO run (:class:`RunPolicy`), each env's
-expert (:data:`EXPERTS`), the linearised expert, and the zero and random baselines. Each has
+expert (:data:`EXPERTS`), ImpulsiveWalk-v0's expert with foot placement, the linearised
+expert, and the zero and random baselines. Each has
 SB3's ``predict(obs, deterministic=True) -> (action, state)``."""
 
 from __future__ import annotations
@@ -70,7 +71,7 @@ class RunPolicy:
         return self.model.predict(self.norm.normalize_obs(obs), deterministic=deterministic)
 
 
-POLICIES = ("expert", "linear_expert", "zero", "random")
+POLICIES = ("expert", "adaptive_expert", "linear_expert", "zero", "random")
 
 
 class ConstantPolicy:
@@ -91,6 +92,13 @@ def make_policy(name: str, env):
         if env_id not in EXPERTS:
             raise ValueError(f"no expert for {env_id}; the experts are of: {', '.join(EXPERTS)}")
         return EXPERTS[env_id](env)
+    if name == "adaptive_expert":
+        from baselines.expert import FOOT_PLACEMENT, BallisticExpert
+
+        env_id = env.spec.id if env.spec is not None else ENV_ID
+        if env_id != ENV_ID:
+            raise ValueError(f"adaptive_expert is ImpulsiveWalk-v0's expert with foot placement, not {env_id}'s")
+        return BallisticExpert(env, step_lengths=FOOT_PLACEMENT)
     if name == "linear_expert":
         from baselines.linear_expert import LinearizedExpert
 

@@ -54,7 +54,7 @@ CONDITIONS = {
 """Evaluation conditions (the test set): the env kwargs each adds. The payload, link-mass and
 step-length rows rebuild the env for another task, its periodic gait re-solved: the expert replans on it, a
 relative observation is relative to it. ``train.select.VALIDATION`` is apart."""
-BASELINES = ("expert", "linear_expert", "zero", "random")
+BASELINES = ("expert", "adaptive_expert", "linear_expert", "zero", "random")
 
 
 def rollout_unit(unit: dict) -> dict:

@@ -211,13 +211,15 @@ class BallisticStep:
         ankle = tuple(a[len(self.action_joints) :]) if self.ankle_impulses != "cop" else None
         return Impulses(both[:4], both[4:], ankle)
 
-    def action_from_impulses(self, impulses_minus, impulses_plus) -> np.ndarray:
-        """The impulses mode's action (float64, clipped to [-1, 1]) of I^- and I^+ (6 each, N m s)."""
+    def action_from_impulses(self, impulses_minus, impulses_plus, clip: bool = True) -> np.ndarray:
+        """The impulses mode's action (float64, clipped to [-1, 1] unless ``clip`` is False) of
+        I^- and I^+ (6 each, N m s)."""
         both = np.concatenate([np.asarray(impulses_minus)[:4], np.asarray(impulses_plus)[:4]])
         a = both[self.action_joints]
         if self.ankle_impulses != "cop":
             a = np.concatenate([a, [impulses_minus[4], impulses_plus[5]]])
-        return np.clip(a / self.impulse_scale, -1.0, 1.0)
+        a = a / self.impulse_scale
+        return np.clip(a, -1.0, 1.0) if clip else a
 
     def impulses_for_start(self, x, xdot, start_rates, impulse_target) -> tuple[Impulses, Projection]:
         """The impulses that take the pre-impact state (x, xdot) to a next single support

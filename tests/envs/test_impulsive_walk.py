@@ -7,7 +7,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
-from baselines.expert import BallisticExpert
+from baselines.expert import FOOT_PLACEMENT, BallisticExpert
 from exo_envs import IMPULSIVE_WALK as ID
 from exo_envs.model.coordinates import relabel_legs
 from exo_envs.model.geometry import joint_positions, stance_state
@@ -164,6 +164,43 @@ def test_the_expert_in_the_velocity_action_mode_takes_the_same_steps():
         e.close()
     np.testing.assert_allclose(runs[1][0], runs[0][0], rtol=1e-8)
     np.testing.assert_allclose(runs[1][1], runs[0][1], atol=1e-9)
+
+
+def test_foot_placement_takes_a_shorter_step_where_the_nominal_one_is_out_of_range():
+    """From a pushed start (reset noise 0.03, seed 5) the step back to the nominal x(T) needs
+    impulses beyond the action range: the plain expert's clipped action lands 0.31 m ahead
+    and the biped falls in the next step. With foot placement the expert aims at the first
+    step length in FOOT_PLACEMENT within range, lands there on time and walks on admissibly."""
+    walks = {}
+    for name, lengths in (("plain", (1.0,)), ("placement", FOOT_PLACEMENT)):
+        e = gym.make(ID, device="passive", reset_noise_scale=0.03, max_steps=4)
+        obs, _ = e.reset(seed=5)
+        expert = BallisticExpert(e, step_lengths=lengths)
+        walks[name] = []
+        for _ in range(4):
+            action, _ = expert.predict(obs)
+            obs, r, term, trunc, info = e.step(action)
+            walks[name].append((np.abs(action).max(), expert.last_step_length, info))
+            if term:
+                break
+        e.close()
+    (saturated, aim, first), (_, _, second) = walks["plain"]
+    assert saturated == 1.0 and aim == 0.5 and first["step_length"] < 0.35 and second["event"] == "fall"
+    assert len(walks["placement"]) == 4
+    (peak, aim, first) = walks["placement"][0]
+    assert peak < 1.0 and aim == pytest.approx(0.5 * FOOT_PLACEMENT[1])
+    assert first["step_length"] == pytest.approx(aim, abs=1e-3) and first["step_duration"] == pytest.approx(
+        0.5, abs=1e-3
+    )
+    assert all(info["admissible"] and info["event"] == "touchdown" for _, _, info in walks["placement"])
+
+
+def test_foot_placement_rejects_nonsensical_step_lengths():
+    e = gym.make(ID, device="passive")
+    for bad in ((), (0.0,), (1.0, 2.0)):
+        with pytest.raises(ValueError, match="step_lengths"):
+            BallisticExpert(e, step_lengths=bad)
+    e.close()
 
 
 @pytest.mark.parametrize("device", ["none", "passive"])

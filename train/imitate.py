@@ -4,7 +4,8 @@
         --iterations 4 --episodes 30 --out runs/
 
 Iteration 0 rolls out the expert (``baselines.expert.BallisticExpert``, which replans every
-step and works in either action mode) and records (observation, its action); each later
+step and works in either action mode; ``--teacher adaptive_expert``: with foot placement,
+``baselines.expert.FOOT_PLACEMENT``) and records (observation, its action); each later
 iteration rolls out the network trained so far, labels every state it visits with the
 expert's action, adds them to the data set and trains again. The network is the preset's
 policy (its ``net_arch``); its mean action is fitted by least squares. The domain
@@ -40,6 +41,8 @@ EPOCHS = 2000
 """Passes over the aggregated data set per iteration (full-batch Adam): the impulse targets
 need a fit well under a N m s."""
 LEARNING_RATE = 1e-3
+TEACHERS = ("expert", "adaptive_expert")
+"""The labelling experts: the replanning expert, or the same with foot placement."""
 
 
 class _Network:
@@ -134,18 +137,21 @@ def imitate(
     epochs: int = EPOCHS,
     offset_engine: dict | None = None,
     offset_spread: float = 0.5,
+    teacher: str = "expert",
 ) -> Path:
     """Run DAgger and save the run folder; returns it. ``offset_engine`` (env kwargs of
     another engine): its mean :func:`engine_offsets` are measured and added to every episode's
     drift, scaled by U(1 - ``offset_spread``, 1 + ``offset_spread``): an identified engine
-    error, randomised around."""
-    from baselines.expert import BallisticExpert
+    error, randomised around. ``teacher``: one of :data:`TEACHERS`."""
+    from baselines.expert import FOOT_PLACEMENT, BallisticExpert
 
+    if teacher not in TEACHERS:
+        raise ValueError(f"unknown teacher {teacher!r}; valid: {', '.join(TEACHERS)}")
     kwargs = {**config.get("env_kwargs", {}), **env_kwargs}
     if config.get("residual_scale") is not None:
         raise ValueError("train.imitate fits an absolute policy: the preset must have residual_scale null")
     env = gym.make(env_id, **kwargs)
-    expert = BallisticExpert(env)
+    expert = BallisticExpert(env, step_lengths=FOOT_PLACEMENT if teacher == "adaptive_expert" else (1.0,))
     run = (
         out
         / f"{env_id.split('/')[-1]}_{kwargs.get('device', 'passive')}_imitate_s{seed}_{time.strftime('%Y%m%d-%H%M%S')}"
@@ -193,7 +199,7 @@ def imitate(
         "hyperparams": config,
         "imitation": {
             "algorithm": "DAgger",
-            "teacher": "expert",
+            "teacher": teacher,
             "iterations": iterations,
             "episodes": episodes,
             "epochs": epochs,
@@ -222,6 +228,7 @@ def main(argv=None) -> int:
         "--offset-engine", nargs="*", default=[], metavar="K=V", help="env kwargs of an engine whose offset is added"
     )
     ap.add_argument("--offset-spread", type=number(">= 0"), default=0.5)
+    ap.add_argument("--teacher", choices=TEACHERS, default="expert", help="adaptive_expert: with foot placement")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--out", type=Path, default=Path("runs"))
     args = ap.parse_args(argv)
@@ -240,6 +247,7 @@ def main(argv=None) -> int:
         epochs=args.epochs,
         offset_engine=parse_kv(args.offset_engine) or None,
         offset_spread=args.offset_spread,
+        teacher=args.teacher,
     )
     print(run)
     return 0

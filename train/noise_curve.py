@@ -1,5 +1,5 @@
 """Steps survived against the reset noise on ImpulsiveWalk-v0 (passive device, exact engine):
-the replanning expert and each run, one line each.
+the replanning expert (with and without foot placement) and each run, one line each.
 
     python -m train.noise_curve --runs policies/impulsive-walk-passive-* [--levels 0 0.01 0.02 0.03 0.05]
         [--episodes 10] --out DIR
@@ -31,7 +31,7 @@ def noise_figure(levels, curves: dict[str, list[float]], path: Path) -> Path:
     """Steps survived (of 20) against the reset noise, one line per policy."""
     fig = Figure(figsize=(6.5, 4.0))
     ax = fig.add_subplot(1, 1, 1)
-    for (name, survived), marker in zip(curves.items(), "osD^v<>"):
+    for (name, survived), marker in zip(curves.items(), "osD^v<>Ph"):
         ax.plot(levels, survived, marker=marker, label=name)
     ax.set(xlabel="reset noise (relative, on the start rates)", ylabel="steps survived (of 20)", ylim=(0, 21))
     ax.set_title("ImpulsiveWalk-v0, passive device, exact engine")
@@ -54,10 +54,12 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     conditions = {f"noise {x:g}": {"reset_noise_scale": x} for x in args.levels}
     episodes = int(args.episodes)
-    base = baseline_units_of("passive", episodes, conditions, names=("expert",))
+    experts = {"expert": "expert (replanning)", "adaptive_expert": "expert with foot placement"}
+    base = baseline_units_of("passive", episodes, conditions, names=tuple(experts))
     runs = run_units_of(args.runs, episodes, conditions)
     results = run_rollouts(base + runs, args.out, args.backend, args.address)
-    found = {"expert (replanning)": by_policy(base, results[: len(base)])["expert"]}
+    per_expert = by_policy(base, results[: len(base)])
+    found = {label: per_expert[name] for name, label in experts.items()}
     per_run = by_condition(runs, results[len(base) :], conditions)
     for i, run in enumerate(args.runs):
         found[run.name] = {c: per_run[c][i] for c in conditions}

@@ -477,6 +477,8 @@ def main(argv=None) -> int:
         "Best checkpoint: the one `train.select` ranks first on its conditions (never the test set).",
         "P(A > B): the probability of improvement of A over B, a 95 % stratified bootstrap interval.",
         "DAgger: `train.imitate`, the expert's actions fitted into the same network.",
+        "Baselines (impulse actions): expert, the replanning expert; adaptive_expert, the same with foot placement "
+        "(the step may end shorter or longer, `baselines.expert.FOOT_PLACEMENT`); linear_expert, its linearisation.",
         "PPO fine-tuned: `train.ppo --init RUN`, PPO started from another run's weights; critic warm-up: "
         "its value function trained alone first (`critic_warmup`).",
         f"Runs: {', '.join(r.name for r in runs + args.runs_residual)}.",

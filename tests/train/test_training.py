@@ -412,8 +412,8 @@ def test_assist_study_compares_a_run_with_the_expert_and_the_optimum(tmp_path):
 
 
 def test_noise_curve_of_a_shipped_agent_beside_the_expert(tmp_path):
-    """train.noise_curve: steps survived against the reset noise, the expert's line and a
-    shipped agent's, as a figure and a table."""
+    """train.noise_curve: steps survived against the reset noise, the experts' lines (with and
+    without foot placement) and a shipped agent's, as a figure and a table."""
     from train.noise_curve import main as noise_main
 
     agent = Path(__file__).parents[2] / "policies" / "impulsive-walk-passive-imitation"
@@ -421,4 +421,5 @@ def test_noise_curve_of_a_shipped_agent_beside_the_expert(tmp_path):
     assert noise_main(args) == 0
     text = (tmp_path / "noise_curve.md").read_text()
     assert "| expert (replanning) | 20.0 (" in text and "| impulsive-walk-passive-imitation | 20.0 (" in text
+    assert "| expert with foot placement | 20.0 (" in text
     assert (tmp_path / "noise_curve.png").stat().st_size > 10_000

@@ -120,20 +120,20 @@ def test_imitation_writes_a_run_that_the_evaluation_loads(tmp_path):
 
     from train.imitate import main as imitate_main
 
-    assert (
-        imitate_main(["--env-kwargs", "max_steps=2", "--iterations", "2", "--episodes", "1", "--out", str(tmp_path)])
-        == 0
-    )
+    args = ["--env-kwargs", "max_steps=2", "--iterations", "2", "--episodes", "1", "--teacher", "adaptive_expert"]
+    assert imitate_main([*args, "--out", str(tmp_path)]) == 0
     (run,) = tmp_path.iterdir()
     for name in ("model.zip", "vecnormalize.pkl", "config.yaml", "learning_curve.csv"):
         assert (run / name).is_file(), name
     policy = RunPolicy(run)
     assert policy.config["imitation"]["algorithm"] == "DAgger"
+    assert policy.config["imitation"]["teacher"] == "adaptive_expert"
     env = gym.make(ID, **policy.config["env_kwargs"])
     obs, _ = env.reset(seed=0)
-    from baselines.expert import BallisticExpert
+    from baselines.expert import FOOT_PLACEMENT, BallisticExpert
 
-    assert np.abs(policy.predict(obs)[0] - BallisticExpert(env).predict(obs)[0]).max() < 0.05
+    expert = BallisticExpert(env, step_lengths=FOOT_PLACEMENT)
+    assert np.abs(policy.predict(obs)[0] - expert.predict(obs)[0]).max() < 0.05
     assert imitate_main(["--preset", "exo_envs/ExoWalk3D-v0", "--out", str(tmp_path)]) == 2
 
 

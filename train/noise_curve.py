@@ -29,14 +29,14 @@ LEVELS = (0.0, 0.01, 0.02, 0.03, 0.05)
 
 def noise_figure(levels, curves: dict[str, list[float]], path: Path) -> Path:
     """Steps survived (of 20) against the reset noise, one line per policy."""
-    fig = Figure(figsize=(6.5, 4.0))
+    fig = Figure(figsize=(9.0, 4.0))
     ax = fig.add_subplot(1, 1, 1)
     for (name, survived), marker in zip(curves.items(), "osD^v<>Ph"):
         ax.plot(levels, survived, marker=marker, label=name)
     ax.set(xlabel="reset noise (relative, on the start rates)", ylabel="steps survived (of 20)", ylim=(0, 21))
     ax.set_title("ImpulsiveWalk-v0, passive device, exact engine")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, loc="lower left")
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1.0))
     FigureCanvasAgg(fig)
     fig.tight_layout()
     fig.savefig(path, dpi=110)

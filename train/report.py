@@ -29,7 +29,7 @@ def write_report(
         + "".join(f"{key} (J) | " for key in split)
         + "gap to expert (J) | gap (%) | W of step 1 (J) | walked / all steps | admissible steps | "
         "steps survived per episode |",
-        "|---" * (9 + len(split)) + "|",
+        "|---" * (8 + len(split)) + "|",
     ]
     for name, r in rows.items():
         gap = (r["W"] - expert["W"], 100 * (r["W"] / expert["W"] - 1)) if expert else (np.nan, np.nan)

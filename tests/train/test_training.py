@@ -61,6 +61,8 @@ def test_report_and_plots(run, tmp_path):
     report = write_report(tmp_path, "device `passive`", results, run)
     text = report.read_text()
     assert "| ppo |" in text and "mean W per walked step" in text
+    table = [line for line in text.splitlines() if line.startswith("|")]
+    assert len({line.count("|") for line in table}) == 1, "the header, rule and rows differ in columns"
     for name in ("learning_curve.png", "energy_per_step.png", "joint_angles.png", "impulses.png"):
         img = np.asarray(Image.open(tmp_path / name).convert("L"), dtype=float)
         assert img.std() > 5, name  # not a blank canvas

@@ -426,6 +426,15 @@ def main(argv=None) -> int:
             return ", randomised models" + (", observed" if kwargs.get("observe_model") else "")
         return ", randomised" if any(kwargs.get(k) for k in DOMAIN_RANDOMISATION) else ""
 
+    def variant(r):  # a velocity range other than its preset's; DAgger's teacher with foot placement
+        config = yaml.safe_load((r / "config.yaml").read_text())
+        scale = config["env_kwargs"].get("velocity_scale")
+        preset = config.get("hyperparams", {}).get("env_kwargs", {}).get("velocity_scale")
+        teacher = config.get("imitation", {}).get("teacher", "expert")
+        return (f", velocity range {scale:g} rad/s" if scale != preset else "") + (
+            ", foot-placement teacher" if teacher == "adaptive_expert" else ""
+        )
+
     lines = ["# PPO against the optimum on ImpulsiveWalk-v0 (L = 0.5 m, T = 0.5 s)", ""]
     optimum, figures = {}, []
     conditions = {c: CONDITIONS[c] for c in args.conditions}
@@ -442,7 +451,7 @@ def main(argv=None) -> int:
         for kind, group in kinds.items():
             for r in group:
                 if device_of(r) == device:
-                    members.setdefault(kind + randomised(r), []).append(r)
+                    members.setdefault(kind + randomised(r) + variant(r), []).append(r)
         print(f"device {device}: " + ", ".join(f"{len(g)} {n}" for n, g in members.items()), flush=True)
         groups, baselines = evaluate(members, device, conditions, args)
         figures.append(conditions_figure(groups, baselines, optimum[device], args.out / f"conditions_{device}.png"))

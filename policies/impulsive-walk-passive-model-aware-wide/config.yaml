@@ -81,6 +81,6 @@ model_card:
     --iterations 5 --episodes 20 --seed 0 (DAgger, 1752 expert labels)
   training_wall_clock_min: 5.7
   selected: ranked first by train.select's validation conditions (never the test set) of
-    three runs at velocity_scale 0.1 (this one; seeds 0 and 1 with --teacher adaptive_expert)
+    seven runs at velocity_scale 0.1 (seeds 0-4; seeds 0 and 1 with --teacher adaptive_expert)
   deployed_with: 'project_impulses=True: the network''s impulse targets moved to the
     nearest admissible ones'

@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from baselines.ballistic.double_support import minimise_on_affine_set
+from baselines.ballistic.double_support import BLAS, minimise_on_affine_set
 from exo_envs.gait.assist import DEFAULT_BRANCH, AssistMotion, periodic_assist_step
 from exo_envs.model.assist import AssistParameters, AssistTree, relabel_legs
 from exo_envs.model.assist.double_support import (
@@ -141,6 +141,7 @@ def solve_assist(
     return AssistSolution(distribution, criterion, float(W_b), float(W_ad), motion, problem, u, dimension, residual)
 
 
+@BLAS.wrap(limits=1, user_api="blas")
 def optimal_impulses(
     problem: AssistDoubleSupport,
     criterion: str = "human",

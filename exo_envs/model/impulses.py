@@ -138,8 +138,10 @@ def reaction_frictions(reaction_minus, reaction_impact, reaction_plus) -> dict[s
     }
 
 
-MARGIN_TOLERANCE = 1e-9
-"""A margin of (43)/(44) holds when >= -MARGIN_TOLERANCE: optima sit on these boundaries."""
+MARGIN_TOLERANCE = 1e-8
+"""A margin of (43)/(44) holds when >= -MARGIN_TOLERANCE: optima sit on these boundaries, and
+the velocity mode's solve for the impulses of given start rates leaves round-off of up to
+2.4e-9 there on an AVX2 CPU (the biped alone, V_1y)."""
 MARGIN_NAMES = ("I_r1y^- >= 0", "V_2y^- <= 0", "I_r2y >= 0", "V_1y >= 0", "I_r2y^+ >= 0")
 """The conditions (43), in the order of :func:`impulse_margins`."""
 KNEE_MARGIN_NAMES = ("dtheta1^- >= 0", "dtheta4^- >= 0", "dtheta1^+ >= 0", "dtheta4^+ >= 0")

@@ -77,10 +77,12 @@ def test_knees_only_against_the_paper(knees):
 
 def test_the_flexed_branch_reproduces_its_reference_optimum():
     """The flexed branch (swing knee 73 deg), knees only minimising (19): W = 24.81 J,
-    W^b 17.262 J (docs/results.md; another local minimum 1 mJ higher has W^b 16.998 J)."""
+    W^b 17.262 J (docs/results.md; another local minimum 1 mJ higher has W^b 16.998 J). W is
+    pinned; W^b only to the valley, where another CPU's BLAS kernels move it (17.257 J on an
+    AVX2 CPU; docs/training.md, what is reproducible)."""
     t = solve_assist("knees", "total", branch="flexed")
     assert t.W == pytest.approx(24.813, abs=1e-3)
-    assert t.W_b == pytest.approx(17.262, abs=1e-3)
+    assert 16.99 < t.W_b < 17.27
 
 
 def test_criterion_19_spends_less_device_energy_than_17(knees):

@@ -184,7 +184,7 @@ def test_compiled_shooting_against_the_numpy_twin_and_finite_differences():
     F1, J1 = fast.residual(u)
     scale = np.abs(J0).max()
     assert np.abs(F1 - F0).max() < 1e-8 and np.abs(J1 - J0).max() < 1e-8 * scale
-    du, eps = RNG.normal(size=6), 1e-6
+    du, eps = RNG.normal(size=6), 1e-5  # central differences' truncation and round-off balance near 1e-5
     fd = (fast.residual(u + eps * du, jacobian=False) - fast.residual(u - eps * du, jacobian=False)) / (2 * eps)
     assert np.abs(fd - J1 @ du).max() < 1e-6 * np.abs(J1 @ du).max()
     with pytest.raises(ValueError, match="shooting"):

@@ -431,7 +431,7 @@ def main(argv=None) -> int:
         scale = config["env_kwargs"].get("velocity_scale")
         preset = config.get("hyperparams", {}).get("env_kwargs", {}).get("velocity_scale")
         teacher = config.get("imitation", {}).get("teacher", "expert")
-        return (f", velocity range {scale:g} rad/s" if scale != preset else "") + (
+        return (f", velocity range {scale:g} rad/s" if scale not in (None, preset) else "") + (
             ", foot-placement teacher" if teacher == "adaptive_expert" else ""
         )
 

@@ -62,9 +62,10 @@ class BallisticExpert:
             if not (motion.converged and motion.checks["swing_knee_bends_forward"].ok):
                 continue  # cannot replan onto the human-like branch
             action = self._action(step, x, xdot, motion.initial_velocity, friction)
-            if chosen is None or np.abs(action).max() <= 1.0:
+            in_range = np.abs(action).max() <= 1.0
+            if chosen is None or in_range:
                 chosen = action, length
-            if np.abs(action).max() <= 1.0:
+            if in_range:
                 break
         if chosen is None:  # no step replanned: aim at the nominal start velocity
             chosen = self._action(step, x, xdot, step.nominal.xdot_a, friction), None

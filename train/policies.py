@@ -87,15 +87,14 @@ class ConstantPolicy:
 
 def make_policy(name: str, env):
     """A compared policy for ``env``: ``expert`` is the env's own (:data:`EXPERTS`)."""
+    env_id = env.spec.id if env.spec is not None else ENV_ID
     if name == "expert":
-        env_id = env.spec.id if env.spec is not None else ENV_ID
         if env_id not in EXPERTS:
             raise ValueError(f"no expert for {env_id}; the experts are of: {', '.join(EXPERTS)}")
         return EXPERTS[env_id](env)
     if name == "adaptive_expert":
         from baselines.expert import FOOT_PLACEMENT, BallisticExpert
 
-        env_id = env.spec.id if env.spec is not None else ENV_ID
         if env_id != ENV_ID:
             raise ValueError(f"adaptive_expert is ImpulsiveWalk-v0's expert with foot placement, not {env_id}'s")
         return BallisticExpert(env, step_lengths=FOOT_PLACEMENT)

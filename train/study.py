@@ -408,26 +408,30 @@ def main(argv=None) -> int:
         return 2
     from baselines.ballistic.solver import solve_gait
 
+    @functools.cache
+    def config_of(r):  # each run's config.yaml, read once
+        return yaml.safe_load((r / "config.yaml").read_text())
+
     def device_of(r):
-        return yaml.safe_load((r / "config.yaml").read_text())["env_kwargs"].get("device", "passive")
+        return config_of(r)["env_kwargs"].get("device", "passive")
 
     def imitated(r):  # a train.imitate run (DAgger on the expert), not PPO
-        return "imitation" in yaml.safe_load((r / "config.yaml").read_text())
+        return "imitation" in config_of(r)
 
     def fine_tuned(r):  # PPO started from another run's weights (train.ppo --init)
-        return "init" in yaml.safe_load((r / "config.yaml").read_text())
+        return "init" in config_of(r)
 
     def warmed(r):  # its critic trained alone first (critic_warmup)
-        return bool(yaml.safe_load((r / "config.yaml").read_text()).get("hyperparams", {}).get("critic_warmup"))
+        return bool(config_of(r).get("hyperparams", {}).get("critic_warmup"))
 
     def randomised(r):  # trained under domain randomisation (the robust presets); of the model too
-        kwargs = yaml.safe_load((r / "config.yaml").read_text())["env_kwargs"]
+        kwargs = config_of(r)["env_kwargs"]
         if any(kwargs.get(k) for k in MODEL_SPREADS.values()):
             return ", randomised models" + (", observed" if kwargs.get("observe_model") else "")
         return ", randomised" if any(kwargs.get(k) for k in DOMAIN_RANDOMISATION) else ""
 
     def variant(r):  # a velocity range other than its preset's; DAgger's teacher with foot placement
-        config = yaml.safe_load((r / "config.yaml").read_text())
+        config = config_of(r)
         scale = config["env_kwargs"].get("velocity_scale")
         preset = config.get("hyperparams", {}).get("env_kwargs", {}).get("velocity_scale")
         teacher = config.get("imitation", {}).get("teacher", "expert")

@@ -23,7 +23,7 @@ import numpy as np
 
 import exo_envs  # noqa: F401  (registers the envs)
 from baselines.expert import BallisticExpert
-from train.imitate import engine_offsets
+from train.offsets import engine_offsets
 from train.policies import RunPolicy
 
 STEPS = 20

@@ -34,7 +34,7 @@ from exo_envs.cli import OneLineParser, exit_on_error, number
 
 from .common import ENV_ID, make_vec, parse_kv
 from .metrics import run_episodes, summary
-from .policies import DOMAIN_RANDOMISATION
+from .offsets import offset_kwargs
 from .ppo import load_config, ppo_kwargs
 
 EPOCHS = 2000
@@ -56,43 +56,12 @@ class _Network:
         return action[0], None
 
 
-def engine_offsets(env_kwargs: dict, engine_kwargs: dict, steps: int = 20) -> tuple[np.ndarray, np.ndarray]:
-    """Per step (steps, 5) each: the offset of another engine's end of a single support from
-    the exact engine's (link angles q1..q5 in rad, their rates in rad/s), from the same starts
-    along the expert's walk (``engine_kwargs``, e.g. ``{"engine": "pybullet", "time_step":
-    5e-4}``). Their mean is a drift that ImpulsiveWalk's ``drift`` adds after each support."""
-    from baselines.expert import BallisticExpert
-
-    plain = {k: v for k, v in env_kwargs.items() if k not in DOMAIN_RANDOMISATION}
-    exact, other = gym.make(ENV_ID, **plain).unwrapped, gym.make(ENV_ID, **plain, **engine_kwargs).unwrapped
-    expert = BallisticExpert(exact)
-    obs, _ = exact.reset(seed=0)
-    dq, dv = [], []
-    for _ in range(steps):
-        ds, x, xdot, _ = exact.begin_step(expert.predict(obs)[0])
-        ours = exact.engine.single_support(x, xdot, exact.stance_leg)
-        theirs = other.engine.single_support(x, xdot, exact.stance_leg)
-        dq.append(theirs.x[:5] - ours.x[:5]), dv.append(theirs.xdot[:5] - ours.xdot[:5])
-        obs, _, terminated, _, _ = exact.end_step(ds, ours, False)
-        if terminated:
-            break
-    exact.close(), other.close()
-    return np.array(dq), np.array(dv)
-
-
-def collect(env, learner, expert, episodes: int, seed: int, offset=None) -> tuple[list, list, list]:
+def collect(env, learner, expert, episodes: int, seed: int) -> tuple[list, list, list]:
     """(observations, expert actions, steps survived per episode) of ``episodes`` episodes in
-    which ``learner`` acts (the expert itself when None) and the expert labels every state.
-    ``offset``: (angles, rates, spread): each episode adds that engine offset, times U(1 -
-    spread, 1 + spread), to the env's own drift."""
+    which ``learner`` acts (the expert itself when None) and the expert labels every state."""
     observations, actions, survived = [], [], []
-    rng = np.random.default_rng(seed)
     for episode in range(episodes):
         obs, _ = env.reset(seed=seed + episode)
-        if offset is not None:
-            u = rng.uniform(1 - offset[2], 1 + offset[2])
-            own = env.unwrapped.drift or (np.zeros(5), np.zeros(5))
-            env.unwrapped.drift = (own[0] + u * offset[0], own[1] + u * offset[1])
         steps = 0
         while True:
             label, _ = expert.predict(obs)
@@ -140,9 +109,9 @@ def imitate(
     teacher: str = "expert",
 ) -> Path:
     """Run DAgger and save the run folder; returns it. ``offset_engine`` (env kwargs of
-    another engine): its mean :func:`engine_offsets` are measured and added to every episode's
-    drift, scaled by U(1 - ``offset_spread``, 1 + ``offset_spread``): an identified engine
-    error, randomised around. ``teacher``: one of :data:`TEACHERS`."""
+    another engine): its offset is identified and added to every episode's drift, scaled by
+    U(1 - ``offset_spread``, 1 + ``offset_spread``) (:func:`train.offsets.offset_kwargs`).
+    ``teacher``: one of :data:`TEACHERS`."""
     from baselines.expert import FOOT_PLACEMENT, BallisticExpert
 
     if teacher not in TEACHERS:
@@ -150,6 +119,9 @@ def imitate(
     kwargs = {**config.get("env_kwargs", {}), **env_kwargs}
     if config.get("residual_scale") is not None:
         raise ValueError("train.imitate fits an absolute policy: the preset must have residual_scale null")
+    if offset_engine:
+        kwargs.update(offset_kwargs(kwargs, offset_engine, offset_spread))
+        say(f"offset of {offset_engine}: {kwargs['step_offset']} (rad, rad/s)")
     env = gym.make(env_id, **kwargs)
     expert = BallisticExpert(env, step_lengths=FOOT_PLACEMENT if teacher == "adaptive_expert" else (1.0,))
     run = (
@@ -166,15 +138,10 @@ def imitate(
     hyper = {**ppo_kwargs(config), "n_steps": int(config.get("batch_size", 64))}
     model = PPO(config.get("policy", "MlpPolicy"), venv, seed=seed, device="cpu", verbose=0, **hyper)
     learner = _Network(model)
-    offset = None
-    if offset_engine:
-        angles, rates = (d.mean(axis=0) for d in engine_offsets(kwargs, offset_engine))
-        offset = (angles, rates, float(offset_spread))
-        say(f"offset of {offset_engine}: angles {np.round(1e3 * angles, 2)} mrad, rates {np.round(rates, 4)} rad/s")
     observations, actions, rows = [], [], []
     t0 = time.perf_counter()
     for it in range(iterations):
-        o, a, survived = collect(env, None if it == 0 else learner, expert, episodes, seed + 10_000 * it, offset)
+        o, a, survived = collect(env, None if it == 0 else learner, expert, episodes, seed + 10_000 * it)
         observations += o
         actions += a
         rms = fit(model, observations, actions, epochs)
@@ -204,7 +171,6 @@ def imitate(
             "episodes": episodes,
             "epochs": epochs,
             "offset_engine": offset_engine,
-            "offset": None if offset is None else [offset[0].tolist(), offset[1].tolist(), offset[2]],
         },
         "wall_clock_s": round(time.perf_counter() - t0, 1),
     }

@@ -22,6 +22,8 @@ DOMAIN_RANDOMISATION = (
     "step_noise_scale",
     "step_bias_angle",
     "step_bias_rate",
+    "step_offset",
+    "step_offset_spread",
     *MODEL_SPREADS.values(),
     "model_grid",
 )

@@ -27,6 +27,7 @@ from exo_envs.cli import OneLineParser, exit_on_error, number
 
 from .common import ENV_ID, MONITOR_KEYWORDS, build_env, make_vec, parse_kv
 from .metrics import run_episodes, summary
+from .offsets import offset_kwargs
 from .vec_env import make_vector
 
 
@@ -262,12 +263,22 @@ def main(argv=None) -> int:
     ap.add_argument("--eval-freq", type=number(">= 1", whole=True), default=1000)
     ap.add_argument("--no-progress", action="store_true")
     ap.add_argument("--init", type=Path, default=None, help="a run folder to start from (fine-tuning)")
+    ap.add_argument(
+        "--offset-engine", nargs="*", default=[], metavar="K=V", help="env kwargs of an engine whose drift is added"
+    )
+    ap.add_argument("--offset-spread", type=number("[0, 1]"), default=0.5, help="per episode drift x U(1 -+ this)")
     args = ap.parse_args(argv)
     config = load_config(args.config, args.preset or args.env, parse_kv(args.hyperparams))
     env_id = config.pop("env_id", args.env)
+    env_kwargs = parse_kv(args.env_kwargs)
+    if args.offset_engine:  # system identification, then randomisation around it (train.offsets)
+        if env_id != ENV_ID:
+            raise ValueError(f"--offset-engine identifies ImpulsiveWalk-v0's drift; the env is {env_id}")
+        task = {**config.get("env_kwargs", {}), **env_kwargs}
+        env_kwargs.update(offset_kwargs(task, parse_kv(args.offset_engine), args.offset_spread))
     run = train(
         env_id,
-        parse_kv(args.env_kwargs),
+        env_kwargs,
         config,
         args.timesteps,
         args.seed,

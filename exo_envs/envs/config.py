@@ -88,12 +88,14 @@ def arg(
     check: Callable[[Any, Any], bool] | None = None,
     valid: str = "",
     optional: bool = False,
+    length: int | None = None,
     why: str = "",
 ):
     """One argument: ``choices`` for a name among fixed options; for a number, ``within`` its
     interval (:func:`interval`), ``whole`` if it must be an integer, and ``check(value,
     config)`` for a range that depends on other fields (``valid`` says it in the error).
-    ``optional`` numbers may also be None; ``why`` gives the range's reason in the error."""
+    ``length``: a vector of that many such numbers (each checked). ``optional`` numbers may
+    also be None; ``why`` gives the range's reason in the error."""
     tests = []
     if within is not None:
         inside = interval(within)
@@ -114,6 +116,7 @@ def arg(
             "check": full,
             "valid": valid,
             "optional": optional,
+            "length": length,
             "why": why,
         },
     )
@@ -152,11 +155,23 @@ class EnvConfig:
             elif meta["check"] is not None:
                 if value is None and meta["optional"]:
                     continue
-                if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
-                    raise ValueError(f"{f.name} must be a finite number, got {value!r}")
-                if not meta["check"](value, self):
-                    why = f" ({meta['why']})" if meta["why"] else ""
-                    raise ValueError(f"{f.name} must be {meta['valid']}{why}, got {value!r}")
+                if meta["length"] is None:
+                    self._check_number(f, value, value)
+                    continue
+                if not isinstance(value, (list, tuple)) or len(value) != meta["length"]:
+                    raise ValueError(f"{f.name} must be a list of {meta['length']} numbers, got {value!r}")
+                for v in value:
+                    self._check_number(f, v, value)
+                object.__setattr__(self, f.name, tuple(float(v) for v in value))
+
+    def _check_number(self, f, v, value) -> None:
+        """``v`` (``value`` itself, or one entry of it) finite, real and in ``f``'s range."""
+        meta = f.metadata
+        if isinstance(v, bool) or not isinstance(v, numbers.Real) or not math.isfinite(v):
+            raise ValueError(f"{f.name} must be a finite number, got {value!r}")
+        if not meta["check"](v, self):
+            why = f" ({meta['why']})" if meta["why"] else ""
+            raise ValueError(f"{f.name} must be {meta['valid']}{why}, got {value!r}")
 
     def _check_choice(self, f, value, choices) -> None:
         """A name among ``choices``; for a tuple field, a subset of them without repeats (one

@@ -59,8 +59,9 @@ Starting state
     ``reset_noise_max``); ``step_noise_scale`` does so after every single support too (an
     engine's noise). ``step_bias_angle``, ``step_bias_rate``: each episode draws offsets of the
     five link angles and rates, N(0, sd), added after every single support (an engine's
-    systematic drift, as PyBullet's). ``payload_spread``, ``link_mass_spread``,
-    ``step_length_spread``: each episode draws its model, each parameter its value times
+    systematic drift, as PyBullet's); ``step_offset`` adds a given drift (an identified
+    engine's), times U(1 - ``step_offset_spread``, 1 + it) per episode. ``payload_spread``,
+    ``link_mass_spread``, ``step_length_spread``: each episode draws its model, each parameter its value times
     ``1 + spread u``, u uniform on ``model_grid`` points of [-1, 1]; the episode is then the
     plain env of that model (its periodic gait re-solved, once per model and process; the
     observation relative to it; ``info["model"]`` of ``reset``). Domain randomisation, off by
@@ -141,6 +142,10 @@ class ImpulsiveWalkConfig(EnvConfig):
     step_noise_scale: float = arg(0.0, "", "relative noise on the rates after each single support", within="[0, 0.1]")
     step_bias_angle: float = arg(0.0, "rad", "sd of a per-episode drift of the angles per step", within="[0, 0.05]")
     step_bias_rate: float = arg(0.0, "rad/s", "sd of a per-episode drift of the rates per step", within="[0, 0.5]")
+    step_offset: tuple | None = arg(
+        None, "rad, rad/s", "a drift per step: q1..q5 then dq1..dq5", within="[-0.5, 0.5]", optional=True, length=10
+    )
+    step_offset_spread: float = arg(0.0, "", "per episode step_offset x U(1 - s, 1 + s)", within="[0, 1]")
     payload_spread: float = arg(
         0.0, "", "per episode payload_mass x (1 + s u), u on model_grid", **spread("payload_mass", 0, 200)
     )
@@ -280,6 +285,11 @@ class ImpulsiveWalkEnv(gym.Env):
                 c.step_bias_angle * self.np_random.standard_normal(5),
                 c.step_bias_rate * self.np_random.standard_normal(5),
             )
+        if c.step_offset is not None:  # an identified engine's drift, scaled per episode
+            u = self.np_random.uniform(1 - c.step_offset_spread, 1 + c.step_offset_spread)
+            own = self.drift or (np.zeros(5), np.zeros(5))
+            offset = u * np.asarray(c.step_offset)
+            self.drift = (own[0] + offset[:5], own[1] + offset[5:])
         self.stance_leg, self.k, self.last_duration = 1, 0, self.gait_step.step_period
         obs, clipped = self._observation()
         return obs, {"obs_clipped": clipped, **info}

@@ -449,6 +449,31 @@ def test_domain_randomisation_is_seeded_and_keeps_the_stance_foot_at_rest():
     np.testing.assert_allclose(J1 @ xdot, 0.0, atol=1e-9)
 
 
+def test_an_identified_drift_is_added_scaled_per_episode_and_checked():
+    """step_offset: the given drift (angles, then rates) after every single support, times
+    U(1 - s, 1 + s) per episode from its seed, on top of step_bias's own; a list of the wrong
+    length, a NaN or a value out of range is refused."""
+    offset = np.array([3e-3, 3e-3, 3e-3, 3e-3, -7e-3, 0.02, 0.02, 0.02, 0.02, -0.05])
+    exact = gym.make(ID, step_offset=offset.tolist(), max_steps=3)
+    exact.reset(seed=0)
+    np.testing.assert_array_equal(np.concatenate(exact.unwrapped.drift), offset)
+    spread = gym.make(ID, step_offset=offset.tolist(), step_offset_spread=0.5, max_steps=3)
+    scales = []
+    for seed in (1, 1, 2):
+        spread.reset(seed=seed)
+        u = np.concatenate(spread.unwrapped.drift) / offset
+        np.testing.assert_allclose(u, u[0], rtol=1e-12)  # one scale for every entry
+        scales.append(u[0])
+    assert scales[0] == scales[1] != scales[2] and all(0.5 <= s <= 1.5 for s in scales)
+    both = gym.make(ID, step_offset=offset.tolist(), step_bias_angle=0.005)
+    biased = gym.make(ID, step_bias_angle=0.005)
+    both.reset(seed=3), biased.reset(seed=3)
+    np.testing.assert_allclose(both.unwrapped.drift[0] - biased.unwrapped.drift[0], offset[:5], atol=1e-15)
+    for bad, match in (([0.0] * 9, "list of 10"), ([np.nan] * 10, "finite"), ([1.0] * 10, r"\[-0.5, 0.5\]")):
+        with pytest.raises(ValueError, match=match):
+            gym.make(ID, step_offset=bad)
+
+
 def test_systematic_drift_moves_the_links_and_keeps_the_stance_ankle_in_place_and_at_rest():
     """BallisticStep.drifted adds the angle and rate offsets exactly; the stance ankle stays
     where it was and at rest (eq. 12); the env draws one drift per episode from its seed."""

@@ -140,10 +140,10 @@ def test_imitation_writes_a_run_that_the_evaluation_loads(tmp_path):
 
 
 def test_pybullet_s_offset_per_step_is_first_order_in_its_time_step():
-    """train.imitate.engine_offsets: PyBullet's end of each single support off the exact
+    """train.offsets.engine_offsets: PyBullet's end of each single support off the exact
     engine's from the same start, along the expert's walk. At 0.5 ms the trunk ends about
     7 mrad behind, every step alike; at 0.25 ms about half as far."""
-    from train.imitate import engine_offsets
+    from train.offsets import engine_offsets
 
     dq, dv = engine_offsets({"device": "passive"}, {"engine": "pybullet", "time_step": 5e-4}, steps=2)
     assert -8e-3 < dq[:, 4].mean() < -6e-3 and np.ptp(dq[:, 4]) < 1e-3
@@ -152,7 +152,24 @@ def test_pybullet_s_offset_per_step_is_first_order_in_its_time_step():
     assert 0.35 < half[0, 4] / dq[0, 4] < 0.65
 
 
-def test_bad_hyperparameter_and_kv():
+def test_ppo_trains_under_an_identified_engine_drift(tmp_path):
+    """train.ppo --offset-engine: PyBullet's mean offset per step (the trunk about 7 mrad
+    behind) becomes the run's step_offset, recorded in its config, and is dropped for the
+    evaluation's task (DOMAIN_RANDOMISATION)."""
+    from train.ppo import main
+
+    args = ["--preset", "robust", "--env-kwargs", "max_steps=2", "--hyperparams", "n_envs=2", "n_steps=32"]
+    args += ["batch_size=64", "n_epochs=1", "--timesteps", "64", "--eval-freq", "64", "--no-progress"]
+    args += ["--out", str(tmp_path), "--offset-engine", "engine=pybullet", "time_step=5e-4", "--offset-spread", "0.25"]
+    assert main(args) == 0
+    (run,) = tmp_path.iterdir()
+    policy = RunPolicy(run)
+    kwargs = policy.config["env_kwargs"]
+    assert len(kwargs["step_offset"]) == 10 and -8e-3 < kwargs["step_offset"][4] < -6e-3
+    assert kwargs["step_offset_spread"] == 0.25
+    assert "step_offset" not in policy.task_kwargs and "step_offset_spread" not in policy.task_kwargs
+    assert main(["--env", "exo_envs/ExoWalk3D-v0", "--offset-engine", "engine=pybullet", "--out", str(tmp_path)]) == 2
+
     from pathlib import Path
 
     with pytest.raises(ValueError, match="unknown hyper-parameter"):

@@ -1,7 +1,7 @@
 """What is bit-reproducible, and what another machine changes: the same computations in fresh
 processes under this machine's defaults (twice), other thread counts, and the code paths
-another CPU would take (numba compiled for a generic x86-64, torch's and OpenBLAS's generic
-kernels), each compared bit for bit with the first default run.
+another CPU would take (numba compiled for a generic x86-64, torch's generic kernels,
+OpenBLAS's kernels of older CPUs), each compared bit for bit with the first default run.
 
     python benchmarks/reproducibility.py [--timesteps 4096]
 
@@ -31,6 +31,8 @@ SETTINGS = {
     "BLAS on 1 thread": {"OPENBLAS_NUM_THREADS": "1"},
     "torch's generic kernels": {"ATEN_CPU_CAPABILITY": "default"},
     "OpenBLAS's Haswell kernels": {"OPENBLAS_CORETYPE": "Haswell"},
+    "OpenBLAS's Sandybridge kernels": {"OPENBLAS_CORETYPE": "Sandybridge"},
+    "OpenBLAS's Prescott (SSE3) kernels": {"OPENBLAS_CORETYPE": "Prescott"},
     "numba for a generic x86-64": {"NUMBA_CPU_NAME": "generic", "NUMBA_CACHE_DIR": "GENERIC_CACHE"},
 }
 

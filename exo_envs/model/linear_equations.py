@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import quadprog
+import scipy.linalg
 
 
 class LinearEquations:
@@ -28,12 +29,26 @@ class LinearEquations:
 
 
 def affine_solutions(E: np.ndarray, f: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
-    """u = u0 + N p: the least-norm particular solution, an orthonormal null-space basis and
-    the consistency residual max|E u0 - f| (SVD, rank at 1e-10 of the largest singular value)."""
+    """u = u0 + N p: the least-norm particular solution, the :func:`canonical_basis` of the
+    null space and the consistency residual max|E u0 - f| (SVD, rank at 1e-10 of the largest
+    singular value)."""
     U, sv, Vt = np.linalg.svd(E)
     rank = int(np.sum(sv > 1e-10 * sv[0]))
     u0 = Vt[:rank].T @ ((U[:, :rank].T @ f) / sv[:rank])
-    return u0, Vt[rank:].T, float(np.abs(E @ u0 - f).max())
+    return u0, canonical_basis(Vt[rank:].T), float(np.abs(E @ u0 - f).max())
+
+
+def canonical_basis(N: np.ndarray) -> np.ndarray:
+    """The orthonormal basis of span(N) that depends on the span alone, not on the basis N
+    (which the SVD's round-off picks: another CPU's BLAS picks another, and a search laid out
+    in its coordinates, as the solvers' Halton scans are, would then search elsewhere): the
+    pivoted QR of the projector N N^T, its first columns oriented so that R's diagonal is
+    positive."""
+    k = N.shape[1]
+    if k == 0:
+        return N
+    Q, R, _ = scipy.linalg.qr(N @ N.T, mode="economic", pivoting=True)
+    return Q[:, :k] * np.sign(np.diag(R)[:k])
 
 
 def affine_margins(margins, n: int) -> tuple[np.ndarray, np.ndarray]:

@@ -1,4 +1,5 @@
-"""The small QP behind ``project_impulses``: the nearest point of an affine map's feasible
+"""The affine solution set of the double supports' equations (its canonical null-space basis), and
+the small QP behind ``project_impulses``: the nearest point of an affine map's feasible
 set, against the closed forms of projecting on half-spaces, the KKT conditions and a plain
 reference twin (scipy's SLSQP)."""
 
@@ -6,7 +7,7 @@ import numpy as np
 import pytest
 from scipy.optimize import nnls
 
-from exo_envs.model.linear_equations import nearest_feasible, nearest_feasible_slsqp
+from exo_envs.model.linear_equations import affine_solutions, canonical_basis, nearest_feasible, nearest_feasible_slsqp
 
 
 def test_projection_on_a_half_space_is_the_closed_form():
@@ -69,3 +70,22 @@ def test_a_rank_deficient_map():
     # A weighs only p_x; p_y is free: the ridge picks the point, and the constraint holds
     p, ok = nearest_feasible(np.array([[1.0, 0.0]]), np.array([0.0]), lambda p: np.array([p[0] + p[1] - 1.0]))
     assert ok and p[0] + p[1] >= 1.0 - 1e-9 and abs(p[0]) < 1e-6
+
+
+def test_the_null_space_basis_depends_on_the_space_alone():
+    """affine_solutions' canonical_basis: any orthonormal basis of the same null space (here a
+    random rotation and sign flips of the SVD's) gives the same basis to round-off, so the
+    solvers' searches in its coordinates do not depend on which basis the SVD's round-off
+    (another CPU's BLAS) picked; it is orthonormal and spans the null space."""
+    rng = np.random.default_rng(0)
+    E = rng.standard_normal((6, 10))
+    E[5] = E[0] + E[1]  # rank 5: a 5-dimensional null space
+    u0, N, residual = affine_solutions(E, E @ rng.standard_normal(10))
+    assert N.shape == (10, 5) and residual < 1e-12
+    np.testing.assert_allclose(N.T @ N, np.eye(5), atol=1e-12)
+    np.testing.assert_allclose(E @ N, 0.0, atol=1e-12)
+    rotation, _ = np.linalg.qr(rng.standard_normal((5, 5)))
+    for other in (N @ rotation, -N[:, ::-1]):
+        assert np.abs(other - N).max() > 0.1  # a different basis of the same space
+        np.testing.assert_allclose(canonical_basis(other), N, atol=1e-12)
+    assert canonical_basis(np.zeros((4, 0))).shape == (4, 0)

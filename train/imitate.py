@@ -78,8 +78,21 @@ def collect(env, learner, expert, episodes: int, seed: int) -> tuple[list, list,
 
 
 def fit(model: PPO, observations: list, actions: list, epochs: int = EPOCHS, lr: float = LEARNING_RATE) -> float:
-    """Least-squares fit of the policy's mean action to the expert's; returns the final RMS error."""
-    policy = model.policy
+    """Least-squares fit of the policy's mean action to the expert's; returns the final RMS error.
+
+    Runs on one torch thread: on a batch of a few thousand labels a second thread only waits,
+    and on a loaded machine (another process on the other core, ``pytest -n 2``) each of its
+    barriers costs milliseconds: 2000 epochs on 4 labels took 176 s on 2 threads, 1 s on one.
+    """
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        return _fit(model.policy, observations, actions, epochs, lr)
+    finally:
+        torch.set_num_threads(threads)
+
+
+def _fit(policy, observations: list, actions: list, epochs: int, lr: float) -> float:
     obs = torch.as_tensor(np.asarray(observations), dtype=torch.float32)
     target = torch.as_tensor(np.clip(np.asarray(actions), -1.0, 1.0), dtype=torch.float32)
     params = [p for name, p in policy.named_parameters() if not name.startswith(("value_net", "mlp_extractor.value"))]

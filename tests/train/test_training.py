@@ -170,6 +170,8 @@ def test_ppo_trains_under_an_identified_engine_drift(tmp_path):
     assert "step_offset" not in policy.task_kwargs and "step_offset_spread" not in policy.task_kwargs
     assert main(["--env", "exo_envs/ExoWalk3D-v0", "--offset-engine", "engine=pybullet", "--out", str(tmp_path)]) == 2
 
+
+def test_bad_hyperparameter_and_kv():
     from pathlib import Path
 
     with pytest.raises(ValueError, match="unknown hyper-parameter"):

@@ -18,6 +18,7 @@ Writes ``study.md``/``study.html`` (the table, with the gap to the solver's opti
 from __future__ import annotations
 
 import functools
+import hashlib
 import html
 import sys
 import time
@@ -97,12 +98,20 @@ def run_rollouts(units: list[dict], out: Path, backend: str = "serial", address=
     return run_units(rollout_unit, units, out, backend, address, said)
 
 
+def model_digest(run: Path, checkpoint=None) -> str | None:
+    """The first 16 hex digits of the SHA-256 of the run's model file (its ``checkpoint``, or
+    ``model.zip``), so a stored unit is not reused for a folder whose model was replaced;
+    None when there is no model file yet."""
+    path = Path(checkpoint) if checkpoint is not None else Path(run) / "model.zip"
+    return hashlib.sha256(path.read_bytes()).hexdigest()[:16] if path.is_file() else None
+
+
 def run_units_of(runs: list[Path], episodes: int, conditions: dict, seed: int = 0, checkpoints=None) -> list[dict]:
     """The rollout units of each run (at its checkpoint; None: its final model) under each
     condition, run by run."""
     return [
         {"run": str(run), "checkpoint": None if ck is None else str(ck), "condition": c, "kwargs": extra}
-        | {"episodes": episodes, "seed": seed}
+        | {"episodes": episodes, "seed": seed, "model": model_digest(run, ck)}
         for run, ck in zip(runs, checkpoints or [None] * len(runs))
         for c, extra in conditions.items()
     ]

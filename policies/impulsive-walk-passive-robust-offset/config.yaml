@@ -19,8 +19,8 @@ env_kwargs:
   - 0.014523119
   - -0.047951899
   step_offset_spread: 1.0
-seed: 0
-timesteps: 2000000
+seed: 1
+timesteps: 600000
 hyperparams:
   policy: MlpPolicy
   n_envs: 32
@@ -53,21 +53,24 @@ hyperparams:
     fall_penalty: 5000.0
     reset_noise_max: 0.03
     step_noise_scale: 0.005
+init: checkpoint 1762176 of run ImpulsiveWalk-v0_passive_s0_20261222-091420 (this folder's first version, commit 7209b27)
+wall_clock_s: 1792.2
 selected_checkpoint:
-  env_steps: 1762176
-  source_run: ImpulsiveWalk-v0_passive_s0_20261222-091420
+  env_steps: 384384
+  source_run: ImpulsiveWalk-v0_passive_s1_20261222-110232
   validation:
   - noise 0.02
   - drift 0.3 %
   - bias 3 mrad
   - PyBullet 0.25 ms
 model_card:
-  nominal_W_J: 426.2
+  nominal_W_J: 351.1
   optimum_W_J: 302.06
   measured: exact engine, nominal start, deterministic (tests/train/test_shipped_policies.py)
   training: python -m train.ppo --preset robust --env-kwargs velocity_scale=0.1 --offset-engine
     engine=pybullet time_step=5e-4 --offset-spread 1.0 --timesteps 2000000 --seed 0 (stopped at
-    1 821 024 steps)
-  training_wall_clock_min: 104
-  selected: python -m train.select --episodes 3 over every fourth checkpoint from 1M steps (42
-    candidates; never the test set)
+    1 821 024 steps; checkpoint 1 762 176 chosen by train.select), then the same command with
+    --init that checkpoint --timesteps 600000 --seed 1 (this checkpoint at 384 384 of those)
+  training_wall_clock_min: 134
+  selected: python -m train.select --episodes 3 over every fourth checkpoint, each stage (42,
+    then 21 candidates; never the test set)

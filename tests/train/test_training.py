@@ -278,6 +278,22 @@ def test_study_rollouts_are_units_a_rerun_reads_back(tmp_path):
     assert (tmp_path / "conditions_passive.png").stat().st_size > 10_000
 
 
+def test_a_study_unit_names_its_model_so_a_replaced_model_is_not_reused(run, tmp_path):
+    """train.study stores each rollout under its unit's key: the same folder with another
+    model.zip (a policy re-shipped under its name) is another unit, the same model the same."""
+    import shutil
+
+    from exo_envs.units import unit_key
+    from train.study import run_units_of
+
+    folder = tmp_path / run.name
+    shutil.copytree(run, folder)
+    (before,) = run_units_of([folder], 1, {"exact": {}})
+    assert before["model"] is not None and unit_key(before) == unit_key(run_units_of([folder], 1, {"exact": {}})[0])
+    (folder / "model.zip").write_bytes((folder / "model.zip").read_bytes() + b"\0")
+    assert unit_key(run_units_of([folder], 1, {"exact": {}})[0]) != unit_key(before)
+
+
 def test_study_table_of_a_run_against_the_optimum(run, tmp_path):
     """train.study: a run, the expert and zero against the solver's optimum, on the exact
     engine and under reset noise (PyBullet conditions and the other baselines are the same

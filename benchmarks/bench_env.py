@@ -1,19 +1,21 @@
-"""Throughput of ImpulsiveWalk-v0, both engines and the vector env, in one run.
+"""Throughput of ImpulsiveWalk-v0's native vector env (the compiled, batched gait step), in one run.
 
-    python benchmarks/bench_env.py [--seconds 3] [--num-envs 64] [--devices passive none]
+    python -m benchmarks.bench_env [--seconds 3] [--num-envs 1 8 32 128] [--engines]
 
-Printed per device, as gait steps per second and as a ratio to PyBullet at its default
-0.5 ms step measured in the same run:
+Printed, as gait steps per second of the vector env (``make_vec(...,
+vectorization_mode="vector_entry_point")``), for each device, action mode and randomisation
+(``robust``: the kwargs of ``train.ppo --preset robust``), with 1, 8, 32 and 128 envs:
 
-- full nominal steps: reset, then one step with the periodic gait's impulses (0.5 s of
-  motion each), the issue's unit;
-- a random policy (uniform actions in +-0.2, episodes end early by falls);
-- the expert (it replans a BVP and solves the impulse optimum every step);
-- the vector env (``make_vec(..., vectorization_mode="vector_entry_point")``), full
-  nominal steps of N envs at once.
+- the steps taken under small random actions around the periodic gait (its impulses, or
+  zero velocity offsets), episodes ending by falls and resets included;
+- the share of a step spent outside the single-support integration: the same single supports
+  replayed alone through :func:`exo_envs.sim.exact.single_support_batch` (same starts, same
+  models) against the whole step;
+- the cost of the integration per dynamics evaluation (DOP853: 12 per fixed step), against
+  one evaluation of :func:`exo_envs.gait.compiled.rate` alone.
 
-Walker2d-v5 (MuJoCo, ``pip install -e '.[bench]'``) is the ecosystem's anchor: its
-simulated seconds per second beside ours.
+``--engines`` adds the single env on each engine (exact and PyBullet at 0.5 ms) with the
+expert, and Walker2d-v5 (MuJoCo, ``pip install -e '.[bench]'``) as the ecosystem's anchor.
 """
 
 from __future__ import annotations
@@ -22,108 +24,122 @@ import argparse
 import time
 
 import gymnasium as gym
+import numba
 import numpy as np
 
 from baselines.expert import BallisticExpert, nominal_action
 from exo_envs import IMPULSIVE_WALK as ID
+from exo_envs.gait.compiled import STAGES, rate
+from exo_envs.sim.exact import S_ROWS, single_support_batch
+from train.ppo import DEFAULT_CONFIG, load_config
+
+ROBUST = {
+    k: v
+    for k, v in load_config(DEFAULT_CONFIG, "robust", {})["env_kwargs"].items()
+    if k in ("reset_noise_max", "step_noise_scale")
+}
+MODES = {
+    "impulses": {},
+    "velocity": dict(action_mode="velocity", velocity_scale=0.05, obs_mode="relative"),
+}
 
 
-def rate(step, seconds: float) -> tuple[float, float]:
-    """Calls of ``step`` (returning (gait steps, simulated seconds)) per wall second."""
-    n, sim, t0 = 0, 0.0, time.perf_counter()
+def vector_rate(num_envs: int, kwargs: dict, seconds: float) -> dict:
+    """Gait steps/s of the vector env and the share outside the single supports."""
+    vec = gym.make_vec(ID, num_envs=num_envs, vectorization_mode="vector_entry_point", **kwargs)
+    vec.reset(seed=0)
+    env = vec.unwrapped
+    base = nominal_action(env.envs[0]) if env.config.action_mode == "impulses" else np.zeros(vec.action_space.shape[1])
+    rng = np.random.default_rng(0)
+    actions = [base + rng.normal(0, 0.003, vec.action_space.shape) for _ in range(64)]
+    vec.step(actions[0])  # compiled already; warms the buffers
+    n, t_step, t_ss, t0 = 0, 0.0, 0.0, time.perf_counter()
+    batch = env.batch
     while time.perf_counter() - t0 < seconds:
-        dn, ds = step()
-        n, sim = n + dn, sim + ds
-    elapsed = time.perf_counter() - t0
-    return n / elapsed, sim / elapsed
+        s = time.perf_counter()
+        vec.step(actions[n % 64])
+        t_step += time.perf_counter() - s
+        # the same single supports alone: their starts are row 0 of each env's record
+        times, states, auxes, stats = (b.copy() for b in batch.buffers)
+        S0 = np.ascontiguousarray(states[:, 0, :10])
+        rows = stats[:, S_ROWS].copy()
+        s = time.perf_counter()
+        single_support_batch(S0, batch.P, batch.h, batch.n_max, times, states, auxes, stats)
+        t_ss += time.perf_counter() - s
+        n += 1
+    vec.close()
+    steps = n * num_envs
+    nodes = float(np.mean(rows))
+    return {"rate": steps / t_step, "outside": 1.0 - t_ss / t_step, "ss_per_step": t_ss / steps, "nodes": nodes}
 
 
-def full_nominal(env, action):
-    def step():
-        env.reset(seed=0)
-        return 1, env.step(action)[4]["step_duration"]
-
-    return step
-
-
-def policy_steps(env, policy):
-    state = {"obs": env.reset(seed=0)[0], "episode": 0}
-
-    def step():
-        obs, _, term, trunc, info = env.step(policy(state["obs"]))
-        state["obs"] = obs
-        if term or trunc:
-            state["episode"] += 1
-            state["obs"] = env.reset(seed=state["episode"])[0]
-        return 1, info["step_duration"]
-
-    return step
+def evaluation_cost(seconds: float = 1.0) -> float:
+    """Seconds per evaluation of the compiled dynamics (one core)."""
+    env = gym.make(ID, device="passive").unwrapped
+    P = env.engine.P
+    s = np.r_[env.gait_step.nominal.x[:5], env.gait_step.nominal.xdot_a[:5], 0.0]
+    rate(0.1, s, P)
+    n, t0 = 0, time.perf_counter()
+    while time.perf_counter() - t0 < seconds:
+        for _ in range(1000):
+            rate(0.1, s, P)
+        n += 1000
+    return (time.perf_counter() - t0) / n
 
 
-def vector_full_nominal(vec, actions):
-    def step():
-        vec.reset(seed=0)
-        return vec.num_envs, float(vec.step(actions)[4]["step_duration"].sum())
-
-    return step
+def engines(seconds: float) -> None:
+    """The single env on each engine with the expert, and Walker2d-v5."""
+    print("\nsingle env with the expert (it replans a BVP every step), gait steps/s")
+    for engine in ("exact", "pybullet"):
+        env = gym.make(ID, device="passive", engine=engine, max_steps=1000)
+        obs, _ = env.reset(seed=0)
+        expert = BallisticExpert(env)
+        n, t0 = 0, time.perf_counter()
+        while time.perf_counter() - t0 < seconds:
+            obs, _, term, trunc, _ = env.step(expert.predict(obs)[0])
+            n += 1
+            if term or trunc:
+                obs, _ = env.reset(seed=n)
+        print(f"  {engine:9s} {n / (time.perf_counter() - t0):8.1f} /s")
+        env.close()
+    try:
+        walker = gym.make("Walker2d-v5")
+        walker.reset(seed=0)
+        n, t0 = 0, time.perf_counter()
+        while time.perf_counter() - t0 < seconds:
+            _, _, term, trunc, _ = walker.step(walker.action_space.sample())
+            n += 1
+            if term or trunc:
+                walker.reset()
+        print(f"\nWalker2d-v5 (MuJoCo, random actions): {n / (time.perf_counter() - t0):.0f} env steps/s")
+    except Exception as exc:  # MuJoCo is optional: pip install -e '.[bench]'
+        print(f"\nWalker2d-v5 not measured ({type(exc).__name__}: {exc}); pip install -e '.[bench]'")
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--seconds", type=float, default=3.0, help="wall time per measurement")
-    ap.add_argument("--num-envs", type=int, default=64)
+    ap.add_argument("--num-envs", type=int, nargs="*", default=[1, 8, 32, 128])
     ap.add_argument("--devices", nargs="*", default=["passive", "none"])
+    ap.add_argument("--engines", action="store_true", help="also the single env on each engine, and Walker2d-v5")
     args = ap.parse_args()
+    t_eval = evaluation_cost()
+    print(f"one dynamics evaluation: {t_eval * 1e9:.0f} ns (one core)")
+    print("\nvector env: gait steps/s | share outside the single supports | integration per evaluation")
     for device in args.devices:
-        rows = []
-        for engine in ("pybullet", "exact"):
-            env = gym.make(ID, device=device, engine=engine, max_steps=1000)
-            env.reset(seed=0)
-            action = nominal_action(env)
-            env.step(action)  # compile / warm up
-            rng = np.random.default_rng(0)
-            rows.append((engine, "full nominal steps", rate(full_nominal(env, action), args.seconds)))
-            rows.append(
-                (
-                    engine,
-                    "random policy",
-                    rate(policy_steps(env, lambda o: rng.uniform(-0.2, 0.2, env.action_space.shape)), args.seconds),
-                )
-            )
-            expert = BallisticExpert(env)
-            rows.append((engine, "expert", rate(policy_steps(env, lambda o: expert.predict(o)[0]), args.seconds)))
-            env.close()
-        vec = gym.make_vec(ID, num_envs=args.num_envs, vectorization_mode="vector_entry_point", device=device)
-        vec.reset(seed=0)
-        actions = np.tile(nominal_action(vec.unwrapped.envs[0]), (args.num_envs, 1))
-        vec.step(actions)
-        rows.append(
-            (
-                f"exact x{args.num_envs}",
-                "full nominal steps (vector env)",
-                rate(vector_full_nominal(vec, actions), args.seconds),
-            )
-        )
-        vec.close()
-        baseline = {what: r[0] for engine, what, r in rows if engine == "pybullet"}
-        print(f"\n{device}: gait steps/s (simulated s/s), ratio to PyBullet at 0.5 ms measured in this run")
-        for engine, what, (steps, sim) in rows:
-            ref = baseline.get(what, baseline["full nominal steps"])
-            print(f"  {engine:10s} {what:32s} {steps:9.1f} /s ({sim:7.1f} sim s/s)  x{steps / ref:7.1f}", flush=True)
-    try:
-        walker = gym.make("Walker2d-v5")
-        walker.reset(seed=0)
-
-        def walker_step():
-            _, _, term, trunc, _ = walker.step(walker.action_space.sample())
-            if term or trunc:
-                walker.reset()
-            return 1, walker.unwrapped.dt
-
-        steps, sim = rate(walker_step, args.seconds)
-        print(f"\nWalker2d-v5 (MuJoCo, random actions): {steps:.0f} env steps/s, {sim:.1f} simulated s/s")
-    except Exception as exc:  # MuJoCo is optional: pip install -e '.[bench]'
-        print(f"\nWalker2d-v5 not measured ({type(exc).__name__}: {exc}); pip install -e '.[bench]'")
+        for mode, mode_kwargs in MODES.items():
+            for randomised in (False, True):
+                kwargs = dict(device=device, **mode_kwargs, **(ROBUST if randomised else {}))
+                label = f"{device:8s} {mode:9s} {'robust' if randomised else 'nominal':8s}"
+                cells = []
+                for n in args.num_envs:
+                    r = vector_rate(n, kwargs, args.seconds)
+                    core_seconds = r["ss_per_step"] * min(n, numba.get_num_threads())
+                    ratio = core_seconds / (r["nodes"] * STAGES * t_eval)
+                    cells.append(f"x{n}: {r['rate']:6.0f} {100 * r['outside']:3.0f}% {ratio:4.2f}")
+                print(f"  {label} " + " | ".join(cells), flush=True)
+    if args.engines:
+        engines(args.seconds)
 
 
 if __name__ == "__main__":

@@ -19,7 +19,7 @@ class McapRecorder(gym.Wrapper):
     """Record every episode of an ImpulsiveWalk env to one MCAP file, written by the Foxglove
     SDK (``foxglove-sdk``).
 
-    Channels: ``/exo/joint_states`` (single support every ``state_stride`` recorded samples),
+    Channels: ``/exo/joint_states`` (single support every ``state_stride`` recorded samples: 20 ms on the exact engine),
     ``/exo/impulses`` and ``/exo/energy`` (one per gait step), JSON with our JSON schemas
     (:mod:`exo_envs.logs.schemas`); ``/exo/scene``, the stick figure as Foxglove's typed
     ``foxglove.SceneUpdate`` (protobuf) for the 3-D panel. Log times are simulation time in
@@ -28,7 +28,7 @@ class McapRecorder(gym.Wrapper):
     ``benchmarks/mcap_scene.py`` compares this with a hand-written JSON SceneUpdate.
     """
 
-    def __init__(self, env: gym.Env, path: str, state_stride: int = 5):
+    def __init__(self, env: gym.Env, path: str, state_stride: int = 2):
         foxglove = require("foxglove")  # the 'logs' extra
         SceneUpdateChannel = require("foxglove.channels").SceneUpdateChannel
 

@@ -30,6 +30,9 @@ from .metrics import run_episodes, summary
 from .offsets import offset_kwargs
 from .vec_env import make_vector
 
+DEFAULT_CONFIG = Path(__file__).parent / "configs" / "ppo.yaml"
+"""The hyper-parameter table that ``--config`` defaults to."""
+
 
 def load_config(path: Path, key: str, overrides: dict) -> dict:
     """The hyper-parameters of entry ``key`` (an env id, or a preset naming its ``env_id``)."""
@@ -254,7 +257,7 @@ def main(argv=None) -> int:
     ap = OneLineParser(prog="python -m train.ppo", description=__doc__.split("\n\n")[0])
     ap.add_argument("--env", default=ENV_ID)
     ap.add_argument("--env-kwargs", nargs="*", default=[], metavar="K=V")
-    ap.add_argument("--config", type=Path, default=Path(__file__).parent / "configs" / "ppo.yaml")
+    ap.add_argument("--config", type=Path, default=DEFAULT_CONFIG)
     ap.add_argument("--preset", default=None, help="entry of --config (default: the env id), e.g. 'scratch'")
     ap.add_argument("--hyperparams", nargs="*", default=[], metavar="K=V")
     ap.add_argument("--timesteps", type=number(">= 1", whole=True), default=20000)

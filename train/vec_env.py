@@ -5,7 +5,9 @@ Stable-Baselines3's ``VecEnv``, which does not consume Gymnasium's vector API.
 SB3's conventions: ``reset()`` returns observations only; ``step_wait`` returns the reset
 observation of a sub-env whose episode ended, with the last one in
 ``info["terminal_observation"]`` and ``info["TimeLimit.truncated"]``; infos are a list of
-dicts (the sub-envs' own, from ``last_infos``). ``VecNormalize`` and ``VecMonitor`` stack
+dicts, built from the vector env's arrays with what SB3 reads: W and admissible (the
+episode's last step's, which ``VecMonitor(info_keywords=...)`` keeps) and, at an episode's
+end, the terminal observation. ``VecNormalize`` and ``VecMonitor`` stack
 on top as on any ``VecEnv``.
 """
 
@@ -54,13 +56,11 @@ class SB3VecEnv(VecEnv):
     def step_wait(self):
         obs, rewards, terminated, truncated, infos = self.vec.step(self._actions)
         dones = terminated | truncated
-        out = []
-        for i in range(self.num_envs):
-            info = dict(self.vec.last_infos[i])
-            if dones[i]:
-                info["terminal_observation"] = infos["final_obs"][i]
-                info["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])
-            out.append(info)
+        W, admissible = infos["W"].tolist(), infos["admissible"].tolist()
+        out = [{"W": w, "admissible": a} for w, a in zip(W, admissible)]  # what VecMonitor keeps
+        for i in np.where(dones)[0]:
+            out[i]["terminal_observation"] = infos["final_obs"][i]
+            out[i]["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])
         return obs, rewards.astype(np.float32), dones, out
 
     def seed(self, seed: int | None = None):

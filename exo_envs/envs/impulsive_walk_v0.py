@@ -96,6 +96,7 @@ from exo_envs.model.impulses import ANKLE_IMPULSES
 from exo_envs.model.parameters import DEVICES, INERTIA_READINGS
 from exo_envs.sim import ExactEngine
 from exo_envs.task import NO_PROJECTION, BallisticStep, RewardWeights, compose_reward, shared_step
+from exo_envs.task.batch import GaitStepBatch, Out
 
 from .action_checks import checked_action
 from .config import (
@@ -228,12 +229,14 @@ class ImpulsiveWalkEnv(gym.Env):
         self.obs_high = np.r_[high, np.full(n_model, MODEL_HIGH)].astype(np.float32)
         self.observation_space = gym.spaces.Box(self.obs_low, self.obs_high, dtype=np.float32)
         self.engine = self._engine(step)
+        # the compiled gait step (exact engine), a batch of one; None: the reference path
+        self.batch = GaitStepBatch(step, self.engine, c, 1) if compiled_path(c) else None
         self.randomised_model = any(getattr(c, f) for f in MODEL_SPREADS.values())
         self.model_variants: dict = {}  # model randomisation: (gait step, engine) of each drawn config
         self._set_model(c)
         self.x = self.xdot = self.drift = None
         self.stance_leg, self.k, self.last_duration = 1, 0, step.step_period
-        self.last_trace, self.last_projection = None, NO_PROJECTION
+        self._trace, self._trace_start, self.last_projection = None, None, NO_PROJECTION
 
     def _engine(self, step: BallisticStep):
         c = self.config
@@ -258,6 +261,8 @@ class ImpulsiveWalkEnv(gym.Env):
             step = shared_step(variant)
             self.model_variants[variant] = (step, self._engine(step))
         self.gait_step, self.engine = self.model_variants[variant]
+        if self.batch is not None:
+            self.batch.set_model(0, self.gait_step, self.engine)
         self._set_model(variant)
         return dict(self.model_parameters)
 
@@ -295,8 +300,44 @@ class ImpulsiveWalkEnv(gym.Env):
         return obs, {"obs_clipped": clipped, **info}
 
     def step(self, action):
-        ds, x_next, xdot_next, clipped = self.begin_step(action)
-        return self.end_step(ds, self.engine.single_support(x_next, xdot_next, self.stance_leg), clipped)
+        if self.batch is None:  # PyBullet or project_impulses: the reference path
+            ds, x_next, xdot_next, clipped = self.begin_step(action)
+            return self.end_step(ds, self.engine.single_support(x_next, xdot_next, self.stance_leg), clipped)
+        self.lifecycle.step()
+        a, clipped = checked_action(action, self.action_space)
+        out = self.batch.run(
+            self.x[None], self.xdot[None], a[None], self.step_noise(), self.drift_row(), self.k + 1, self.reward_weights
+        )
+        self._trace, self._trace_start = None, self.x
+        self.stance_leg = 3 - self.stance_leg
+        self.x, self.xdot = out.x[0].copy(), out.xdot[0].copy()
+        self.last_duration = float(out.out[0, Out.DURATION])
+        self.k += 1
+        terminated = bool(out.terminated[0])
+        truncated = (not terminated) and self.k >= self.max_steps
+        self.lifecycle.end(terminated, truncated)
+        obs, obs_clipped = self._observation()
+        info = {**out.info(0), "action_clipped": clipped, "obs_clipped": obs_clipped, "stance_leg": self.stance_leg}
+        return obs, float(out.reward[0]), terminated, truncated, info
+
+    def step_noise(self) -> np.ndarray:
+        """This step's draw of the engine's noise, N(0, 1) (1, 5) from the env's generator (zeros
+        and no draw without ``step_noise_scale``)."""
+        if self.config.step_noise_scale > 0:
+            return self.np_random.standard_normal((1, 5))
+        return np.zeros((1, 5))
+
+    def drift_row(self) -> np.ndarray | None:
+        """This episode's drift per step as a (1, 10) row (angles, rates), or None."""
+        return None if self.drift is None else np.concatenate(self.drift)[None]
+
+    @property
+    def last_trace(self) -> dict | None:
+        """The last single support's recorded trajectory (t, x, xdot, reaction, ankle and brake
+        torques), built when first asked for."""
+        if self._trace is None and self._trace_start is not None and self.batch is not None:
+            self._trace = self.batch.trace(0, self._trace_start)
+        return self._trace
 
     def begin_step(self, action):
         """The double support of :meth:`step`: the checked action's impulses (eqs. 21-29) and
@@ -313,7 +354,7 @@ class ImpulsiveWalkEnv(gym.Env):
         """The rest of :meth:`step` once the single support ``ss`` is simulated: the new
         state, the energy, the checks, the reward and ``info``."""
         out = self.gait_step.outcome(self.xdot, ds, ss, self.last_projection)  # from this step's xdot^b
-        self.last_trace = ss.trace
+        self._trace = ss.trace
         self.x, self.xdot, self.last_duration = ss.x, ss.xdot, ss.duration
         if self.config.step_noise_scale > 0:  # an engine's noise, as domain randomisation
             self.xdot = self.gait_step.perturbed(ss.x, ss.xdot, self.config.step_noise_scale, self.np_random)
@@ -377,23 +418,49 @@ class ImpulsiveWalkEnv(gym.Env):
         self.x, self.xdot = stance_state(model, np.asarray(q, float), np.asarray(dq, float), stance_x)
 
     def _observation(self):
-        state = np.concatenate([self.x[:5], self.xdot[:5], self.xdot[5:7]])
-        c = self.config
-        if c.obs_mode == "absolute":
-            obs = np.r_[state, self.k / self.max_steps, self.last_duration / self.gait_step.step_period]
-        else:
-            nominal = self.gait_step.nominal
-            ref = np.concatenate([nominal.x[:5], nominal.xdot_b[:5], nominal.xdot_b[5:7]])
-            obs = np.r_[
-                float(c.relative_obs_scale) * (state - ref), self.last_duration / self.gait_step.step_period - 1.0
-            ]
-        if c.observe_model:
-            obs = np.r_[obs, self.model_observation]
-        obs = obs.astype(np.float32)
-        low, high = self.obs_low, self.obs_high
-        clipped = bool(np.any(obs < low) or np.any(obs > high) or not np.all(np.isfinite(obs)))
-        obs = np.clip(np.nan_to_num(obs, nan=0.0, posinf=high.max(), neginf=low.min()), low, high)
-        return obs, clipped
+        obs, clipped = observations(
+            self.config,
+            self.x[None],
+            self.xdot[None],
+            np.array([self.k]),
+            np.array([self.last_duration]),
+            self.reference_state[None],
+            self.model_observation[None],
+            self.obs_low,
+            self.obs_high,
+        )
+        return obs[0], bool(clipped[0])
+
+    @property
+    def reference_state(self) -> np.ndarray:
+        """The periodic gait's pre-impact (q, dq, hip rates) that relative observations subtract."""
+        nominal = self.gait_step.nominal
+        return np.concatenate([nominal.x[:5], nominal.xdot_b[:5], nominal.xdot_b[5:7]])
+
+
+def compiled_path(config: ImpulsiveWalkConfig) -> bool:
+    """Whether a config steps through the compiled gait step (:mod:`exo_envs.task.batch`): the
+    exact engine without ``project_impulses`` (its QP is the reference path's)."""
+    return config.engine == "exact" and not config.project_impulses
+
+
+def observations(c, X, XD, K, last_duration, reference, model_observation, low, high):
+    """The observations of N envs (the module docstring) as float32 (n, size), clipped to
+    [low, high], and whether each had to be (or was not finite)."""
+    state = np.concatenate([X[:, :5], XD[:, :5], XD[:, 5:7]], axis=1)
+    period = c.step_period
+    if c.obs_mode == "absolute":
+        obs = np.concatenate([state, (K / c.max_steps)[:, None], (last_duration / period)[:, None]], axis=1)
+    else:
+        obs = np.concatenate(
+            [float(c.relative_obs_scale) * (state - reference), (last_duration / period - 1.0)[:, None]], 1
+        )
+    if c.observe_model:
+        obs = np.concatenate([obs, model_observation], axis=1)
+    obs = obs.astype(np.float32)
+    clipped = np.any(obs < low, axis=1) | np.any(obs > high, axis=1) | ~np.all(np.isfinite(obs), axis=1)
+    obs = np.clip(np.nan_to_num(obs, nan=0.0, posinf=high.max(), neginf=low.min()), low, high)
+    return obs, clipped
 
 
 __doc__ = ImpulsiveWalkConfig.document(__doc__, "None, 'rgb_array', 'rgb_array_list'")

@@ -27,7 +27,7 @@ from exo_envs.model.parameters import BipedModel
 
 from .compiled import flow_batch, flow_record, parameters
 from .compiled import rate as compiled_rate
-from .integrate import MAX_STEP, integrate, n_steps
+from .integrate import ballistic_step, integrate, n_steps
 from .single_support import SingleSupport
 
 _COMPLEX_STEP = 1e-30
@@ -125,7 +125,7 @@ class BallisticBVP:
         model: BipedModel,
         step_length: float,
         step_period: float,
-        max_step: float = MAX_STEP,
+        max_step: float | None = None,
         trunk_angle: float = TRUNK_ANGLE,
         start: np.ndarray | None = None,
         shooting: str = "complex_step",
@@ -144,8 +144,8 @@ class BallisticBVP:
         self.x0, self.xT = boundary_configurations(model, step_length, trunk_angle)
         if start is not None:
             self.x0 = np.concatenate([np.asarray(start, float)[:5], self.x0[5:]])
-        self.steps = n_steps(step_period, max_step)
         locked = self.dynamics.knee_locked
+        self.steps = n_steps(step_period, ballistic_step(locked) if max_step is None else max_step)
         # initial rates w = S u; residual on the angles `free` at T
         self.S = start_rate_basis(locked)
         self.free = [0, 2, 3, 4] if locked else [0, 1, 2, 3, 4]

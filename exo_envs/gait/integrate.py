@@ -106,6 +106,18 @@ TABLEAU = (_A, _B, _C)
 
 MAX_STEP = 0.005
 """Default largest step (s)."""
+BRAKED_STEP = 0.01
+"""Largest step (s) of seed 000's BVP and exact engine with the stance knee braked (one grid,
+so the env's flow is the solver's): the nominal passive step ends within 1.4e-11 rad of a
+1.25 ms grid's (5.9e-14 at 5 ms), W_ss within 8.5e-5 J (7.2e-5 J at 5 ms: the |.| of eq. (31)
+has kinks that no order of the integrator removes), at half the cost of 5 ms. The biped
+alone's free stance knee is unstable: at 10 ms its step ends 4.3e-7 rad off an adaptive
+DOP853's, so it keeps :data:`MAX_STEP`."""
+
+
+def ballistic_step(knee_locked: bool) -> float:
+    """The largest integration step of seed 000's single support (BVP and exact engine)."""
+    return BRAKED_STEP if knee_locked else MAX_STEP
 
 
 def n_steps(duration: float, max_step: float = MAX_STEP) -> int:

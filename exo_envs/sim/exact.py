@@ -28,7 +28,7 @@ import numba as nb
 import numpy as np
 
 from exo_envs.gait.compiled import P_SIZE, STAGES, STATE_SIZE, Param, parameters, rate_into, rk_step
-from exo_envs.gait.integrate import MAX_STEP, n_steps
+from exo_envs.gait.integrate import ballistic_step, n_steps
 from exo_envs.model.geometry import joint_positions, stance_state
 from exo_envs.model.parameters import BipedModel
 
@@ -44,7 +44,7 @@ REASONS = (
 # the event limits, appended to the dynamics' parameter vector
 _P_TOL, _P_HIPMIN, _P_TRUNK, _P_RATE, _P_AFTER = range(P_SIZE, P_SIZE + 5)
 # statistics returned by the kernel
-_S_EVENT, _S_ROWS, _S_SCUFF, _S_MIN_RY, _S_FRICTION, _S_HYPER = range(6)
+S_EVENT, S_ROWS, S_SCUFF, S_MIN_RY, S_FRICTION, S_HYPER = range(6)
 
 
 def kernel_parameters(model: BipedModel, step_period: float, ground_tolerance: float) -> np.ndarray:
@@ -140,8 +140,8 @@ def _record_stats(states, auxes, rows, event, scuff, locked, stats):
             hyper = max(hyper, -(states[i, 2] - states[i, 3]))
             if not locked:
                 hyper = max(hyper, -(states[i, 1] - states[i, 0]))
-    stats[_S_EVENT], stats[_S_ROWS], stats[_S_SCUFF] = event, rows, scuff
-    stats[_S_MIN_RY], stats[_S_FRICTION], stats[_S_HYPER] = min_ry, fric, hyper
+    stats[S_EVENT], stats[S_ROWS], stats[S_SCUFF] = event, rows, scuff
+    stats[S_MIN_RY], stats[S_FRICTION], stats[S_HYPER] = min_ry, fric, hyper
 
 
 @nb.njit(cache=True)
@@ -149,7 +149,7 @@ def single_support_kernel(s0, P, h, n_max, times, states, auxes, stats):
     """Integrate one single support from s0 = (q, dq) until an event or ``n_max`` steps.
 
     Fills ``times`` (n_max + 2), ``states`` (n_max + 2, 11) and ``auxes`` (n_max + 2, 4) up
-    to row ``stats[_S_ROWS]`` (the event's), and ``stats`` (event code, rows, scuff depth,
+    to row ``stats[S_ROWS]`` (the event's), and ``stats`` (event code, rows, scuff depth,
     min r1y, max |r1x| / r1y, knee hyperextension)."""
     K = np.empty((10, 10))
     rhs = np.empty(10)
@@ -226,7 +226,7 @@ class ExactEngine:
     def __init__(self, model: BipedModel, step_period: float, max_duration: float, ground_tolerance: float = 1e-2):
         self.model = model
         self.step_period = float(step_period)
-        self.h = step_period / n_steps(step_period, MAX_STEP)  # the BVP's grid
+        self.h = step_period / n_steps(step_period, ballistic_step(model.has_exoskeleton))  # the BVP's grid
         self.n_max = int(np.ceil(max_duration / self.h - 1e-9))
         self.P = kernel_parameters(model, step_period, ground_tolerance)
 
@@ -254,7 +254,7 @@ class ExactEngine:
         return single_supports([self] * len(X), X, XD, record)
 
     def _result(self, x0, times, states, auxes, stats, record) -> SingleSupportResult:
-        event, rows = int(stats[_S_EVENT]), int(stats[_S_ROWS])  # blow-up: rows = the last good state
+        event, rows = int(stats[S_EVENT]), int(stats[S_ROWS])  # blow-up: rows = the last good state
         stance_x = joint_positions(self.model, x0)["ankle_1"][0]
         sl = slice(0, rows + 1)
         x_hist, xd_hist = stance_state(self.model, states[sl, :5], states[sl, 5:10], stance_x)
@@ -277,10 +277,10 @@ class ExactEngine:
             xdot=xd,
             W_ss=float(states[rows, 10]),
             step_length=float(swing_ankle_x - stance_x),
-            scuff_depth=float(stats[_S_SCUFF]),
-            min_vertical_reaction=float(stats[_S_MIN_RY]),
-            max_friction_ratio=float(stats[_S_FRICTION]),
-            knee_hyperextension=float(stats[_S_HYPER]),
+            scuff_depth=float(stats[S_SCUFF]),
+            min_vertical_reaction=float(stats[S_MIN_RY]),
+            max_friction_ratio=float(stats[S_FRICTION]),
+            knee_hyperextension=float(stats[S_HYPER]),
             reason=REASONS[event],
             trace=trace,
         )

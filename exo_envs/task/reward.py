@@ -51,6 +51,31 @@ class RewardWeights:
     max_steps: int  # steps of an episode
 
 
+def compose_rewards(
+    energy: np.ndarray,
+    penalties: np.ndarray,
+    target: np.ndarray,
+    weights: RewardWeights,
+    fell: np.ndarray,
+    steps_walked,
+) -> tuple[np.ndarray, dict[str, np.ndarray], np.ndarray]:
+    """The rewards of one gait step of N envs (energy (n,), penalties (n, p), target (n, t), fell
+    (n,), steps_walked scalar or (n,)), their terms (:data:`TERMS`, each (n,)) and whether each
+    episode ends by it. A fall at step ``steps_walked`` is charged the steps it leaves
+    unwalked, itself included, so that falling early never pays; a reward that is not finite
+    (a blow-up) is replaced by the fall of the whole episode."""
+    energy, fell = np.asarray(energy, float), np.asarray(fell, bool)
+    reward_penalty = -weights.penalty_weight * np.sum(penalties, axis=1)
+    reward_target = -weights.penalty_weight * np.sum(target, axis=1)
+    steps_left = weights.max_steps - np.asarray(steps_walked) + 1
+    reward_fall = np.where(fell, -weights.fall_penalty * steps_left, 0.0)
+    reward = -energy + reward_penalty + reward_target + reward_fall
+    terms = dict(zip(TERMS, (-energy, reward_penalty, reward_target, reward_fall)))
+    blown = ~np.isfinite(reward)
+    reward = np.where(blown, -weights.fall_penalty * (weights.max_steps + 1), reward)
+    return reward, terms, fell | blown
+
+
 def compose_reward(
     energy: float,
     penalties: dict[str, float],
@@ -59,15 +84,13 @@ def compose_reward(
     fell: bool,
     steps_walked: int,
 ) -> tuple[float, dict[str, float], bool]:
-    """The reward of one gait step, its terms (:data:`TERMS`) and whether the episode ends
-    by it. A fall at step ``steps_walked`` is charged the steps it leaves unwalked, itself
-    included, so that falling early never pays; a reward that is not finite (a blow-up) is
-    replaced by the fall of the whole episode."""
-    reward_penalty = -weights.penalty_weight * float(sum(penalties.values()))
-    reward_target = -weights.penalty_weight * float(sum(target.values()))
-    reward_fall = -weights.fall_penalty * (weights.max_steps - steps_walked + 1) if fell else 0.0
-    reward = -energy + reward_penalty + reward_target + reward_fall
-    terms = dict(zip(TERMS, (-energy, reward_penalty, reward_target, reward_fall)))
-    if not np.isfinite(reward):
-        reward, fell = -weights.fall_penalty * (weights.max_steps + 1), True
-    return reward, terms, fell
+    """:func:`compose_rewards` of one env, its terms as floats."""
+    reward, terms, ended = compose_rewards(
+        np.array([energy]),
+        np.array([list(penalties.values())], float).reshape(1, -1),
+        np.array([list(target.values())], float).reshape(1, -1),
+        weights,
+        np.array([fell]),
+        steps_walked,
+    )
+    return float(reward[0]), {k: float(v[0]) for k, v in terms.items()}, bool(ended[0])

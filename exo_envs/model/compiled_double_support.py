@@ -1,0 +1,315 @@
+"""The instantaneous double support of seed 000 (eqs. 21-29, 33, 41, 43, 44), compiled with
+numba for one env at a time, so that a batch of envs runs it inside one parallel kernel
+(:mod:`exo_envs.task.batch`). The plain twins, which ``tests/model`` compare these with:
+
+- :func:`chain_into`: :meth:`exo_envs.model.chain.PlanarChain.terms` (A and J_r1, J_r2);
+- :func:`double_support_into`: :func:`exo_envs.model.impulses.double_support`;
+- :func:`impulses_for_start_into`: the velocity action's solve,
+  :meth:`exo_envs.task.BallisticStep.impulses_for_start` without ``project_impulses``;
+- :func:`joint_works_into`: :func:`exo_envs.model.energy.impulse_work` over the joints;
+- :func:`margins_into`: :func:`exo_envs.model.impulses.impulse_margins` and
+  :func:`~exo_envs.model.impulses.cop_margins`.
+
+The layout of the double support's results (one float row per env) is :class:`DS`.
+"""
+
+from __future__ import annotations
+
+from enum import IntEnum
+
+import numba as nb
+import numpy as np
+
+from .coordinates import D
+
+ANKLE_CODES = {"cop": 0, "sole": 1, "free": 2}
+"""Integer codes of the ankle readings (:data:`exo_envs.model.impulses.ANKLE_IMPULSES`)."""
+RELABEL = np.array([3, 2, 1, 0, 4, 5, 6])
+"""Index form of :func:`exo_envs.model.coordinates.relabel_legs`."""
+
+
+class DS(IntEnum):
+    """Where each result of :func:`double_support_into` starts in its output row."""
+
+    XM = 0  # xdot^- (7)
+    XP = 7  # xdot^+ (7)
+    XA = 14  # xdot^a (7)
+    IM = 21  # I^- (6), N m s
+    IP = 27  # I^+ (6)
+    R1 = 33  # I_r1^- (2), N s
+    R2 = 35  # I_r2 (2)
+    R2P = 37  # I_r2^+ (2)
+    IK = 39  # I_4 of eq. (25)
+    SIZE = 40
+
+
+@nb.njit(cache=True)
+def chain_into(q, C, b, inertias, total_mass, ls, lt, A, J1, J2):
+    """A(x) of eq. (2) and the ankle Jacobians J_r1, J_r2 at the link angles q (5), from the
+    chain's coefficients (:class:`exo_envs.model.chain.PlanarChain`), into A (7, 7), J1, J2 (2, 7)."""
+    c, s = np.cos(q[:5]), np.sin(q[:5])
+    A[:] = 0.0
+    for i in range(5):
+        for j in range(5):
+            A[i, j] = C[i, j] * (c[i] * c[j] + s[i] * s[j])
+        A[i, i] += inertias[i]
+        A[i, 5] = A[5, i] = -b[i] * c[i]
+        A[i, 6] = A[6, i] = -b[i] * s[i]
+    A[5, 5] = A[6, 6] = total_mass
+    J1[:] = 0.0
+    J2[:] = 0.0
+    for J, shin, thigh in ((J1, 0, 1), (J2, 3, 2)):
+        J[0, shin], J[1, shin] = ls * c[shin], ls * s[shin]
+        J[0, thigh], J[1, thigh] = lt * c[thigh], lt * s[thigh]
+        J[0, 5] = J[1, 6] = 1.0
+
+
+@nb.njit(cache=True)
+def stance_foot_at_rest(J1, xdot):
+    """Set xdot's hip rates so that the stance ankle is at rest, J_r1 xdot = 0 (eq. 12; J_r1's
+    hip block is the identity)."""
+    for r in range(2):
+        acc = 0.0
+        for j in range(5):
+            acc += J1[r, j] * xdot[j]
+        xdot[5 + r] = -acc
+
+
+@nb.njit(cache=True)
+def _jump(A, xdot_before, g, U, Crows, xdot_after, lam):
+    """xdot+ and lam of ``A (xdot+ - xdot-) = g + U lam``, ``C xdot+ = 0`` (the twin of
+    :func:`exo_envs.model.impulses.impulsive_jump`)."""
+    k = U.shape[1]
+    K = np.zeros((7 + k, 7 + k))
+    r = np.zeros(7 + k)
+    for i in range(7):
+        acc = g[i]
+        for j in range(7):
+            K[i, j] = A[i, j]
+            acc += A[i, j] * xdot_before[j]
+        r[i] = acc
+        for j in range(k):
+            K[i, 7 + j] = -U[i, j]
+    for i in range(k):
+        for j in range(7):
+            K[7 + i, j] = Crows[i, j]
+    sol = np.linalg.solve(K, r)
+    xdot_after[:] = sol[:7]
+    lam[:] = sol[7:]
+
+
+@nb.njit(cache=True)
+def _sub_phase(
+    A, J, xdot, joint_impulses, braked, brake_joint, ankle_column, cop_x, ly, ankle, cop, x_after, impulses, r
+):
+    """A sub-phase with joint impulses I_1..4 (eqs. 21-24 or 28-29; the twin of
+    :func:`exo_envs.model.impulses._actuated_sub_phase`): into x_after, impulses (6), r (2)."""
+    k = 2 + (1 if braked else 0)
+    U = np.zeros((7, k))
+    Crows = np.zeros((k, 7))
+    g = np.zeros(7)
+    I = joint_impulses.copy()
+    if braked:
+        I[brake_joint] = 0.0
+    for i in range(7):
+        for j in range(4):
+            g[i] += D[i, j] * I[j]
+        U[i, 0], U[i, 1] = J[0, i], J[1, i]
+        Crows[0, i], Crows[1, i] = J[0, i], J[1, i]
+        if cop:
+            U[i, 0] += D[i, ankle_column] * ly
+            U[i, 1] += D[i, ankle_column] * cop_x
+        else:
+            g[i] += D[i, ankle_column] * ankle
+        if braked:
+            U[i, 2] = D[i, brake_joint]
+            Crows[2, i] = D[i, brake_joint]
+    lam = np.empty(k)
+    _jump(A, xdot, g, U, Crows, x_after, lam)
+    r[0], r[1] = lam[0], lam[1]
+    if braked:
+        I[brake_joint] = lam[2]
+    impulses[:4] = I
+    impulses[4] = impulses[5] = 0.0
+    impulses[ankle_column] = cop_x * r[1] + ly * r[0] if cop else ankle
+
+
+@nb.njit(cache=True)
+def double_support_into(A, J1, J2, xdot_b, I_minus, I_plus, braked, heel, toe, ly, cop, I5, I6, out):
+    """Sub-phase 1 (eqs. 21-24), the passive impact (25-27) and sub-phase 3 (28-29) from the
+    pre-impact velocity xdot_b with the joint impulses I_1..4 of each sub-phase, the ankle
+    impulses by the COP rule (22)/(29) if ``cop``, else I5^-, I6^+; into ``out`` (:class:`DS`)."""
+    xm, xp, xa = out[DS.XM : DS.XM + 7], out[DS.XP : DS.XP + 7], out[DS.XA : DS.XA + 7]
+    _sub_phase(
+        A, J1, xdot_b, I_minus, braked, 0, 4, toe, ly, I5, cop, xm, out[DS.IM : DS.IM + 6], out[DS.R1 : DS.R1 + 2]
+    )
+    k = 2 + (1 if braked else 0)
+    U = np.zeros((7, k))
+    Crows = np.zeros((k, 7))
+    for i in range(7):
+        U[i, 0], U[i, 1] = J2[0, i], J2[1, i]
+        Crows[0, i], Crows[1, i] = J2[0, i], J2[1, i]
+        if braked:
+            U[i, 2] = Crows[2, i] = D[i, 3]
+    lam = np.empty(k)
+    _jump(A, xm, np.zeros(7), U, Crows, xp, lam)
+    out[DS.R2], out[DS.R2 + 1] = lam[0], lam[1]
+    out[DS.IK] = lam[2] if braked else 0.0
+    _sub_phase(
+        A, J2, xp, I_plus, braked, 3, 5, -heel, ly, I6, cop, xa, out[DS.IP : DS.IP + 6], out[DS.R2P : DS.R2P + 2]
+    )
+
+
+# the unknowns u of eqs. (21)-(29), as in exo_envs.model.double_support
+_XM, _IM, _RM, _XP, _IK, _R2, _IP, _RP, _I5, _I6 = 0, 7, 11, 13, 20, 21, 23, 27, 29, 30
+N_UNKNOWNS = 31
+
+
+@nb.njit(cache=True)
+def _block(E, row, col, M, sign):
+    """E[row:, col:] = sign M (M 2-D)."""
+    for i in range(M.shape[0]):
+        for j in range(M.shape[1]):
+            E[row + i, col + j] = sign * M[i, j]
+
+
+@nb.njit(cache=True)
+def _equations(A, J1, J2, xdot_b, xdot_after, braked, heel, toe, ly, cop):
+    """E u = f of :meth:`exo_envs.model.double_support.DoubleSupportProblem.equations`."""
+    n_rows = 7 + 2 + 7 + 1 + 2 + 7 + (1 if braked else 0) + (2 if cop else 0)
+    E = np.zeros((n_rows, N_UNKNOWNS))
+    f = np.zeros(n_rows)
+    _block(E, 0, _XM, A, 1.0)  # (21)
+    _block(E, 0, _IM, D[:, :4], -1.0)
+    _block(E, 0, _I5, D[:, 4:5], -1.0)
+    _block(E, 0, _RM, J1.T, -1.0)
+    f[:7] = A @ xdot_b
+    row = 7
+    if cop:
+        E[row, _I5], E[row, _RM], E[row, _RM + 1] = 1.0, -ly, -toe  # (22)
+        E[row + 1, _I6], E[row + 1, _RP], E[row + 1, _RP + 1] = 1.0, -ly, heel  # (29)
+        row += 2
+    _block(E, row, _XM, J1, 1.0)  # (23)
+    row += 2
+    if braked:  # (24)
+        _block(E, row, _XM, D[:, 0:1].T, 1.0)
+        row += 1
+    _block(E, row, _XP, A, 1.0)  # (25)
+    _block(E, row, _XM, A, -1.0)
+    _block(E, row, _IK, D[:, 3:4], -1.0)
+    _block(E, row, _R2, J2.T, -1.0)
+    row += 7
+    if braked:  # (26)
+        _block(E, row, _XP, D[:, 3:4].T, 1.0)
+    else:  # no brake alone
+        E[row, _IK] = 1.0
+    row += 1
+    _block(E, row, _XP, J2, 1.0)  # (27)
+    row += 2
+    _block(E, row, _XP, A, -1.0)  # (28)
+    _block(E, row, _IP, D[:, :4], -1.0)
+    _block(E, row, _I6, D[:, 5:6], -1.0)
+    _block(E, row, _RP, J2.T, -1.0)
+    f[row : row + 7] = -(A @ xdot_after)
+    return E, f
+
+
+@nb.njit(cache=True)
+def impulses_for_start_into(
+    A, J1, J2, xdot_b, xdot_after, braked, heel, toe, ly, cop, unknowns, target, I_minus, I_plus
+):
+    """Of the solution set u = u0 + N p of eqs. (21)-(29) from xdot_b to the next start
+    xdot_after (pre-relabelling labels), the point whose action impulses u[unknowns] are
+    nearest ``target`` (least squares in p; u0 least-norm, N the SVD's null space, rank at
+    1e-10 of the largest singular value): its I^-_1..4, I^+_1..4 into I_minus, I_plus.
+    Returns (I5^-, I6^+, the consistency residual max|E u0 - f|)."""
+    E, f = _equations(A, J1, J2, xdot_b, xdot_after, braked, heel, toe, ly, cop)
+    U, sv, Vt = np.linalg.svd(E)
+    rank = 0
+    for v in sv:
+        if v > 1e-10 * sv[0]:
+            rank += 1
+    proj = np.zeros(rank)
+    for k in range(rank):
+        acc = 0.0
+        for i in range(E.shape[0]):
+            acc += U[i, k] * f[i]
+        proj[k] = acc / sv[k]
+    u0 = np.zeros(N_UNKNOWNS)
+    for j in range(N_UNKNOWNS):
+        for k in range(rank):
+            u0[j] += Vt[k, j] * proj[k]
+    residual = 0.0
+    for i in range(E.shape[0]):
+        acc = -f[i]
+        for j in range(N_UNKNOWNS):
+            acc += E[i, j] * u0[j]
+        residual = max(residual, abs(acc))
+    n_free = N_UNKNOWNS - rank
+    M = np.empty((len(unknowns), n_free))
+    t = np.empty(len(unknowns))
+    for a in range(len(unknowns)):
+        t[a] = target[a] - u0[unknowns[a]]
+        for k in range(n_free):
+            M[a, k] = Vt[rank + k, unknowns[a]]
+    p = np.linalg.lstsq(M, t)[0]
+    u = u0.copy()
+    for j in range(N_UNKNOWNS):
+        for k in range(n_free):
+            u[j] += Vt[rank + k, j] * p[k]
+    I_minus[:] = u[_IM : _IM + 4]
+    I_plus[:] = u[_IP : _IP + 4]
+    return u[_I5], u[_I6], residual
+
+
+@nb.njit(cache=True)
+def _impulse_work(I, a, b):
+    """Eq. (55): |I (a + b) / 2| if a b >= 0, else |(I / 2) (a^2 + b^2) / (b - a)|."""
+    if a * b >= 0:
+        return abs(I * (a + b) / 2)
+    return abs(I / 2 * (a * a + b * b) / (b - a))
+
+
+@nb.njit(cache=True)
+def joint_works_into(xdot_b, ds, works):
+    """W_i^- and W_i^+ of eqs. (34)-(38) for the six joints, into works (2, 6), of the
+    double support ``ds`` (:class:`DS`) from xdot_b."""
+    for i in range(6):
+        tb = tm = tp = ta = 0.0
+        for j in range(7):
+            tb += xdot_b[j] * D[j, i]
+            tm += ds[DS.XM + j] * D[j, i]
+            tp += ds[DS.XP + j] * D[j, i]
+            ta += ds[DS.XA + j] * D[j, i]
+        works[0, i] = _impulse_work(ds[DS.IM + i], tb, tm)
+        works[1, i] = _impulse_work(ds[DS.IP + i], tp, ta)
+
+
+@nb.njit(cache=True)
+def margins_into(J1, J2, ds, knee_constraints, sole, heel, toe, ly, margins):
+    """The margins of (43), of (44) if ``knee_constraints`` and of the soles' centres of
+    pressure if ``sole`` (>= 0 holds), in that order, into ``margins``; returns their count."""
+    xm, xp = ds[DS.XM : DS.XM + 7], ds[DS.XP : DS.XP + 7]
+    v2 = v1 = 0.0
+    for j in range(7):
+        v2 += xm[j] * J2[1, j]
+        v1 += xp[j] * J1[1, j]
+    margins[0], margins[1], margins[2] = ds[DS.R1 + 1], -v2, ds[DS.R2 + 1]
+    margins[3], margins[4] = v1, ds[DS.R2P + 1]
+    n = 5
+    if knee_constraints:
+        for vel in (xm, xp):
+            for col in (0, 3):
+                acc = 0.0
+                for j in range(7):
+                    acc += vel[j] * D[j, col]
+                margins[n] = acc
+                n += 1
+    if sole:
+        for side in range(2):
+            I, r0 = (ds[DS.IM + 4], DS.R1 + 0) if side == 0 else (ds[DS.IP + 5], DS.R2P + 0)
+            moment = I - ly * ds[r0]
+            margins[n] = moment + heel * ds[r0 + 1]
+            margins[n + 1] = toe * ds[r0 + 1] - moment
+            n += 2
+    return n

@@ -29,7 +29,7 @@ import numpy as np
 
 from baselines.expert import BallisticExpert, nominal_action
 from exo_envs import IMPULSIVE_WALK as ID
-from exo_envs.gait.compiled import STAGES, rate
+from exo_envs.gait.compiled import STAGES, STATE_SIZE, rate_into
 from exo_envs.sim.exact import S_ROWS, single_support_batch
 from train.ppo import DEFAULT_CONFIG, load_config
 
@@ -46,7 +46,9 @@ MODES = {
 
 def vector_rate(num_envs: int, kwargs: dict, seconds: float) -> dict:
     """Gait steps/s of the vector env and the share outside the single supports."""
-    vec = gym.make_vec(ID, num_envs=num_envs, vectorization_mode="vector_entry_point", **kwargs)
+    vec = gym.make_vec(
+        ID, num_envs=num_envs, vectorization_mode="vector_entry_point", autoreset_mode="SameStep", **kwargs
+    )
     vec.reset(seed=0)
     env = vec.unwrapped
     base = nominal_action(env.envs[0]) if env.config.action_mode == "impulses" else np.zeros(vec.action_space.shape[1])
@@ -73,17 +75,24 @@ def vector_rate(num_envs: int, kwargs: dict, seconds: float) -> dict:
     return {"rate": steps / t_step, "outside": 1.0 - t_ss / t_step, "ss_per_step": t_ss / steps, "nodes": nodes}
 
 
-def evaluation_cost(seconds: float = 1.0) -> float:
-    """Seconds per evaluation of the compiled dynamics (one core)."""
+@numba.njit
+def _evaluations(s, P, n):
+    K, rhs, ds, aux = np.empty((10, 10)), np.empty(10), np.empty(STATE_SIZE), np.empty(4)
+    acc = 0.0
+    for i in range(n):
+        rate_into(0.1 + 1e-9 * i, s, P, K, rhs, ds, aux)
+        acc += ds[5]
+    return acc
+
+
+def evaluation_cost(n: int = 200_000) -> float:
+    """Seconds per evaluation of the compiled dynamics (:func:`rate_into`, one core, in a
+    compiled loop)."""
     env = gym.make(ID, device="passive").unwrapped
-    P = env.engine.P
     s = np.r_[env.gait_step.nominal.x[:5], env.gait_step.nominal.xdot_a[:5], 0.0]
-    rate(0.1, s, P)
-    n, t0 = 0, time.perf_counter()
-    while time.perf_counter() - t0 < seconds:
-        for _ in range(1000):
-            rate(0.1, s, P)
-        n += 1000
+    _evaluations(s, env.engine.P, 10)
+    t0 = time.perf_counter()
+    _evaluations(s, env.engine.P, n)
     return (time.perf_counter() - t0) / n
 
 

@@ -106,13 +106,14 @@ TABLEAU = (_A, _B, _C)
 
 MAX_STEP = 0.005
 """Default largest step (s)."""
-BRAKED_STEP = 0.01
+BRAKED_STEP = 0.02
 """Largest step (s) of seed 000's BVP and exact engine with the stance knee braked (one grid,
-so the env's flow is the solver's): the nominal passive step ends within 1.4e-11 rad of a
-1.25 ms grid's (5.9e-14 at 5 ms), W_ss within 8.5e-5 J (7.2e-5 J at 5 ms: the |.| of eq. (31)
-has kinks that no order of the integrator removes), at half the cost of 5 ms. The biped
-alone's free stance knee is unstable: at 10 ms its step ends 4.3e-7 rad off an adaptive
-DOP853's, so it keeps :data:`MAX_STEP`."""
+so the env's flow is the solver's). The nominal passive step on it against a 1.25 ms grid
+(``python -m benchmarks.integration_grid``): the end state within 4.6e-9 rad (1.4e-11 at 10
+ms, 5.7e-14 at 5 ms), the touchdown instant within 5e-11 s, W_ss within 1.2e-3 J of 302 J
+(7.2e-5 J at 5 ms: the |.| of eq. (31) has kinks that no order of the integrator removes), at
+a quarter of the cost of 5 ms. The biped alone's free stance knee is unstable: at 10 ms its
+step already ends 4.3e-7 rad off an adaptive DOP853's, so it keeps :data:`MAX_STEP`."""
 
 
 def ballistic_step(knee_locked: bool) -> float:

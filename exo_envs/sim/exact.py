@@ -164,6 +164,7 @@ def single_support_kernel(s0, P, h, n_max, times, states, auxes, stats):
     states[0, 10] = 0.0
     times[0] = 0.0
     event, rows, scuff, dip = 0, n_max, 0.0, -1
+    last_sole = _geometry(states[0], P)[2]
     if not rate_into(0.0, states[0], P, K, rhs, rates[0], auxes[0]):
         event, rows = 3, 0
     else:
@@ -178,6 +179,7 @@ def single_support_kernel(s0, P, h, n_max, times, states, auxes, stats):
             times[i + 1] = t + h
             s1 = states[i + 1]
             hip_y, ahead_x, sole = _geometry(s1, P)
+            prev_sole, last_sole = last_sole, sole
             if hip_y < P[_P_HIPMIN] or abs(s1[4]) > P[_P_TRUNK]:
                 event, rows = 2, i + 1
                 break
@@ -199,7 +201,9 @@ def single_support_kernel(s0, P, h, n_max, times, states, auxes, stats):
                 times[dip] = times[j] + tau
                 event, rows = 1, dip
                 break
-            if s1[2] - s1[3] <= 0 and abs(sole) < tol:  # swing knee fully extended (theta4 = 0), sole at the ground
+            # the swing knee fully extended (theta4 = 0) with the sole at the ground, at this node or
+            # the last (theta4 can reach 0 at a node by round-off's side only after it)
+            if s1[2] - s1[3] <= 0 and min(abs(sole), abs(prev_sole)) < tol:
                 event, rows = 1, i + 1
                 if states[i, 2] - states[i, 3] > 0:
                     tau = _locate(

@@ -393,8 +393,7 @@ class GaitStepBatch:
         sel = slice(None) if rows is None else rows
         P, start = self.P[sel], self.start[sel]
         n = len(X)
-        out = self.out[:n] if rows is None or n == self.num_envs else np.zeros((n, Out.SIZE))
-        bufs = self.buffers if n == self.num_envs else self.engine._buffers(n)
+        out, bufs = self.out[:n], tuple(b[:n] for b in self.buffers)  # a subset: the leading rows
         D = np.zeros((n, 0)) if drift is None else drift
         args = (self.S, self.joints, self.unknowns, self.flags, self.scales)
         if n == 1:

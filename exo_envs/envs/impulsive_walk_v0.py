@@ -275,6 +275,14 @@ class ImpulsiveWalkEnv(gym.Env):
 
     # --- gymnasium API ----------------------------------------------------------------------
     def reset(self, *, seed=None, options=None):
+        info = self.start_episode(seed)
+        obs, clipped = self._observation()
+        return obs, {"obs_clipped": clipped, **info}
+
+    def start_episode(self, seed=None) -> dict:
+        """:meth:`reset` but the observation (a vector env computes its envs' at once): the
+        episode's model, start state and drift, drawn from the env's generator. Returns the
+        reset's info but ``obs_clipped``."""
         self.lifecycle.reset()
         super().reset(seed=seed)
         info = {"model": self._draw_model()} if self.randomised_model else {}
@@ -296,8 +304,7 @@ class ImpulsiveWalkEnv(gym.Env):
             offset = u * np.asarray(c.step_offset)
             self.drift = (own[0] + offset[:5], own[1] + offset[5:])
         self.stance_leg, self.k, self.last_duration = 1, 0, self.gait_step.step_period
-        obs, clipped = self._observation()
-        return obs, {"obs_clipped": clipped, **info}
+        return info
 
     def step(self, action):
         if self.batch is None:  # PyBullet or project_impulses: the reference path

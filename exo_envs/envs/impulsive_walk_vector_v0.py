@@ -116,20 +116,21 @@ class ImpulsiveWalkVectorEnv(VectorEnv):
         if env.randomised_model:
             self.batch.set_model(i, env.gait_step, env.engine)
 
-    def _reset_rows(self, rows, options=None, seeds=None) -> tuple[np.ndarray, dict]:
-        """Reset the sub-envs ``rows`` (Python: once per episode); their observations and infos."""
-        obs, infos = [], []
+    def _reset_rows(self, rows, seeds=None) -> tuple[np.ndarray, dict]:
+        """Reset the sub-envs ``rows`` (their draws: Python, once per episode); their
+        observations and infos."""
+        infos = []
         for j, i in enumerate(rows):
-            o, info = self.envs[i].reset(seed=None if seeds is None else seeds[j], options=options)
+            infos.append(self.envs[i].start_episode(None if seeds is None else seeds[j]))
             self._load(i)
-            obs.append(o)
-            infos.append(info)
-        values = {"obs_clipped": np.array([info["obs_clipped"] for info in infos])}
+        rows = np.asarray(rows, int)
+        obs, clipped = self._observations(rows)
+        values = {"obs_clipped": clipped}
         if infos and "model" in infos[0]:
             values["model"] = {key: np.array([info["model"][key] for info in infos]) for key in infos[0]["model"]}
         mask = np.zeros(self.num_envs, bool)
         mask[rows] = True
-        return np.stack(obs) if obs else None, _masked(values, mask, self.num_envs, list(rows))
+        return obs, _masked(values, mask, self.num_envs, rows)
 
     def reset(self, *, seed=None, options=None):
         seeds = (
@@ -140,7 +141,7 @@ class ImpulsiveWalkVectorEnv(VectorEnv):
         if len(seeds) != self.num_envs:
             raise ValueError(f"expected {self.num_envs} seeds, got {len(seeds)}")
         super().reset(seed=seeds[0])  # the vector env's own generator (unused by the physics)
-        obs, infos = self._reset_rows(range(self.num_envs), options, seeds)
+        obs, infos = self._reset_rows(range(self.num_envs), seeds)
         self._autoreset[:] = False
         self._state = "running"
         return obs, infos

@@ -160,106 +160,117 @@ def double_support_into(A, J1, J2, xdot_b, I_minus, I_plus, braked, heel, toe, l
     )
 
 
-# the unknowns u of eqs. (21)-(29), as in exo_envs.model.double_support
-_XM, _IM, _RM, _XP, _IK, _R2, _IP, _RP, _I5, _I6 = 0, 7, 11, 13, 20, 21, 23, 27, 29, 30
-N_UNKNOWNS = 31
+# the unknowns u of eqs. (21)-(29) (exo_envs.model.double_support's layout) that actions name
+_IM, _IP, _I5, _I6 = 7, 23, 29, 30
 
 
 @nb.njit(cache=True)
-def _block(E, row, col, M, sign):
-    """E[row:, col:] = sign M (M 2-D)."""
-    for i in range(M.shape[0]):
-        for j in range(M.shape[1]):
-            E[row + i, col + j] = sign * M[i, j]
+def _kkt(A, U, Crows):
+    """The matrix [[A, -U], [C, 0]] of an impulsive jump (:func:`_jump`)."""
+    k = U.shape[1]
+    K = np.zeros((7 + k, 7 + k))
+    K[:7, :7] = A
+    K[:7, 7:] = -U
+    K[7:, :7] = Crows
+    return K
 
 
 @nb.njit(cache=True)
-def _equations(A, J1, J2, xdot_b, xdot_after, braked, heel, toe, ly, cop):
-    """E u = f of :meth:`exo_envs.model.double_support.DoubleSupportProblem.equations`."""
-    n_rows = 7 + 2 + 7 + 1 + 2 + 7 + (1 if braked else 0) + (2 if cop else 0)
-    E = np.zeros((n_rows, N_UNKNOWNS))
-    f = np.zeros(n_rows)
-    _block(E, 0, _XM, A, 1.0)  # (21)
-    _block(E, 0, _IM, D[:, :4], -1.0)
-    _block(E, 0, _I5, D[:, 4:5], -1.0)
-    _block(E, 0, _RM, J1.T, -1.0)
-    f[:7] = A @ xdot_b
-    row = 7
-    if cop:
-        E[row, _I5], E[row, _RM], E[row, _RM + 1] = 1.0, -ly, -toe  # (22)
-        E[row + 1, _I6], E[row + 1, _RP], E[row + 1, _RP + 1] = 1.0, -ly, heel  # (29)
-        row += 2
-    _block(E, row, _XM, J1, 1.0)  # (23)
-    row += 2
-    if braked:  # (24)
-        _block(E, row, _XM, D[:, 0:1].T, 1.0)
-        row += 1
-    _block(E, row, _XP, A, 1.0)  # (25)
-    _block(E, row, _XM, A, -1.0)
-    _block(E, row, _IK, D[:, 3:4], -1.0)
-    _block(E, row, _R2, J2.T, -1.0)
-    row += 7
-    if braked:  # (26)
-        _block(E, row, _XP, D[:, 3:4].T, 1.0)
-    else:  # no brake alone
-        E[row, _IK] = 1.0
-    row += 1
-    _block(E, row, _XP, J2, 1.0)  # (27)
-    row += 2
-    _block(E, row, _XP, A, -1.0)  # (28)
-    _block(E, row, _IP, D[:, :4], -1.0)
-    _block(E, row, _I6, D[:, 5:6], -1.0)
-    _block(E, row, _RP, J2.T, -1.0)
-    f[row : row + 7] = -(A @ xdot_after)
-    return E, f
+def _reaction_columns(J, ankle_column, cop_x, ly, cop, brake_joint, braked):
+    """U and C of a sub-phase's unknown impulses: the reaction (with the COP rule's ankle
+    impulse if ``cop``) and the brake (eqs. 21-24, 28-29)."""
+    k = 2 + (1 if braked else 0)
+    U, Crows = np.zeros((7, k)), np.zeros((k, 7))
+    for i in range(7):
+        U[i, 0], U[i, 1] = J[0, i], J[1, i]
+        Crows[0, i], Crows[1, i] = J[0, i], J[1, i]
+        if cop:
+            U[i, 0] += D[i, ankle_column] * ly
+            U[i, 1] += D[i, ankle_column] * cop_x
+        if braked:
+            U[i, 2] = Crows[2, i] = D[i, brake_joint]
+    return U, Crows
 
 
 @nb.njit(cache=True)
 def impulses_for_start_into(
     A, J1, J2, xdot_b, xdot_after, braked, heel, toe, ly, cop, unknowns, target, I_minus, I_plus
 ):
-    """Of the solution set u = u0 + N p of eqs. (21)-(29) from xdot_b to the next start
-    xdot_after (pre-relabelling labels), the point whose action impulses u[unknowns] are
-    nearest ``target`` (least squares in p; u0 least-norm, N the SVD's null space, rank at
-    1e-10 of the largest singular value): its I^-_1..4, I^+_1..4 into I_minus, I_plus.
-    Returns (I5^-, I6^+, the consistency residual max|E u0 - f|)."""
-    E, f = _equations(A, J1, J2, xdot_b, xdot_after, braked, heel, toe, ly, cop)
-    U, sv, Vt = np.linalg.svd(E)
-    rank = 0
-    for v in sv:
-        if v > 1e-10 * sv[0]:
-            rank += 1
-    proj = np.zeros(rank)
-    for k in range(rank):
-        acc = 0.0
-        for i in range(E.shape[0]):
-            acc += U[i, k] * f[i]
-        proj[k] = acc / sv[k]
-    u0 = np.zeros(N_UNKNOWNS)
-    for j in range(N_UNKNOWNS):
-        for k in range(rank):
-            u0[j] += Vt[k, j] * proj[k]
-    residual = 0.0
-    for i in range(E.shape[0]):
-        acc = -f[i]
-        for j in range(N_UNKNOWNS):
-            acc += E[i, j] * u0[j]
-        residual = max(residual, abs(acc))
-    n_free = N_UNKNOWNS - rank
-    M = np.empty((len(unknowns), n_free))
-    t = np.empty(len(unknowns))
-    for a in range(len(unknowns)):
-        t[a] = target[a] - u0[unknowns[a]]
-        for k in range(n_free):
-            M[a, k] = Vt[rank + k, unknowns[a]]
-    p = np.linalg.lstsq(M, t)[0]
-    u = u0.copy()
-    for j in range(N_UNKNOWNS):
-        for k in range(n_free):
-            u[j] += Vt[rank + k, j] * p[k]
-    I_minus[:] = u[_IM : _IM + 4]
-    I_plus[:] = u[_IP : _IP + 4]
-    return u[_I5], u[_I6], residual
+    """Of the impulses of eqs. (21)-(29) that take xdot_b to the next start xdot_after
+    (pre-relabelling labels), those whose action impulses (``unknowns``, in the layout of
+    :mod:`exo_envs.model.double_support`) are nearest ``target``: I^-_1..4, I^+_1..4 into
+    I_minus, I_plus. Returns (I5^-, I6^+, the residual of (28) at the solution).
+
+    Reduced by hand (the plain twin, :meth:`exo_envs.task.BallisticStep.impulses_for_start`,
+    takes the SVD of all 31 unknowns): the sub-phase-1 impulses z (I^-_1..4 but the brake's,
+    and I5^- unless the COP rule gives it) fix xdot^+ affinely through (21)-(27); (28) then
+    asks A (xdot^a - xdot^+) to lie in the span of its unknowns' columns B3, one linear
+    condition on z under the COP rule (B3 is 7 x 6) and none without (7 x 7). The least
+    squares in z under that condition is a KKT system of at most 6 unknowns."""
+    free = [j for j in range(4) if not (braked and j == 0)]
+    nz = len(free) + (0 if cop else 1)
+    # sub-phase 1 (21)-(24) and the impact (25)-(27), affine in z: columns 0 (z = 0), 1.. (z_k)
+    U1, C1 = _reaction_columns(J1, 4, toe, ly, cop, 0, braked)
+    K1 = _kkt(A, U1, C1)
+    R1 = np.zeros((K1.shape[0], 1 + nz))
+    R1[:7, 0] = A @ xdot_b
+    for k in range(len(free)):
+        R1[:7, 1 + k] = D[:, free[k]]
+    if not cop:
+        R1[:7, nz] = D[:, 4]
+    XM = np.ascontiguousarray(np.linalg.solve(K1, R1)[:7])
+    U2, C2 = _reaction_columns(J2, 5, 0.0, 0.0, False, 3, braked)
+    K2 = _kkt(A, U2, C2)
+    R2 = np.zeros((K2.shape[0], 1 + nz))
+    R2[:7] = A @ XM
+    XP = np.ascontiguousarray(np.linalg.solve(K2, R2)[:7])
+    # (28): A (xdot^a - xdot^+) = B3 w, w = (I^+_1..4, [I6^+,] I_r2^+)
+    m3 = 6 if cop else 7
+    B3 = np.zeros((7, m3))
+    B3[:, :4] = D[:, :4]
+    if cop:
+        B3[:, 4] = J2[0] + D[:, 5] * ly
+        B3[:, 5] = J2[1] - D[:, 5] * heel
+    else:
+        B3[:, 4] = D[:, 5]
+        B3[:, 5], B3[:, 6] = J2[0], J2[1]
+    R = -(A @ XP)
+    R[:, 0] += A @ xdot_after
+    B3t = np.ascontiguousarray(B3.T)
+    W = np.linalg.solve(B3t @ B3, B3t @ R)  # least squares: exact where (28) holds
+    # the action impulses y = y0 + Y z
+    n_a = len(unknowns)
+    Y, t = np.zeros((n_a, nz)), np.empty(n_a)
+    for a in range(n_a):
+        idx = unknowns[a]
+        if _IM <= idx < _IM + 4 or idx == _I5:
+            k = nz - 1 if idx == _I5 else free.index(idx - _IM)
+            Y[a, k], t[a] = 1.0, target[a]
+        else:
+            row = idx - _IP if idx < _IP + 4 else 4
+            t[a] = target[a] - W[row, 0]
+            Y[a] = W[row, 1:]
+    n_c = 1 if cop else 0
+    KKT = np.zeros((nz + n_c, nz + n_c))
+    rhs = np.zeros(nz + n_c)
+    Yt = np.ascontiguousarray(Y.T)
+    KKT[:nz, :nz] = Yt @ Y
+    rhs[:nz] = Yt @ t
+    if cop:  # the condition: A (xdot^a - xdot^+) orthogonal to the left null vector of B3
+        normal = np.ascontiguousarray(np.linalg.svd(B3)[0][:, 6])
+        c = normal @ R
+        KKT[:nz, nz] = KKT[nz, :nz] = c[1:]
+        rhs[nz] = -c[0]
+    z = np.linalg.solve(KKT, rhs)[:nz]
+    for k in range(len(free)):
+        I_minus[free[k]] = z[k]
+    w = W[:, 0] + np.ascontiguousarray(W[:, 1:]) @ z
+    r = R[:, 0] + np.ascontiguousarray(R[:, 1:]) @ z
+    I_plus[:] = w[:4]
+    if braked:
+        I_minus[0] = 0.0  # the brake's: the forward sub-phase gives it
+    residual = np.abs(B3 @ w - r).max()
+    return (0.0 if cop else z[nz - 1]), (0.0 if cop else w[4]), residual
 
 
 @nb.njit(cache=True)

@@ -158,7 +158,7 @@ class BallisticStep:
         xd = np.array(xdot, dtype=float)
         if scale > 0:
             xd[:5] *= 1 + scale * rng.standard_normal(5)
-        return self.pin.with_stance_foot_at_rest(x, xd)
+        return stance_state(self.model, x[:5], xd[:5])[1]
 
     def drifted(self, x, xdot, angle_offset: np.ndarray, rate_offset: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(x, xdot) with the link angles q1..q5 moved by ``angle_offset`` (rad) and their
@@ -170,9 +170,7 @@ class BallisticStep:
         old_hip, _ = stance_state(self.model, x[:5], xdot[:5])
         new_hip, _ = stance_state(self.model, q, xdot[:5])
         xn = np.r_[q, x[5:] + new_hip[5:] - old_hip[5:]]
-        xd = np.array(xdot, dtype=float)
-        xd[:5] += rate_offset
-        return xn, self.pin.with_stance_foot_at_rest(xn, xd)
+        return xn, stance_state(self.model, q, xdot[:5] + rate_offset)[1]
 
     # --- the action codec ---------------------------------------------------------------------
     @property

@@ -44,6 +44,14 @@ MODES = {
 }
 
 
+def _replay(batch):
+    """The arguments that integrate the batch's last single supports again, alone: their starts
+    are row 0 of each env's record."""
+    times, states, auxes, stats = (b.copy() for b in batch.buffers)
+    S0 = np.ascontiguousarray(states[:, 0, :10])
+    return S0, batch.P, batch.h, batch.n_max, times, states, auxes, stats
+
+
 def vector_rate(num_envs: int, kwargs: dict, seconds: float) -> dict:
     """Gait steps/s of the vector env and the share outside the single supports."""
     vec = gym.make_vec(
@@ -55,18 +63,17 @@ def vector_rate(num_envs: int, kwargs: dict, seconds: float) -> dict:
     rng = np.random.default_rng(0)
     actions = [base + rng.normal(0, 0.003, vec.action_space.shape) for _ in range(64)]
     vec.step(actions[0])  # compiled already; warms the buffers
-    n, t_step, t_ss, t0 = 0, 0.0, 0.0, time.perf_counter()
     batch = env.batch
+    single_support_batch(*_replay(batch))  # loads the parallel kernel
+    n, t_step, t_ss, t0 = 0, 0.0, 0.0, time.perf_counter()
     while time.perf_counter() - t0 < seconds:
         s = time.perf_counter()
         vec.step(actions[n % 64])
         t_step += time.perf_counter() - s
-        # the same single supports alone: their starts are row 0 of each env's record
-        times, states, auxes, stats = (b.copy() for b in batch.buffers)
-        S0 = np.ascontiguousarray(states[:, 0, :10])
-        rows = stats[:, S_ROWS].copy()
+        rows = batch.buffers[3][:, S_ROWS].copy()
+        replay = _replay(batch)
         s = time.perf_counter()
-        single_support_batch(S0, batch.P, batch.h, batch.n_max, times, states, auxes, stats)
+        single_support_batch(*replay)
         t_ss += time.perf_counter() - s
         n += 1
     vec.close()

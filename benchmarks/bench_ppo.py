@@ -2,8 +2,8 @@
 
     python -m benchmarks.bench_ppo [--preset robust] [--timesteps 40960] [--layers omp workqueue] [--torch-threads 1 2]
 
-For each numba threading layer and torch thread count (each in a fresh process, since
-numba's layer is fixed at its first parallel call), prints the steps/s of
+For each torch thread count and numba threading layer (each measurement in a fresh process,
+since numba's layer is fixed at its first parallel call), prints the steps/s of
 
 - ``train.ppo``'s training env (the native vector env under VecMonitor and VecNormalize, the
   preset's hyper-parameters), no evaluation: PPO's ``learn`` as ``train.ppo`` runs it;
@@ -70,8 +70,9 @@ def _zero_cost_env(n_envs, observation_space, action_space, episode_steps):
     return ZeroCost()
 
 
-def measure(preset: str, timesteps: int, torch_threads: int) -> dict:
-    """Steps/s of train.ppo's env and of the zero-cost env, in this process."""
+def measure(which: str, preset: str, timesteps: int, torch_threads: int) -> dict:
+    """Steps/s of PPO on train.ppo's env (``which="exo-gym"``) or on the zero-cost env of the
+    same spaces (``"zero-cost"``), in this process."""
     import numba
     import torch
     from stable_baselines3 import PPO
@@ -84,26 +85,26 @@ def measure(preset: str, timesteps: int, torch_threads: int) -> dict:
     torch.set_num_threads(torch_threads)
     config = load_config(DEFAULT_CONFIG, preset, {})
     n_envs = int(config["n_envs"])
-    rollout = n_envs * int(config["n_steps"])
-    out = {}
-    for name in ("exo-gym", "zero-cost"):
-        if name == "exo-gym":
-            inner = VecMonitor(
-                make_vector(config["env_id"], n_envs, config["env_kwargs"]), info_keywords=MONITOR_KEYWORDS
-            )
-            inner.seed(0)
-            env = VecNormalize(inner, **config.get("normalize", {}))
-        else:
-            env = _zero_cost_env(n_envs, inner.observation_space, inner.action_space, 20)
-        model = PPO(config.get("policy", "MlpPolicy"), env, seed=0, verbose=0, device="cpu", **ppo_kwargs(config))
-        model.learn(rollout)  # the first rollout and update: warm caches
-        t0 = time.perf_counter()
-        model.learn(timesteps, reset_num_timesteps=False)
-        out[name] = timesteps / (time.perf_counter() - t0)
-        env.close()
-    out["threading_layer"] = numba.threading_layer()
-    out["torch_threads"] = torch.get_num_threads()
-    return out
+    inner = VecMonitor(make_vector(config["env_id"], n_envs, config["env_kwargs"]), info_keywords=MONITOR_KEYWORDS)
+    inner.seed(0)
+    if which == "exo-gym":
+        env = VecNormalize(inner, **config.get("normalize", {}))
+    else:
+        env = _zero_cost_env(n_envs, inner.observation_space, inner.action_space, 20)
+    model = PPO(config.get("policy", "MlpPolicy"), env, seed=0, verbose=0, device="cpu", **ppo_kwargs(config))
+    model.learn(n_envs * int(config["n_steps"]))  # the first rollout and update: warm caches
+    t0 = time.perf_counter()
+    model.learn(timesteps, reset_num_timesteps=False)
+    rate = timesteps / (time.perf_counter() - t0)
+    layer = numba.threading_layer() if which == "exo-gym" else "-"
+    return {"rate": rate, "threading_layer": layer, "torch_threads": torch.get_num_threads()}
+
+
+def _child(which, layer, threads, args) -> dict:
+    env = {**os.environ, "NUMBA_THREADING_LAYER": layer}
+    cmd = [sys.executable, "-m", "benchmarks.bench_ppo", "--child", which, "--preset", args.preset,
+           "--timesteps", str(args.timesteps), "--torch-threads", str(threads)]  # fmt: skip
+    return json.loads(subprocess.run(cmd, env=env, capture_output=True, text=True, check=True).stdout.splitlines()[-1])
 
 
 def main():
@@ -112,24 +113,24 @@ def main():
     ap.add_argument("--timesteps", type=int, default=40960)
     ap.add_argument("--layers", nargs="*", default=["omp", "workqueue"], help="numba threading layers")
     ap.add_argument("--torch-threads", type=int, nargs="*", default=[1, 2])
-    ap.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
+    ap.add_argument("--repeats", type=int, default=2)
+    ap.add_argument("--child", default=None, help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.child:
-        print(json.dumps(measure(args.preset, args.timesteps, args.torch_threads[0])))
+        print(json.dumps(measure(args.child, args.preset, args.timesteps, args.torch_threads[0])))
         return
-    print(f"PPO, preset {args.preset!r}, {args.timesteps} steps after one warm-up rollout; steps/s")
-    print("  numba layer  torch threads   train.ppo env   zero-cost env (ceiling)   ratio")
-    for layer in args.layers:
-        for threads in args.torch_threads:
-            env = {**os.environ, "NUMBA_THREADING_LAYER": layer}
-            cmd = [sys.executable, "-m", "benchmarks.bench_ppo", "--child", "--preset", args.preset,
-                   "--timesteps", str(args.timesteps), "--torch-threads", str(threads)]  # fmt: skip
-            res = json.loads(
-                subprocess.run(cmd, env=env, capture_output=True, text=True, check=True).stdout.splitlines()[-1]
-            )
+    print(f"PPO, preset {args.preset!r}, {args.timesteps} steps after one warm-up rollout; steps/s, one process each")
+    for threads in args.torch_threads:
+        ceiling = [_child("zero-cost", "omp", threads, args)["rate"] for _ in range(args.repeats)]
+        print(f"  zero-cost env (the ceiling), torch threads {threads}: " + ", ".join(f"{r:.0f}" for r in ceiling))
+        for layer in args.layers:
+            runs = [_child("exo-gym", layer, threads, args) for _ in range(args.repeats)]
+            rates = [r["rate"] for r in runs]
             print(
-                f"  {res['threading_layer']:11s}  {res['torch_threads']:13d}   {res['exo-gym']:13.0f}   "
-                f"{res['zero-cost']:23.0f}   {res['exo-gym'] / res['zero-cost']:5.2f}",
+                f"  train.ppo env, numba {runs[0]['threading_layer']}, torch threads asked {threads} "
+                f"(got {runs[0]['torch_threads']}): "
+                + ", ".join(f"{r:.0f}" for r in rates)
+                + f"  -> {np.mean(rates) / np.mean(ceiling):.2f} x the ceiling",
                 flush=True,
             )
 

@@ -17,7 +17,9 @@ import time
 import warnings
 from pathlib import Path
 
+import numba
 import numpy as np
+import torch
 import yaml
 from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback, EvalCallback
@@ -29,6 +31,17 @@ from .common import ENV_ID, MONITOR_KEYWORDS, build_env, make_vec, parse_kv
 from .metrics import run_episodes, summary
 from .offsets import offset_kwargs
 from .vec_env import make_vector
+
+# Threads (benchmarks/bench_ppo.py): the env's kernels on numba's OpenMP layer share libgomp's
+# pool with torch, so the env step and the PPO update each use every core, one after the other,
+# without oversubscription; numba's workqueue layer beside torch's OpenMP was 20-30 % slower.
+numba.config.THREADING_LAYER_PRIORITY = ["omp", "tbb", "workqueue"]
+
+
+def use_every_core() -> None:
+    """torch's intra-op threads = numba's (the cores): the pool they share (see above)."""
+    torch.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+
 
 DEFAULT_CONFIG = Path(__file__).parent / "configs" / "ppo.yaml"
 """The hyper-parameter table that ``--config`` defaults to."""
@@ -191,6 +204,7 @@ def train(
     device = kwargs.get("device", "passive" if env_id == ENV_ID else "default")
     run = out / f"{env_id.split('/')[-1]}_{device}_s{seed}_{time.strftime('%Y%m%d-%H%M%S')}"
     n_envs = int(config.get("n_envs", 1))
+    use_every_core()
     venv, eval_env = _training_envs(env_id, kwargs, config, seed, run)
     policy = config.get("policy", "MlpPolicy")
     model = PPO(policy, venv, seed=seed, verbose=0, tensorboard_log=str(run / "tb"), device="cpu", **ppo_kwargs(config))

@@ -34,10 +34,12 @@ from .impulsive_walk_v0 import ImpulsiveWalkEnv, observations
 def _masked(values: dict, mask: np.ndarray, n: int, rows) -> dict:
     """Gymnasium's vector info of ``values`` (arrays over ``rows``): each entry an array over
     the n envs (zero where not set) with its mask ``"_" + key``; dicts likewise, nested."""
-    info = {}
+    info, everyone = {}, len(rows) == n
     for key, v in values.items():
         if isinstance(v, dict):
             info[key] = _masked(v, mask, n, rows)
+        elif everyone:  # rows are 0..n-1 in order
+            info[key] = v
         else:
             v = np.asarray(v)
             full = np.zeros((n,) + v.shape[1:], v.dtype)

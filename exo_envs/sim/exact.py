@@ -234,7 +234,8 @@ class ExactEngine:
         self.n_max = int(np.ceil(max_duration / self.h - 1e-9))
         self.P = kernel_parameters(model, step_period, ground_tolerance)
 
-    def _buffers(self, n):
+    def buffers(self, n):
+        """The kernel's outputs for n single supports: times, states, auxes, stats."""
         return (
             np.zeros((n, self.n_max + 2)),
             np.zeros((n, self.n_max + 2, STATE_SIZE)),
@@ -257,7 +258,9 @@ class ExactEngine:
         """:meth:`single_support` of each row of (X, XD), in one parallel batch."""
         return single_supports([self] * len(X), X, XD, record)
 
-    def _result(self, x0, times, states, auxes, stats, record) -> SingleSupportResult:
+    def result(self, x0, times, states, auxes, stats, record) -> SingleSupportResult:
+        """The single support the kernel recorded in (times, states, auxes, stats) from the
+        paper state x0 (stance leg 1), in paper coordinates; its trace if ``record``."""
         event, rows = int(stats[S_EVENT]), int(stats[S_ROWS])  # blow-up: rows = the last good state
         stance_x = joint_positions(self.model, x0)["ankle_1"][0]
         sl = slice(0, rows + 1)
@@ -300,10 +303,10 @@ def single_supports(engines: list[ExactEngine], X: np.ndarray, XD: np.ndarray, r
     (h, n_max), first = grids.pop(), engines[0]
     X, XD = np.asarray(X, float), np.asarray(XD, float)
     S0 = np.ascontiguousarray(np.concatenate([X[:, :5], XD[:, :5]], axis=1))
-    times, states, auxes, stats = first._buffers(len(X))
+    times, states, auxes, stats = first.buffers(len(X))
     if len(X) == 1:
         single_support_kernel(S0[0], first.P, h, n_max, times[0], states[0], auxes[0], stats[0])
     else:
         P = np.ascontiguousarray(np.stack([e.P for e in engines]))
         single_support_batch(S0, P, h, n_max, times, states, auxes, stats)
-    return [e._result(X[i], times[i], states[i], auxes[i], stats[i], record) for i, e in enumerate(engines)]
+    return [e.result(X[i], times[i], states[i], auxes[i], stats[i], record) for i, e in enumerate(engines)]

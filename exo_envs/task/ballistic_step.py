@@ -231,7 +231,7 @@ class BallisticStep:
         u0, N, residual = problem.affine_solutions()
         if residual > 1e-6:
             raise ValueError(f"no impulses reach the asked start rates (residual {residual:.2e})")
-        idx = self._impulse_unknowns
+        idx = self.impulse_unknowns
         t = np.asarray(impulse_target) - u0[idx]
         p = np.linalg.lstsq(N[idx], t, rcond=None)[0]
         projection = NO_PROJECTION
@@ -257,7 +257,7 @@ class BallisticStep:
         return self.impulses_from_action(z / self.impulse_scale), Projection(float(np.linalg.norm(z - asked)), feasible)
 
     @property
-    def _impulse_unknowns(self) -> list[int]:
+    def impulse_unknowns(self) -> list[int]:
         """Indices in the double support's unknowns of the action impulses, in action order."""
         starts = [IM.start + i if i < 4 else IP.start + i - 4 for i in self.action_joints]
         return starts + ([I5.start, I6.start] if self.ankle_impulses != "cop" else [])

@@ -357,7 +357,7 @@ class GaitStepBatch:
         self.flags[Flag.NOISE] = int(c.step_noise_scale > 0)
         self.scales = np.array([step.impulse_scale, step.velocity_scale, float(c.step_noise_scale)])
         self.joints = np.asarray(step.action_joints, np.int64)
-        self.unknowns = np.asarray(step._impulse_unknowns, np.int64)
+        self.unknowns = np.asarray(step.impulse_unknowns, np.int64)
         self.S = np.ascontiguousarray(step.start_rate_basis, float)
         self.masks = np.array([*step.human_masks, *step.device_masks], float)
         self.check_names = (
@@ -373,7 +373,7 @@ class GaitStepBatch:
         self.step_period = step.step_period
         n = self.num_envs
         self.h, self.n_max = engine.h, engine.n_max
-        self.buffers = engine._buffers(n)
+        self.buffers = engine.buffers(n)
         self.out = np.zeros((n, Out.SIZE))
         # the rows of each env's model: the engine's parameters, the gait's start rates, L
         self.P = np.tile(engine.P, (n, 1))
@@ -414,7 +414,7 @@ class GaitStepBatch:
     def trace(self, i: int, x0: np.ndarray) -> dict:
         """Row i's recorded single support in paper coordinates (the engine's trace), from the
         pre-impact state x0 it started from (before relabelling)."""
-        return self.engine._result(relabel_legs(x0), *(b[i] for b in self.buffers), True).trace
+        return self.engine.result(relabel_legs(x0), *(b[i] for b in self.buffers), True).trace
 
     def _outcome(self, out, step_length, steps_walked, weights) -> BatchOutcome:
         m = self.n_margins

@@ -7,16 +7,20 @@ import pytest
 from baselines.expert import nominal_action
 from exo_envs import IMPULSIVE_WALK as ID
 
+NOISE_AND_DRIFT = dict(step_noise_scale=0.005, step_bias_angle=0.002, reset_noise_max=0.02)
 RANDOMISED_MODELS = dict(payload_spread=0.2, link_mass_spread=0.075, step_length_spread=0.075, model_grid=4)
 
 
 @pytest.mark.parametrize(
-    "device,extra", [("none", {}), ("passive", {}), ("passive", RANDOMISED_MODELS)], ids=["none", "passive", "models"]
+    "device,extra",
+    [("none", {}), ("passive", {}), ("passive", RANDOMISED_MODELS), ("passive", NOISE_AND_DRIFT)],
+    ids=["none", "passive", "models", "noise"],
 )
 def test_vector_env_equals_single_envs(device, extra):
-    """Same seeds, same actions: observations, rewards, flags and energies equal to 1e-12,
-    across an autoreset (the biped alone falls within a few steps of constant impulses);
-    under model randomisation each sub-env integrates its own model in the one batch."""
+    """Same seeds, same actions: observations, rewards, flags and energies bit for bit (one
+    kernel steps both), across an autoreset (the biped alone falls within a few steps of
+    constant impulses); under model randomisation each sub-env integrates its own model in the
+    one batch; with per-step noise each draws from its own generator."""
     n, kwargs = 4, dict(device=device, reset_noise_scale=0.01, max_steps=3, **extra)
     vec = gym.make_vec(ID, num_envs=n, vectorization_mode="vector_entry_point", **kwargs)
     singles = [gym.make(ID, **kwargs) for _ in range(n)]
@@ -36,13 +40,27 @@ def test_vector_env_equals_single_envs(device, extra):
             else:
                 o, r, term, trunc, info = e.step(actions[i])
                 W = info["W"]
-            np.testing.assert_allclose(obs_v[i], o, rtol=0, atol=1e-12)
-            assert r_v[i] == pytest.approx(r, rel=1e-12, abs=1e-12)
+            np.testing.assert_array_equal(obs_v[i], o)
+            assert r_v[i] == r
             assert (term_v[i], trunc_v[i]) == (term, trunc)
             if W is not None:
-                assert info_v["W"][i] == pytest.approx(W, rel=1e-12)
+                assert info_v["_W"][i] and info_v["W"][i] == W
+                assert info_v["penalties"]["I_r2y >= 0"][i] == info["penalties"]["I_r2y >= 0"]
         done = term_v | trunc_v
     vec.close()
+
+
+def test_vector_infos_are_arrays_with_gymnasium_masks():
+    """Next-step autoreset: an env that ended is reset in the next call, its action ignored and
+    its step's entries masked out; the reset's entries masked in."""
+    vec = gym.make_vec(ID, num_envs=2, vectorization_mode="vector_entry_point", device="passive", max_steps=1)
+    vec.reset(seed=0)
+    actions = np.tile(nominal_action(vec.unwrapped.envs[0]), (2, 1))
+    _, _, _, trunc, info = vec.step(actions)
+    assert trunc.all() and info["W"].shape == (2,) and info["_W"].all() and info["admissible"].dtype == bool
+    assert info["impulses_minus"].shape == (2, 6) and set(info["penalties"]) >= {"I_r2y >= 0", "_I_r2y >= 0"}
+    _, rewards, _, _, info = vec.step(actions)  # the reset step
+    assert not info.get("_W", np.zeros(2, bool)).any() and info["_obs_clipped"].all() and (rewards == 0).all()
 
 
 def test_vector_env_refuses_what_it_cannot_batch():

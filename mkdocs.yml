@@ -33,6 +33,7 @@ nav:
   - Results and reproductions: results.md
   - Your reproduction: reproduced.md
   - Training: training.md
+  - Speed: performance.md
   - Studies at scale: studies.md
   - API reference: reference/api.md
 

@@ -186,16 +186,18 @@ class ImpulsiveWalkConfig(EnvConfig):
         if self.engine != "exact" and any(getattr(self, f) for f in MODEL_SPREADS.values()):
             raise ValueError("model randomisation (the *_spread kwargs) needs engine='exact'")
 
-    def model_variant(self, rng: np.random.Generator) -> ImpulsiveWalkConfig:
-        """Model randomisation: this config with the payload, the link masses and the step
-        length each drawn as value x (1 + spread u), u uniform on ``model_grid`` points of
-        [-1, 1] (so a few gaits, each solved once, serve every episode), spreads off."""
+    def model_draw(self, rng: np.random.Generator) -> tuple[int, ...]:
+        """Model randomisation's draw: for each spread that is on, the index of its u among
+        ``model_grid`` points of [-1, 1] (:meth:`model_variant` of it)."""
+        return tuple(int(rng.integers(self.model_grid)) for s in MODEL_SPREADS.values() if getattr(self, s) > 0)
+
+    def model_variant(self, draw: tuple[int, ...]) -> ImpulsiveWalkConfig:
+        """This config with the payload, the link masses and the step length each at value x
+        (1 + spread u), u the drawn point of [-1, 1] (so a few gaits, each solved once, serve
+        every episode), spreads off."""
         u = np.linspace(-1.0, 1.0, self.model_grid)
-        drawn = {
-            name: float(getattr(self, name) * (1 + getattr(self, s) * u[rng.integers(self.model_grid)]))
-            for name, s in MODEL_SPREADS.items()
-            if getattr(self, s) > 0
-        }
+        on = [(name, s) for name, s in MODEL_SPREADS.items() if getattr(self, s) > 0]
+        drawn = {name: float(getattr(self, name) * (1 + getattr(self, s) * u[k])) for (name, s), k in zip(on, draw)}
         return dataclasses.replace(self, **drawn, **{s: 0.0 for s in MODEL_SPREADS.values()})
 
 
@@ -232,7 +234,7 @@ class ImpulsiveWalkEnv(gym.Env):
         # the compiled gait step (exact engine), a batch of one; None: the reference path
         self.batch = GaitStepBatch(step, self.engine, c, 1) if compiled_path(c) else None
         self.randomised_model = any(getattr(c, f) for f in MODEL_SPREADS.values())
-        self.model_variants: dict = {}  # model randomisation: (gait step, engine) of each drawn config
+        self.model_variants: dict = {}  # model randomisation: (config, gait step, engine) of each draw
         self._set_model(c)
         self.x = self.xdot = self.drift = None
         self.stance_leg, self.k, self.last_duration = 1, 0, step.step_period
@@ -256,11 +258,12 @@ class ImpulsiveWalkEnv(gym.Env):
 
     def _draw_model(self) -> dict:
         """Model randomisation: this episode's gait step and engine; its model's parameters."""
-        variant = self.config.model_variant(self.np_random)
-        if variant not in self.model_variants:
+        draw = self.config.model_draw(self.np_random)
+        if draw not in self.model_variants:  # each drawn model's config, gait step and engine, built once
+            variant = self.config.model_variant(draw)
             step = shared_step(variant)
-            self.model_variants[variant] = (step, self._engine(step))
-        self.gait_step, self.engine = self.model_variants[variant]
+            self.model_variants[draw] = (variant, step, self._engine(step))
+        variant, self.gait_step, self.engine = self.model_variants[draw]
         if self.batch is not None:
             self.batch.set_model(0, self.gait_step, self.engine)
         self._set_model(variant)

@@ -150,3 +150,31 @@ exo_envs/AssistWalk-v0:
   # expert's fourth step), more than the default 1000 J x 20 of falling at once, so PPO learnt to
   # fall at the first step (0 steps survived at 5k and 10k, 2 seeds)
   env_kwargs: {assisted_joints: knees, criterion: total, fall_penalty: 100000.0}
+
+# robust-scratch (train.ppo --preset robust-scratch): PPO from scratch under every randomisation
+# the test set names, no model in the observation: the robust preset's noise, PyBullet 0.5 ms's
+# identified drift per step (train.offsets; x U(0, 2) per episode) and each episode's payload and
+# link masses x (1 + 0.15 u), at velocity_scale 0.1 (the offset agent's: the drift needs the wider
+# velocity range).
+robust-scratch:
+  env_id: exo_envs/ImpulsiveWalk-v0
+  policy: MlpPolicy
+  n_envs: 32
+  vec_env: native
+  n_steps: 64
+  batch_size: 512
+  n_epochs: 10
+  gamma: 0.95
+  gae_lambda: 0.9
+  learning_rate: 3.0e-4
+  clip_range: 0.2
+  ent_coef: 0.0
+  residual_scale: null
+  shaping: null
+  policy_kwargs: {net_arch: [128, 128], log_std_init: -3.0}
+  normalize: {norm_obs: false, norm_reward: true, clip_reward: 10.0, gamma: 0.95}
+  env_kwargs: {device: passive, action_mode: velocity, velocity_scale: 0.1, obs_mode: relative, fall_penalty: 5000.0,
+               reset_noise_max: 0.03, step_noise_scale: 0.005,
+               step_offset: [0.003320502, 0.003151075, 0.002841458, 0.002841458, -0.00722794,
+                             0.017465367, 0.017476935, 0.019051822, 0.014523119, -0.047951899],
+               step_offset_spread: 1.0, payload_spread: 0.15, link_mass_spread: 0.15}

@@ -14,7 +14,15 @@ its batched twin ``gymnasium.make_vec("exo_envs/ImpulsiveWalk-v0", num_envs=64,
 vectorization_mode="vector_entry_point")``.
 """
 
+import importlib.util
+
 import gymnasium
+
+if importlib.util.find_spec("torch") is not None:
+    # torch before pinocchio (exo_envs' models import it): pinocchio loads libgomp, and torch
+    # loaded after it runs its small MKL ops (a policy's tanh) through OpenMP regions, PPO 7x
+    # slower (1 050 against 7 050 steps/s here, benchmarks/bench_ppo.py after `import pinocchio`)
+    import torch  # noqa: F401
 
 IMPULSIVE_WALK = "exo_envs/ImpulsiveWalk-v0"
 """The id of the impulsive-walk env (seed 000)."""

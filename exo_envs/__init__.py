@@ -14,11 +14,11 @@ its batched twin ``gymnasium.make_vec("exo_envs/ImpulsiveWalk-v0", num_envs=64,
 vectorization_mode="vector_entry_point")``.
 """
 
-import importlib.util
-
 import gymnasium
 
-if importlib.util.find_spec("torch") is not None:
+from .optional import installed
+
+if installed("torch"):
     # torch before pinocchio (exo_envs' models import it): pinocchio loads libgomp, and torch
     # loaded after it runs its small MKL ops (a policy's tanh) through OpenMP regions, PPO 7x
     # slower (1 050 against 7 050 steps/s here, benchmarks/bench_ppo.py after `import pinocchio`)

@@ -74,3 +74,16 @@ def test_vector_env_refuses_what_it_cannot_batch():
         vec.step(np.zeros((3, 6)))
     with pytest.raises(ValueError, match="NaN"):
         vec.step(np.full((2, 6), np.nan))
+
+
+def test_vector_env_lifecycle_errors_are_clear():
+    vec = gym.make_vec(ID, num_envs=2, vectorization_mode="vector_entry_point")
+    actions = np.zeros((2,) + vec.single_action_space.shape)
+    with pytest.raises(RuntimeError, match="before reset"):
+        vec.step(actions)
+    vec.reset(seed=0)
+    with pytest.raises(ValueError, match="real numbers"):
+        vec.step(np.full((2,) + vec.single_action_space.shape, "a"))
+    vec.close()
+    with pytest.raises(RuntimeError, match="after close"):
+        vec.step(actions)

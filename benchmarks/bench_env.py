@@ -15,7 +15,8 @@ vectorization_mode="vector_entry_point")``), for each device, action mode and ra
   one evaluation of :func:`exo_envs.gait.compiled.rate` alone.
 
 ``--engines`` adds the single env on each engine (exact and PyBullet at 0.5 ms) with the
-expert, and Walker2d-v5 (MuJoCo, ``pip install -e '.[bench]'``) as the ecosystem's anchor.
+expert, and Walker2d-v5 (MuJoCo, ``pip install -e '.[bench]'``) as the ecosystem's anchor;
+``--assist`` AssistWalk-v0 (one env, the periodic step's impulses: not compiled yet).
 """
 
 from __future__ import annotations
@@ -132,12 +133,30 @@ def engines(seconds: float) -> None:
         print(f"\nWalker2d-v5 not measured ({type(exc).__name__}: {exc}); pip install -e '.[bench]'")
 
 
+def assist_rate(seconds: float) -> float:
+    """AssistWalk-v0's gait steps/s, one env, the periodic step's impulses (episodes end by
+    falls and resets)."""
+    from train.residual import ResidualAction
+
+    env = ResidualAction(gym.make("exo_envs/AssistWalk-v0"), 1.0, "nominal")  # zero residual: the impulses
+    env.reset(seed=0)
+    action = np.zeros(env.action_space.shape)
+    n, t0 = 0, time.perf_counter()
+    while time.perf_counter() - t0 < seconds:
+        _, _, term, trunc, _ = env.step(action)
+        n += 1
+        if term or trunc:
+            env.reset(seed=n)
+    return n / (time.perf_counter() - t0)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--seconds", type=float, default=3.0, help="wall time per measurement")
     ap.add_argument("--num-envs", type=int, nargs="*", default=[1, 8, 32, 128])
     ap.add_argument("--devices", nargs="*", default=["passive", "none"])
     ap.add_argument("--engines", action="store_true", help="also the single env on each engine, and Walker2d-v5")
+    ap.add_argument("--assist", action="store_true", help="also AssistWalk-v0")
     args = ap.parse_args()
     t_eval = evaluation_cost()
     print(f"one dynamics evaluation: {t_eval * 1e9:.0f} ns (one core)")
@@ -156,6 +175,8 @@ def main():
                 print(f"  {label} " + " | ".join(cells), flush=True)
     if args.engines:
         engines(args.seconds)
+    if args.assist:
+        print(f"\nAssistWalk-v0, one env, the periodic step's impulses: {assist_rate(args.seconds):.0f} gait steps/s")
 
 
 if __name__ == "__main__":

@@ -4,8 +4,9 @@ PYTHON ?= python3
 VENV ?= .venv
 PY := $(VENV)/bin/python
 OUT ?= results
-# PPO budget of `make reproduce` (gait steps); `make reproduce FULL=1` trains the full residual run and
+# PPO budget of `make reproduce` (gait steps); `make reproduce FULL=1` trains the full residual run,
 # the from-scratch study (3 seeds x 1M steps, passive: the biped alone is out of PPO's reach, README; train.study)
+# and the robust-scratch study (5 seeds x 3M steps, 47 min here; train.seed_report)
 TIMESTEPS ?= $(if $(FULL),200000,10000)
 EPISODES ?= $(if $(FULL),20,5)
 
@@ -30,6 +31,8 @@ reproduce: venv
 	$(PY) -m train.ppo --env-kwargs device=passive --timesteps $(TIMESTEPS) --seed 0 --out $(OUT)/runs
 	$(PY) -m train.evaluate --run $$(ls -td $(OUT)/runs/*/ | head -n 1) --episodes $(EPISODES) --expert-episodes 2 --compare expert linear_expert --record --out $(OUT)/report
 	$(if $(FULL),$(PY) -m train.study --train --devices passive --seeds 0 1 2 --timesteps 1000000 --runs-residual $$(ls -td $(OUT)/runs/*/ | head -n 1) --out $(OUT)/study)
+	$(if $(FULL),$(PY) -m train.study --train --preset robust-scratch --seeds 0 1 2 3 4 --timesteps 3000000 --select validation --baselines expert --out $(OUT)/scratch)
+	$(if $(FULL),$(PY) -m train.seed_report --study $(OUT)/scratch)
 
 test: venv docs
 	$(VENV)/bin/ruff check .
@@ -42,7 +45,8 @@ docs: venv
 
 bench: venv
 	$(PY) benchmarks/bench_ballistic.py
-	$(PY) benchmarks/bench_env.py
+	$(PY) -m benchmarks.bench_env
+	$(PY) -m benchmarks.bench_ppo
 	$(PY) benchmarks/bench_exo3d.py
 
 clean:

@@ -30,7 +30,8 @@ Reward
     construction, so there is no period term. A fall pays ``fall_penalty`` J per step it
     leaves unwalked. The composition is ImpulsiveWalk-v0's (:mod:`exo_envs.task.reward`).
     Terms: ``info["reward_energy"]``, ``["reward_penalty"]``, ``["reward_target"]``,
-    ``["reward_fall"]``.
+    ``["reward_cap"]``, ``["reward_fall"]``. With ``step_cost_cap`` c (< ``fall_penalty``) a
+    step's cost counts at most c J, so walking on returns more than falling from any state.
 
 Starting state
     The periodic step's pre-impact state, its rates times ``1 + reset_noise_scale N(0, 1)``
@@ -68,7 +69,16 @@ from exo_envs.sim.assist import AssistEngine
 from exo_envs.task import AssistStep, RewardWeights, admissible, compose_reward
 
 from .action_checks import checked_action
-from .config import IMPULSE_SCALE, MAX_STEPS, PYBULLET_TIME_STEP, STEP_PERIOD, WEIGHT, EnvConfig, arg
+from .config import (
+    IMPULSE_SCALE,
+    MAX_STEPS,
+    OPTIONAL_POSITIVE,
+    PYBULLET_TIME_STEP,
+    STEP_PERIOD,
+    WEIGHT,
+    EnvConfig,
+    arg,
+)
 from .lifecycle import Lifecycle
 from .rendering import PolylineRenderer
 
@@ -92,6 +102,9 @@ class AssistWalkConfig(EnvConfig):
     )
     penalty_weight: float = arg(100.0, "J", "per unit of graded violation", **WEIGHT)
     fall_penalty: float = arg(1000.0, "J", "per unwalked step", **WEIGHT)
+    step_cost_cap: float | None = arg(
+        None, "J", "None: uncapped; else a step's cost counts at most this (< fall_penalty)", **OPTIONAL_POSITIVE
+    )
     step_length_tolerance: float = arg(0.01, "m", "dead band of the step-length term", within=">= 0")
     branch: str = arg(DEFAULT_BRANCH, "", "the periodic step's BVP branch (swing knee)", choices=tuple(BRANCHES))
     device_knee_flexion: float = arg(
@@ -119,7 +132,12 @@ class AssistWalkEnv(gym.Env):
 
             self.engine = AssistWorld(step.tree, step.step_period, float(c.time_step))
         self.max_steps = int(c.max_steps)
-        self.reward_weights = RewardWeights(float(c.penalty_weight), float(c.fall_penalty), self.max_steps)
+        self.reward_weights = RewardWeights(
+            float(c.penalty_weight),
+            float(c.fall_penalty),
+            self.max_steps,
+            None if c.step_cost_cap is None else float(c.step_cost_cap),
+        )
         self.action_space = gym.spaces.Box(-1.0, 1.0, (step.action_size,), np.float64)
         high = np.r_[np.full(13, np.pi), np.full(15, 50.0), 1.0].astype(np.float32)
         self.observation_space = gym.spaces.Box(-high, high, dtype=np.float32)

@@ -51,7 +51,9 @@ Reward
     cone's excess if set, minus ``penalty_weight`` times the task's terms: step length (cm) and
     period (10 ms) beyond their dead bands, the swing sole's height at touchdown (0.1 mm; walk
     at (L, T) to the paper's x(T), both soles down), minus ``fall_penalty`` J per step a fall
-    leaves unwalked. Terms: ``info["reward_*"]`` (:mod:`exo_envs.task.reward`).
+    leaves unwalked. Terms: ``info["reward_*"]`` (:mod:`exo_envs.task.reward`). With
+    ``step_cost_cap`` c (< ``fall_penalty`` f) a step's cost counts at most c J, so walking on
+    returns more than falling from any state (off by default: a step's penalties are uncapped).
 
 Starting state
     The periodic gait's pre-impact state from the reference BVP, its joint rates times ``1 + s
@@ -168,6 +170,9 @@ class ImpulsiveWalkConfig(EnvConfig):
     step_period_tolerance: float = arg(0.02, "s", "dead band of the step-period term", within=">= 0")
     max_step_time_factor: float = arg(2.0, "", "a single support times out at this x T", within="(1, 10]")
     fall_penalty: float = arg(1000.0, "J", "per unwalked step", **WEIGHT)
+    step_cost_cap: float | None = arg(
+        None, "J", "None: uncapped; else a step's cost counts at most this (< fall_penalty)", **OPTIONAL_POSITIVE
+    )
     inertia_reading: str = arg("text", "", "'text' or 'centroidal' (Table 1)", choices=INERTIA_READINGS)
     ankle_impulses: str = arg("cop", "", "'cop', 'sole' or 'free' (see actions)", choices=ANKLE_IMPULSES)
     action_mode: str = arg("impulses", "", "'impulses' or 'velocity'", choices=ACTION_MODES)
@@ -223,7 +228,12 @@ class ImpulsiveWalkEnv(gym.Env):
         self.gait_step = step = shared_step(c)
         self.frames = StickFigureFrames(step.model)
         self.max_steps = int(c.max_steps)
-        self.reward_weights = RewardWeights(float(c.penalty_weight), float(c.fall_penalty), self.max_steps)
+        self.reward_weights = RewardWeights(
+            float(c.penalty_weight),
+            float(c.fall_penalty),
+            self.max_steps,
+            None if c.step_cost_cap is None else float(c.step_cost_cap),
+        )
         self.action_space = gym.spaces.Box(-1.0, 1.0, (step.action_size,), np.float32)
         low, high = (OBS_LOW, OBS_HIGH) if c.obs_mode == "absolute" else (np.full(13, -1e3), np.full(13, 1e3))
         n_model = len(MODEL_SPREADS) if c.observe_model else 0

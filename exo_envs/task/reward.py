@@ -4,6 +4,11 @@ AssistWalk-v0): a table of terms, each a small function, and their weights.
     reward = -energy - penalty_weight * sum(violations) - penalty_weight * sum(target offsets)
              - fall_penalty * steps left unwalked (a fall only)
 
+With ``step_cost_cap`` c set (below ``fall_penalty`` f), a step's cost (energy, violations and
+target offsets together) counts at most c (the excess is given back as ``reward_cap``). Then
+the remaining n steps walked cost at most c n, and a fall now at least f n > c n: from any
+state, walking on returns more than falling (``tests/task/test_reward_bound.py``).
+
 ``violations`` are the graded violations of the paper's a-posteriori checks
 (:func:`graded_violation`), ``target offsets`` how far the step lands from the task's
 (:func:`dead_band`). Each term goes to ``info`` (:data:`TERMS`).
@@ -17,7 +22,7 @@ import numpy as np
 
 from exo_envs.model.impulses import MARGIN_TOLERANCE
 
-TERMS = ("reward_energy", "reward_penalty", "reward_target", "reward_fall")
+TERMS = ("reward_energy", "reward_penalty", "reward_target", "reward_cap", "reward_fall")
 """The ``info`` keys of the reward's terms; they sum to the reward."""
 
 
@@ -49,6 +54,14 @@ class RewardWeights:
     penalty_weight: float  # J per unit of graded violation or target offset
     fall_penalty: float  # J per step a fall leaves unwalked
     max_steps: int  # steps of an episode
+    step_cost_cap: float | None = None  # J: a step's cost counts at most this (None: uncapped)
+
+    def __post_init__(self):
+        if self.step_cost_cap is not None and not 0 < self.step_cost_cap < self.fall_penalty:
+            raise ValueError(
+                f"step_cost_cap must lie in (0, fall_penalty = {self.fall_penalty:g} J), got {self.step_cost_cap!r}: "
+                "a fall must cost more per step than walking at the cap"
+            )
 
 
 def compose_rewards(
@@ -69,8 +82,13 @@ def compose_rewards(
     reward_target = -weights.penalty_weight * np.sum(target, axis=1)
     steps_left = weights.max_steps - np.asarray(steps_walked) + 1
     reward_fall = np.where(fell, -weights.fall_penalty * steps_left, 0.0)
-    reward = -energy + reward_penalty + reward_target + reward_fall
-    terms = dict(zip(TERMS, (-energy, reward_penalty, reward_target, reward_fall)))
+    cost = energy - reward_penalty - reward_target
+    reward_cap = np.zeros_like(cost)
+    if weights.step_cost_cap is not None:  # the excess over the cap given back (a finite cost only)
+        with np.errstate(invalid="ignore"):
+            reward_cap = np.where(np.isfinite(cost), np.maximum(cost - weights.step_cost_cap, 0.0), 0.0)
+    reward = -energy + reward_penalty + reward_target + reward_cap + reward_fall
+    terms = dict(zip(TERMS, (-energy, reward_penalty, reward_target, reward_cap, reward_fall)))
     blown = ~np.isfinite(reward)
     reward = np.where(blown, -weights.fall_penalty * (weights.max_steps + 1), reward)
     return reward, terms, fell | blown

@@ -1,0 +1,72 @@
+"""Falling early never pays under ``step_cost_cap`` (exo_envs.task.reward): property tests over
+states, actions and kwargs."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from exo_envs import IMPULSIVE_WALK as ID
+from exo_envs.task import TERMS, RewardWeights
+from exo_envs.task.reward import compose_rewards
+
+ENVS = {}
+
+
+def _env(device, mode, cap, fall):
+    key = (device, mode, cap, fall)
+    if key not in ENVS:
+        ENVS[key] = gym.make(ID, device=device, action_mode=mode, step_cost_cap=cap, fall_penalty=fall, max_steps=5)
+    return ENVS[key]
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    device=st.sampled_from(["passive", "none"]),
+    mode=st.sampled_from(["impulses", "velocity"]),
+    fall=st.sampled_from([1000.0, 5000.0]),
+    cap_share=st.floats(0.05, 0.95),
+    seed=st.integers(0, 10_000),
+    scale=st.floats(0.0, 1.0),
+)
+def test_a_capped_step_costs_at_most_the_cap_and_a_fall_more_than_walking_on(
+    device, mode, fall, cap_share, seed, scale
+):
+    """Random actions from random starts: a step that does not fall costs at most the cap; one
+    that falls at step k costs at least fall_penalty per step left, i.e. more than walking those
+    steps at the cap; the terms sum to the reward."""
+    cap = round(cap_share * fall, 3)
+    env = _env(device, mode, cap, fall)
+    rng = np.random.default_rng(seed)
+    env.reset(seed=seed)
+    for k in range(1, 6):
+        obs, reward, terminated, truncated, info = env.step(rng.uniform(-scale, scale, env.action_space.shape))
+        assert np.isfinite(reward)
+        assert sum(info[t] for t in TERMS) == pytest.approx(reward, rel=1e-9, abs=1e-6) or not np.isfinite(
+            info["reward_energy"]
+        )
+        if terminated:
+            steps_left = 5 - k + 1
+            assert -reward >= fall * steps_left > cap * steps_left
+            break
+        assert -reward <= cap * (1 + 1e-12)
+        if truncated:
+            break
+
+
+def test_the_cap_must_lie_below_the_fall_penalty():
+    with pytest.raises(ValueError, match="step_cost_cap must lie in"):
+        gym.make(ID, step_cost_cap=2000.0, fall_penalty=1000.0)
+    with pytest.raises(ValueError, match="step_cost_cap"):
+        gym.make(ID, step_cost_cap=-1.0)
+
+
+def test_without_a_cap_the_reward_is_unchanged():
+    weights, capped = RewardWeights(100.0, 1000.0, 20), RewardWeights(100.0, 1000.0, 20, 500.0)
+    args = (np.array([300.0, 900.0]), np.array([[0.0], [2.0]]), np.zeros((2, 1)))
+    r, terms, _ = compose_rewards(*args, weights, np.zeros(2, bool), 3)
+    r_cap, terms_cap, _ = compose_rewards(*args, capped, np.zeros(2, bool), 3)
+    np.testing.assert_array_equal(r, [-300.0, -1100.0])
+    np.testing.assert_array_equal(r_cap, [-300.0, -500.0])
+    assert terms["reward_cap"].tolist() == [0.0, 0.0] and terms_cap["reward_cap"].tolist() == [0.0, 600.0]

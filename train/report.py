@@ -83,7 +83,7 @@ def _plots(out: Path, results: dict, run: Path | None) -> list[Path]:
         )  # from 0: a flat 20 reads as 20
         ax[2].plot(data[:, 0], 100 * data[:, 3], marker="o")
         ax[2].set(xlabel="environment steps", ylabel="admissible steps (%)", ylim=(-5, 105))
-        paths.append(_save(fig, out / "learning_curve.png"))
+        paths.append(save_figure(fig, out / "learning_curve.png"))
     fig = Figure(figsize=(6, 3.5))
     ax = fig.subplots()
     for name, r in results.items():
@@ -91,7 +91,7 @@ def _plots(out: Path, results: dict, run: Path | None) -> list[Path]:
         ax.plot(range(1, len(ep0) + 1), ep0, marker="o", label=name)
     ax.set(xlabel="gait step (episode 1)", ylabel="W per step (J)")
     ax.legend()
-    paths.append(_save(fig, out / "energy_per_step.png"))
+    paths.append(save_figure(fig, out / "energy_per_step.png"))
     if not all(r["trace"]["t"] for r in results.values()):
         return paths
     fig = Figure(figsize=(8, 2.8 * len(results)))
@@ -102,7 +102,7 @@ def _plots(out: Path, results: dict, run: Path | None) -> list[Path]:
             ax.plot(r["trace"]["t"], th[:, j], label=JOINT_NAMES[j])
         ax.set(title=name, xlabel="t (s)", ylabel="joint angle (deg)")
     axes[0, 0].legend(fontsize=7, ncol=3)
-    paths.append(_save(fig, out / "joint_angles.png"))
+    paths.append(save_figure(fig, out / "joint_angles.png"))
     if not all("impulses" in x for r in results.values() for x in r["steps"]):
         return paths
     fig = Figure(figsize=(8, 3.5))
@@ -118,11 +118,12 @@ def _plots(out: Path, results: dict, run: Path | None) -> list[Path]:
         title="impulses by joint (with the exoskeleton I1- and I4+ are the brakes)",
     )
     ax.legend()
-    paths.append(_save(fig, out / "impulses.png"))
+    paths.append(save_figure(fig, out / "impulses.png"))
     return paths
 
 
-def _save(fig, path: Path) -> Path:
+def save_figure(fig, path: Path) -> Path:
+    """Lay out ``fig`` and write it to ``path`` (PNG, 110 dpi), for every report and study."""
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     return path

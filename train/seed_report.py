@@ -17,12 +17,12 @@ import sys
 from pathlib import Path
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from scipy.stats import trim_mean
 
 from exo_envs.cli import OneLineParser
 
+from .report import save_figure
 from .study import BOOTSTRAP_RESAMPLES, iqm_interval
 
 EPISODE_STEPS = 20
@@ -110,10 +110,7 @@ def curves_figure(runs: list[Path], expert_W: float, path: Path) -> Path:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
     fig.suptitle("PPO from scratch during training: the deterministic policy on its training distribution")
-    FigureCanvasAgg(fig)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    return path
+    return save_figure(fig, path)
 
 
 def profiles_figure(study: dict, path: Path) -> Path:
@@ -155,10 +152,7 @@ def profiles_figure(study: dict, path: Path) -> Path:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
     fig.suptitle(f"Performance profiles over the {len(conditions)} test conditions (95 % stratified bootstrap bands)")
-    FigureCanvasAgg(fig)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    return path
+    return save_figure(fig, path)
 
 
 def main(argv=None) -> int:

@@ -26,7 +26,6 @@ from pathlib import Path
 
 import numpy as np
 import yaml
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from scipy.stats import trim_mean
 
@@ -37,6 +36,7 @@ from exo_envs.units import BACKENDS, run_units, unit_key
 from .common import ENV_ID, parse_kv
 from .metrics import run_episodes, summary
 from .policies import DOMAIN_RANDOMISATION, RunPolicy, make_policy
+from .report import save_figure
 from .select import SELECTIONS, choose
 
 CONDITIONS = {
@@ -271,10 +271,7 @@ def learning_curves_figure(groups: dict[str, list[Path]], optimum: dict[str, flo
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=7)
     fig.suptitle("PPO from scratch: the deterministic policy during training (mean +- sd over seeds)")
-    FigureCanvasAgg(fig)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    return path
+    return save_figure(fig, path)
 
 
 def conditions_figure(groups: dict[str, dict], baselines: dict[str, dict], optimum: float, path: Path) -> Path:
@@ -309,10 +306,7 @@ def conditions_figure(groups: dict[str, dict], baselines: dict[str, dict], optim
         ax.grid(axis="y", alpha=0.3)
     axes[0].legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     fig.suptitle("ImpulsiveWalk-v0, test conditions: bars the mean over a group's runs, dots each run")
-    FigureCanvasAgg(fig)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    return path
+    return save_figure(fig, path)
 
 
 def train_unit(unit: dict, runs_dir: str) -> dict:

@@ -76,95 +76,6 @@ def stance_foot_at_rest(J1, xdot):
 
 
 @nb.njit(cache=True)
-def _jump(A, xdot_before, g, U, Crows, xdot_after, lam):
-    """xdot+ and lam of ``A (xdot+ - xdot-) = g + U lam``, ``C xdot+ = 0`` (the twin of
-    :func:`exo_envs.model.impulses.impulsive_jump`)."""
-    k = U.shape[1]
-    K = np.zeros((7 + k, 7 + k))
-    r = np.zeros(7 + k)
-    for i in range(7):
-        acc = g[i]
-        for j in range(7):
-            K[i, j] = A[i, j]
-            acc += A[i, j] * xdot_before[j]
-        r[i] = acc
-        for j in range(k):
-            K[i, 7 + j] = -U[i, j]
-    for i in range(k):
-        for j in range(7):
-            K[7 + i, j] = Crows[i, j]
-    sol = np.linalg.solve(K, r)
-    xdot_after[:] = sol[:7]
-    lam[:] = sol[7:]
-
-
-@nb.njit(cache=True)
-def _sub_phase(
-    A, J, xdot, joint_impulses, braked, brake_joint, ankle_column, cop_x, ly, ankle, cop, x_after, impulses, r
-):
-    """A sub-phase with joint impulses I_1..4 (eqs. 21-24 or 28-29; the twin of
-    :func:`exo_envs.model.impulses._actuated_sub_phase`): into x_after, impulses (6), r (2)."""
-    k = 2 + (1 if braked else 0)
-    U = np.zeros((7, k))
-    Crows = np.zeros((k, 7))
-    g = np.zeros(7)
-    I = joint_impulses.copy()
-    if braked:
-        I[brake_joint] = 0.0
-    for i in range(7):
-        for j in range(4):
-            g[i] += D[i, j] * I[j]
-        U[i, 0], U[i, 1] = J[0, i], J[1, i]
-        Crows[0, i], Crows[1, i] = J[0, i], J[1, i]
-        if cop:
-            U[i, 0] += D[i, ankle_column] * ly
-            U[i, 1] += D[i, ankle_column] * cop_x
-        else:
-            g[i] += D[i, ankle_column] * ankle
-        if braked:
-            U[i, 2] = D[i, brake_joint]
-            Crows[2, i] = D[i, brake_joint]
-    lam = np.empty(k)
-    _jump(A, xdot, g, U, Crows, x_after, lam)
-    r[0], r[1] = lam[0], lam[1]
-    if braked:
-        I[brake_joint] = lam[2]
-    impulses[:4] = I
-    impulses[4] = impulses[5] = 0.0
-    impulses[ankle_column] = cop_x * r[1] + ly * r[0] if cop else ankle
-
-
-@nb.njit(cache=True)
-def double_support_into(A, J1, J2, xdot_b, I_minus, I_plus, braked, heel, toe, ly, cop, I5, I6, out):
-    """Sub-phase 1 (eqs. 21-24), the passive impact (25-27) and sub-phase 3 (28-29) from the
-    pre-impact velocity xdot_b with the joint impulses I_1..4 of each sub-phase, the ankle
-    impulses by the COP rule (22)/(29) if ``cop``, else I5^-, I6^+; into ``out`` (:class:`DS`)."""
-    xm, xp, xa = out[DS.XM : DS.XM + 7], out[DS.XP : DS.XP + 7], out[DS.XA : DS.XA + 7]
-    _sub_phase(
-        A, J1, xdot_b, I_minus, braked, 0, 4, toe, ly, I5, cop, xm, out[DS.IM : DS.IM + 6], out[DS.R1 : DS.R1 + 2]
-    )
-    k = 2 + (1 if braked else 0)
-    U = np.zeros((7, k))
-    Crows = np.zeros((k, 7))
-    for i in range(7):
-        U[i, 0], U[i, 1] = J2[0, i], J2[1, i]
-        Crows[0, i], Crows[1, i] = J2[0, i], J2[1, i]
-        if braked:
-            U[i, 2] = Crows[2, i] = D[i, 3]
-    lam = np.empty(k)
-    _jump(A, xm, np.zeros(7), U, Crows, xp, lam)
-    out[DS.R2], out[DS.R2 + 1] = lam[0], lam[1]
-    out[DS.IK] = lam[2] if braked else 0.0
-    _sub_phase(
-        A, J2, xp, I_plus, braked, 3, 5, -heel, ly, I6, cop, xa, out[DS.IP : DS.IP + 6], out[DS.R2P : DS.R2P + 2]
-    )
-
-
-# the unknowns u of eqs. (21)-(29) (exo_envs.model.double_support's layout) that actions name
-_IM, _IP, _I5, _I6 = 7, 23, 29, 30
-
-
-@nb.njit(cache=True)
 def _kkt(A, U, Crows):
     """The matrix [[A, -U], [C, 0]] of an impulsive jump (:func:`_jump`)."""
     k = U.shape[1]
@@ -190,6 +101,66 @@ def _reaction_columns(J, ankle_column, cop_x, ly, cop, brake_joint, braked):
         if braked:
             U[i, 2] = Crows[2, i] = D[i, brake_joint]
     return U, Crows
+
+
+@nb.njit(cache=True)
+def _jump(A, xdot_before, g, U, Crows, xdot_after, lam):
+    """xdot+ and lam of ``A (xdot+ - xdot-) = g + U lam``, ``C xdot+ = 0`` (the twin of
+    :func:`exo_envs.model.impulses.impulsive_jump`)."""
+    r = np.zeros(7 + U.shape[1])
+    r[:7] = A @ xdot_before + g
+    sol = np.linalg.solve(_kkt(A, U, Crows), r)
+    xdot_after[:] = sol[:7]
+    lam[:] = sol[7:]
+
+
+@nb.njit(cache=True)
+def _sub_phase(
+    A, J, xdot, joint_impulses, braked, brake_joint, ankle_column, cop_x, ly, ankle, cop, x_after, impulses, r
+):
+    """A sub-phase with joint impulses I_1..4 (eqs. 21-24 or 28-29; the twin of
+    :func:`exo_envs.model.impulses._actuated_sub_phase`): into x_after, impulses (6), r (2)."""
+    U, Crows = _reaction_columns(J, ankle_column, cop_x, ly, cop, brake_joint, braked)
+    I = joint_impulses.copy()
+    if braked:
+        I[brake_joint] = 0.0
+    g = np.zeros(7)
+    for i in range(7):
+        for j in range(4):
+            g[i] += D[i, j] * I[j]
+        if not cop:
+            g[i] += D[i, ankle_column] * ankle
+    lam = np.empty(U.shape[1])
+    _jump(A, xdot, g, U, Crows, x_after, lam)
+    r[0], r[1] = lam[0], lam[1]
+    if braked:
+        I[brake_joint] = lam[2]
+    impulses[:4] = I
+    impulses[4] = impulses[5] = 0.0
+    impulses[ankle_column] = cop_x * r[1] + ly * r[0] if cop else ankle
+
+
+@nb.njit(cache=True)
+def double_support_into(A, J1, J2, xdot_b, I_minus, I_plus, braked, heel, toe, ly, cop, I5, I6, out):
+    """Sub-phase 1 (eqs. 21-24), the passive impact (25-27) and sub-phase 3 (28-29) from the
+    pre-impact velocity xdot_b with the joint impulses I_1..4 of each sub-phase, the ankle
+    impulses by the COP rule (22)/(29) if ``cop``, else I5^-, I6^+; into ``out`` (:class:`DS`)."""
+    xm, xp, xa = out[DS.XM : DS.XM + 7], out[DS.XP : DS.XP + 7], out[DS.XA : DS.XA + 7]
+    _sub_phase(
+        A, J1, xdot_b, I_minus, braked, 0, 4, toe, ly, I5, cop, xm, out[DS.IM : DS.IM + 6], out[DS.R1 : DS.R1 + 2]
+    )
+    U, Crows = _reaction_columns(J2, 5, 0.0, 0.0, False, 3, braked)  # the impact: no COP rule
+    lam = np.empty(U.shape[1])
+    _jump(A, xm, np.zeros(7), U, Crows, xp, lam)
+    out[DS.R2], out[DS.R2 + 1] = lam[0], lam[1]
+    out[DS.IK] = lam[2] if braked else 0.0
+    _sub_phase(
+        A, J2, xp, I_plus, braked, 3, 5, -heel, ly, I6, cop, xa, out[DS.IP : DS.IP + 6], out[DS.R2P : DS.R2P + 2]
+    )
+
+
+# the unknowns u of eqs. (21)-(29) (exo_envs.model.double_support's layout) that actions name
+_IM, _IP, _I5, _I6 = 7, 23, 29, 30
 
 
 @nb.njit(cache=True)

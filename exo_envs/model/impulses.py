@@ -114,12 +114,15 @@ NEGLIGIBLE_IMPULSE = 1e-8
 """N s: a reaction impulse below this is zero (its direction is round-off)."""
 
 
-def friction_required(reaction) -> float:
-    """|I_x| / I_y of an impulsive ground reaction: the friction coefficient it needs (0 if
-    it vanishes, infinite if it pulls)."""
-    if np.hypot(reaction[0], reaction[1]) < NEGLIGIBLE_IMPULSE:
-        return 0.0
-    return float(abs(reaction[0]) / reaction[1]) if reaction[1] > NEGLIGIBLE_IMPULSE else float("inf")
+def friction_required(reaction):
+    """|I_x| / I_y of an impulsive ground reaction (..., 2): the friction coefficient it needs (0
+    if it vanishes, infinite if it pulls). Batched; a float for one reaction."""
+    r = np.asarray(reaction, float)
+    rx, ry = r[..., 0], r[..., 1]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.where(ry > NEGLIGIBLE_IMPULSE, np.abs(rx) / ry, np.inf)
+    v = np.where(np.hypot(rx, ry) < NEGLIGIBLE_IMPULSE, 0.0, ratio)
+    return float(v) if v.ndim == 0 else v
 
 
 def cone_excess(reaction, friction_coefficient: float) -> float:

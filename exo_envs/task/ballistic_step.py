@@ -329,12 +329,17 @@ class BallisticStep:
         ]
 
     # --- the checks, the energy and the target of a simulated step ----------------------------
+    @property
+    def margin_names(self) -> tuple[str, ...]:
+        """The double support's checks, in the order of :meth:`double_support_margins`; the
+        single support's two (:meth:`checks`) follow them."""
+        names = MARGIN_NAMES + (KNEE_MARGIN_NAMES if not self.braked else ())
+        return names + (COP_MARGIN_NAMES if self.ankle_impulses == "sole" else ())
+
     def checks(self, ds: DoubleSupport, ss: SingleSupportResult) -> dict[str, tuple[float, float]]:
         """The paper's a-posteriori checks of one gait step as (margin, unit scale)."""
-        names = MARGIN_NAMES + (KNEE_MARGIN_NAMES if not self.braked else ())
-        names += COP_MARGIN_NAMES if self.ankle_impulses == "sole" else ()
         # N s, m/s, rad/s, and N m s for the centres of pressure under the soles
-        out = {name: (float(v), 1.0) for name, v in zip(names, self.double_support_margins(ds))}
+        out = {name: (float(v), 1.0) for name, v in zip(self.margin_names, self.double_support_margins(ds))}
         out["r1y > 0 (single support)"] = (float(ss.min_vertical_reaction), 1e-3)  # kN
         out["swing sole over the ground"] = (self.clearance_tolerance - ss.scuff_depth, 1e4)  # 0.1 mm
         return out

@@ -36,7 +36,7 @@ from exo_envs.model.impulses import (
     KNEE_MARGIN_NAMES,
     MARGIN_NAMES,
     MARGIN_TOLERANCE,
-    NEGLIGIBLE_IMPULSE,
+    friction_required,
 )
 from exo_envs.sim.exact import (
     EVENTS,
@@ -51,7 +51,8 @@ from exo_envs.sim.exact import (
     single_support_kernel,
 )
 
-from .reward import compose_rewards
+from .ballistic_step import TARGET_TERMS
+from .reward import compose_rewards, dead_band, graded_violation
 
 MAX_MARGINS = len(MARGIN_NAMES) + len(KNEE_MARGIN_NAMES) + len(COP_MARGIN_NAMES)
 
@@ -230,23 +231,6 @@ def gait_step_batch(X, XD, ACT, P, START, S, joints, unknowns, flags, scales, Z,
         )
 
 
-def _friction_required(reaction: np.ndarray) -> np.ndarray:
-    """Batched :func:`exo_envs.model.impulses.friction_required` of reactions (n, 2)."""
-    rx, ry = reaction[:, 0], reaction[:, 1]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        ratio = np.where(ry > NEGLIGIBLE_IMPULSE, np.abs(rx) / ry, np.inf)
-    return np.where(np.hypot(rx, ry) < NEGLIGIBLE_IMPULSE, 0.0, ratio)
-
-
-def _graded(margin: np.ndarray, scale: float) -> np.ndarray:
-    """Batched :func:`exo_envs.task.reward.graded_violation`."""
-    return np.where(np.isfinite(margin), scale * np.maximum(0.0, -margin - MARGIN_TOLERANCE), 0.0)
-
-
-def _dead_band(value, target, tolerance, scale):
-    return scale * np.maximum(0.0, np.abs(value - target) - tolerance)
-
-
 REACTIONS = ("I_r1^-", "I_r2", "I_r2^+")
 
 
@@ -360,13 +344,8 @@ class GaitStepBatch:
         self.unknowns = np.asarray(step.impulse_unknowns, np.int64)
         self.S = np.ascontiguousarray(step.start_rate_basis, float)
         self.masks = np.array([*step.human_masks, *step.device_masks], float)
-        self.check_names = (
-            MARGIN_NAMES
-            + (KNEE_MARGIN_NAMES if not braked else ())
-            + (COP_MARGIN_NAMES if step.ankle_impulses == "sole" else ())
-        )
-        self.n_margins = len(self.check_names)
-        self.check_names += ("r1y > 0 (single support)", "swing sole over the ground")
+        self.n_margins = len(step.margin_names)
+        self.check_names = step.margin_names + ("r1y > 0 (single support)", "swing sole over the ground")
         self.clearance_tolerance = step.clearance_tolerance
         self.friction_coefficient = step.friction_coefficient
         self.tolerances = (float(c.step_length_tolerance), float(c.step_period_tolerance))
@@ -429,11 +408,11 @@ class GaitStepBatch:
             axis=1,
         )
         scales = np.r_[np.ones(m), 1e-3, 1e4]
-        graded = _graded(margins, scales)
+        graded = graded_violation(margins, scales)
         penalties = dict(zip(self.check_names, graded.T))
         ds = Out.DOUBLE_SUPPORT
         reactions = [out[:, ds + s : ds + s + 2] for s in (DS.R1, DS.R2, DS.R2P)]
-        friction = {name: _friction_required(r) for name, r in zip(REACTIONS, reactions)}
+        friction = {name: friction_required(r) for name, r in zip(REACTIONS, reactions)}
         friction["single support"] = out[:, Out.FRICTION].copy()
         if self.friction_coefficient is not None:
             mu = self.friction_coefficient
@@ -441,13 +420,12 @@ class GaitStepBatch:
             single = np.where(np.isfinite(out[:, Out.FRICTION]), out[:, Out.FRICTION] - mu, 0.0)
             penalties["friction_cone"] = cone + np.maximum(0.0, single)
         L_tol, T_tol = self.tolerances
-        target = {
-            "step_length_off": np.where(touchdown, _dead_band(out[:, Out.STEP_LENGTH], step_length, L_tol, 100.0), 0.0),
-            "step_period_off": np.where(
-                touchdown, _dead_band(out[:, Out.DURATION], self.step_period, T_tol, 100.0), 0.0
-            ),
-            "touchdown_height_off": np.where(touchdown, 1e4 * np.abs(out[:, Out.TOUCHDOWN_HEIGHT]), 0.0),
-        }
+        offsets = (  # BallisticStep.target's terms
+            dead_band(out[:, Out.STEP_LENGTH], step_length, L_tol, 100.0),
+            dead_band(out[:, Out.DURATION], self.step_period, T_tol, 100.0),
+            1e4 * np.abs(out[:, Out.TOUCHDOWN_HEIGHT]),
+        )
+        target = {name: np.where(touchdown, v, 0.0) for name, v in zip(TARGET_TERMS, offsets)}
         admissible = touchdown & np.all(margins >= -MARGIN_TOLERANCE, axis=1)
         W = out[:, Out.W_DS] + out[:, Out.W_SS]
         reward, terms, terminated = compose_rewards(

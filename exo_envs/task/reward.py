@@ -26,10 +26,14 @@ TERMS = ("reward_energy", "reward_penalty", "reward_target", "reward_cap", "rewa
 """The ``info`` keys of the reward's terms; they sum to the reward."""
 
 
-def graded_violation(margin: float, scale: float) -> float:
+def graded_violation(margin, scale):
     """The violation of a check whose margin must be >= 0, in units of ``1 / scale`` (round-off
-    up to ``MARGIN_TOLERANCE`` forgiven; a margin that is not finite is not graded)."""
-    return scale * max(0.0, -margin - MARGIN_TOLERANCE) if np.isfinite(margin) else 0.0
+    up to ``MARGIN_TOLERANCE`` forgiven; a margin that is not finite is not graded). Batched
+    over arrays; a float for floats."""
+    m = np.asarray(margin, float)
+    with np.errstate(invalid="ignore"):
+        v = np.where(np.isfinite(m), scale * np.maximum(0.0, -m - MARGIN_TOLERANCE), 0.0)
+    return float(v) if v.ndim == 0 else v
 
 
 def violations(checks: dict[str, tuple[float, float]]) -> dict[str, float]:
@@ -42,9 +46,11 @@ def admissible(checks: dict[str, tuple[float, float]]) -> bool:
     return all(v >= -MARGIN_TOLERANCE for v, _ in checks.values())
 
 
-def dead_band(value: float, target: float, tolerance: float, scale: float) -> float:
-    """``scale * max(0, |value - target| - tolerance)``: a target term with a dead band."""
-    return scale * max(0.0, abs(value - target) - tolerance)
+def dead_band(value, target, tolerance: float, scale: float):
+    """``scale * max(0, |value - target| - tolerance)``: a target term with a dead band (batched
+    over arrays; a float for floats)."""
+    v = scale * np.maximum(0.0, np.abs(np.asarray(value, float) - target) - tolerance)
+    return float(v) if v.ndim == 0 else v
 
 
 @dataclass(frozen=True)

@@ -16,7 +16,7 @@ vectorization_mode="vector_entry_point")``), for each device, action mode and ra
 
 ``--engines`` adds the single env on each engine (exact and PyBullet at 0.5 ms) with the
 expert, and Walker2d-v5 (MuJoCo, ``pip install -e '.[bench]'``) as the ecosystem's anchor;
-``--assist`` AssistWalk-v0 (one env, the periodic step's impulses: not compiled yet).
+``--assist`` AssistWalk-v0's vector env (its compiled step) with as many envs.
 """
 
 from __future__ import annotations
@@ -133,20 +133,23 @@ def engines(seconds: float) -> None:
         print(f"\nWalker2d-v5 not measured ({type(exc).__name__}: {exc}); pip install -e '.[bench]'")
 
 
-def assist_rate(seconds: float) -> float:
-    """AssistWalk-v0's gait steps/s, one env, the periodic step's impulses (episodes end by
-    falls and resets)."""
-    from train.residual import ResidualAction
+def assist_rate(num_envs: int, kwargs: dict, seconds: float) -> float:
+    """AssistWalk-v0's vector env, gait steps/s under the periodic step's impulses (the
+    solver's) with small random offsets; episodes end by falls and resets."""
+    from baselines.assist.expert import AssistExpert
 
-    env = ResidualAction(gym.make("exo_envs/AssistWalk-v0"), 1.0, "nominal")  # zero residual: the impulses
-    env.reset(seed=0)
-    action = np.zeros(env.action_space.shape)
+    vec = gym.make_vec(
+        "exo_envs/AssistWalk-v0", num_envs=num_envs, vectorization_mode="vector_entry_point",
+        autoreset_mode="SameStep", **kwargs,
+    )  # fmt: skip
+    base = AssistExpert(vec.unwrapped.envs[0], replan=False).action
+    rng = np.random.default_rng(0)
+    vec.reset(seed=0)
+    vec.step(np.tile(base, (num_envs, 1)))  # compiled, warm
     n, t0 = 0, time.perf_counter()
     while time.perf_counter() - t0 < seconds:
-        _, _, term, trunc, _ = env.step(action)
-        n += 1
-        if term or trunc:
-            env.reset(seed=n)
+        vec.step(np.clip(base + rng.normal(0, 1e-4, (num_envs, base.size)), -1, 1))
+        n += num_envs
     return n / (time.perf_counter() - t0)
 
 
@@ -176,7 +179,10 @@ def main():
     if args.engines:
         engines(args.seconds)
     if args.assist:
-        print(f"\nAssistWalk-v0, one env, the periodic step's impulses: {assist_rate(args.seconds):.0f} gait steps/s")
+        print("\nAssistWalk-v0 vector env (the solver's impulses, offsets of sd 1e-4): gait steps/s")
+        for label, kwargs in (("nominal", {}), ("noise 0.01", {"reset_noise_scale": 0.01})):
+            cells = [f"x{n}: {assist_rate(n, kwargs, args.seconds):6.0f}" for n in args.num_envs]
+            print(f"  knees human {label:10s} " + " | ".join(cells), flush=True)
 
 
 if __name__ == "__main__":

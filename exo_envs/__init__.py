@@ -37,7 +37,12 @@ gymnasium.register(
 ASSIST_WALK = "exo_envs/AssistWalk-v0"
 """The id of the assist-device env (seed 001)."""
 
-gymnasium.register(id=ASSIST_WALK, entry_point="exo_envs.envs.assist_walk_v0:AssistWalkEnv", max_episode_steps=None)
+gymnasium.register(
+    id=ASSIST_WALK,
+    entry_point="exo_envs.envs.assist_walk_v0:AssistWalkEnv",
+    vector_entry_point="exo_envs.envs.assist_walk_vector_v0:AssistWalkVectorEnv",
+    max_episode_steps=None,
+)
 
 EXO_WALK_3D = "exo_envs/ExoWalk3D-v0"
 """The id of the 3-D exoskeleton env (seed 002)."""

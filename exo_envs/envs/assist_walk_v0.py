@@ -46,7 +46,10 @@ Arguments
     Made from :class:`AssistWalkConfig` (``env.unwrapped.config``); an unknown name is a
     ``TypeError``, a value out of range a ``ValueError`` naming the range.
 
-Engines: ``"exact"`` (:class:`exo_envs.sim.assist.AssistEngine`, the BVP's own flow) and
+Engines: ``"exact"`` (:class:`exo_envs.sim.assist.AssistEngine`, the BVP's own flow; the step
+runs through the compiled kernel of :mod:`exo_envs.task.assist_batch`, as a batch of one, so
+``gymnasium.make_vec(..., vectorization_mode="vector_entry_point")``'s envs equal it bit for
+bit) and
 ``"pybullet"`` (:class:`exo_envs.sim.assist_world.AssistWorld`, the tree with its loops and
 stance foot welded by ``createConstraint``; its first-order integration drifts:
 ``benchmarks/assist_agreement.py``). The ZMP check is the exact engine's only.
@@ -67,6 +70,7 @@ from exo_envs.model.assist import relabel_legs
 from exo_envs.model.assist.double_support import DISTRIBUTIONS, IM, IP
 from exo_envs.sim.assist import AssistEngine
 from exo_envs.task import AssistStep, RewardWeights, admissible, compose_reward
+from exo_envs.task.assist_batch import AssistStepBatch
 
 from .action_checks import checked_action
 from .config import (
@@ -125,8 +129,10 @@ class AssistWalkEnv(gym.Env):
         self.config = c = AssistWalkConfig.for_env(self, render_mode, **kwargs)
         self.render_mode, self.lifecycle = render_mode, Lifecycle(c.ENV_NAME)
         self.gait_step = step = AssistStep(c)
+        self.batch = None  # the compiled gait step (exact engine), a batch of one
         if c.engine == "exact":
             self.engine = AssistEngine(step.tree, step.step_period)
+            self.batch = AssistStepBatch(step, self.engine, 1)
         else:
             from exo_envs.sim.assist_world import AssistWorld  # PyBullet: the 'pybullet' extra
 
@@ -141,6 +147,7 @@ class AssistWalkEnv(gym.Env):
         self.action_space = gym.spaces.Box(-1.0, 1.0, (step.action_size,), np.float64)
         high = np.r_[np.full(13, np.pi), np.full(15, 50.0), 1.0].astype(np.float32)
         self.observation_space = gym.spaces.Box(-high, high, dtype=np.float32)
+        self.obs_low, self.obs_high = self.observation_space.low, self.observation_space.high
         self.x = self.xdot = None
         self.k = 0
 
@@ -158,27 +165,45 @@ class AssistWalkEnv(gym.Env):
     # --- Gymnasium API -----------------------------------------------------------------------
     def reset(self, *, seed=None, options=None):
         self.lifecycle.reset()
+        info = self.start_episode(seed)
+        return self._observation(), info
+
+    def start_episode(self, seed=None) -> dict:
+        """:meth:`reset` without the observation (the vector env's call); its info."""
         super().reset(seed=seed)
         step, noise = self.gait_step, float(self.config.reset_noise_scale)
         x, xdot = step.nominal_x.copy(), step.nominal_xdot.copy()
         if noise > 0:  # back onto the stance foot's and the loops' constraints
             xdot = step.onto_constraints(x, xdot * (1 + noise * self.np_random.standard_normal(15)))
         self.x, self.xdot, self.k = x, xdot, 0
-        return self._observation(), {}
+        return {}
 
     def step(self, action):
         self.lifecycle.step()
         a, clipped = checked_action(action, self.action_space)
+        if self.batch is None:
+            reward, terminated, info = self._reference_step(a)
+        else:
+            out = self.batch.run(self.x[None], self.xdot[None], a[None], self.k + 1, self.reward_weights)
+            self.x, self.xdot = out.x[0].copy(), out.xdot[0].copy()
+            reward, terminated, info = float(out.reward[0]), bool(out.terminated[0]), out.info(0)
+        self.k += 1
+        truncated = (not terminated) and self.k >= self.max_steps
+        self.lifecycle.end(terminated, truncated)
+        info["action_clipped"] = clipped
+        return self._observation(), reward, terminated, truncated, info
+
+    def _reference_step(self, a) -> tuple[float, bool, dict]:
+        """The gait step by the plain twins (:class:`AssistStep` and the engine's
+        single support): PyBullet's path."""
         step = self.gait_step
         problem, u = step.double_support(self.x, self.xdot, *step.impulses_from_action(a))
         ss = self.engine.single_support(relabel_legs(self.x), relabel_legs(problem.xdot_after))
-        self.x, self.xdot, self.k = ss.x, ss.xdot, self.k + 1
+        self.x, self.xdot = ss.x, ss.xdot
         out = step.outcome(problem, u, ss)
         reward, terms, terminated = compose_reward(
-            out.cost, out.penalties, out.target, self.reward_weights, not out.touchdown, self.k
+            out.cost, out.penalties, out.target, self.reward_weights, not out.touchdown, self.k + 1
         )
-        truncated = (not terminated) and self.k >= self.max_steps
-        self.lifecycle.end(terminated, truncated)
         info = {
             "W_b": out.W_b,
             "W_ad": out.W_ad,
@@ -190,20 +215,19 @@ class AssistWalkEnv(gym.Env):
             "event": ss.event,
             "reason": ss.reason,
             "step_length": ss.step_length,
-            "action_clipped": clipped,
             "impulses_minus": u[IM].copy(),
             "impulses_plus": u[IP].copy(),
         }
-        return self._observation(), float(reward), terminated, truncated, info
+        return float(reward), terminated, info
 
     def close(self):
         self.engine.close()
         self.lifecycle.close()
 
     def _observation(self) -> np.ndarray:
-        obs = np.r_[self.x[:13], self.xdot, self.k / self.max_steps].astype(np.float32)
-        obs = np.nan_to_num(obs, nan=0.0)
-        return np.clip(obs, self.observation_space.low, self.observation_space.high)
+        return observations(
+            self.x[None], self.xdot[None], np.array([self.k]), self.max_steps, self.obs_low, self.obs_high
+        )[0][0]
 
     def render(self):
         """``"rgb_array"``: the human legs (black) and the device legs (blue) at the current
@@ -229,6 +253,14 @@ class AssistWalkEnv(gym.Env):
         ]
         lines.append(np.array([pt["stance_seat_joint"], pt["head"]]))
         return self._renderer.frame(lines, float(pt["hip"][0]), f"step {self.k}")
+
+
+def observations(X, XD, k, max_steps, low, high) -> tuple[np.ndarray, np.ndarray]:
+    """The observations of N envs (angles, rates, k / max_steps; NaN read as 0, clipped to
+    the space) and whether each was clipped."""
+    obs = np.nan_to_num(np.column_stack([X[:, :13], XD, k / max_steps]).astype(np.float32), nan=0.0)
+    inside = np.clip(obs, low, high)
+    return inside, np.any(inside != obs, axis=1)
 
 
 __doc__ = AssistWalkConfig.document(__doc__, "None or 'rgb_array'")

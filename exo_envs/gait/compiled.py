@@ -16,6 +16,7 @@ import numba as nb
 import numpy as np
 
 from exo_envs.model.chain import PlanarChain
+from exo_envs.model.linear_equations import solve_pivoted
 from exo_envs.model.parameters import BipedModel
 
 from .integrate import TABLEAU
@@ -72,37 +73,6 @@ def parameters(model: BipedModel, step_period: float) -> np.ndarray:
     A, b, c = TABLEAU
     P[Param.A : Param.BW], P[Param.BW : Param.CT], P[Param.CT :] = A.ravel(), b, c
     return P
-
-
-@nb.njit(cache=True)
-def solve_pivoted(K, r, n):
-    """Gaussian elimination with partial pivoting (on the real parts), in place (r becomes
-    the solution)."""
-    for col in range(n):
-        piv, best = col, abs(K[col, col].real)
-        for i in range(col + 1, n):
-            v = abs(K[i, col].real)
-            if v > best:
-                piv, best = i, v
-        if not best > 1e-300:
-            return False
-        if piv != col:
-            for j in range(col, n):
-                K[col, j], K[piv, j] = K[piv, j], K[col, j]
-            r[col], r[piv] = r[piv], r[col]
-        inv = 1.0 / K[col, col]
-        for i in range(col + 1, n):
-            f = K[i, col] * inv
-            if f != 0.0:
-                for j in range(col + 1, n):
-                    K[i, j] -= f * K[col, j]
-                r[i] -= f * r[col]
-    for i in range(n - 1, -1, -1):
-        acc = r[i]
-        for j in range(i + 1, n):
-            acc -= K[i, j] * r[j]
-        r[i] = acc / K[i, i]
-    return True
 
 
 @nb.njit(cache=True)

@@ -245,7 +245,7 @@ def impulses_for_start_into(
 
 
 @nb.njit(cache=True)
-def _impulse_work(I, a, b):
+def joint_impulse_work(I, a, b):
     """Eq. (55): |I (a + b) / 2| if a b >= 0, else |(I / 2) (a^2 + b^2) / (b - a)|."""
     if a * b >= 0:
         return abs(I * (a + b) / 2)
@@ -263,8 +263,8 @@ def joint_works_into(xdot_b, ds, works):
             tm += ds[DS.XM + j] * D[j, i]
             tp += ds[DS.XP + j] * D[j, i]
             ta += ds[DS.XA + j] * D[j, i]
-        works[0, i] = _impulse_work(ds[DS.IM + i], tb, tm)
-        works[1, i] = _impulse_work(ds[DS.IP + i], tp, ta)
+        works[0, i] = joint_impulse_work(ds[DS.IM + i], tb, tm)
+        works[1, i] = joint_impulse_work(ds[DS.IP + i], tp, ta)
 
 
 @nb.njit(cache=True)

@@ -3,6 +3,7 @@ double supports of both seeds (seed 000's eqs. 21-29, seed 001's eqs. 9-14) are 
 
 from __future__ import annotations
 
+import numba as nb
 import numpy as np
 import quadprog
 import scipy.linalg
@@ -110,3 +111,34 @@ def nearest_feasible_slsqp(A: np.ndarray, t: np.ndarray, margins, margin: float 
     if res.success and np.all(c0 + C @ res.x >= margin - 1e-9):
         return res.x, True
     return p_ls, False
+
+
+@nb.njit(cache=True)
+def solve_pivoted(K, r, n):
+    """Gaussian elimination with partial pivoting (on the real parts), in place (r becomes
+    the solution)."""
+    for col in range(n):
+        piv, best = col, abs(K[col, col].real)
+        for i in range(col + 1, n):
+            v = abs(K[i, col].real)
+            if v > best:
+                piv, best = i, v
+        if not best > 1e-300:
+            return False
+        if piv != col:
+            for j in range(col, n):
+                K[col, j], K[piv, j] = K[piv, j], K[col, j]
+            r[col], r[piv] = r[piv], r[col]
+        inv = 1.0 / K[col, col]
+        for i in range(col + 1, n):
+            f = K[i, col] * inv
+            if f != 0.0:
+                for j in range(col + 1, n):
+                    K[i, j] -= f * K[col, j]
+                r[i] -= f * r[col]
+    for i in range(n - 1, -1, -1):
+        acc = r[i]
+        for j in range(i + 1, n):
+            acc -= K[i, j] * r[j]
+        r[i] = acc / K[i, i]
+    return True

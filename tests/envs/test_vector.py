@@ -87,3 +87,35 @@ def test_vector_env_lifecycle_errors_are_clear():
     vec.close()
     with pytest.raises(RuntimeError, match="after close"):
         vec.step(actions)
+
+
+def test_assist_vector_env_equals_single_envs():
+    """AssistWalk-v0's vector env: same seeds, same actions (the solver's, noisy), bit for bit
+    against single envs through an autoreset, with the infos as masked arrays."""
+    from exo_envs import ASSIST_WALK
+    from tests.task.test_assist_batch import solver_action
+
+    n, kwargs = 3, dict(reset_noise_scale=0.01, max_steps=2)
+    vec = gym.make_vec(ASSIST_WALK, num_envs=n, vectorization_mode="vector_entry_point", **kwargs)
+    singles = [gym.make(ASSIST_WALK, **kwargs) for _ in range(n)]
+    obs_v, _ = vec.reset(seed=4)
+    np.testing.assert_array_equal(obs_v, np.stack([e.reset(seed=4 + i)[0] for i, e in enumerate(singles)]))
+    base, rng = solver_action(singles[0].unwrapped), np.random.default_rng(1)
+    done = np.zeros(n, bool)
+    for _ in range(4):
+        actions = np.clip(base + rng.normal(0, 1e-5, (n, base.size)), -1, 1)
+        obs_v, r_v, term_v, trunc_v, info_v = vec.step(actions)
+        assert info_v.get("impulses_minus", np.zeros((n, 12))).shape == (n, 12)
+        for i, e in enumerate(singles):
+            if done[i]:
+                o, r, term, trunc = *e.reset()[:1], 0.0, False, False
+            else:
+                o, r, term, trunc, info = e.step(actions[i])
+                assert info_v["_W"][i] and info_v["W_b"][i] == info["W_b"] and info_v["W"][i] == info["W"]
+                assert info_v["checks"]["ZMP inside the stance sole"][i] == info["checks"]["ZMP inside the stance sole"]
+            np.testing.assert_array_equal(obs_v[i], o)
+            assert (r_v[i], term_v[i], trunc_v[i]) == (r, term, trunc)
+        done = term_v | trunc_v
+    vec.close()
+    with pytest.raises(ValueError, match="engine must be 'exact'"):
+        gym.make_vec(ASSIST_WALK, num_envs=2, vectorization_mode="vector_entry_point", engine="pybullet")

@@ -184,9 +184,10 @@ def test_compiled_shooting_against_the_numpy_twin_and_finite_differences():
     F1, J1 = fast.residual(u)
     scale = np.abs(J0).max()
     assert np.abs(F1 - F0).max() < 1e-8 and np.abs(J1 - J0).max() < 1e-8 * scale
-    du, eps = RNG.normal(size=6), 1e-5  # central differences' truncation and round-off balance near 1e-5
-    fd = (fast.residual(u + eps * du, jacobian=False) - fast.residual(u - eps * du, jacobian=False)) / (2 * eps)
-    assert np.abs(fd - J1 @ du).max() < 1e-6 * np.abs(J1 @ du).max()
+    eps = 1e-6  # over six directions, the central differences' error stays under 9e-7 relative (5e-5 at 1e-5)
+    for du in np.random.default_rng(0).normal(size=(6, 6)):
+        fd = (fast.residual(u + eps * du, jacobian=False) - fast.residual(u - eps * du, jacobian=False)) / (2 * eps)
+        assert np.abs(fd - J1 @ du).max() < 3e-6 * np.abs(J1 @ du).max()
     with pytest.raises(ValueError, match="shooting"):
         AssistBVP(shooting="euler")
 

@@ -8,7 +8,9 @@ observation of a sub-env whose episode ended, with the last one in
 dicts, built from the vector env's arrays with what SB3 reads: W and admissible (the
 episode's last step's, which ``VecMonitor(info_keywords=...)`` keeps) and, at an episode's
 end, the terminal observation. ``VecNormalize`` and ``VecMonitor`` stack
-on top as on any ``VecEnv``.
+on top as on any ``VecEnv``. ``residual_scale``: the policy's actions are residuals of at
+most that many N m s around the periodic gait's optimal impulses, as
+:class:`train.residual.ResidualAction` (base ``"nominal"``) makes them for a single env.
 """
 
 from __future__ import annotations
@@ -21,7 +23,7 @@ from stable_baselines3.common.vec_env import VecEnv
 import exo_envs  # noqa: F401  (registers the ids)
 
 
-def make_vector(env_id: str, num_envs: int, env_kwargs: dict) -> "SB3VecEnv":
+def make_vector(env_id: str, num_envs: int, env_kwargs: dict, residual_scale: float | None = None) -> "SB3VecEnv":
     """``num_envs`` envs of ``env_id`` in one native vector env, as an SB3 ``VecEnv``."""
     vec = gym.make_vec(
         env_id,
@@ -30,19 +32,25 @@ def make_vector(env_id: str, num_envs: int, env_kwargs: dict) -> "SB3VecEnv":
         autoreset_mode=AutoresetMode.SAME_STEP,
         **env_kwargs,
     )
-    return SB3VecEnv(vec)
+    return SB3VecEnv(vec, residual_scale)
 
 
 class SB3VecEnv(VecEnv):
     """See the module docstring."""
 
-    def __init__(self, vec):
+    def __init__(self, vec, residual_scale: float | None = None):
         if vec.metadata.get("autoreset_mode") != AutoresetMode.SAME_STEP:
             raise ValueError("SB3VecEnv needs a vector env with autoreset_mode=SAME_STEP")
         self.vec = vec.unwrapped
         super().__init__(self.vec.num_envs, self.vec.single_observation_space, self.vec.single_action_space)
         self._seeds: list[int | None] = [None] * self.num_envs
         self._actions = None
+        self.residual = None  # (base action, gain) of residual actions
+        if residual_scale is not None:
+            from .residual import ResidualAction
+
+            first = ResidualAction(self.vec.envs[0], residual_scale, "nominal")
+            self.residual = (first.base(), first.gain)
 
     def reset(self):
         seeds = None if self._seeds[0] is None else [int(s) for s in self._seeds]
@@ -52,6 +60,9 @@ class SB3VecEnv(VecEnv):
 
     def step_async(self, actions):
         self._actions = np.asarray(actions)
+        if self.residual is not None:
+            base, gain = self.residual
+            self._actions = base + gain * np.clip(self._actions.astype(np.float64), -1.0, 1.0)
 
     def step_wait(self):
         obs, rewards, terminated, truncated, infos = self.vec.step(self._actions)

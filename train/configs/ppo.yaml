@@ -125,15 +125,17 @@ exo3d-scratch:
   env_kwargs: {action_mode: absolute}
 
 # AssistWalk-v0 (seed 001): residuals of at most residual_scale N m s around the periodic
-# step's optimal impulses (the open-loop expert, which walks 3 steps and falls at step 6), so
-# PPO must learn the feedback the replanning expert gets by re-solving. A first setting, not
-# tuned: the env runs about 61 gait steps/s, 1M steps is 4.5 h of one core.
+# step's optimal impulses (the open-loop expert, which walks 4 steps and falls at step 5), so
+# PPO must learn the feedback the replanning expert gets by re-solving. The step is a knife
+# edge: 0.012 N m s off the optimal impulses puts the swing sole 0.23 m under the ground at T
+# (tests/task/test_assist_batch.py's perturbation), so the residual range is 0.1 N m s. On the
+# native vector env (32 envs, the compiled step), about 1,000 gait steps/s on 2 cores.
 exo_envs/AssistWalk-v0:
   policy: MlpPolicy
-  n_envs: 2
-  vec_env: subproc
-  n_steps: 256
-  batch_size: 128
+  n_envs: 32
+  vec_env: native
+  n_steps: 64
+  batch_size: 512
   n_epochs: 10
   gamma: 0.95
   gae_lambda: 0.9
@@ -141,15 +143,16 @@ exo_envs/AssistWalk-v0:
   target_kl: 0.02
   clip_range: 0.2
   ent_coef: 0.0
-  residual_scale: 1.0
+  residual_scale: 0.1
   residual_base: nominal
   shaping: null
   policy_kwargs: {net_arch: [64, 64], log_std_init: -3.0}
   normalize: {norm_obs: true, norm_reward: true, clip_reward: 10.0, gamma: 0.95}
   # fall_penalty 1e5 J per unwalked step: one step's graded violations reach 3e5 J (the open-loop
   # expert's fourth step), more than the default 1000 J x 20 of falling at once, so PPO learnt to
-  # fall at the first step (0 steps survived at 5k and 10k, 2 seeds)
-  env_kwargs: {assisted_joints: knees, criterion: total, fall_penalty: 100000.0}
+  # fall at the first step (0 steps survived at 5k and 10k, 2 seeds); step_cost_cap 5e4 J: a step
+  # costs at most half a fall's per-step charge, so walking on always pays
+  env_kwargs: {assisted_joints: knees, criterion: total, fall_penalty: 100000.0, step_cost_cap: 50000.0}
 
 # robust-scratch (train.ppo --preset robust-scratch): PPO from scratch under every randomisation
 # the test set names, no model in the observation: the robust preset's noise, PyBullet 0.5 ms's

@@ -48,3 +48,16 @@ EXO_WALK_3D = "exo_envs/ExoWalk3D-v0"
 """The id of the 3-D exoskeleton env (seed 002)."""
 
 gymnasium.register(id=EXO_WALK_3D, entry_point="exo_envs.envs.exo_walk_3d_v0:ExoWalk3DEnv", max_episode_steps=None)
+
+ENV_IDS = (IMPULSIVE_WALK, ASSIST_WALK, EXO_WALK_3D)
+"""Every env this package registers."""
+
+
+def config_class(env_id: str):
+    """The config class of one of :data:`ENV_IDS` (its kwargs' ranges, units and, by
+    ``randomisations()``, the kwargs that set domain randomisation)."""
+    from gymnasium.envs.registration import load_env_creator
+
+    if env_id not in ENV_IDS:
+        raise ValueError(f"unknown env id {env_id!r}; valid: {', '.join(ENV_IDS)}")
+    return load_env_creator(gymnasium.spec(env_id).entry_point).CONFIG

@@ -13,7 +13,7 @@ import gymnasium as gym
 import numpy as np
 
 from .common import ENV_ID
-from .policies import DOMAIN_RANDOMISATION
+from .policies import domain_randomisation
 
 
 def engine_offsets(env_kwargs: dict, engine_kwargs: dict, steps: int = 20) -> tuple[np.ndarray, np.ndarray]:
@@ -23,7 +23,7 @@ def engine_offsets(env_kwargs: dict, engine_kwargs: dict, steps: int = 20) -> tu
     5e-4}``)."""
     from baselines.expert import BallisticExpert
 
-    plain = {k: v for k, v in env_kwargs.items() if k not in DOMAIN_RANDOMISATION} | {"max_steps": steps}
+    plain = {k: v for k, v in env_kwargs.items() if k not in domain_randomisation(ENV_ID)} | {"max_steps": steps}
     exact, other = gym.make(ENV_ID, **plain).unwrapped, gym.make(ENV_ID, **plain, **engine_kwargs).unwrapped
     expert = BallisticExpert(exact)
     obs, _ = exact.reset(seed=0)

@@ -10,24 +10,16 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from exo_envs import ASSIST_WALK, EXO_WALK_3D
-from exo_envs.envs.impulsive_walk_v0 import MODEL_SPREADS
+from exo_envs import ASSIST_WALK, EXO_WALK_3D, config_class
 
 from .common import ENV_ID, make_vec
 from .residual import ResidualAction
 
-DOMAIN_RANDOMISATION = (
-    "reset_noise_scale",
-    "reset_noise_max",
-    "step_noise_scale",
-    "step_bias_angle",
-    "step_bias_rate",
-    "step_offset",
-    "step_offset_spread",
-    *MODEL_SPREADS.values(),
-    "model_grid",
-)
-"""ImpulsiveWalk-v0's kwargs that randomise training: an evaluation condition sets its own."""
+
+def domain_randomisation(env_id: str) -> frozenset[str]:
+    """The kwargs of ``env_id`` that randomise training (declared once, in its config: ``arg(...,
+    randomises=...)``): an evaluation condition sets its own."""
+    return frozenset(config_class(env_id).randomisations())
 
 
 def checkpoint_statistics(checkpoint: Path) -> Path:
@@ -59,9 +51,10 @@ class RunPolicy:
 
     @property
     def task_kwargs(self) -> dict:
-        """The run's env kwargs without its training randomisation (:data:`DOMAIN_RANDOMISATION`):
+        """The run's env kwargs without its training randomisation (:func:`domain_randomisation`):
         the env an evaluation condition adds its kwargs to."""
-        return {k: v for k, v in self.config["env_kwargs"].items() if k not in DOMAIN_RANDOMISATION}
+        randomised = domain_randomisation(self.config["env_id"])
+        return {k: v for k, v in self.config["env_kwargs"].items() if k not in randomised}
 
     def wrap(self, env):
         hyper = self.config["hyperparams"]

@@ -35,7 +35,7 @@ from exo_envs.units import BACKENDS, run_units, unit_key
 
 from .common import ENV_ID, parse_kv
 from .metrics import run_episodes, summary
-from .policies import DOMAIN_RANDOMISATION, RunPolicy, make_policy
+from .policies import RunPolicy, domain_randomisation, make_policy
 from .report import save_figure
 from .select import SELECTIONS, choose
 
@@ -431,7 +431,7 @@ def main(argv=None) -> int:
         kwargs = config_of(r)["env_kwargs"]
         if any(kwargs.get(k) for k in MODEL_SPREADS.values()):
             return ", randomised models" + (", observed" if kwargs.get("observe_model") else "")
-        return ", randomised" if any(kwargs.get(k) for k in DOMAIN_RANDOMISATION) else ""
+        return ", randomised" if any(kwargs.get(k) for k in domain_randomisation(ENV_ID)) else ""
 
     def variant(r):  # a velocity range other than its preset's; DAgger's teacher with foot placement
         config = config_of(r)

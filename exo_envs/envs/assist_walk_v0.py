@@ -100,7 +100,7 @@ class AssistWalkConfig(EnvConfig):
     step_length: float = arg(0.45, "m", "L of the periodic step", within="> 0")
     step_period: float = arg(0.5, "s", "T, the single support's duration", **STEP_PERIOD)
     max_steps: int = arg(20, "", "gait steps per episode", **MAX_STEPS)
-    reset_noise_scale: float = arg(0.0, "", "relative noise on the start rates", within="[0, 1]")
+    reset_noise_scale: float = arg(0.0, "", "relative noise on the start rates", within="[0, 1]", randomises="reset")
     impulse_scale: float = arg(
         60.0, "N m s", "impulse per action unit ((17)'s optimum needs 50-54 on the straight branch)", **IMPULSE_SCALE
     )
@@ -123,6 +123,7 @@ class AssistWalkConfig(EnvConfig):
 
 
 class AssistWalkEnv(gym.Env):
+    CONFIG = AssistWalkConfig  # its kwargs: ranges, units, randomisations
     metadata = {"render_modes": ["rgb_array"], "render_fps": 30}
 
     def __init__(self, render_mode: str | None = None, **kwargs):

@@ -73,6 +73,13 @@ def spread(parameter: str, low: float, high: float) -> dict:
     )
 
 
+RANDOMISATION_KINDS = {
+    "reset": "drawn at each reset",
+    "step": "drawn during the episode",
+    "model": "each episode's model drawn",
+}
+"""The kinds of domain randomisation a kwarg controls (:meth:`EnvConfig.randomisations`)."""
+
 OPTIONAL_POSITIVE = dict(within="> 0", valid="None or > 0", optional=True)
 """A number that may be left unset (None)."""
 
@@ -90,12 +97,17 @@ def arg(
     optional: bool = False,
     length: int | None = None,
     why: str = "",
+    randomises: str | None = None,
 ):
     """One argument: ``choices`` for a name among fixed options; for a number, ``within`` its
     interval (:func:`interval`), ``whole`` if it must be an integer, and ``check(value,
     config)`` for a range that depends on other fields (``valid`` says it in the error).
     ``length``: a vector of that many such numbers (each checked). ``optional`` numbers may
-    also be None; ``why`` gives the range's reason in the error."""
+    also be None; ``why`` gives the range's reason in the error. ``randomises``: the kind of
+    domain randomisation the argument sets (:data:`RANDOMISATION_KINDS`), declared here once,
+    so that evaluation strips it and ``tests/envs/test_randomisation.py`` finds the undeclared."""
+    if randomises is not None and randomises not in RANDOMISATION_KINDS:
+        raise ValueError(f"unknown randomisation kind {randomises!r}; valid: {', '.join(RANDOMISATION_KINDS)}")
     tests = []
     if within is not None:
         inside = interval(within)
@@ -118,6 +130,7 @@ def arg(
             "optional": optional,
             "length": length,
             "why": why,
+            "randomises": randomises,
         },
     )
 
@@ -196,6 +209,12 @@ class EnvConfig:
             )
 
     @classmethod
+    def randomisations(cls) -> dict[str, str]:
+        """The kwargs that set domain randomisation, each with its kind
+        (:data:`RANDOMISATION_KINDS`): what evaluation strips from a training's kwargs."""
+        return {f.name: f.metadata["randomises"] for f in dataclasses.fields(cls) if f.metadata["randomises"]}
+
+    @classmethod
     def document(cls, doc: str, render_modes: str) -> str:
         """``doc`` with its ``{arguments}`` placeholder replaced by the Arguments table, a
         ``render_mode`` row (``render_modes``, the valid values) included, indented as a section."""
@@ -212,7 +231,12 @@ class EnvConfig:
                 f.type if isinstance(f.type, str) else f.type.__name__,
                 repr(f.default),
                 f.metadata["unit"],
-                f.metadata["meaning"],
+                f.metadata["meaning"]
+                + (
+                    f" (randomisation: {RANDOMISATION_KINDS[f.metadata['randomises']]})"
+                    if f.metadata["randomises"]
+                    else ""
+                ),
             )
             for f in dataclasses.fields(cls)
         ] + list(extra)

@@ -106,7 +106,7 @@ class ExoWalk3DConfig(EnvConfig):
     )
     hip_width: float = arg(TABLE_I_HIP_WIDTH, "m", "the ZMPs' separation (Table I's y_so)", within="[0.02, 0.4]")
     duration: float = arg(10.0, "s", "of walking per episode", within="(0, 60]")
-    reset_noise_scale: float = arg(0.0, "rad", "noise on the start joint angles", within="[0, 0.1]")
+    reset_noise_scale: float = arg(0.0, "rad", "noise on the start joint angles", within="[0, 0.1]", randomises="reset")
     energy_weight: float = arg(0.01, "1/J", "per J of actuator energy", within="[0, 1e9]")
     zmp_weight: float = arg(100.0, "1/m", "per m of ZMP outside the support polygon", within="[0, 1e9]")
     roll_weight: float = arg(0.1, "1/deg", "per deg of torso roll beyond roll_tolerance", within="[0, 1e9]")
@@ -126,8 +126,8 @@ class ExoWalk3DConfig(EnvConfig):
         within="[0, 10]",
         whole=True,
     )
-    target_noise: float = arg(0.0, "rad", "white noise on every joint target", within="[0, 0.05]")
-    push_min: float = arg(0.0, "N s", "smallest training push", within="[0, 100]")
+    target_noise: float = arg(0.0, "rad", "white noise on every joint target", within="[0, 0.05]", randomises="step")
+    push_min: float = arg(0.0, "N s", "smallest training push", within="[0, 100]", randomises="step")
     push_max: float = arg(
         0.0,
         "N s",
@@ -135,8 +135,9 @@ class ExoWalk3DConfig(EnvConfig):
         within="[0, 100]",
         check=lambda v, c: v >= c.push_min,
         valid="in [push_min, 100] N s",
+        randomises="step",
     )
-    push_interval: float = arg(2.0, "s", "mean time between pushes", within="[0.2, 60]")
+    push_interval: float = arg(2.0, "s", "mean time between pushes", within="[0.2, 60]", randomises="step")
     physics_rate: float = arg(
         1000.0,
         "Hz",
@@ -150,6 +151,7 @@ class ExoWalk3DConfig(EnvConfig):
 
 class ExoWalk3DEnv(gym.Env):
     """See the module docstring."""
+    CONFIG = ExoWalk3DConfig  # its kwargs: ranges, units, randomisations
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 100}
 

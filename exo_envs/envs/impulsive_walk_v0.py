@@ -140,25 +140,51 @@ class ImpulsiveWalkConfig(EnvConfig):
     step_length: float = arg(0.5, "m", "L of the task and of the start gait", **STEP_LENGTH)
     step_period: float = arg(0.5, "s", "T", **STEP_PERIOD)
     max_steps: int = arg(20, "", "gait steps per episode", **MAX_STEPS)
-    reset_noise_scale: float = arg(0.0, "", "relative noise on the start rates", within="[0, 1]")
-    reset_noise_max: float | None = arg(None, "", "None, or per episode U(reset_noise_scale, this)", **NOISE_MAX)
-    step_noise_scale: float = arg(0.0, "", "relative noise on the rates after each single support", within="[0, 0.1]")
-    step_bias_angle: float = arg(0.0, "rad", "sd of a per-episode drift of the angles per step", within="[0, 0.05]")
-    step_bias_rate: float = arg(0.0, "rad/s", "sd of a per-episode drift of the rates per step", within="[0, 0.5]")
-    step_offset: tuple | None = arg(
-        None, "rad, rad/s", "a drift per step: q1..q5 then dq1..dq5", within="[-0.5, 0.5]", optional=True, length=10
+    reset_noise_scale: float = arg(0.0, "", "relative noise on the start rates", within="[0, 1]", randomises="reset")
+    reset_noise_max: float | None = arg(
+        None, "", "None, or per episode U(reset_noise_scale, this)", **NOISE_MAX, randomises="reset"
     )
-    step_offset_spread: float = arg(0.0, "", "per episode step_offset x U(1 - s, 1 + s)", within="[0, 1]")
+    step_noise_scale: float = arg(
+        0.0, "", "relative noise on the rates after each single support", within="[0, 0.1]", randomises="step"
+    )
+    step_bias_angle: float = arg(
+        0.0, "rad", "sd of a per-episode drift of the angles per step", within="[0, 0.05]", randomises="step"
+    )
+    step_bias_rate: float = arg(
+        0.0, "rad/s", "sd of a per-episode drift of the rates per step", within="[0, 0.5]", randomises="step"
+    )
+    step_offset: tuple | None = arg(
+        None,
+        "rad, rad/s",
+        "a drift per step: q1..q5 then dq1..dq5",
+        within="[-0.5, 0.5]",
+        optional=True,
+        length=10,
+        randomises="step",
+    )
+    step_offset_spread: float = arg(
+        0.0, "", "per episode step_offset x U(1 - s, 1 + s)", within="[0, 1]", randomises="step"
+    )
     payload_spread: float = arg(
-        0.0, "", "per episode payload_mass x (1 + s u), u on model_grid", **spread("payload_mass", 0, 200)
+        0.0,
+        "",
+        "per episode payload_mass x (1 + s u), u on model_grid",
+        **spread("payload_mass", 0, 200),
+        randomises="model",
     )
     link_mass_spread: float = arg(
-        0.0, "", "per episode link_mass_scale x (1 + s u), likewise", **spread("link_mass_scale", 0.5, 2)
+        0.0,
+        "",
+        "per episode link_mass_scale x (1 + s u), likewise",
+        **spread("link_mass_scale", 0.5, 2),
+        randomises="model",
     )
     step_length_spread: float = arg(
-        0.0, "", "per episode step_length x (1 + s u), likewise", **spread("step_length", 0.3, 0.7)
+        0.0, "", "per episode step_length x (1 + s u), likewise", **spread("step_length", 0.3, 0.7), randomises="model"
     )
-    model_grid: int = arg(5, "", "points u of [-1, 1] a spread draws from", within="[2, 21]", whole=True)
+    model_grid: int = arg(
+        5, "", "points u of [-1, 1] a spread draws from", within="[2, 21]", whole=True, randomises="model"
+    )
     engine: str = arg("exact", "", "'exact' or 'pybullet'", choices=ENGINES)
     time_step: float = arg(5e-4, "s", "PyBullet's physics step", **PYBULLET_TIME_STEP)
     impulse_scale: float = arg(50.0, "N m s", "impulse per action unit", **IMPULSE_SCALE)
@@ -219,6 +245,7 @@ MODEL_LOW, MODEL_HIGH = -1.0, 4.0
 
 class ImpulsiveWalkEnv(gym.Env):
     """See the module docstring."""
+    CONFIG = ImpulsiveWalkConfig  # its kwargs: ranges, units, randomisations
 
     metadata = {"render_modes": ["rgb_array", "rgb_array_list"], "render_fps": 30}
 

@@ -5,7 +5,7 @@ import csv
 import pytest
 import yaml
 
-from train.policies import DOMAIN_RANDOMISATION, RunPolicy, checkpoint_statistics
+from train.policies import RunPolicy, checkpoint_statistics, domain_randomisation
 from train.ppo import load_config, train
 from train.select import VALIDATION, candidates, main, score
 
@@ -36,7 +36,7 @@ def test_candidates_are_the_checkpoints_and_the_final_model(robust_run):
 def test_evaluation_strips_the_training_randomisation(robust_run):
     policy = RunPolicy(robust_run)
     assert policy.config["env_kwargs"]["reset_noise_max"] == 0.03  # trained under it
-    assert not set(DOMAIN_RANDOMISATION) & set(policy.task_kwargs)  # a test condition sets its own
+    assert not domain_randomisation(policy.config["env_id"]) & set(policy.task_kwargs)  # a test condition sets its own
 
 
 def test_selection_ships_the_best_candidate_as_a_loadable_run(robust_run, tmp_path):

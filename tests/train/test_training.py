@@ -155,7 +155,7 @@ def test_pybullet_s_offset_per_step_is_first_order_in_its_time_step():
 def test_ppo_trains_under_an_identified_engine_drift(tmp_path):
     """train.ppo --offset-engine: PyBullet's mean offset per step (the trunk about 7 mrad
     behind) becomes the run's step_offset, recorded in its config, and is dropped for the
-    evaluation's task (DOMAIN_RANDOMISATION)."""
+    evaluation's task (domain_randomisation)."""
     from train.ppo import main
 
     args = ["--preset", "robust", "--env-kwargs", "max_steps=2", "--hyperparams", "n_envs=2", "n_steps=32"]

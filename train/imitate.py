@@ -33,6 +33,7 @@ from stable_baselines3.common.vec_env import VecNormalize
 from exo_envs.cli import OneLineParser, exit_on_error, number
 
 from .common import ENV_ID, make_vec, parse_kv
+from .manifest import RunManifest, model_digest, write_manifest
 from .metrics import run_episodes, summary
 from .offsets import offset_kwargs
 from .ppo import load_config, ppo_kwargs
@@ -120,6 +121,7 @@ def imitate(
     offset_engine: dict | None = None,
     offset_spread: float = 0.5,
     teacher: str = "expert",
+    preset: str | None = None,
 ) -> Path:
     """Run DAgger and save the run folder; returns it. ``offset_engine`` (env kwargs of
     another engine): its offset is identified and added to every episode's drift, scaled by
@@ -188,6 +190,8 @@ def imitate(
         "wall_clock_s": round(time.perf_counter() - t0, 1),
     }
     (run / "config.yaml").write_text(yaml.safe_dump(used, sort_keys=False))
+    kind = "dagger" if iterations > 1 else "imitation"
+    write_manifest(run, RunManifest(kind, env_id, kwargs, preset, seed, len(observations), model_digest(run)))
     venv.close()
     env.close()
     return run
@@ -227,6 +231,7 @@ def main(argv=None) -> int:
         offset_engine=parse_kv(args.offset_engine) or None,
         offset_spread=args.offset_spread,
         teacher=args.teacher,
+        preset=args.preset,
     )
     print(run)
     return 0

@@ -28,6 +28,7 @@ from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 from exo_envs.cli import OneLineParser, exit_on_error, number
 
 from .common import ENV_ID, MONITOR_KEYWORDS, build_env, make_vec, parse_kv
+from .manifest import RunManifest, model_digest, write_manifest
 from .metrics import run_episodes, summary
 from .offsets import offset_kwargs
 from .vec_env import make_vector
@@ -195,6 +196,7 @@ def train(
     eval_episodes: int = 3,
     progress_bar: bool = True,
     init: Path | None = None,
+    preset: str | None = None,
 ) -> Path:
     """Train and save a run; returns the run folder. ``init``: a run folder whose model and
     VecNormalize statistics the training starts from (fine-tuning, as RL Zoo's
@@ -245,6 +247,8 @@ def train(
     venv.save(str(run / "vecnormalize.pkl"))
     used["wall_clock_s"] = round(time.perf_counter() - t0, 1)
     (run / "config.yaml").write_text(yaml.safe_dump(used, sort_keys=False))
+    kind, parent = ("ppo", None) if init is None else ("finetune", str(init))
+    write_manifest(run, RunManifest(kind, env_id, kwargs, preset, seed, timesteps, model_digest(run), parent))
     venv.close()
     eval_env.close()
     return run
@@ -303,6 +307,7 @@ def main(argv=None) -> int:
         args.eval_freq,
         progress_bar=not args.no_progress,
         init=args.init,
+        preset=args.preset or args.env,
     )
     print(run)
     return 0

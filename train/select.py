@@ -16,6 +16,7 @@ winner is written to ``--out`` as a run folder that
 from __future__ import annotations
 
 import csv
+import dataclasses
 import shutil
 import sys
 import time
@@ -26,6 +27,7 @@ import yaml
 
 from exo_envs.cli import OneLineParser, exit_on_error, number
 
+from .manifest import model_digest, read_manifest, write_manifest
 from .metrics import run_episodes, summary
 from .policies import RunPolicy, checkpoint_statistics
 
@@ -116,6 +118,8 @@ def ship(run: Path, checkpoint: Path | None, out: Path, steps: int, conditions: 
     config = yaml.safe_load((run / "config.yaml").read_text())
     config["selected_checkpoint"] = {"env_steps": steps, "source_run": run.name, "validation": list(conditions)}
     (out / "config.yaml").write_text(yaml.safe_dump(config, sort_keys=False))
+    source = read_manifest(run)
+    write_manifest(out, dataclasses.replace(source, steps=int(steps), model_digest=model_digest(out)))
     return out
 
 

@@ -18,7 +18,6 @@ Writes ``study.md``/``study.html`` (the table, with the gap to the solver's opti
 from __future__ import annotations
 
 import functools
-import hashlib
 import html
 import sys
 import time
@@ -34,6 +33,7 @@ from exo_envs.envs.impulsive_walk_v0 import MODEL_SPREADS
 from exo_envs.units import BACKENDS, run_units, unit_key
 
 from .common import ENV_ID, parse_kv
+from .manifest import model_digest, read_manifest
 from .metrics import run_episodes, summary
 from .policies import RunPolicy, domain_randomisation, make_policy
 from .report import save_figure
@@ -96,14 +96,6 @@ def run_rollouts(units: list[dict], out: Path, backend: str = "serial", address=
         progress(f"  [{done}/{total}] {name}{at} {unit['condition']}: W {s['W']:.1f} J, survived {s['survived']:.1f}")
 
     return run_units(rollout_unit, units, out, backend, address, said)
-
-
-def model_digest(run: Path, checkpoint=None) -> str | None:
-    """The first 16 hex digits of the SHA-256 of the run's model file (its ``checkpoint``, or
-    ``model.zip``), so a stored unit is not reused for a folder whose model was replaced;
-    None when there is no model file yet."""
-    path = Path(checkpoint) if checkpoint is not None else Path(run) / "model.zip"
-    return hashlib.sha256(path.read_bytes()).hexdigest()[:16] if path.is_file() else None
 
 
 def run_units_of(runs: list[Path], episodes: int, conditions: dict, seed: int = 0, checkpoints=None) -> list[dict]:
@@ -325,6 +317,7 @@ def train_unit(unit: dict, runs_dir: str) -> dict:
         Path(runs_dir),
         eval_freq=min(50_000, unit["timesteps"]),
         progress_bar=False,
+        preset=unit["preset"],
     )
     return {"run": str(run)}
 
@@ -335,7 +328,7 @@ def evaluate(members: dict[str, list[Path]], device: str, conditions: dict, args
     condition; (groups, baselines) of :func:`table`."""
     groups = {name: run_units_of(group, args.episodes, conditions) for name, group in members.items()}
     if args.select:
-        ppo = [r for name, group in members.items() if not name.startswith("DAgger") for r in group]
+        ppo = [r for group in members.values() for r in group if not read_manifest(r).imitated]
         chosen = run_units(
             select_unit,
             [{"select": str(r), "on": args.select, "episodes": args.select_episodes} for r in ppo],
@@ -348,7 +341,7 @@ def evaluate(members: dict[str, list[Path]], device: str, conditions: dict, args
         )
         best = {str(r): c["checkpoint"] for r, c in zip(ppo, chosen)}
         for name, group in list(members.items()):
-            if not name.startswith("DAgger"):
+            if not any(read_manifest(r).imitated for r in group):
                 groups[f"{name}, best checkpoint ({args.select})"] = run_units_of(
                     group, args.episodes, conditions, checkpoints=[best[str(r)] for r in group]
                 )
@@ -419,10 +412,10 @@ def main(argv=None) -> int:
         return config_of(r)["env_kwargs"].get("device", "passive")
 
     def imitated(r):  # a train.imitate run (DAgger on the expert), not PPO
-        return "imitation" in config_of(r)
+        return read_manifest(r).imitated
 
     def fine_tuned(r):  # PPO started from another run's weights (train.ppo --init)
-        return "init" in config_of(r)
+        return read_manifest(r).kind == "finetune"
 
     def warmed(r):  # its critic trained alone first (critic_warmup)
         return bool(config_of(r).get("hyperparams", {}).get("critic_warmup"))

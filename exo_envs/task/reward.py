@@ -82,7 +82,8 @@ def compose_rewards(
     (n,), steps_walked scalar or (n,)), their terms (:data:`TERMS`, each (n,)) and whether each
     episode ends by it. A fall at step ``steps_walked`` is charged the steps it leaves
     unwalked, itself included, so that falling early never pays; a reward that is not finite
-    (a blow-up) is replaced by the fall of the whole episode."""
+    (a blow-up) is replaced by the fall of the whole episode, all of it in ``reward_fall`` (the
+    terms still sum to the reward)."""
     energy, fell = np.asarray(energy, float), np.asarray(fell, bool)
     reward_penalty = -weights.penalty_weight * np.sum(penalties, axis=1)
     reward_target = -weights.penalty_weight * np.sum(target, axis=1)
@@ -97,6 +98,7 @@ def compose_rewards(
     terms = dict(zip(TERMS, (-energy, reward_penalty, reward_target, reward_cap, reward_fall)))
     blown = ~np.isfinite(reward)
     reward = np.where(blown, -weights.fall_penalty * (weights.max_steps + 1), reward)
+    terms = {k: np.where(blown, reward if k == "reward_fall" else 0.0, v) for k, v in terms.items()}
     return reward, terms, fell | blown
 
 

@@ -70,3 +70,16 @@ def test_without_a_cap_the_reward_is_unchanged():
     np.testing.assert_array_equal(r, [-300.0, -1100.0])
     np.testing.assert_array_equal(r_cap, [-300.0, -500.0])
     assert terms["reward_cap"].tolist() == [0.0, 0.0] and terms_cap["reward_cap"].tolist() == [0.0, 600.0]
+
+
+def test_a_blow_up_is_the_whole_episode_s_fall_and_the_terms_still_sum_to_it():
+    """A non-finite cost (a blow-up) ends the episode at -fall_penalty (max_steps + 1), all of
+    it in reward_fall; the finite row beside it keeps its own terms."""
+    weights = RewardWeights(100.0, 1000.0, 20, 500.0)
+    energy, penalties, target = np.array([np.nan, 300.0]), np.array([[1.0], [0.5]]), np.zeros((2, 1))
+    reward, terms, ended = compose_rewards(energy, penalties, target, weights, np.zeros(2, bool), 4)
+    assert reward[0] == -1000.0 * 21 and ended.tolist() == [True, False]
+    total = sum(terms.values())
+    np.testing.assert_array_equal(total, reward)
+    assert terms["reward_fall"][0] == reward[0] and terms["reward_energy"][0] == 0.0
+    assert terms["reward_energy"][1] == -300.0

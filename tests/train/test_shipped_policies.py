@@ -13,11 +13,13 @@ def test_a_shipped_agent_walks_the_nominal_task(folder):
     import gymnasium as gym
     import yaml
 
+    from train.manifest import model_digest, read_manifest
     from train.metrics import run_episodes, summary
     from train.policies import RunPolicy
 
-    for name in ("model.zip", "vecnormalize.pkl", "config.yaml", "learning_curve.csv", "README.md"):
+    for name in ("model.zip", "vecnormalize.pkl", "config.yaml", "run.json", "learning_curve.csv", "README.md"):
         assert (folder / name).is_file(), name
+    assert read_manifest(folder).model_digest == model_digest(folder)  # the manifest names this model
     card = yaml.safe_load((folder / "config.yaml").read_text())["model_card"]
     policy = RunPolicy(folder)
     env = policy.wrap(gym.make(policy.config["env_id"], **policy.task_kwargs))

@@ -26,8 +26,13 @@ def run(tmp_path_factory):
 
 
 def test_smoke_training_writes_a_run(run):
-    for name in ("model.zip", "vecnormalize.pkl", "config.yaml", "evaluations.npz", "learning_curve.csv"):
+    from train.manifest import model_digest, read_manifest
+
+    for name in ("model.zip", "vecnormalize.pkl", "config.yaml", "run.json", "evaluations.npz", "learning_curve.csv"):
         assert (run / name).exists(), name
+    manifest = read_manifest(run)
+    assert (manifest.kind, manifest.env_id, manifest.parent) == ("ppo", ID, None)
+    assert manifest.model_digest == model_digest(run) and manifest.steps > 0
     curve = np.atleast_2d(np.loadtxt(run / "learning_curve.csv", delimiter=",", skiprows=1))
     assert curve.shape[1] == 4 and np.all(np.isfinite(curve[:, 2:]))  # W is NaN if no step was walked
 
@@ -127,6 +132,9 @@ def test_imitation_writes_a_run_that_the_evaluation_loads(tmp_path):
     (run,) = tmp_path.iterdir()
     for name in ("model.zip", "vecnormalize.pkl", "config.yaml", "learning_curve.csv"):
         assert (run / name).is_file(), name
+    from train.manifest import read_manifest
+
+    assert read_manifest(run).kind == "dagger" and read_manifest(run).imitated
     policy = RunPolicy(run)
     assert policy.config["imitation"]["algorithm"] == "DAgger"
     assert policy.config["imitation"]["teacher"] == "adaptive_expert"

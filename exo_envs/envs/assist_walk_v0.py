@@ -87,7 +87,16 @@ from .lifecycle import Lifecycle
 from .rendering import PolylineRenderer
 
 CRITERIA = ("human", "total")
-ENGINES = ("exact", "pybullet")
+
+
+def _pybullet_engine(step: AssistStep, c):
+    from exo_envs.sim.assist_world import AssistWorld  # PyBullet: the 'pybullet' extra
+
+    return AssistWorld(step.tree, step.step_period, float(c.time_step))
+
+
+ENGINES = {"exact": lambda step, c: AssistEngine(step.tree, step.step_period), "pybullet": _pybullet_engine}
+"""The engine registry: name -> factory(gait step, config) of the single support's engine."""
 
 
 @dataclass(frozen=True)
@@ -118,7 +127,7 @@ class AssistWalkConfig(EnvConfig):
         within="(0, 1.5707963267948966)",
         valid="in (0, pi/2) rad",
     )
-    engine: str = arg("exact", "", "'exact' or 'pybullet' (the tree, welded loops)", choices=ENGINES)
+    engine: str = arg("exact", "", "'exact' or 'pybullet' (the tree, welded loops)", choices=tuple(ENGINES))
     time_step: float = arg(5e-4, "s", "PyBullet's physics step", **PYBULLET_TIME_STEP)
 
 
@@ -130,14 +139,9 @@ class AssistWalkEnv(gym.Env):
         self.config = c = AssistWalkConfig.for_env(self, render_mode, **kwargs)
         self.render_mode, self.lifecycle = render_mode, Lifecycle(c.ENV_NAME)
         self.gait_step = step = AssistStep(c)
-        self.batch = None  # the compiled gait step (exact engine), a batch of one
-        if c.engine == "exact":
-            self.engine = AssistEngine(step.tree, step.step_period)
-            self.batch = AssistStepBatch(step, self.engine, 1)
-        else:
-            from exo_envs.sim.assist_world import AssistWorld  # PyBullet: the 'pybullet' extra
-
-            self.engine = AssistWorld(step.tree, step.step_period, float(c.time_step))
+        self.engine = ENGINES[c.engine](step, c)
+        # the compiled gait step (exact engine), a batch of one; None: the plain path
+        self.batch = AssistStepBatch(step, self.engine, 1) if c.engine == "exact" else None
         self.max_steps = int(c.max_steps)
         self.reward_weights = RewardWeights(
             float(c.penalty_weight),

@@ -151,6 +151,7 @@ class ExoWalk3DConfig(EnvConfig):
 
 class ExoWalk3DEnv(gym.Env):
     """See the module docstring."""
+
     CONFIG = ExoWalk3DConfig  # its kwargs: ranges, units, randomisations
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 100}

@@ -118,7 +118,26 @@ from .config import (
 from .lifecycle import Lifecycle
 from .rendering import StickFigureFrames
 
-ENGINES = ("exact", "pybullet")
+
+def _exact_engine(step: BallisticStep, c) -> ExactEngine:
+    return ExactEngine(step.model, step.step_period, c.max_step_time_factor * c.step_period, c.ground_tolerance)
+
+
+def _pybullet_engine(step: BallisticStep, c):
+    from exo_envs.sim.world import BipedWorld  # PyBullet: the 'pybullet' extra
+
+    return BipedWorld(
+        step.model,
+        step.step_period,
+        c.max_step_time_factor * c.step_period,
+        time_step=c.time_step,
+        ground_tolerance=c.ground_tolerance,
+        record_every=4,
+    )
+
+
+ENGINES = {"exact": _exact_engine, "pybullet": _pybullet_engine}
+"""The engine registry: name -> factory(gait step, config) of the single support's engine."""
 ACTION_MODES = ("impulses", "velocity")
 OBS_MODES = ("absolute", "relative")
 
@@ -185,7 +204,7 @@ class ImpulsiveWalkConfig(EnvConfig):
     model_grid: int = arg(
         5, "", "points u of [-1, 1] a spread draws from", within="[2, 21]", whole=True, randomises="model"
     )
-    engine: str = arg("exact", "", "'exact' or 'pybullet'", choices=ENGINES)
+    engine: str = arg("exact", "", "'exact' or 'pybullet'", choices=tuple(ENGINES))
     time_step: float = arg(5e-4, "s", "PyBullet's physics step", **PYBULLET_TIME_STEP)
     impulse_scale: float = arg(50.0, "N m s", "impulse per action unit", **IMPULSE_SCALE)
     friction_coefficient: float | None = arg(None, "", "None: no slip (paper); else a cone", **OPTIONAL_POSITIVE)
@@ -245,6 +264,7 @@ MODEL_LOW, MODEL_HIGH = -1.0, 4.0
 
 class ImpulsiveWalkEnv(gym.Env):
     """See the module docstring."""
+
     CONFIG = ImpulsiveWalkConfig  # its kwargs: ranges, units, randomisations
 
     metadata = {"render_modes": ["rgb_array", "rgb_array_list"], "render_fps": 30}
@@ -278,20 +298,7 @@ class ImpulsiveWalkEnv(gym.Env):
         self._trace, self._trace_start, self.last_projection = None, None, NO_PROJECTION
 
     def _engine(self, step: BallisticStep):
-        c = self.config
-        max_step_time = c.max_step_time_factor * c.step_period
-        if c.engine == "exact":
-            return ExactEngine(step.model, step.step_period, max_step_time, c.ground_tolerance)
-        from exo_envs.sim.world import BipedWorld  # PyBullet: the 'pybullet' extra
-
-        return BipedWorld(
-            step.model,
-            step.step_period,
-            max_step_time,
-            time_step=c.time_step,
-            ground_tolerance=c.ground_tolerance,
-            record_every=4,
-        )
+        return ENGINES[self.config.engine](step, self.config)
 
     def _draw_model(self) -> dict:
         """Model randomisation: this episode's gait step and engine; its model's parameters."""

@@ -14,7 +14,7 @@ from exo_envs.gait.assist import (
     periodic_assist_step,
 )
 from exo_envs.model.assist import AssistParameters, AssistTree, D, close_device_leg, joint_variables, relabel_legs
-from exo_envs.model.assist.pinocchio_model import PinocchioAssist
+from tests.model.pinocchio_assist import PinocchioAssist
 
 PARAMS = AssistParameters()
 TREE = AssistTree.from_parameters(PARAMS)

@@ -11,8 +11,8 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from .parameters import N_COORDINATES, AssistParameters
-from .urdf import JOINT_ANGLES, assist_urdf
+from exo_envs.model.assist.parameters import N_COORDINATES, AssistParameters
+from exo_envs.model.assist.urdf import JOINT_ANGLES, assist_urdf
 
 
 class PinocchioAssist:

@@ -7,8 +7,9 @@ gradient. Shaping with a potential of the pre-impact state (Ng, Harada & Russell
     r' = r + gamma * Phi(s') - Phi(s),   Phi(s) = -weight * min(|(s - s*) / scale|, cap),
 
 (Phi = 0 at a terminal state) rewards every step that ends nearer the nominal pre-impact
-state s* and leaves the optimal policy unchanged. ``s`` is the observation's q1..q5 (rad)
-and dq1..dq5 (rad/s), scaled by ``angle_scale`` and ``rate_scale``.
+state s* and leaves the optimal policy unchanged. ``s`` is the env's pre-impact q1..q5 (rad)
+and dq1..dq5 (rad/s) (``pre_impact_state``, whatever the observation's layout), scaled by
+``angle_scale`` and ``rate_scale``; a state that is not finite is at the cap.
 """
 
 from __future__ import annotations
@@ -36,18 +37,20 @@ class GaitPotentialShaping(gym.Wrapper):
         self.weight, self.gamma, self.cap = float(weight), float(gamma), float(cap)
         self._phi = 0.0
 
-    def potential(self, obs) -> float:
-        d = np.linalg.norm((np.asarray(obs[:10], dtype=float) - self.nominal) / self.scale)
-        return -self.weight * min(d, self.cap)
+    def potential(self) -> float:
+        """Phi of the env's pre-impact state."""
+        x, xdot = self.env.unwrapped.pre_impact_state
+        d = np.linalg.norm((np.r_[x[:5], xdot[:5]] - self.nominal) / self.scale)
+        return -self.weight * (min(d, self.cap) if np.isfinite(d) else self.cap)
 
     def reset(self, **kwargs):
         obs, info = self.env.reset(**kwargs)
-        self._phi = self.potential(obs)
+        self._phi = self.potential()
         return obs, info
 
     def step(self, action):
         obs, reward, terminated, truncated, info = self.env.step(action)
-        phi = 0.0 if terminated else self.potential(obs)
+        phi = 0.0 if terminated else self.potential()
         shaping = self.gamma * phi - self._phi
         self._phi = phi
         info = {**info, "reward_shaping": shaping}

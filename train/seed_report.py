@@ -22,6 +22,7 @@ from scipy.stats import trim_mean
 
 from exo_envs.cli import OneLineParser
 
+from .manifest import read_manifest
 from .report import save_figure
 from .study import BOOTSTRAP_RESAMPLES, iqm_interval
 
@@ -33,7 +34,8 @@ def read_study(folder: Path) -> dict:
     summary}, "runs": [run folders], "chosen": {run: checkpoint or None}} of a study folder."""
     points = [json.loads(line) for line in (folder / "points.jsonl").read_text().splitlines() if line.strip()]
     chosen = {p["unit"]["select"]: p["result"]["checkpoint"] for p in points if "select" in p["unit"]}
-    runs = sorted({p["result"]["run"] for p in points if "preset" in p["unit"]} | set(chosen))
+    trained = {p["result"]["run"] for p in points if "preset" in p["unit"]}
+    runs = sorted(trained | {p["unit"]["run"] for p in points if "run" in p["unit"]} | set(chosen))
     out = {"final": {}, "selected": {}, "expert": {}, "runs": runs, "chosen": chosen}
     for p in points:
         unit, result = p["unit"], p["result"]
@@ -109,7 +111,11 @@ def curves_figure(runs: list[Path], expert_W: float, path: Path) -> Path:
         ax.set(xlabel="env steps", ylabel=label)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
-    fig.suptitle("PPO from scratch during training: the deterministic policy on its training distribution")
+    imitated = all(read_manifest(Path(r)).imitated for r in runs)
+    for ax in fig.axes:
+        ax.set_xlabel("expert labels at each DAgger iteration (the first run's)" if imitated else "env steps")
+    recipe = "DAgger on the expert" if imitated else "PPO"
+    fig.suptitle(f"{recipe} during training: the deterministic policy on its training distribution")
     return save_figure(fig, path)
 
 

@@ -4,6 +4,7 @@ import json
 
 import numpy as np
 
+from train.manifest import RunManifest, write_manifest
 from train.seed_report import main, read_study
 
 
@@ -16,6 +17,7 @@ def _study(tmp_path, survived):
     for i, s in enumerate(survived):
         run = tmp_path / "runs" / f"ImpulsiveWalk-v0_passive_s{i}_x"
         run.mkdir(parents=True)
+        write_manifest(run, RunManifest("ppo", "exo_envs/ImpulsiveWalk-v0", {}, "p", i, 4000, None))
         steps = np.arange(1, 5) * 1000.0
         np.savetxt(run / "learning_curve.csv", np.c_[steps, 900 - steps / 10, steps / 200, steps / 4000],
                    delimiter=",", header="timesteps,W,survived,admissible")  # fmt: skip

@@ -22,9 +22,9 @@ from scipy.stats import trim_mean
 
 from exo_envs.cli import OneLineParser
 
+from .aggregate import BOOTSTRAP_RESAMPLES, iqm_interval
 from .manifest import read_manifest
 from .report import save_figure
-from .study import BOOTSTRAP_RESAMPLES, iqm_interval
 
 EPISODE_STEPS = 20
 

@@ -21,10 +21,10 @@ import gymnasium as gym
 from exo_envs import ASSIST_WALK
 from exo_envs.cli import OneLineParser
 
+from .aggregate import mean_sd
 from .common import publish
 from .metrics import run_episodes, summary
 from .policies import RunPolicy, make_policy
-from .study import mean_sd
 
 COLUMNS = (("W_b", "W^b (J)", 1, 2), ("W_ad", "W^ad (J)", 1, 2), ("W", "W (J)", 1, 2))
 COLUMNS += (("survived", "steps survived (of 20)", 1, 1), ("admissible", "admissible (%)", 100, 0))

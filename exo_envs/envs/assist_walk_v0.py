@@ -60,6 +60,7 @@ Version history
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import gymnasium as gym
@@ -68,6 +69,7 @@ import numpy as np
 from exo_envs.gait.assist import BRANCHES, DEFAULT_BRANCH
 from exo_envs.model.assist import relabel_legs
 from exo_envs.model.assist.double_support import DISTRIBUTIONS, IM, IP
+from exo_envs.sim import SingleSupportEngine
 from exo_envs.sim.assist import AssistEngine
 from exo_envs.task import AssistStep, RewardWeights, admissible, compose_reward
 from exo_envs.task.assist_batch import AssistStepBatch
@@ -95,7 +97,10 @@ def _pybullet_engine(step: AssistStep, c):
     return AssistWorld(step.tree, step.step_period, float(c.time_step))
 
 
-ENGINES = {"exact": lambda step, c: AssistEngine(step.tree, step.step_period), "pybullet": _pybullet_engine}
+ENGINES: dict[str, Callable[..., SingleSupportEngine]] = {
+    "exact": lambda step, c: AssistEngine(step.tree, step.step_period),
+    "pybullet": _pybullet_engine,
+}
 """The engine registry: name -> factory(gait step, config) of the single support's engine."""
 
 

@@ -86,6 +86,7 @@ Version history: v0, the initial version.
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import gymnasium as gym
@@ -96,7 +97,7 @@ from exo_envs.model.energy import JOINT_GROUPS
 from exo_envs.model.geometry import joint_positions, stance_state
 from exo_envs.model.impulses import ANKLE_IMPULSES
 from exo_envs.model.parameters import DEVICES, INERTIA_READINGS
-from exo_envs.sim import ExactEngine
+from exo_envs.sim import ExactEngine, SingleSupportEngine
 from exo_envs.task import NO_PROJECTION, BallisticStep, RewardWeights, compose_reward, shared_step
 from exo_envs.task.batch import GaitStepBatch, Out
 
@@ -136,7 +137,7 @@ def _pybullet_engine(step: BallisticStep, c):
     )
 
 
-ENGINES = {"exact": _exact_engine, "pybullet": _pybullet_engine}
+ENGINES: dict[str, Callable[..., SingleSupportEngine]] = {"exact": _exact_engine, "pybullet": _pybullet_engine}
 """The engine registry: name -> factory(gait step, config) of the single support's engine."""
 ACTION_MODES = ("impulses", "velocity")
 OBS_MODES = ("absolute", "relative")

@@ -8,7 +8,7 @@ mass against economy, with the paper's point marked.
 
 Every point is solved from scratch (no continuation), so a point's result depends on its
 parameters only: serial and Ray give the same table, and a rerun into the same ``--out``
-computes only the points missing from ``points.jsonl`` (:mod:`exo_envs.units`).
+computes only the points missing from ``points.jsonl`` (:mod:`baselines.units`).
 """
 
 from __future__ import annotations
@@ -24,9 +24,9 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from baselines.units import BACKENDS, run_units, timed
 from exo_envs.cli import OneLineParser, exit_on_error
 from exo_envs.model.parameters import build_model
-from exo_envs.units import BACKENDS, run_units, timed
 
 from .ballistic.solver import ANKLE_IMPULSES, solve_gait
 

@@ -26,8 +26,8 @@ from matplotlib.figure import Figure
 
 from baselines.ballistic import ankle
 from baselines.ballistic.sweep import run_sweep, write_tables
+from baselines.units import session
 from exo_envs.model.impulses import ANKLE_IMPULSES
-from exo_envs.units import session
 
 TABLES = ("sweep.csv", "ankle_impulses.csv")
 MODEL_WORKERS = (1, 2, 4, 8, 16, 32, 64)

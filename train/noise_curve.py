@@ -17,8 +17,8 @@ from pathlib import Path
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from baselines.units import BACKENDS
 from exo_envs.cli import OneLineParser, number
-from exo_envs.units import BACKENDS
 
 from .common import publish
 from .study import baseline_units_of, by_condition, by_policy, run_rollouts, run_units_of

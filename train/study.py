@@ -7,7 +7,7 @@ under reset noise and on PyBullet (sim-to-sim).
         [--backend ray [--address auto]]
 
 Each (device, seed) training of ``--train``, each checkpoint selection and each rollout (a
-policy under a condition) is a unit of :func:`exo_envs.units.run_units`: serially or on Ray,
+policy under a condition) is a unit of :func:`baselines.units.run_units`: serially or on Ray,
 recorded in ``--out``'s ``points.jsonl`` as it finishes, so a rerun into the same ``--out``
 computes only what is missing (a unit killed midway starts again).
 
@@ -27,9 +27,9 @@ import numpy as np
 import yaml
 from matplotlib.figure import Figure
 
+from baselines.units import BACKENDS, run_units, unit_key
 from exo_envs.cli import OneLineParser
 from exo_envs.envs.impulsive_walk_v0 import MODEL_SPREADS
-from exo_envs.units import BACKENDS, run_units, unit_key
 
 from .aggregate import iqm_interval, mean_sd, probability_of_improvement
 from .common import ENV_ID, parse_kv
@@ -59,7 +59,7 @@ BASELINES = ("expert", "adaptive_expert", "linear_expert", "zero", "random")
 
 
 def rollout_unit(unit: dict) -> dict:
-    """One rollout of a study, a unit of :func:`exo_envs.units.run_units`: a PPO run (``run``,
+    """One rollout of a study, a unit of :func:`baselines.units.run_units`: a PPO run (``run``,
     at ``checkpoint``; None: its final model) or a baseline ``policy``, ``episodes`` episodes
     of the env with the condition's ``kwargs``; their :func:`train.metrics.summary`."""
     import gymnasium as gym
@@ -78,7 +78,7 @@ def rollout_unit(unit: dict) -> dict:
 
 def select_unit(unit: dict) -> dict:
     """The checkpoint of the run ``select`` that :func:`train.select.choose` ranks first on the
-    conditions ``on`` (with its validation scores), a unit of :func:`exo_envs.units.run_units`."""
+    conditions ``on`` (with its validation scores), a unit of :func:`baselines.units.run_units`."""
     best = choose(Path(unit["select"]), SELECTIONS[unit["on"]], unit["episodes"])[0]
     return {
         "checkpoint": None if best["checkpoint"] is None else str(best["checkpoint"]),
@@ -254,7 +254,7 @@ def conditions_figure(groups: dict[str, dict], baselines: dict[str, dict], optim
 
 
 def train_unit(unit: dict, runs_dir: str) -> dict:
-    """One training of ``--train`` (a unit of :func:`exo_envs.units.run_units`): the preset
+    """One training of ``--train`` (a unit of :func:`baselines.units.run_units`): the preset
     (with its ``hyperparams`` overrides) on one device and seed; the run folder it wrote."""
     from .ppo import load_config, train
 

@@ -13,8 +13,8 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
+from baselines.units import run_units
 from exo_envs.model.impulses import ANKLE_IMPULSES
-from exo_envs.units import run_units
 
 from .solver import with_double_support
 from .sweep import ECONOMY_POINT, FIXED_LENGTH, FIXED_PERIOD, SweepPoint
@@ -34,7 +34,7 @@ def reread(
     """The sweep's points (solved under "cop") with their double supports re-optimised
     under each reading, each seeded with the stricter readings' optima (so that a relaxed
     reading's optimum is never above a stricter one's). Each point is a unit of
-    :func:`exo_envs.units.run_units` (serial or Ray); with ``out`` its re-optimisations are
+    :func:`baselines.units.run_units` (serial or Ray); with ``out`` its re-optimisations are
     stored in ``out/points/`` as they finish, and a rerun redoes only the missing points."""
     relaxed = [r for r in readings if r != "cop"]
     units = [

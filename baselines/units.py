@@ -31,7 +31,7 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
-from .optional import require
+from exo_envs.optional import require
 
 BACKENDS = ("serial", "ray")
 STORES = ("jsonl", "pickle")

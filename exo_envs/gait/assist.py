@@ -26,9 +26,10 @@ from scipy.linalg import null_space
 from exo_envs.model.assist import AssistParameters, AssistTree, close_device_leg, joint_variables, relabel_legs
 from exo_envs.model.assist.parameters import Q1, Q2, Q3, Q4, Q5, Q7, X_HIP, Y_HIP
 from exo_envs.model.gait import TRUNK_ANGLE
+from exo_envs.model.joint_ranges import assist_anatomical_angles, range_checks
 
 from .assist_compiled import CompiledAssist
-from .bvp import CONVERGED_FACTOR, SHOOTING, Check, damped_newton
+from .bvp import CONVERGED_FACTOR, SHOOTING, Check, damped_newton, joint_range_check
 from .integrate import MAX_STEP, integrate, n_steps
 
 _COMPLEX_STEP = 1e-30
@@ -280,7 +281,8 @@ def assist_checks(tree: AssistTree, motion: AssistMotion) -> dict[str, Check]:
     """The a-posteriori checks of section 3.1 and the claims of section 5.1: positive
     vertical reaction; the swing sole (heel, under the ankle, toe) over the ground for
     0 < t < T; the ZMP inside the stance sole (Fig. 9); the stance knee theta_2 within 0.5
-    deg; the loops closed along the step."""
+    deg; the loops closed along the step; and, not the paper's, every human and device joint
+    within its anatomical range over the step (:mod:`exo_envs.model.joint_ranges`)."""
     inner = slice(1, -1)
     sole = tree.point(motion.x[inner], "swing_sole")[:, 1]
     edges = np.stack([tree.point(motion.x[inner], f"swing_{k}")[:, 1] for k in ("heel", "toe")])
@@ -325,6 +327,7 @@ def assist_checks(tree: AssistTree, motion: AssistMotion) -> dict[str, Check]:
             "largest |theta_2| of the stance knee (section 5.1)",
         ),
         Check("loops_closed", bool(loops < 1e-9), loops, "m or rad", "largest loop residual (20)-(21) along the step"),
+        joint_range_check(range_checks(assist_anatomical_angles(motion.x))),
     ]
     return {c.name: c for c in checks}
 

@@ -23,6 +23,7 @@ from exo_envs.model.coordinates import joint_variables
 from exo_envs.model.energy import single_support_work
 from exo_envs.model.gait import TRUNK_ANGLE, boundary_configurations
 from exo_envs.model.geometry import joint_positions
+from exo_envs.model.joint_ranges import biped_anatomical_angles, range_checks
 from exo_envs.model.parameters import BipedModel
 
 from .compiled import flow_batch, flow_record, parameters
@@ -85,6 +86,26 @@ class Check:
 
     def as_dict(self) -> dict:
         return {"ok": bool(self.ok), "value": float(self.value), "unit": self.unit, "description": self.description}
+
+
+def joint_range_check(checks: dict) -> Check:
+    r"""One :class:`Check` of the joints' :class:`~exo_envs.model.joint_ranges.RangeCheck`\ s:
+    every joint within its anatomical range over the step (the worst margin, deg)."""
+    worst = min(checks.values(), key=lambda c: c.margin)
+    outside = [
+        f"{c.joint} {c.least:.1f} to {c.largest:.1f} (range {c.low:g} to {c.high:g})"
+        for c in checks.values()
+        if not c.ok
+    ]
+    return Check(
+        "joints_within_anatomical_ranges",
+        not outside,
+        worst.margin,
+        "deg",
+        "every joint within its anatomical range over the step (worst margin shown"
+        + (f"; outside: {', '.join(outside)}" if outside else "")
+        + ")",
+    )
 
 
 @dataclass
@@ -294,7 +315,8 @@ class BallisticBVP:
 
 
 def gait_checks(model: BipedModel, motion: BallisticMotion) -> dict[str, Check]:
-    """The a-posteriori checks of section 3.3 / 5.1 on a solved motion."""
+    """The a-posteriori checks of section 3.3 / 5.1 on a solved motion, and (not the paper's)
+    every joint within its anatomical range (:mod:`exo_envs.model.joint_ranges`)."""
     theta = joint_variables(motion.x)
     interior = slice(1, -1)
     swing_ankle = joint_positions(model, motion.x)["ankle_2"]
@@ -343,6 +365,7 @@ def gait_checks(model: BipedModel, motion: BallisticMotion) -> dict[str, Check]:
             "deg",
             "trunk within 10 deg of its start with at most two reversals (amplitude shown)",
         ),
+        joint_range_check(range_checks(biped_anatomical_angles(motion.x))),
     ]
     return {c.name: c for c in checks}
 

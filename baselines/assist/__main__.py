@@ -22,6 +22,7 @@ from exo_envs.cli import OneLineParser, number
 from exo_envs.gait.assist import BRANCHES, DEFAULT_BRANCH, assist_checks
 from exo_envs.model.assist import AssistParameters, AssistTree
 from exo_envs.model.assist.double_support import DISTRIBUTIONS
+from exo_envs.model.joint_ranges import assist_anatomical_angles, range_checks
 
 from .solver import CRITERIA, solve_assist, solve_histogram
 
@@ -227,6 +228,12 @@ def _branches(args) -> int:
             lowest["swing_sole"],
             lowest["swing_heel"],
             lowest["swing_toe"],
+            ", ".join(
+                f"{c.joint} {c.least:.1f} to {c.largest:.1f}"
+                for c in range_checks(assist_anatomical_angles(m.x)).values()
+                if not c.ok
+            )
+            or "none",
             f"{knees.W_b:.3f}, {knees.W_ad:.3f}",
         ]
     paper = [
@@ -234,6 +241,7 @@ def _branches(args) -> int:
         '"relatively small"',
         '"odd functions with respect to T/2"',
         '"the swing leg moves over the ground"',
+        "not checked",
         "not checked",
         "not checked",
         f"{PAPER_KNEES_TOTAL[0]}, {PAPER_KNEES_TOTAL[1]}",
@@ -245,6 +253,7 @@ def _branches(args) -> int:
         "swing leg tip (sole under the ankle): lowest",
         "swing heel: lowest",
         "swing toe: lowest",
+        "joints outside their anatomical ranges (deg, flexion > 0; exo_envs.model.joint_ranges)",
         "knees only, min (19): W^b, W^ad (J)",
     ]
     for k, name in enumerate(names):

@@ -3,7 +3,7 @@
     python -m baselines.assist solve --assist knees --criterion total [--json] [--branch straight|flexed]
     python -m baselines.assist histogram --out results/assist [--branch ...]
     python -m baselines.assist sensitivity --out results/assist [--branch ...]
-    python -m baselines.assist branches --out results/assist
+    python -m baselines.assist branches --out results/assist [--starts 60]   # and every root a multi-start finds
 
 Exit codes: 0 success, 1 the boundary value problem did not converge or has no root on the
 branch (reported, no traceback), 2 bad input.
@@ -19,12 +19,12 @@ from pathlib import Path
 import numpy as np
 
 from exo_envs.cli import OneLineParser, number
-from exo_envs.gait.assist import BRANCHES, DEFAULT_BRANCH, assist_checks
+from exo_envs.gait.assist import BRANCHES, DEFAULT_BRANCH, AssistBVP, assist_checks
 from exo_envs.model.assist import AssistParameters, AssistTree
 from exo_envs.model.assist.double_support import DISTRIBUTIONS
 from exo_envs.model.joint_ranges import assist_anatomical_angles, range_checks
 
-from .solver import CRITERIA, solve_assist, solve_histogram
+from .solver import CRITERIA, double_support_problem, optimal_impulses, solve_assist, solve_histogram
 
 PAPER_KNEES_TOTAL = (25.1012, 3.6554)
 """Seed 001, section 5.2: knees only, minimising (19): W^b and W^ad (J)."""
@@ -55,6 +55,10 @@ def _parser():
     ):
         h = sub.add_parser(name, help=help_)
         h.add_argument("--out", type=Path, required=True)
+        if name == "branches":
+            h.add_argument(
+                "--starts", type=number(">= 0", whole=True), default=60, help="random starts of the root search"
+            )
         if name != "branches":
             commands.append(h)
     for c in commands:
@@ -262,11 +266,55 @@ def _branches(args) -> int:
     text = (
         f"# Seed 001: the BVP's branches (L = 0.45 m, T = 0.5 s; default {DEFAULT_BRANCH})\n\n"
         + "\n".join(rows)
-        + f"\n\n![branches]({figure.name})\n"
+        + f"\n\n![branches]({figure.name})\n\n"
+        + "\n".join(_roots(args, params, tree))
+        + "\n"
     )
     (args.out / "branches.md").write_text(text)
     print(text)
     return 0
+
+
+def _roots(args, params: AssistParameters, tree: AssistTree) -> list[str]:
+    """Every root of the BVP a multi-start finds (:meth:`AssistBVP.roots`), each with the
+    knees-only optima of (19) and (17), its lowest swing-foot points and the joints outside
+    their anatomical ranges; also written as ``roots.csv``."""
+    bvp = AssistBVP(params)
+    motions = bvp.roots(starts=args.starts)
+    header = ["swing knee theta_5 (deg)", "branch", "lowest swing sole / heel / toe (mm)", "paper's checks",
+              "joints outside their ranges", "knees (19): W^b, W^ad (J)",
+              "knees (17) from the (19) optimum: W^b, W^ad (J)"]  # fmt: skip
+    rows, csv = [], [["theta5_min_deg", "theta5_max_deg", "branch", "sole_mm", "heel_mm", "toe_mm",
+                      "paper_checks_ok", "joints_outside", "W_b_19", "W_ad_19", "W_b_17", "W_ad_17"]]  # fmt: skip
+    for m in motions:
+        th5 = np.rad2deg(m.joint_angles()[:, 4])
+        low = [1e3 * tree.point(m.x[1:-1], p)[:, 1].min() for p in ("swing_sole", "swing_heel", "swing_toe")]
+        checks = assist_checks(tree, m)
+        paper = all(checks[k].ok for k in ("vertical_reaction_positive", "swing_sole_over_ground", "zmp_inside_sole"))
+        outside = [c for c in range_checks(assist_anatomical_angles(m.x)).values() if not c.ok]
+        problem = double_support_problem(m, tree, "knees")
+        u19, _, _ = optimal_impulses(problem, "total")
+        u17, _, _ = optimal_impulses(problem, "human", starts=[u19])
+        W19, W17 = problem.works(u19), problem.works(u17)
+        out = ", ".join(f"{c.joint} {c.least:.1f} to {c.largest:.1f}" for c in outside) or "none"
+        rows.append(
+            f"| {th5.min():.1f} to {th5.max():.1f} | {m.branch} | {low[0]:.2f} / {low[1]:.2f} / {low[2]:.2f} | "
+            f"{'hold' if paper else 'fail'} | {out} | {W19[0]:.3f}, {W19[1]:.3f} | {W17[0]:.3f}, {W17[1]:.3f} |"
+        )
+        csv.append([f"{th5.min():.3f}", f"{th5.max():.3f}", m.branch, *(f"{v:.4f}" for v in low), str(paper),
+                    "; ".join(c.joint for c in outside), *(f"{float(w):.4f}" for w in (*W19, *W17))])  # fmt: skip
+    (args.out / "roots.csv").write_text("\n".join(",".join(r) for r in csv) + "\n")
+    return [
+        f"## Every root found ({len(motions)}; {args.starts} random starts besides the branches' guesses)",
+        "",
+        "| " + " | ".join(header) + " |",
+        "| " + " | ".join("---" for _ in header) + " |",
+        *rows,
+        "",
+        "The paper's checks: r_1y > 0, the swing leg tip over the ground, the ZMP inside the sole. "
+        "Ranges: `exo_envs.model.joint_ranges` (AAOS 1965), flexion and dorsiflexion positive. "
+        "(17) here is a local search from the (19) optimum; the histogram's multi-start finds lower W^b.",
+    ]
 
 
 def main(argv=None) -> int:

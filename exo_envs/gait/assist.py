@@ -259,6 +259,27 @@ class AssistBVP:
         best.iterations = iterations
         return best
 
+    def roots(self, starts: int = 60, seed: int = 0, tol: float = 1e-10) -> list[AssistMotion]:
+        """Every root a multi-start finds: Newton from the branches' guesses
+        (:data:`BRANCHES`), the backward-bending guess (-1.5 rad), and ``starts`` random
+        perturbations of them (N(0, 0.5) on the six free rates); distinct roots (rates apart
+        by more than 1e-6), the least swing-knee flexion first."""
+        rng = np.random.default_rng(seed)
+        guesses = [self.guess(kb) for kb in (*sorted({kb for b in BRANCHES.values() for kb in b}), -1.5)]
+        starts_u = guesses + [guesses[k % len(guesses)] + rng.normal(0, 0.5, 6) for k in range(starts)]
+        found: list[np.ndarray] = []
+        motions = []
+        for u0 in starts_u:
+            with np.errstate(all="ignore"):
+                u, norm, it = damped_newton(self.residual, u0, tol)
+            if not (np.isfinite(norm) and norm <= CONVERGED_FACTOR * tol):
+                continue
+            if any(np.abs(u - r).max() < 1e-6 for r in found):
+                continue
+            found.append(u)
+            motions.append(self.trajectory(u, True, norm, it))
+        return sorted(motions, key=lambda m: -m.joint_angles()[:, 4].min())
+
     def trajectory(self, u, converged: bool, residual: float, iterations: int) -> AssistMotion:
         if self.compiled is not None:
             t = np.linspace(0.0, self.T, self.steps + 1)

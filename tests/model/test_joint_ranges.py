@@ -73,3 +73,19 @@ def test_seed_001_s_straight_branch_knees_stay_in_range_but_its_swing_ankle_does
     assert checks["swing ankle"].largest == pytest.approx(24.8, abs=0.1) and not checks["swing ankle"].ok
     report = assist_checks(AssistTree.from_parameters(AssistParameters()), motion)["joints_within_anatomical_ranges"]
     assert not report.ok and "swing ankle" in report.description
+
+
+def test_the_multi_start_finds_three_roots_and_only_two_bend_the_knee_forwards():
+    """At L = 0.45 m, T = 0.5 s the BVP has (at least) three roots: the straight and flexed
+    branches and one whose swing knee bends backwards by about 60 deg (the independent
+    implementation's root nearest the paper's W^b); the range check rejects that one by its
+    knee."""
+    from exo_envs.gait.assist import AssistBVP
+
+    roots = AssistBVP().roots(starts=0)
+    assert [m.branch for m in roots] == ["hyperextended", "straight", "flexed"]
+    backwards = range_checks(assist_anatomical_angles(roots[0].x))["swing knee"]
+    assert backwards.least == pytest.approx(-59.5, abs=0.2) and not backwards.ok
+    for m in roots[1:]:
+        knees = range_checks(assist_anatomical_angles(m.x))
+        assert knees["swing knee"].ok and knees["stance knee"].ok

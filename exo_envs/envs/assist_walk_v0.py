@@ -148,12 +148,7 @@ class AssistWalkEnv(gym.Env):
         # the compiled gait step (exact engine), a batch of one; None: the plain path
         self.batch = AssistStepBatch(step, self.engine, 1) if c.engine == "exact" else None
         self.max_steps = int(c.max_steps)
-        self.reward_weights = RewardWeights(
-            float(c.penalty_weight),
-            float(c.fall_penalty),
-            self.max_steps,
-            None if c.step_cost_cap is None else float(c.step_cost_cap),
-        )
+        self.reward_weights = RewardWeights.of(c)
         self.action_space = gym.spaces.Box(-1.0, 1.0, (step.action_size,), np.float64)
         high = np.r_[np.full(13, np.pi), np.full(15, 50.0), 1.0].astype(np.float32)
         self.observation_space = gym.spaces.Box(-high, high, dtype=np.float32)

@@ -276,12 +276,7 @@ class ImpulsiveWalkEnv(gym.Env):
         self.gait_step = step = shared_step(c)
         self.frames = StickFigureFrames(step.model)
         self.max_steps = int(c.max_steps)
-        self.reward_weights = RewardWeights(
-            float(c.penalty_weight),
-            float(c.fall_penalty),
-            self.max_steps,
-            None if c.step_cost_cap is None else float(c.step_cost_cap),
-        )
+        self.reward_weights = RewardWeights.of(c)
         self.action_space = gym.spaces.Box(-1.0, 1.0, (step.action_size,), np.float32)
         low, high = (OBS_LOW, OBS_HIGH) if c.obs_mode == "absolute" else (np.full(13, -1e3), np.full(13, 1e3))
         n_model = len(MODEL_SPREADS) if c.observe_model else 0

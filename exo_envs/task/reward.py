@@ -62,6 +62,13 @@ class RewardWeights:
     max_steps: int  # steps of an episode
     step_cost_cap: float | None = None  # J: a step's cost counts at most this (None: uncapped)
 
+    @classmethod
+    def of(cls, config) -> "RewardWeights":
+        """The weights of an env config's fields of the same names."""
+        cap = config.step_cost_cap
+        return cls(float(config.penalty_weight), float(config.fall_penalty), int(config.max_steps),
+                   None if cap is None else float(cap))  # fmt: skip
+
     def __post_init__(self):
         if self.step_cost_cap is not None and not 0 < self.step_cost_cap < self.fall_penalty:
             raise ValueError(

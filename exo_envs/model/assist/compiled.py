@@ -130,18 +130,25 @@ def inertia_into(Uc, Vc, m, rot, g, e, f, w, K, rhs, J, dr):
 
 
 @nb.njit(cache=True)
+def _point_rows(J, dr, K, rhs, r):
+    """A point's Jacobian J and drift dr into rows r, r + 1 of K[:, :15] and rhs (-dr), and
+    row r + 2 cleared for its angle's constraint."""
+    for k in range(2):
+        for i in range(15):
+            K[r + k, i] = J[k, i]
+        rhs[r + k] = -dr[k]
+    for i in range(15):
+        K[r + 2, i] = 0.0
+    rhs[r + 2] = 0.0
+
+
+@nb.njit(cache=True)
 def foot_rows_into(U, V, foot_angle, e, f, w, K, rhs, r0, J, dr):
     """J_r of a flat foot (its sole point under the ankle and its angle) into rows r0..r0+2
     of K[:, :15], its drift's negative into rhs (eq. 8)."""
     point_into(U, V, 1.0, e, f, w, J, dr)
-    for k in range(2):
-        for i in range(15):
-            K[r0 + k, i] = J[k, i]
-        rhs[r0 + k] = -dr[k]
-    for i in range(15):
-        K[r0 + 2, i] = 0.0
+    _point_rows(J, dr, K, rhs, r0)
     K[r0 + 2, foot_angle] = 1.0
-    rhs[r0 + 2] = 0.0
 
 
 @nb.njit(cache=True)
@@ -151,15 +158,9 @@ def loop_rows_into(Ul, Vl, e, f, w, K, rhs, r0, J, dr):
     for loop in range(2):
         point_into(Ul[loop], Vl[loop], 0.0, e, f, w, J, dr)
         r = r0 + 3 * loop
-        for k in range(2):
-            for i in range(15):
-                K[r + k, i] = J[k, i]
-            rhs[r + k] = -dr[k]
-        for i in range(15):
-            K[r + 2, i] = 0.0
+        _point_rows(J, dr, K, rhs, r)
         K[r + 2, Q91 if loop == 0 else Q101] = 1.0
         K[r + 2, Q92 if loop == 0 else Q102] = -1.0
-        rhs[r + 2] = 0.0
 
 
 @nb.njit(cache=True)

@@ -29,7 +29,7 @@ from matplotlib.figure import Figure
 
 from baselines.units import BACKENDS, run_units, unit_key
 from exo_envs.cli import OneLineParser
-from exo_envs.envs.impulsive_walk_v0 import MODEL_SPREADS
+from exo_envs.envs.impulsive_walk_config import MODEL_SPREADS
 
 from .aggregate import iqm_interval, mean_sd, probability_of_improvement
 from .common import ENV_ID, parse_kv

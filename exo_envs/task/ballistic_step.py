@@ -119,7 +119,7 @@ TARGET_TERMS = ("step_length_off", "step_period_off", "touchdown_height_off")
 
 
 class BallisticStep:
-    """One gait step of a :class:`~exo_envs.envs.impulsive_walk_v0.ImpulsiveWalkConfig`: built
+    """One gait step of a :class:`~exo_envs.envs.impulsive_walk_config.ImpulsiveWalkConfig`: built
     once per env from its validated config (the fields are read by name)."""
 
     def __init__(self, config):

@@ -33,18 +33,13 @@ GAIT_KWARGS = {
     "hip_width",
 }
 
-ENVS = {
-    exo_envs.IMPULSIVE_WALK: ("exo_envs.envs.impulsive_walk_v0", "ImpulsiveWalkConfig"),
-    exo_envs.ASSIST_WALK: ("exo_envs.envs.assist_walk_v0", "AssistWalkConfig"),
-}
+ENVS = (exo_envs.IMPULSIVE_WALK, exo_envs.ASSIST_WALK)
 
 
 def _fields(env_id):
     import dataclasses
-    import importlib
 
-    module, name = ENVS[env_id]
-    config = getattr(importlib.import_module(module), name)
+    config = exo_envs.config_class(env_id)
     return [f.name for f in dataclasses.fields(config) if f.name not in GAIT_KWARGS | {"engine"}]
 
 

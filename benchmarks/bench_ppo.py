@@ -2,6 +2,8 @@
 
     python -m benchmarks.bench_ppo [--preset robust] [--timesteps 40960] [--layers omp workqueue] [--torch-threads 1 2]
 
+``--preset exo_envs/AssistWalk-v0``: AssistWalk-v0's entry (its native vector env).
+
 For each torch thread count and numba threading layer (each measurement in a fresh process,
 since numba's layer is fixed at its first parallel call), prints the steps/s of
 
@@ -85,7 +87,8 @@ def measure(which: str, preset: str, timesteps: int, torch_threads: int) -> dict
     torch.set_num_threads(torch_threads)
     config = load_config(DEFAULT_CONFIG, preset, {})
     n_envs = int(config["n_envs"])
-    inner = VecMonitor(make_vector(config["env_id"], n_envs, config["env_kwargs"]), info_keywords=MONITOR_KEYWORDS)
+    env_id = config.get("env_id") or preset  # a preset, or an env id's own entry
+    inner = VecMonitor(make_vector(env_id, n_envs, config["env_kwargs"]), info_keywords=MONITOR_KEYWORDS)
     inner.seed(0)
     if which == "exo-gym":
         env = VecNormalize(inner, **config.get("normalize", {}))

@@ -84,3 +84,16 @@ def make_vec(
         vec_env_cls=SubprocVecEnv if subproc and n_envs > 1 else DummyVecEnv,
         monitor_kwargs={"info_keywords": MONITOR_KEYWORDS},
     )
+
+
+def _episode_steps() -> int:
+    import dataclasses
+
+    from exo_envs import config_class
+
+    return int(next(f.default for f in dataclasses.fields(config_class(ENV_ID)) if f.name == "max_steps"))
+
+
+EPISODE_STEPS = _episode_steps()
+"""The gait steps of an ImpulsiveWalk-v0 episode by default (its ``max_steps``): what the
+studies' "steps survived (of N)" count against."""

@@ -6,7 +6,7 @@ the replanning expert (with and without foot placement) and each run, one line e
 
 Each level is a ``train.study`` condition ``reset_noise_scale`` = level (the start rates'
 relative noise); each policy walks ``--episodes`` episodes (seeds 0, 1, ...) per level.
-Written: ``noise_curve.png`` and ``noise_curve.md`` (steps survived of 20, and W per walked
+Written: ``noise_curve.png`` and ``noise_curve.md`` (steps survived of the episode's gait steps, and W per walked
 step).
 """
 
@@ -20,7 +20,7 @@ from matplotlib.figure import Figure
 from baselines.units import BACKENDS
 from exo_envs.cli import OneLineParser, number
 
-from .common import publish
+from .common import EPISODE_STEPS, publish
 from .study import baseline_units_of, by_condition, by_policy, run_rollouts, run_units_of
 
 LEVELS = (0.0, 0.01, 0.02, 0.03, 0.05)
@@ -28,12 +28,16 @@ LEVELS = (0.0, 0.01, 0.02, 0.03, 0.05)
 
 
 def noise_figure(levels, curves: dict[str, list[float]], path: Path) -> Path:
-    """Steps survived (of 20) against the reset noise, one line per policy."""
+    """Steps survived (of :data:`~train.common.EPISODE_STEPS`) against the reset noise, one line per policy."""
     fig = Figure(figsize=(9.0, 4.0))
     ax = fig.add_subplot(1, 1, 1)
     for (name, survived), marker in zip(curves.items(), "osD^v<>Ph"):
         ax.plot(levels, survived, marker=marker, label=name)
-    ax.set(xlabel="reset noise (relative, on the start rates)", ylabel="steps survived (of 20)", ylim=(0, 21))
+    ax.set(
+        xlabel="reset noise (relative, on the start rates)",
+        ylabel=f"steps survived (of {EPISODE_STEPS})",
+        ylim=(0, EPISODE_STEPS + 1),
+    )
     ax.set_title("ImpulsiveWalk-v0, passive device, exact engine")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1.0))
@@ -66,7 +70,7 @@ def main(argv=None) -> int:
     curves = {name: [per[c]["survived"] for c in conditions] for name, per in found.items()}
     figure = noise_figure(args.levels, curves, args.out / "noise_curve.png")
     lines = [
-        f"# Steps survived (of 20) against the reset noise ({episodes} episodes per level)",
+        f"# Steps survived (of {EPISODE_STEPS}) against the reset noise ({episodes} episodes per level)",
         "",
         "| policy | " + " | ".join(conditions) + " |",
         "| --- | " + " | ".join("---:" for _ in conditions) + " |",

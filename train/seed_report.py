@@ -23,10 +23,9 @@ from scipy.stats import trim_mean
 from exo_envs.cli import OneLineParser
 
 from .aggregate import BOOTSTRAP_RESAMPLES, iqm_interval
+from .common import EPISODE_STEPS
 from .manifest import read_manifest
 from .report import save_figure
-
-EPISODE_STEPS = 20
 
 
 def read_study(folder: Path) -> dict:
@@ -152,7 +151,7 @@ def profiles_figure(study: dict, path: Path) -> Path:
             lo, hi = np.percentile(share(resampled), [2.5, 97.5], axis=0)
             ax.plot(taus, share(scores), color=color, label=f"{label} ({len(runs)} runs)")
             ax.fill_between(taus, lo, hi, color=color, alpha=0.2, lw=0)
-    axes[0].set(xlabel="tau: steps survived (of 20)", ylabel="fraction of (run, condition) >= tau")
+    axes[0].set(xlabel=f"tau: steps survived (of {EPISODE_STEPS})", ylabel="fraction of (run, condition) >= tau")
     axes[1].set(xlabel="tau: W over the expert's in the same condition (%)", ylabel="fraction <= tau")
     for ax in axes:
         ax.grid(alpha=0.3)
@@ -182,9 +181,9 @@ def main(argv=None) -> int:
         "",
         *table(study),
         "",
-        "Steps survived of 20 and W per walked step, each run's mean over the study's episodes; IQM over the runs "
-        "(the mean of the middle half), [95 % bootstrap interval]. Best-validated: the checkpoint `train.select` "
-        f"ranks first on its validation conditions (seed: env steps): {chosen or 'none'}.",
+        f"Steps survived of {EPISODE_STEPS} and W per walked step, each run's mean over the study's episodes; "
+        "IQM over the runs (the mean of the middle half), [95 % bootstrap interval]. Best-validated: the checkpoint "
+        f"`train.select` ranks first on its validation conditions (seed: env steps): {chosen or 'none'}.",
         "",
         f"![learning curves]({curves.name})",
         f"![performance profiles]({profiles_figure(study, out / 'seed_profiles.png').name})",

@@ -32,7 +32,7 @@ from exo_envs.cli import OneLineParser
 from exo_envs.envs.impulsive_walk_config import MODEL_SPREADS
 
 from .aggregate import iqm_interval, mean_sd, probability_of_improvement
-from .common import ENV_ID, parse_kv
+from .common import ENV_ID, EPISODE_STEPS, parse_kv
 from .manifest import model_digest, read_manifest
 from .metrics import run_episodes, summary
 from .policies import RunPolicy, domain_randomisation, make_policy
@@ -177,8 +177,8 @@ def table(device: str, optimum: float, groups: dict[str, dict], baselines: dict)
     lines = [
         f"### device `{device}`: solver optimum W = {optimum:.1f} J per step",
         "",
-        "| policy | condition | W per walked step (J) | gap to the optimum (J) | gap (%) | steps survived (of 20) "
-        "| admissible | off the task (J) |",
+        "| policy | condition | W per walked step (J) | gap to the optimum (J) | gap (%) "
+        f"| steps survived (of {EPISODE_STEPS}) | admissible | off the task (J) |",
         "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: |",
         f"| solver's optimum | - | {optimum:.1f} | 0 | 0 | 20 | 100 % | 0 |",
     ]
@@ -209,7 +209,7 @@ def learning_curves_figure(groups: dict[str, list[Path]], optimum: dict[str, flo
     for device, W in optimum.items():
         axes[0].axhline(W, color="k", ls="--", lw=1, label=f"solver optimum ({device})")
     axes[0].set(xlabel="env steps", ylabel="mean W per walked step (J)", ylim=(0, 1600))
-    axes[1].set(xlabel="env steps", ylabel="steps survived (of 20)")
+    axes[1].set(xlabel="env steps", ylabel=f"steps survived (of {EPISODE_STEPS})")
     axes[2].set(xlabel="env steps", ylabel="admissible steps (%)", ylim=(-5, 105))
     for ax in axes:
         ax.grid(alpha=0.3)
@@ -242,7 +242,7 @@ def conditions_figure(groups: dict[str, dict], baselines: dict[str, dict], optim
             ax.bar(pos, [np.nanmean(v) if np.any(np.isfinite(v)) else 0 for v in values], width, label=name)
             for p, v in zip(pos, values):
                 ax.plot(np.full(len(v), p), v, "k.", ms=3)
-    axes[0].set(ylabel="steps survived (of 20)", ylim=(0, 21))
+    axes[0].set(ylabel=f"steps survived (of {EPISODE_STEPS})", ylim=(0, EPISODE_STEPS + 1))
     axes[1].set(ylabel=f"W per walked step, % over the {'expert' if expert else 'optimum'}")
     axes[1].axhline(0, color="k", lw=0.8)
     for ax in axes:

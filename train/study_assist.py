@@ -22,12 +22,12 @@ from exo_envs import ASSIST_WALK
 from exo_envs.cli import OneLineParser
 
 from .aggregate import mean_sd
-from .common import publish
+from .common import EPISODE_STEPS, publish
 from .metrics import run_episodes, summary
 from .policies import RunPolicy, make_policy
 
 COLUMNS = (("W_b", "W^b (J)", 1, 2), ("W_ad", "W^ad (J)", 1, 2), ("W", "W (J)", 1, 2))
-COLUMNS += (("survived", "steps survived (of 20)", 1, 1), ("admissible", "admissible (%)", 100, 0))
+COLUMNS += (("survived", f"steps survived (of {EPISODE_STEPS})", 1, 1), ("admissible", "admissible (%)", 100, 0))
 """(summary key, header, scale, decimals) of the table's numeric columns."""
 
 
@@ -62,7 +62,7 @@ def main(argv=None) -> int:
         for policy in policies:
             wrapped = policy.wrap(gym.make(ASSIST_WALK, **policy.config["env_kwargs"]))
             ppo.append(summary(run_episodes(wrapped, policy, args.episodes, 0, "ppo", verbose=False)))
-        best = {"W_b": optimum.W_b, "W_ad": optimum.W_ad, "W": optimum.W_b + optimum.W_ad, "survived": 20.0}
+        best = {"W_b": optimum.W_b, "W_ad": optimum.W_ad, "W": optimum.W_b + optimum.W_ad, "survived": EPISODE_STEPS}
         eq = "(17)" if criterion == "human" else "(19)"
         lines += [
             f"### `{assist}` assisted, criterion {eq} (`{criterion}`)",

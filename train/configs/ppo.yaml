@@ -127,8 +127,8 @@ exo3d-scratch:
 # AssistWalk-v0 (seed 001): residuals of at most residual_scale N m s around the periodic
 # step's optimal impulses (the open-loop expert, which walks 4 steps and falls at step 5), so
 # PPO must learn the feedback the replanning expert gets by re-solving. The step is a knife
-# edge: 0.012 N m s off the optimal impulses puts the swing sole 0.23 m under the ground at T
-# (tests/task/test_assist_batch.py's perturbation), so the residual range is 0.1 N m s. On the
+# edge: 0.012 N m s off the optimal impulses (along one random direction) puts the swing sole
+# 0.23 m under the ground at T, so the residual range is 0.1 N m s. On the
 # native vector env (32 envs, the compiled step), about 1,000 gait steps/s on 2 cores.
 exo_envs/AssistWalk-v0:
   policy: MlpPolicy

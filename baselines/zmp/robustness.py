@@ -26,7 +26,7 @@ import numpy as np
 
 from exo_envs.gait.prioritised_ik import PrioritisedIK
 from exo_envs.gait.zmp_plan import START, TABLE_I_HIP_WIDTH
-from exo_envs.task.zmp_walk import CLOCK_MARGIN, CONTROLLERS, Perturbation, controller_plan
+from exo_envs.task.zmp_walk import CLOCK_MARGIN, CONTROLLERS, PUSH_DURATION, Perturbation, controller_plan
 
 from .walk import simulate
 
@@ -34,8 +34,6 @@ NOISE = 0.005
 """rad: the white noise on the joint targets."""
 DURATION = 10.0
 """s of each noisy and unperturbed walk."""
-PUSH_DURATION = 0.1
-"""s over which a push acts."""
 AFTER_PUSH = 4.0
 """s walked after a push's start (a lateral fall takes 2-3 s to show)."""
 PHASES = {"early single support": 0.1, "mid single support": 0.5, "late single support": 0.9, "double support": None}

@@ -72,7 +72,7 @@ import numpy as np
 
 from exo_envs.gait.zmp_plan import START, TABLE_I_HIP_WIDTH, ZMP_PASSES, cached_plan
 from exo_envs.sim.exo3d_world import FALL_ROLL, SERVOS, Exo3DWorld
-from exo_envs.task.zmp_walk import CLOCK_MARGIN, STEP_TIMING_DEAD_BAND, STEP_TIMING_GAIN, ZMPWalker
+from exo_envs.task.zmp_walk import CLOCK_MARGIN, PUSH_DURATION, STEP_TIMING_DEAD_BAND, STEP_TIMING_GAIN, ZMPWalker
 
 from .action_checks import checked_action
 from .config import EnvConfig, arg
@@ -87,8 +87,6 @@ OBS_HIGH = np.array(
 """s: one env step (the IK's sampling period T, Table I)."""
 PROGRESS_SCALE = 0.05
 """m of forward COM error at which the progress reward falls to 1/e."""
-PUSH_DURATION = 0.1
-"""s over which a training push acts."""
 
 
 @dataclass(frozen=True)

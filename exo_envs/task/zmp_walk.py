@@ -52,6 +52,10 @@ dynamics as feedforward; that on the plan corrected for the multibody ZMP; and t
 step timing."""
 
 
+PUSH_DURATION = 0.1
+"""s over which a push on the pelvis acts (the env's training pushes and the robustness study's)."""
+
+
 @dataclass(frozen=True)
 class Perturbation:
     """What disturbs a walk: white Gaussian noise of ``target_noise`` rad on every joint target,
@@ -61,7 +65,7 @@ class Perturbation:
     target_noise: float = 0.0
     push: tuple[float, float] = (0.0, 0.0)
     push_at: float = 0.0
-    push_duration: float = 0.1
+    push_duration: float = PUSH_DURATION
     seed: int = 0
 
     def force(self, elapsed: float) -> np.ndarray | None:

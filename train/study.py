@@ -60,15 +60,16 @@ BASELINES = ("expert", "adaptive_expert", "linear_expert", "zero", "random")
 
 def rollout_unit(unit: dict) -> dict:
     """One rollout of a study, a unit of :func:`baselines.units.run_units`: a PPO run (``run``,
-    at ``checkpoint``; None: its final model) or a baseline ``policy``, ``episodes`` episodes
-    of the env with the condition's ``kwargs``; their :func:`train.metrics.summary`."""
+    at ``checkpoint``; None: its final model; its own env) or a baseline ``policy`` (on
+    ``env``, ImpulsiveWalk-v0 if not given), ``episodes`` episodes of the env with the
+    condition's ``kwargs``; their :func:`train.metrics.summary`."""
     import gymnasium as gym
 
     if "run" in unit:
         pol = RunPolicy(Path(unit["run"]), None if unit["checkpoint"] is None else Path(unit["checkpoint"]))
-        env = pol.wrap(gym.make(ENV_ID, **{**pol.task_kwargs, **unit["kwargs"]}))
+        env = pol.wrap(gym.make(pol.config["env_id"], **{**pol.task_kwargs, **unit["kwargs"]}))
     else:
-        env = gym.make(ENV_ID, **unit["kwargs"])
+        env = gym.make(unit.get("env", ENV_ID), **unit["kwargs"])
         pol = make_policy(unit["policy"], env)
     try:
         return summary(run_episodes(env, pol, unit["episodes"], unit["seed"], unit.get("policy", ""), verbose=False))

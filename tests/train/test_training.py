@@ -454,6 +454,10 @@ def test_assist_study_compares_a_run_with_the_expert_and_the_optimum(tmp_path):
     assert "### `knees` assisted, criterion (19)" in table
     assert "| solver's optimum | - |" in table and "| expert (replanning) | 1 |" in table
     assert "| PPO residual | 1 |" in table
+    stored = (tmp_path / "study" / "points.jsonl").read_text().splitlines()
+    assert len(stored) == 2  # the expert's and the run's rollouts, units a rerun reads back
+    assert study_main(["--runs", str(run), "--episodes", "1", "--out", str(tmp_path / "study")]) == 0
+    assert (tmp_path / "study" / "points.jsonl").read_text().splitlines() == stored
 
 
 def test_noise_curve_of_a_shipped_agent_beside_the_expert(tmp_path):

@@ -2,10 +2,11 @@
 steps walked, falls, pushes withstood, torso roll, the ZMP's time on a foot edge, energy per
 metre.
 
-    python -m train.study3d --runs runs/ExoWalk3D-v0_* [--episodes 3] [--conditions ...] [--out study3d/]
+    python -m train.study3d --runs runs/ExoWalk3D-v0_* --out study3d/ [--episodes 3] [--conditions ...] [--backend ray]
 
 Each policy walks ``--episodes`` episodes (seeds 0, 1, ...) per condition, in its own run's env
-kwargs (its action mode) with the condition's disturbances on top; the table (Markdown,
+kwargs (its action mode; its training's randomisation stripped) with the condition's
+disturbances on top, each (policy, condition) a unit stored in ``--out`` (a rerun resumes); the table (Markdown,
 printed and written to ``--out``) gives per policy and condition the mean over episodes and,
 for several runs of one kind, mean +- sd over runs. Runs are grouped by their preset's action
 mode: "PPO residual" or "PPO from scratch" (absolute targets).
@@ -19,11 +20,14 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 
-from exo_envs import EXO_WALK_3D
+from baselines.units import BACKENDS, run_units
+from exo_envs import EXO_WALK_3D, config_class
 from exo_envs.cli import OneLineParser
+from exo_envs.envs.exo_walk_3d_v0 import CONTROL_PERIOD
 from exo_envs.rollout import rollout
 
 from .common import publish
+from .manifest import model_digest, read_manifest
 from .policies import RunPolicy, make_policy
 
 CONDITIONS = {
@@ -31,8 +35,8 @@ CONDITIONS = {
     "noise 5 mrad": {"target_noise": 0.005},
     "pushes 2-10 N s": {"push_min": 2.0, "push_max": 10.0, "push_interval": 2.0},
 }
-"""The evaluation conditions: ExoWalk3D-v0 kwargs over each run's own (its disturbances off)."""
-DISTURBANCES = ("target_noise", "push_min", "push_max", "push_interval")
+"""The evaluation conditions: ExoWalk3D-v0 kwargs over each run's own, its training's
+randomisation stripped (:func:`train.policies.domain_randomisation`)."""
 WITHSTOOD = 2.0
 """s: a push is withstood if the walk does not fall within this time after it (or the episode ends first)."""
 
@@ -48,7 +52,7 @@ def walk_metrics(env, policy, episodes: int) -> dict:
         x0 = env.unwrapped.plan.com_des[env.unwrapped.k0, 0, 0]
         distance = env.unwrapped.last["com"][0] - x0
         pushed = [k for k, i in enumerate(ep.infos) if np.any(i["push"])]
-        end = ep.length - (WITHSTOOD / 0.01 if ep.terminated else 0)
+        end = ep.length - (WITHSTOOD / CONTROL_PERIOD if ep.terminated else 0)
         rows.append(
             {
                 "steps": ep.length,
@@ -63,8 +67,24 @@ def walk_metrics(env, policy, episodes: int) -> dict:
     return {k: float(np.mean([r[k] for r in rows])) for k in rows[0]}
 
 
-def _kind(policy: RunPolicy) -> str:
-    return "PPO from scratch" if policy.config["env_kwargs"].get("action_mode") == "absolute" else "PPO residual"
+def walk_unit(unit: dict) -> dict:
+    """One policy's walks in one condition (a unit of :func:`baselines.units.run_units`): a PPO
+    ``run`` in its own env kwargs (its training's randomisation stripped) or the balanced
+    expert, with the condition's ``kwargs`` on top; :func:`walk_metrics`."""
+    if "run" in unit:
+        policy = RunPolicy(Path(unit["run"]))
+        env = gym.make(EXO_WALK_3D, **{**policy.task_kwargs, **unit["kwargs"]})
+    else:
+        env = gym.make(EXO_WALK_3D, **unit["kwargs"])
+        policy = make_policy("expert", env)
+    try:
+        return walk_metrics(env, policy, unit["episodes"])
+    finally:
+        env.close()
+
+
+def _kind(manifest) -> str:
+    return "PPO from scratch" if manifest.env_kwargs.get("action_mode") == "absolute" else "PPO residual"
 
 
 def main(argv=None) -> int:
@@ -72,28 +92,32 @@ def main(argv=None) -> int:
     ap.add_argument("--runs", type=Path, nargs="*", default=[])
     ap.add_argument("--episodes", type=int, default=3)
     ap.add_argument("--conditions", nargs="+", choices=list(CONDITIONS), default=list(CONDITIONS))
-    ap.add_argument("--out", type=Path, default=None)
+    ap.add_argument("--backend", default="serial", choices=list(BACKENDS), help="where the walks run")
+    ap.add_argument("--address", default=None, help="join a Ray cluster ('auto' or host:port)")
+    ap.add_argument("--out", type=Path, required=True, help="the table and each walk (resumable)")
     args = ap.parse_args(argv)
-    results = {}  # (policy kind, condition) -> [metrics per run]
+    members = [("expert (balanced)", {"policy": "expert"})]
     try:
-        policies = [(None, "expert (balanced)", {})]
         for run in args.runs:
-            policy = RunPolicy(run)
-            if policy.config["env_id"] != EXO_WALK_3D:
-                raise ValueError(f"{run} is a run of {policy.config['env_id']}, not {EXO_WALK_3D}")
-            own = {k: v for k, v in policy.config["env_kwargs"].items() if k not in DISTURBANCES}
-            policies.append((policy, _kind(policy), own))
-        for policy, kind, own in policies:
-            for condition in args.conditions:
-                env = gym.make(EXO_WALK_3D, **{**own, **CONDITIONS[condition]})
-                acting = policy if policy is not None else make_policy("expert", env)
-                results.setdefault((kind, condition), []).append(walk_metrics(env, acting, args.episodes))
-                env.close()
+            manifest = read_manifest(run)
+            if manifest.env_id != EXO_WALK_3D:
+                raise ValueError(f"{run} is a run of {manifest.env_id}, not {EXO_WALK_3D}")
+            members.append((_kind(manifest), {"run": str(run), "model": model_digest(run)}))
     except (ValueError, OSError) as exc:
         print(f"python -m train.study3d: error: {exc}", file=sys.stderr)
         return 2
+    units = [
+        (kind, c, {**who, "condition": c, "kwargs": CONDITIONS[c], "episodes": args.episodes})
+        for kind, who in members
+        for c in args.conditions
+    ]
+    found = run_units(walk_unit, [u for _, _, u in units], args.out, args.backend, args.address)
+    results = {}  # (policy kind, condition) -> [metrics per run]
+    for (kind, condition, _), metrics in zip(units, found):
+        results.setdefault((kind, condition), []).append(metrics)
+    steps = int(round(config_class(EXO_WALK_3D)().duration / CONTROL_PERIOD))
     lines = [
-        "| policy | condition | runs | steps walked (of 1000) | falls | pushes withstood | max roll (deg) | "
+        f"| policy | condition | runs | steps walked (of {steps}) | falls | pushes withstood | max roll (deg) | "
         "ZMP on an edge | energy (J/m) | mean reward |",
         "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
     ]

@@ -8,6 +8,7 @@ import gymnasium as gym
 import yaml
 
 from exo_envs import IMPULSIVE_WALK as ENV_ID  # noqa: F401 (re-exported; importing exo_envs registers the ids)
+from exo_envs import config_class
 
 
 def parse_kv(pairs: list[str] | None) -> dict:
@@ -86,14 +87,6 @@ def make_vec(
     )
 
 
-def _episode_steps() -> int:
-    import dataclasses
-
-    from exo_envs import config_class
-
-    return int(next(f.default for f in dataclasses.fields(config_class(ENV_ID)) if f.name == "max_steps"))
-
-
-EPISODE_STEPS = _episode_steps()
+EPISODE_STEPS = int(config_class(ENV_ID)().max_steps)
 """The gait steps of an ImpulsiveWalk-v0 episode by default (its ``max_steps``): what the
 studies' "steps survived (of N)" count against."""

@@ -49,7 +49,17 @@ EXO_WALK_3D = "exo_envs/ExoWalk3D-v0"
 
 gymnasium.register(id=EXO_WALK_3D, entry_point="exo_envs.envs.exo_walk_3d_v0:ExoWalk3DEnv", max_episode_steps=None)
 
-ENV_IDS = (IMPULSIVE_WALK, ASSIST_WALK, EXO_WALK_3D)
+BRAKE_WALK = "exo_envs/BrakeWalk-v0"
+"""The id of the torque-level env with brake-lock knees (seed 000's biped)."""
+
+gymnasium.register(
+    id=BRAKE_WALK,
+    entry_point="exo_envs.envs.brake_walk_v0:BrakeWalkEnv",
+    vector_entry_point="exo_envs.envs.brake_walk_vector_v0:BrakeWalkVectorEnv",
+    max_episode_steps=None,
+)
+
+ENV_IDS = (IMPULSIVE_WALK, ASSIST_WALK, EXO_WALK_3D, BRAKE_WALK)
 """Every env this package registers."""
 
 

@@ -29,10 +29,11 @@ def main() -> None:
         vec = gym.make_vec(exo_envs.IMPULSIVE_WALK, num_envs=2, vectorization_mode="vector_entry_point", **kwargs)
         vec.reset(seed=0)
         vec.step(np.zeros(vec.action_space.shape))  # the parallel batch
-    for num_envs in (1, 2):  # AssistWalk-v0's kernel of one and its parallel batch
-        vec = gym.make_vec(exo_envs.ASSIST_WALK, num_envs=num_envs, vectorization_mode="vector_entry_point")
-        vec.reset(seed=0)
-        vec.step(np.zeros(vec.action_space.shape))
+    for env_id in (exo_envs.ASSIST_WALK, exo_envs.BRAKE_WALK):
+        for num_envs in (1, 2):  # the kernel of one and its parallel batch
+            vec = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point")
+            vec.reset(seed=0)
+            vec.step(np.zeros(vec.action_space.shape))
     print(f"exo_envs: compiled kernels ready ({time.perf_counter() - t0:.1f} s)")
 
 

@@ -65,7 +65,7 @@ def kernel_parameters(model: BipedModel, step_period: float, ground_tolerance: f
 
 
 @nb.njit(cache=True)
-def _geometry(s, P):
+def stance_geometry(s, P):
     """Hip height, swing ankle abscissa (stance ankle at 0) and swing sole height."""
     ls, lt, ly = P[Param.LS], P[Param.LT], P[Param.LY]
     hip_x = -ls * np.sin(s[0]) - lt * np.sin(s[1])
@@ -80,7 +80,7 @@ def _event_value(s, P, mode):
     """The function whose zero is the event: theta4 (mode 0) or the swing sole (mode 1)."""
     if mode == 0:
         return s[2] - s[3]
-    return _geometry(s, P)[2]
+    return stance_geometry(s, P)[2]
 
 
 @nb.njit(cache=True)
@@ -164,7 +164,7 @@ def single_support_kernel(s0, P, h, n_max, times, states, auxes, stats):
     states[0, 10] = 0.0
     times[0] = 0.0
     event, rows, scuff, dip = 0, n_max, 0.0, -1
-    last_sole = _geometry(states[0], P)[2]
+    last_sole = stance_geometry(states[0], P)[2]
     if not rate_into(0.0, states[0], P, K, rhs, rates[0], auxes[0]):
         event, rows = 3, 0
     else:
@@ -178,7 +178,7 @@ def single_support_kernel(s0, P, h, n_max, times, states, auxes, stats):
                 break
             times[i + 1] = t + h
             s1 = states[i + 1]
-            hip_y, ahead_x, sole = _geometry(s1, P)
+            hip_y, ahead_x, sole = stance_geometry(s1, P)
             prev_sole, last_sole = last_sole, sole
             if hip_y < P[_P_HIPMIN] or abs(s1[4]) > P[_P_TRUNK]:
                 event, rows = 2, i + 1
@@ -186,7 +186,7 @@ def single_support_kernel(s0, P, h, n_max, times, states, auxes, stats):
             # the swing sole at the Hermite midpoint of the step, for the clearance check
             for m in range(5):
                 sj[m] = 0.5 * (states[i, m] + s1[m]) + h / 8 * (states[i, 5 + m] - s1[5 + m])
-            sole_mid = _geometry(sj, P)[2]
+            sole_mid = stance_geometry(sj, P)[2]
             ahead, early = ahead_x > 0.0, t + h <= P[_P_AFTER] * T
             if not (ahead and early):  # the swing foot behind, or looking for touchdown
                 scuff = max(scuff, -sole, -sole_mid)

@@ -4,10 +4,20 @@ terms), and the one reward composition they share (:mod:`exo_envs.task.reward`).
 
 from .assist_step import AssistOutcome, AssistStep
 from .ballistic_step import NO_PROJECTION, BallisticStep, Impulses, NominalGait, Projection, StepOutcome, shared_step
-from .reward import TERMS, RewardWeights, admissible, compose_reward, dead_band, graded_violation, violations
+from .reward import (
+    PROGRESS_TERM,
+    TERMS,
+    RewardWeights,
+    admissible,
+    compose_reward,
+    dead_band,
+    graded_violation,
+    violations,
+)
 
 __all__ = [
     "NO_PROJECTION",
+    "PROGRESS_TERM",
     "TERMS",
     "AssistOutcome",
     "AssistStep",

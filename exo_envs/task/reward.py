@@ -24,6 +24,8 @@ from exo_envs.model.impulses import MARGIN_TOLERANCE
 
 TERMS = ("reward_energy", "reward_penalty", "reward_target", "reward_cap", "reward_fall")
 """The ``info`` keys of the reward's terms; they sum to the reward."""
+PROGRESS_TERM = "reward_progress"
+"""The term of the torque-level envs' progress (BrakeWalk-v0), beside :data:`TERMS`."""
 
 
 def graded_violation(margin, scale):
@@ -84,13 +86,15 @@ def compose_rewards(
     weights: RewardWeights,
     fell: np.ndarray,
     steps_walked,
+    progress: np.ndarray | None = None,
 ) -> tuple[np.ndarray, dict[str, np.ndarray], np.ndarray]:
     """The rewards of one gait step of N envs (energy (n,), penalties (n, p), target (n, t), fell
     (n,), steps_walked scalar or (n,)), their terms (:data:`TERMS`, each (n,)) and whether each
     episode ends by it. A fall at step ``steps_walked`` is charged the steps it leaves
     unwalked, itself included, so that falling early never pays; a reward that is not finite
     (a blow-up) is replaced by the fall of the whole episode, all of it in ``reward_fall`` (the
-    terms still sum to the reward)."""
+    terms still sum to the reward). ``progress`` (n,), J: a gain, the term :data:`PROGRESS_TERM`
+    (the torque-level envs'; not capped, so its caller bounds it)."""
     energy, fell = np.asarray(energy, float), np.asarray(fell, bool)
     reward_penalty = -weights.penalty_weight * np.sum(penalties, axis=1)
     reward_target = -weights.penalty_weight * np.sum(target, axis=1)
@@ -103,6 +107,9 @@ def compose_rewards(
             reward_cap = np.where(np.isfinite(cost), np.maximum(cost - weights.step_cost_cap, 0.0), 0.0)
     reward = -energy + reward_penalty + reward_target + reward_cap + reward_fall
     terms = dict(zip(TERMS, (-energy, reward_penalty, reward_target, reward_cap, reward_fall)))
+    if progress is not None:
+        reward = reward + progress
+        terms[PROGRESS_TERM] = np.asarray(progress, float)
     blown = ~np.isfinite(reward)
     reward = np.where(blown, -weights.fall_penalty * (weights.max_steps + 1), reward)
     terms = {k: np.where(blown, reward if k == "reward_fall" else 0.0, v) for k, v in terms.items()}

@@ -2,7 +2,8 @@
 
     python -m benchmarks.bench_ppo [--preset robust] [--timesteps 40960] [--layers omp workqueue] [--torch-threads 1 2]
 
-``--preset exo_envs/AssistWalk-v0``: AssistWalk-v0's entry (its native vector env).
+``--preset exo_envs/AssistWalk-v0`` (or ``exo_envs/BrakeWalk-v0``): that env's entry (its native
+vector env).
 
 For each torch thread count and numba threading layer (each measurement in a fresh process,
 since numba's layer is fixed at its first parallel call), prints the steps/s of
@@ -93,7 +94,8 @@ def measure(which: str, preset: str, timesteps: int, torch_threads: int) -> dict
     if which == "exo-gym":
         env = VecNormalize(inner, **config.get("normalize", {}))
     else:
-        env = _zero_cost_env(n_envs, inner.observation_space, inner.action_space, 20)
+        episode = int(inner.venv.vec.config.max_steps)  # the env's episode length, in env steps
+        env = _zero_cost_env(n_envs, inner.observation_space, inner.action_space, episode)
     model = PPO(config.get("policy", "MlpPolicy"), env, seed=0, verbose=0, device="cpu", **ppo_kwargs(config))
     model.learn(n_envs * int(config["n_steps"]))  # the first rollout and update: warm caches
     t0 = time.perf_counter()

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from exo_envs import ASSIST_WALK, EXO_WALK_3D, config_class
+from exo_envs import ASSIST_WALK, BRAKE_WALK, EXO_WALK_3D, config_class
 
 from .common import ENV_ID, make_vec
 from .residual import ResidualAction
@@ -120,6 +120,13 @@ def _assist_expert(env):
     return AssistExpert(env)
 
 
-EXPERTS = {ENV_ID: _ballistic_expert, ASSIST_WALK: _assist_expert, EXO_WALK_3D: _zmp_tracker}
+def _brake_expert(env):
+    from baselines.brake_expert import BrakeExpert
+
+    return BrakeExpert(env)
+
+
+EXPERTS = {ENV_ID: _ballistic_expert, ASSIST_WALK: _assist_expert, EXO_WALK_3D: _zmp_tracker, BRAKE_WALK: _brake_expert}
 """Each env's expert: the ballistic solver's (ImpulsiveWalk-v0), the assist solver's
-(AssistWalk-v0) or the ZMP + IK tracker (ExoWalk3D-v0)."""
+(AssistWalk-v0), the ZMP + IK tracker (ExoWalk3D-v0) or the virtual constraints on the
+ballistic gait (BrakeWalk-v0)."""

@@ -22,6 +22,8 @@ from stable_baselines3.common.vec_env import VecEnv
 
 import exo_envs  # noqa: F401  (registers the ids)
 
+from .common import MONITOR_KEYWORDS
+
 
 def make_vector(env_id: str, num_envs: int, env_kwargs: dict, residual_scale: float | None = None) -> "SB3VecEnv":
     """``num_envs`` envs of ``env_id`` in one native vector env, as an SB3 ``VecEnv``."""
@@ -67,8 +69,8 @@ class SB3VecEnv(VecEnv):
     def step_wait(self):
         obs, rewards, terminated, truncated, infos = self.vec.step(self._actions)
         dones = terminated | truncated
-        W, admissible = infos["W"].tolist(), infos["admissible"].tolist()
-        out = [{"W": w, "admissible": a} for w, a in zip(W, admissible)]  # what VecMonitor keeps
+        kept = {k: infos[k].tolist() for k in MONITOR_KEYWORDS if k in infos}  # what VecMonitor keeps
+        out = [{k: v[i] for k, v in kept.items()} for i in range(self.num_envs)]
         for i in np.where(dones)[0]:
             out[i]["terminal_observation"] = infos["final_obs"][i]
             out[i]["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])

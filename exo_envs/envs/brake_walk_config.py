@@ -42,9 +42,10 @@ class BrakeWalkConfig(EnvConfig):
     reset_noise_scale: float = arg(0.0, "", "relative noise on the start rates", within="[0, 1]", randomises="reset")
     progress_weight: float = arg(2000.0, "J/m", "per metre of the hip's advance (at most L / T)", **WEIGHT)
     penalty_weight: float = arg(1000.0, "J", "per unit of graded violation held for 1 s", **WEIGHT)
-    fall_penalty: float = arg(100.0, "J", "per control step a fall leaves unwalked", **WEIGHT)
+    alive_bonus: float = arg(25.0, "J", "per control step walked", **WEIGHT)
+    fall_penalty: float = arg(0.0, "J", "per control step a fall leaves unwalked", **WEIGHT)
     step_cost_cap: float | None = arg(
-        50.0, "J", "a control step's cost counts at most this; None: uncapped", **OPTIONAL_POSITIVE
+        10.0, "J", "a control step's cost counts at most this; None: uncapped", **OPTIONAL_POSITIVE
     )
 
     def __post_init__(self):
@@ -55,10 +56,11 @@ class BrakeWalkConfig(EnvConfig):
         if physics_step > 2e-3:
             raise ValueError(f"the physics step 1 / (control_hz x substeps) = {physics_step:.2g} s must be <= 2 ms")
         bound = (self.step_cost_cap or 0.0) + self.progress_weight * self.speed / self.control_hz
-        if self.step_cost_cap is not None and not self.fall_penalty > bound:
+        if self.step_cost_cap is None or not self.alive_bonus + self.fall_penalty > bound:
+            got = self.alive_bonus + self.fall_penalty
             raise ValueError(
-                f"fall_penalty must exceed step_cost_cap + progress_weight x L / T / control_hz = {bound:g} J, "
-                f"got {self.fall_penalty:g}: falling must never pay"
+                "alive_bonus + fall_penalty must exceed step_cost_cap + progress_weight x L / T / control_hz = "
+                f"{bound:g} J with step_cost_cap set, got {got:g}: falling must never pay"
             )
 
     @property

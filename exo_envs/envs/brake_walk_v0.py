@@ -31,11 +31,12 @@ Reward
     ``penalty_weight`` times the graded violations held over the step
     (:data:`exo_envs.task.brake_batch.PENALTY_TERMS`: the stance foot pulling, slipping or
     tipping, a knee hyperextended, a brake slipping, the swing sole under the ground, a bad
-    impact). A control step's cost counts at most ``step_cost_cap``, and a fall costs
-    ``fall_penalty`` per control step it leaves unwalked, which exceeds the cap plus the
-    largest progress: from any state, walking on returns more than falling. Terms:
-    ``info["reward_progress"]``, ``["reward_energy"]``, ``["reward_penalty"]``,
-    ``["reward_target"]`` (0), ``["reward_cap"]``, ``["reward_fall"]``.
+    impact); plus ``alive_bonus`` for each control step walked. A control step's cost counts
+    at most ``step_cost_cap``, and the bonus (with ``fall_penalty`` per control step a fall
+    leaves unwalked, 0 by default) exceeds the cap plus the largest progress lost: every step
+    walked pays, so from any state walking on returns more than falling, under any discount.
+    Terms: ``info["reward_alive"]``, ``["reward_progress"]``, ``["reward_energy"]``,
+    ``["reward_penalty"]``, ``["reward_target"]`` (0), ``["reward_cap"]``, ``["reward_fall"]``.
 
 Starting state
     The periodic ballistic gait's start (after its double support), its rates times
@@ -44,7 +45,8 @@ Starting state
 Episode end
     Terminated by a fall or a blow-up (``info["event"]``); truncated after ``max_gait_steps``
     step periods. ``info["step_energy"]`` gives the human's J of each walked gait step, at its
-    touchdown.
+    touchdown; ``info["W"]`` the last one's (0 before the first), ``info["admissible"]`` no graded
+    violation in the control step.
 
 Arguments
     {arguments}
@@ -92,7 +94,9 @@ class BrakeWalkEnv(gym.Env):
         self.gait = periodic_gait(self.model, c.step_length, c.step_period)
         self.dynamics = TorqueDynamics(PlanarChain.from_model(self.model))
         self.batch = BrakeBatch(task_parameters(self.model, c.step_length, c.step_period, c), 1)
-        self.reward_weights = RewardWeights(c.penalty_weight, c.fall_penalty, c.max_steps, c.step_cost_cap)
+        self.reward_weights = RewardWeights(
+            c.penalty_weight, c.fall_penalty, c.max_steps, c.step_cost_cap, c.alive_bonus
+        )
         self.action_space = gym.spaces.Box(-1.0, 1.0, (c.action_size,), np.float32)
         self.observation_space = gym.spaces.Box(OBS_LOW, OBS_HIGH, dtype=np.float32)
         self.k = 0
@@ -174,6 +178,7 @@ def load_start(batch: BrakeBatch, row: int, s: np.ndarray, commands: np.ndarray)
     batch.CMD[row] = commands
     batch.MODE[row] = commands  # a commanded brake holds a knee at rest
     batch.SIGMA[row] = 0.0
+    batch.W[row] = 0.0
 
 
 def brake_commands(config: BrakeWalkConfig, actions: np.ndarray | None) -> np.ndarray:
@@ -201,7 +206,7 @@ def run_rows(batch: BrakeBatch, rows, actions: np.ndarray, steps: np.ndarray, en
     event = out[:, Out.EVENT].astype(int)
     reward, terms, terminated = compose_rewards(
         out[:, Out.ENERGY], penalties, np.zeros((len(out), 0)), env.reward_weights, event != 0, steps,
-        progress=c.progress_weight * advance,
+        gains={"progress": c.progress_weight * advance},
     )  # fmt: skip
     walked = out[:, Out.TOUCHDOWNS] > 0
     info = {
@@ -211,6 +216,8 @@ def run_rows(batch: BrakeBatch, rows, actions: np.ndarray, steps: np.ndarray, en
         "penalties": dict(zip(PENALTY_TERMS, penalties.T)),
         "touchdown": walked,
         "step_energy": np.where(walked, out[:, Out.STEP_ENERGY], 0.0),
+        "W": batch.W[rows].copy(),
+        "admissible": ~np.any(penalties > 0, axis=1),
         "step_length": np.where(walked, out[:, Out.STEP_LENGTH], 0.0),
         "step_duration": np.where(walked, out[:, Out.STEP_DURATION], 0.0),
         "brake_torque": out[:, Out.BRAKE_TORQUE : Out.BRAKE_TORQUE + 2],

@@ -28,6 +28,7 @@ class BrakeWalkVectorEnv(BatchedVectorEnv):
     def _load(self, i: int) -> None:
         one, b = self.envs[i].batch, self.batch
         b.S[i], b.ENV[i], b.MODE[i], b.SIGMA[i], b.CMD[i] = one.S[0], one.ENV[0], one.MODE[0], one.SIGMA[0], one.CMD[0]
+        b.W[i] = one.W[0]
 
     def _run(self, rows, actions):
         sel = slice(None) if len(rows) == self.num_envs else rows

@@ -5,7 +5,6 @@ terms), and the one reward composition they share (:mod:`exo_envs.task.reward`).
 from .assist_step import AssistOutcome, AssistStep
 from .ballistic_step import NO_PROJECTION, BallisticStep, Impulses, NominalGait, Projection, StepOutcome, shared_step
 from .reward import (
-    PROGRESS_TERM,
     TERMS,
     RewardWeights,
     admissible,
@@ -17,7 +16,6 @@ from .reward import (
 
 __all__ = [
     "NO_PROJECTION",
-    "PROGRESS_TERM",
     "TERMS",
     "AssistOutcome",
     "AssistStep",

@@ -349,6 +349,7 @@ class BrakeBatch:
         self._tmp, self._s1 = np.zeros((n, STATE_SIZE)), np.zeros((n, STATE_SIZE))
         self._xdd, self._aux = np.zeros((n, 7)), np.zeros((n, 4))
         self.OUT = np.zeros((n, Out.SIZE))
+        self.W = np.zeros(n)  # the human's energy of each env's last walked gait step, J
 
     def run(self, rows, gamma: np.ndarray, commands: np.ndarray) -> np.ndarray:
         """One control step of ``rows`` (a slice or index array) with the human's torques
@@ -361,4 +362,5 @@ class BrakeBatch:
         control_step_batch(S, ENV, MODE, SIGMA, CMD, np.ascontiguousarray(gamma, float), self.P, *work, OUT)
         self.S[sel], self.ENV[sel], self.MODE[sel], self.SIGMA[sel], self.OUT[sel] = S, ENV, MODE, SIGMA, OUT
         self.CMD[sel] = CMD
+        self.W[sel] = np.where(OUT[:, Out.TOUCHDOWNS] > 0, OUT[:, Out.STEP_ENERGY], self.W[sel])
         return OUT

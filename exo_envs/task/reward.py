@@ -7,7 +7,9 @@ AssistWalk-v0): a table of terms, each a small function, and their weights.
 With ``step_cost_cap`` c set (below ``fall_penalty`` f), a step's cost (energy, violations and
 target offsets together) counts at most c (the excess is given back as ``reward_cap``). Then
 the remaining n steps walked cost at most c n, and a fall now at least f n > c n: from any
-state, walking on returns more than falling (``tests/task/test_reward_bound.py``).
+state, walking on returns more than falling (``tests/task/test_reward_bound.py``). The
+torque-level envs (BrakeWalk-v0) pay an ``alive_bonus`` b for each step walked instead, b above c
+and their bounded gains, so that every step walked has a positive reward.
 
 ``violations`` are the graded violations of the paper's a-posteriori checks
 (:func:`graded_violation`), ``target offsets`` how far the step lands from the task's
@@ -24,8 +26,6 @@ from exo_envs.model.impulses import MARGIN_TOLERANCE
 
 TERMS = ("reward_energy", "reward_penalty", "reward_target", "reward_cap", "reward_fall")
 """The ``info`` keys of the reward's terms; they sum to the reward."""
-PROGRESS_TERM = "reward_progress"
-"""The term of the torque-level envs' progress (BrakeWalk-v0), beside :data:`TERMS`."""
 
 
 def graded_violation(margin, scale):
@@ -63,6 +63,7 @@ class RewardWeights:
     fall_penalty: float  # J per step a fall leaves unwalked
     max_steps: int  # steps of an episode
     step_cost_cap: float | None = None  # J: a step's cost counts at most this (None: uncapped)
+    alive_bonus: float = 0.0  # J per step walked (the torque-level envs'; term reward_alive if > 0)
 
     @classmethod
     def of(cls, config) -> "RewardWeights":
@@ -72,9 +73,10 @@ class RewardWeights:
                    None if cap is None else float(cap))  # fmt: skip
 
     def __post_init__(self):
-        if self.step_cost_cap is not None and not 0 < self.step_cost_cap < self.fall_penalty:
+        bound = self.fall_penalty + self.alive_bonus
+        if self.step_cost_cap is not None and not 0 < self.step_cost_cap < bound:
             raise ValueError(
-                f"step_cost_cap must lie in (0, fall_penalty = {self.fall_penalty:g} J), got {self.step_cost_cap!r}: "
+                f"step_cost_cap must lie in (0, fall_penalty + alive_bonus = {bound:g} J), got {self.step_cost_cap!r}: "
                 "a fall must cost more per step than walking at the cap"
             )
 
@@ -86,15 +88,16 @@ def compose_rewards(
     weights: RewardWeights,
     fell: np.ndarray,
     steps_walked,
-    progress: np.ndarray | None = None,
+    gains: dict[str, np.ndarray] | None = None,
 ) -> tuple[np.ndarray, dict[str, np.ndarray], np.ndarray]:
     """The rewards of one gait step of N envs (energy (n,), penalties (n, p), target (n, t), fell
     (n,), steps_walked scalar or (n,)), their terms (:data:`TERMS`, each (n,)) and whether each
     episode ends by it. A fall at step ``steps_walked`` is charged the steps it leaves
     unwalked, itself included, so that falling early never pays; a reward that is not finite
     (a blow-up) is replaced by the fall of the whole episode, all of it in ``reward_fall`` (the
-    terms still sum to the reward). ``progress`` (n,), J: a gain, the term :data:`PROGRESS_TERM`
-    (the torque-level envs'; not capped, so its caller bounds it)."""
+    terms still sum to the reward). ``gains``: name -> (n,) J, each a term ``reward_<name>`` (the
+    torque-level envs' progress; not capped, so the caller bounds them); with
+    ``weights.alive_bonus`` > 0, the term ``reward_alive``: that much for each step walked."""
     energy, fell = np.asarray(energy, float), np.asarray(fell, bool)
     reward_penalty = -weights.penalty_weight * np.sum(penalties, axis=1)
     reward_target = -weights.penalty_weight * np.sum(target, axis=1)
@@ -107,9 +110,12 @@ def compose_rewards(
             reward_cap = np.where(np.isfinite(cost), np.maximum(cost - weights.step_cost_cap, 0.0), 0.0)
     reward = -energy + reward_penalty + reward_target + reward_cap + reward_fall
     terms = dict(zip(TERMS, (-energy, reward_penalty, reward_target, reward_cap, reward_fall)))
-    if progress is not None:
-        reward = reward + progress
-        terms[PROGRESS_TERM] = np.asarray(progress, float)
+    extra = {f"reward_{name}": np.asarray(g, float) for name, g in (gains or {}).items()}
+    if weights.alive_bonus > 0:
+        extra["reward_alive"] = np.where(fell, 0.0, weights.alive_bonus)
+    for name, g in extra.items():
+        reward = reward + g
+        terms[name] = g
     blown = ~np.isfinite(reward)
     reward = np.where(blown, -weights.fall_penalty * (weights.max_steps + 1), reward)
     terms = {k: np.where(blown, reward if k == "reward_fall" else 0.0, v) for k, v in terms.items()}

@@ -11,7 +11,7 @@ from gymnasium.utils.env_checker import check_env
 import exo_envs  # noqa: F401
 from baselines.brake_expert import BrakeExpert
 from exo_envs import BRAKE_WALK
-from exo_envs.task import PROGRESS_TERM, TERMS
+from exo_envs.task import TERMS
 
 
 def rollout(env, actions, seed=0):
@@ -42,7 +42,8 @@ def test_gymnasium_and_sb3_checks(kwargs):
         ({"control_hz": 40}, "control_hz"),
         ({"control_hz": 50, "substeps": 5}, "physics step"),
         ({"torque_limits": (1.0, 2.0)}, "torque_limits"),
-        ({"fall_penalty": 10.0}, "falling must never pay"),
+        ({"alive_bonus": 10.0}, "falling must never pay"),
+        ({"step_cost_cap": None}, "falling must never pay"),
         ({"brakes": "sometimes"}, "brakes"),
         ({"speed": 1.0}, "unknown kwarg"),
     ],
@@ -83,19 +84,19 @@ def test_same_seed_same_trajectory_and_the_vector_env_equals_single_envs():
         assert np.array_equal(np.concatenate(rows[i])[:n], singles[i])
 
 
-def test_the_terms_sum_to_the_reward_and_a_fall_costs_more_than_walking_on():
+def test_the_terms_sum_to_the_reward_and_every_step_walked_pays():
     env = gym.make(BRAKE_WALK)
     env.reset(seed=0)
     c = env.unwrapped.config
     for _ in range(400):
         _, r, term, _, info = env.step(np.zeros(5))  # no torques: the biped falls
-        assert sum(info[t] for t in (*TERMS, PROGRESS_TERM)) == pytest.approx(r, abs=1e-9)
+        assert sum(info[t] for t in (*TERMS, "reward_progress", "reward_alive")) == pytest.approx(r, abs=1e-9)
         assert info["reward_energy"] + info["reward_penalty"] + info["reward_cap"] >= -c.step_cost_cap - 1e-9
-        if term:
+        if not term:  # every step walked pays: walking on returns more than falling
+            assert r > 0
+        else:
             break
-    assert term and info["event"] == "fall"
-    steps_left = c.max_steps - env.unwrapped.k + 1
-    assert -info["reward_fall"] > steps_left * (c.step_cost_cap + c.progress_weight * c.speed / c.control_hz)
+    assert term and info["event"] == "fall" and info["reward_alive"] == 0
 
 
 def test_a_slipping_brake_only_takes_energy_out():

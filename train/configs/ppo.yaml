@@ -181,3 +181,23 @@ robust-scratch:
                step_offset: [0.003320502, 0.003151075, 0.002841458, 0.002841458, -0.00722794,
                              0.017465367, 0.017476935, 0.019051822, 0.014523119, -0.047951899],
                step_offset_spread: 1.0, payload_spread: 0.15, link_mass_spread: 0.15}
+
+# BrakeWalk-v0 (issue 42): joint torques at 200 Hz, the paper's brake rule, from scratch. The
+# episode is 2000 control steps (10 s); gamma 0.99 looks 100 steps (0.5 s, one gait step) ahead.
+# On the native vector env (32 envs, the compiled control step).
+exo_envs/BrakeWalk-v0:
+  policy: MlpPolicy
+  n_envs: 32
+  vec_env: native
+  n_steps: 128
+  batch_size: 1024
+  n_epochs: 5
+  gamma: 0.99
+  gae_lambda: 0.95
+  learning_rate: 3.0e-4
+  clip_range: 0.2
+  ent_coef: 0.0
+  shaping: null
+  policy_kwargs: {net_arch: [256, 256], log_std_init: -1.0}
+  normalize: {norm_obs: true, norm_reward: true, clip_reward: 10.0, gamma: 0.99}
+  env_kwargs: {}

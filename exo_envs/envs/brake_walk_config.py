@@ -40,12 +40,12 @@ class BrakeWalkConfig(EnvConfig):
     friction_coefficient: float | None = arg(0.8, "", "the stance foot's cone; None: no check", **OPTIONAL_POSITIVE)
     clearance_tolerance: float = arg(2e-3, "m", "how far the swing sole may dip", within="[0, 0.1)")
     reset_noise_scale: float = arg(0.0, "", "relative noise on the start rates", within="[0, 1]", randomises="reset")
-    progress_weight: float = arg(2000.0, "J/m", "per metre of the hip's advance (at most L / T)", **WEIGHT)
+    progress_weight: float = arg(5000.0, "J/m", "per metre of the hip's advance (0 to L / T)", **WEIGHT)
     penalty_weight: float = arg(1000.0, "J", "per unit of graded violation held for 1 s", **WEIGHT)
     alive_bonus: float = arg(25.0, "J", "per control step walked", **WEIGHT)
     fall_penalty: float = arg(0.0, "J", "per control step a fall leaves unwalked", **WEIGHT)
     step_cost_cap: float | None = arg(
-        10.0, "J", "a control step's cost counts at most this; None: uncapped", **OPTIONAL_POSITIVE
+        20.0, "J", "a control step's cost counts at most this; None: uncapped", **OPTIONAL_POSITIVE
     )
 
     def __post_init__(self):
@@ -55,12 +55,11 @@ class BrakeWalkConfig(EnvConfig):
         physics_step = 1.0 / (self.control_hz * self.substeps)
         if physics_step > 2e-3:
             raise ValueError(f"the physics step 1 / (control_hz x substeps) = {physics_step:.2g} s must be <= 2 ms")
-        bound = (self.step_cost_cap or 0.0) + self.progress_weight * self.speed / self.control_hz
-        if self.step_cost_cap is None or not self.alive_bonus + self.fall_penalty > bound:
-            got = self.alive_bonus + self.fall_penalty
+        got = self.alive_bonus + self.fall_penalty
+        if self.step_cost_cap is None or not got > self.step_cost_cap:
             raise ValueError(
-                "alive_bonus + fall_penalty must exceed step_cost_cap + progress_weight x L / T / control_hz = "
-                f"{bound:g} J with step_cost_cap set, got {got:g}: falling must never pay"
+                f"alive_bonus + fall_penalty must exceed step_cost_cap ({self.step_cost_cap}, which must be set), "
+                f"got {got:g}: falling must never pay"
             )
 
     @property

@@ -6,8 +6,9 @@ One env step is one control step of 1 / ``control_hz`` s: the torques are held o
 ``substeps`` RK4 physics steps of the stance foot's dynamics (eqs. 2, 12, 14,
 :mod:`exo_envs.sim.torque`); a touchdown of the swing foot is the paper's passive impact
 (eqs. 25-26), after which the legs are relabelled (leg 1 the stance leg). The stance foot is
-flat and fixed, so its contact never slips: the checks grade what it would need (friction, the
-centre of pressure inside the sole, a reaction that pushes). The compiled kernel is
+flat and fixed, so its contact never slips and the checks grade what it would need (friction, a
+reaction that pushes); its ankle transmits a torque only while the centre of pressure stays
+under the sole (eq. 17), a larger one is cut at the sole's edge. The compiled kernel is
 :mod:`exo_envs.task.brake_batch`; the single env is its batch of one.
 
 Action space
@@ -26,15 +27,15 @@ Observation space
 
 Reward
     Per control step, in joules: ``progress_weight`` times the hip's advance (clipped to
-    +- L / T / ``control_hz``, the gait's speed), minus the human's energy, the integral of
+    [0, L / T / ``control_hz``]: up to the gait's speed), minus the human's energy, the integral of
     sum_i |Gamma_i dtheta_i/dt| (eqs. 31-32: the joints are not regenerative), minus
     ``penalty_weight`` times the graded violations held over the step
-    (:data:`exo_envs.task.brake_batch.PENALTY_TERMS`: the stance foot pulling, slipping or
-    tipping, a knee hyperextended, a brake slipping, the swing sole under the ground, a bad
-    impact); plus ``alive_bonus`` for each control step walked. A control step's cost counts
-    at most ``step_cost_cap``, and the bonus (with ``fall_penalty`` per control step a fall
-    leaves unwalked, 0 by default) exceeds the cap plus the largest progress lost: every step
-    walked pays, so from any state walking on returns more than falling, under any discount.
+    (:data:`exo_envs.task.brake_batch.PENALTY_TERMS`: the stance foot pulling or slipping, more
+    ankle torque asked than its sole transmits, a knee hyperextended, a brake slipping, the
+    swing sole under the ground, a bad impact); plus ``alive_bonus`` for each control step
+    walked. A control step's cost counts at most ``step_cost_cap``, below the bonus (plus
+    ``fall_penalty`` per control step a fall leaves unwalked, 0 by default): every step walked
+    pays, so from any state walking on returns more than falling, under any discount.
     Terms: ``info["reward_alive"]``, ``["reward_progress"]``, ``["reward_energy"]``,
     ``["reward_penalty"]``, ``["reward_target"]`` (0), ``["reward_cap"]``, ``["reward_fall"]``.
 
@@ -201,7 +202,7 @@ def run_rows(batch: BrakeBatch, rows, actions: np.ndarray, steps: np.ndarray, en
     out = batch.run(rows, gamma, brake_commands(c, actions)).copy()
     dt = 1.0 / c.control_hz
     reach = c.speed * dt
-    advance = np.clip(out[:, Out.PROGRESS], -reach, reach)
+    advance = np.clip(out[:, Out.PROGRESS], 0.0, reach)
     penalties = out[:, Out.PENALTIES :] * dt
     event = out[:, Out.EVENT].astype(int)
     reward, terms, terminated = compose_rewards(

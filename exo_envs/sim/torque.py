@@ -11,6 +11,9 @@ nothing in single support) and a brake holding each knee k of the set ``stuck``:
     D_k^T xddot = 0, k stuck                                       (14)
 
 (k = 0 the stance knee theta_1, k = 1 the swing knee theta_4; lambda_k is the brake's torque.)
+The flat stance foot transmits Gamma_5 only while the centre of pressure l_x = (Gamma_5 - l_y
+r_1x) / r_1y stays under the sole, in [-l_f, L_f]: a larger torque is cut to the COP law (17)
+at the sole's edge, where the foot would start to tip.
 
 The touchdown of the swing foot is the paper's passive impact (sub-phase 2, eqs. 25-26): no
 torque of the human, the reaction impulse I_r2 at the new stance foot and an impulsive torque
@@ -48,12 +51,13 @@ class TorqueDynamics:
         """Paper coordinates x, xdot (7 each) of ``s``, the stance ankle at (0, l_y)."""
         return stance_state(self.chain.model, s[:5], s[5:10])
 
-    def solve(self, s: np.ndarray, gamma: np.ndarray, stuck) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """xddot (7), r1 (2) and the brakes' torques lambda (2; 0 for a brake not holding) at
-        state s under the torques ``gamma`` (Gamma_1..Gamma_5, N m) with the brakes ``stuck``
-        (2 bools) holding their knees."""
+    def solve(self, s: np.ndarray, gamma: np.ndarray, stuck) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+        """xddot (7), r1 (2), the brakes' torques lambda (2; 0 for a brake not holding) and the
+        ankle torque the sole transmits (N m) at state s under the torques ``gamma``
+        (Gamma_1..Gamma_5, N m) with the brakes ``stuck`` (2 bools) holding their knees."""
         x, xd = self.full_state(s)
         t = self.chain.terms(x, xd)
+        foot = self.chain.model.foot
         held = [BRAKE_JOINTS[k] for k in range(2) if stuck[k]]
         n = 9 + len(held)
         K = np.zeros((n, n))
@@ -67,9 +71,17 @@ class TorqueDynamics:
             K[:7, 9 + i] = -D[:, j]
             K[9 + i, :7] = D[:, j]
         sol = np.linalg.solve(K, rhs)
+        ankle = float(gamma[4])
+        rx, ry = sol[7:9]
+        cop = (ankle - foot.ankle_height * rx) / ry if ry > 0 else 0.0
+        edge = float(np.clip(cop, -foot.heel, foot.toe))
+        if edge != cop:  # the COP law (17) at the sole's edge: Gamma_5 = l_x r_1y + l_y r_1x
+            K[:7, 7:9] -= np.outer(D[:, 4], [foot.ankle_height, edge])
+            sol = np.linalg.solve(K, rhs - np.r_[D[:, 4] * gamma[4], np.zeros(n - 7)])
+            ankle = edge * sol[8] + foot.ankle_height * sol[7]
         lam = np.zeros(2)
         lam[[k for k in range(2) if stuck[k]]] = sol[9:]
-        return sol[:7], sol[7:9], lam
+        return sol[:7], sol[7:9], lam, ankle
 
     def rate(self, s: np.ndarray, gamma: np.ndarray, stuck) -> np.ndarray:
         """ds/dt."""

@@ -18,9 +18,12 @@ from exo_envs.model.linear_equations import solve_pivoted
 
 STATE_SIZE = 11
 """q1..q5, dq1..dq5 and the human's energy since the state's start, J."""
-WORKSPACE = 241
+WORKSPACE = 242
 """Floats of a workspace: :func:`blocks`' arrays, then the torques with the brakes' (5) and a
-stage's aux (4)."""
+stage's aux (5)."""
+AUX_SIZE = 5
+"""The dynamics' by-products: r1x, r1y (N), the holding brakes' torques lambda_0, lambda_1 and the
+ankle torque the sole transmits, Gamma_5 (N m)."""
 # the rows of D (eq. 7) in each brake's knee: theta_1 = q2 - q1, theta_4 = q3 - q4
 _KNEE_PLUS = (1, 2)
 _KNEE_MINUS = (0, 3)
@@ -78,10 +81,11 @@ def terms_into(x, xd, P, A, J1, J2, h, drift):
 
 
 @nb.njit(cache=True)
-def _constrained_solve(A, J, held0, held1, K, r):
+def _constrained_solve(A, J, held0, held1, lever_x, lever_y, K, r):
     """Solve [[A, -J^T, -D_k], [J, 0, 0], [D_k^T, 0, 0]] u = r in place (the caller sets r's
-    first 9 + held entries); D_k the columns of D for the held knees (k = 0, 1). Returns the
-    size of the system, 0 if it is singular."""
+    first 9 + held entries); D_k the columns of D for the held knees (k = 0, 1). ``lever_x``,
+    ``lever_y``: the ankle torque l_y r_x + l_x r_y (eq. 17) added to the reaction's columns in
+    row q1 (0, 0: none). Returns the size of the system, 0 if it is singular."""
     n = 9 + held0 + held1
     for i in range(n):
         for j in range(n):
@@ -91,6 +95,8 @@ def _constrained_solve(A, J, held0, held1, K, r):
             K[i, j] = A[i, j]
         K[i, 7], K[i, 8] = -J[0, i], -J[1, i]
         K[7, i], K[8, i] = J[0, i], J[1, i]
+    K[0, 7] -= lever_x
+    K[0, 8] -= lever_y
     row = 9
     for k in range(2):
         if (held0, held1)[k]:
@@ -102,16 +108,15 @@ def _constrained_solve(A, J, held0, held1, K, r):
 
 
 @nb.njit(cache=True)
-def solve_into(s, gamma, held0, held1, P, ws, xdd, aux):
-    """xddot (7) at s = (q, dq) under the joint torques ``gamma`` (Gamma_1..Gamma_5, N m; a
-    sliding brake's torque included), the brakes ``held0``, ``held1`` (0 or 1) holding their
-    knees; aux = (r1x, r1y, lambda_0, lambda_1). Returns False if the dynamics are singular."""
+def _kkt_into(s, gamma, ankle, held0, held1, lever, P, ws):
+    """The KKT solve of :func:`solve_into` with the ankle torque ``ankle`` given, or (``lever`` set
+    to the centre of pressure's l_x) the COP law (17) at that point. Returns the system's size."""
     A, J1, J2, h, drift, K, r, x, xd = blocks(ws)
     full_state_into(s, P, x, xd)
     terms_into(x, xd, P, A, J1, J2, h, drift)
     # D Gamma of eq. (7): Gamma_1 (q1 -, q2 +), Gamma_2 (q2 -, q5 +), Gamma_3 (q3 -, q5 +),
     # Gamma_4 (q3 +, q4 -), Gamma_5 (q1 +)
-    r[0] = -gamma[0] + gamma[4] - h[0]
+    r[0] = -gamma[0] + ankle - h[0]
     r[1] = gamma[0] - gamma[1] - h[1]
     r[2] = -gamma[2] + gamma[3] - h[2]
     r[3] = -gamma[3] - h[3]
@@ -119,13 +124,36 @@ def solve_into(s, gamma, held0, held1, P, ws, xdd, aux):
     r[5], r[6] = -h[5], -h[6]
     r[7], r[8] = -drift[0], -drift[1]
     r[9] = r[10] = 0.0
-    if _constrained_solve(A, J1, held0, held1, K, r) == 0:
+    if np.isnan(lever):
+        return _constrained_solve(A, J1, held0, held1, 0.0, 0.0, K, r)
+    return _constrained_solve(A, J1, held0, held1, P[Param.LY], lever, K, r)
+
+
+@nb.njit(cache=True)
+def solve_into(s, gamma, held0, held1, P, ws, xdd, aux):
+    """xddot (7) at s = (q, dq) under the joint torques ``gamma`` (Gamma_1..Gamma_5, N m; a
+    sliding brake's torque included), the brakes ``held0``, ``held1`` (0 or 1) holding their
+    knees; aux (:data:`AUX_SIZE`). The flat stance foot transmits an ankle torque only while the
+    centre of pressure stays under its sole, l_x in [-l_f, L_f] (eq. 17): a larger Gamma_5 is
+    cut to the sole's edge, where the foot would start to tip. Returns False if singular."""
+    r = blocks(ws)[6]
+    if _kkt_into(s, gamma, gamma[4], held0, held1, np.nan, P, ws) == 0:
         return False
+    ankle = gamma[4]
+    rx, ry = r[7], r[8]
+    if ry > 0:
+        cop = (ankle - P[Param.LY] * rx) / ry
+        edge = min(max(cop, -P[Param.HEEL]), P[Param.TOE])
+        if edge != cop:
+            if _kkt_into(s, gamma, 0.0, held0, held1, edge, P, ws) == 0:
+                return False
+            ankle = edge * r[8] + P[Param.LY] * r[7]
     for i in range(7):
         xdd[i] = r[i]
     aux[0], aux[1] = r[7], r[8]
     aux[2] = r[9] if held0 else 0.0
     aux[3] = (r[10] if held0 else r[9]) if held1 else 0.0
+    aux[4] = ankle
     return True
 
 
@@ -146,8 +174,8 @@ def rate_into(s, gamma, slide, held0, held1, P, ws, xdd, ds, aux):
         ds[5 + i] = xdd[i]
     dq = s[5:10]
     theta = (dq[1] - dq[0], dq[4] - dq[1], dq[4] - dq[2], dq[2] - dq[3], dq[0])  # eq. (4)
-    power = 0.0
-    for i in range(5):
+    power = abs(aux[4] * theta[4])  # the ankle torque the sole transmits
+    for i in range(4):
         power += abs(gamma[i] * theta[i])
     ds[10] = power
     return True
@@ -157,7 +185,7 @@ def rate_into(s, gamma, slide, held0, held1, P, ws, xdd, ds, aux):
 def rk4_into(s, dt, gamma, slide, held0, held1, P, ws, k, tmp, xdd, aux, out):
     """One RK4 step of size dt from s (11) into ``out``, the torques and brakes held over the
     step; aux from its first stage. Returns False if the dynamics turn singular."""
-    stage_aux = ws[237:241]
+    stage_aux = ws[237:242]
     c = (0.0, 0.5, 0.5, 1.0)
     for j in range(4):
         if j == 0:
@@ -187,7 +215,7 @@ def velocity_jump_into(s, foot, lock0, lock1, P, ws, xd_after, impulses):
             acc += A[i, j] * xd[j]
         r[i] = acc
     r[7] = r[8] = r[9] = r[10] = 0.0
-    if _constrained_solve(A, J1 if foot == 1 else J2, lock0, lock1, K, r) == 0:
+    if _constrained_solve(A, J1 if foot == 1 else J2, lock0, lock1, 0.0, 0.0, K, r) == 0:
         return False
     for i in range(7):
         xd_after[i] = r[i]

@@ -26,7 +26,7 @@ from exo_envs.gait.compiled import Param, parameters
 from exo_envs.model.parameters import BipedModel
 from exo_envs.sim.exact import stance_geometry
 from exo_envs.sim.result import BLOWUP_RATE, FALL_HIP_HEIGHT, FALL_TRUNK_ANGLE, TOUCHDOWN_AFTER
-from exo_envs.sim.torque_compiled import STATE_SIZE, WORKSPACE, rk4_into, solve_into, velocity_jump_into
+from exo_envs.sim.torque_compiled import AUX_SIZE, STATE_SIZE, WORKSPACE, rk4_into, solve_into, velocity_jump_into
 
 _DEG = 180.0 / np.pi
 STICK_RATE = 1e-3
@@ -34,7 +34,7 @@ STICK_RATE = 1e-3
 PENALTY_TERMS = (
     "foot_takeoff",
     "foot_slip",
-    "cop_outside",
+    "ankle_beyond_sole",
     "knee_hyperextension",
     "brake_slip",
     "swing_scuff",
@@ -42,7 +42,8 @@ PENALTY_TERMS = (
 )
 """The graded violations of a control step (each the worst over its physics steps), in units
 of: 1 % of the body's weight pulling on the ground (r_1y < 0); 1 % of it beyond the friction
-cone; 1 cm of the centre of pressure outside the stance sole (eq. 17); 1 deg of a knee
+cone; 10 N m of ankle torque asked beyond what the sole transmits (the centre of pressure at
+its edge, eq. 17: the foot would tip); 1 deg of a knee
 hyperextended; 1 rad/s of a brake slipping; 1 mm of the swing sole under the ground before
 touchdown (beyond ``clearance_tolerance``); at an impact, 1 cm/s of the trailing foot driven
 into the ground, plus 1 N s of the new stance foot pulling on it (eqs. 43's signs)."""
@@ -107,7 +108,7 @@ def knee_rate(s, k):
 @nb.njit(cache=True)
 def _stop_knees(s, P, held0, held1, ws, xd):
     """Bring the held knees to rest by the inelastic jump on the stance foot (dissipative)."""
-    imp = ws[241:245]
+    imp = ws[242:246]
     if velocity_jump_into(s, 1, held0, held1, P, ws, xd, imp):
         for i in range(5):
             s[5 + i] = xd[i]
@@ -167,14 +168,13 @@ def _hold_or_slip(s, mode, sigma, gamma, slide, brake, P, ws, xdd, aux):
 @nb.njit(cache=True)
 def _foot_checks(aux, gamma, P, pen):
     """The stance foot's graded violations at the reaction aux[:2]: pulling, out of the
-    friction cone, the centre of pressure (eq. 17 solved for l_x) outside the sole."""
+    friction cone, an ankle torque asked beyond the one the sole transmits (aux[4])."""
     T0 = P.shape[0] - Q.SIZE
     rx, ry, weight = aux[0], aux[1], P[T0 + Q.WEIGHT]
     pen[0] = max(pen[0], -ry / (0.01 * weight))
     if ry > 0:
         pen[1] = max(pen[1], (abs(rx) - P[T0 + Q.MU] * ry) / (0.01 * weight))
-        cop = (gamma[4] - P[Param.LY] * rx) / ry
-        pen[2] = max(pen[2], 100.0 * max(-P[Param.HEEL] - cop, cop - P[Param.TOE]))
+    pen[2] = max(pen[2], abs(gamma[4] - aux[4]) / 10.0)
 
 
 @nb.njit(cache=True)
@@ -233,7 +233,7 @@ def control_step(s, env, mode, sigma, cmd, gamma, P, ws, k, tmp, xdd, aux, s1, o
         out[m] = 0.0
     pen = out[Out.PENALTIES :]
     hip0 = env[0] - ls * np.sin(s[0]) - lt * np.sin(s[1])
-    slide = ws[245:247]
+    slide = ws[246:248]
     for _ in range(int(P[T0 + Q.SUBSTEPS])):
         _engage(s, mode, sigma, cmd, P, ws, xdd)
         if not _hold_or_slip(s, mode, sigma, gamma, slide, brake, P, ws, xdd, aux):
@@ -286,7 +286,7 @@ def control_step(s, env, mode, sigma, cmd, gamma, P, ws, k, tmp, xdd, aux, s1, o
 @nb.njit(cache=True)
 def gamma_with(gamma, slide, ws):
     """The human's torques with the slipping brakes' added on the knees (a view into ws)."""
-    g = ws[247:252]
+    g = ws[248:253]
     for i in range(5):
         g[i] = gamma[i]
     g[0] += slide[0]
@@ -299,7 +299,7 @@ def _impact(s, env, mode, sigma, cmd, P, ws, xd, out, pen):
     """The passive impact at the swing foot's touchdown (eqs. 25-26, the locked knees held),
     then the legs relabelled (q1 <-> q4, q2 <-> q3) onto the new stance foot."""
     ls, lt = P[Param.LS], P[Param.LT]
-    imp = ws[241:245]
+    imp = ws[242:246]
     lock0, lock1 = int(cmd[0] != 0), int(cmd[1] != 0)
     if not velocity_jump_into(s, 2, lock0, lock1, P, ws, xd, imp):
         out[Out.EVENT] = 2
@@ -347,7 +347,7 @@ class BrakeBatch:
         self._ws = np.zeros((n, WORKSPACE + 11))
         self._k = np.zeros((n, 4, STATE_SIZE))
         self._tmp, self._s1 = np.zeros((n, STATE_SIZE)), np.zeros((n, STATE_SIZE))
-        self._xdd, self._aux = np.zeros((n, 7)), np.zeros((n, 4))
+        self._xdd, self._aux = np.zeros((n, 7)), np.zeros((n, AUX_SIZE))
         self.OUT = np.zeros((n, Out.SIZE))
         self.W = np.zeros(n)  # the human's energy of each env's last walked gait step, J
 

@@ -11,7 +11,7 @@ from exo_envs.gait.compiled import parameters
 from exo_envs.model.chain import PlanarChain
 from exo_envs.model.parameters import build_model
 from exo_envs.sim.torque import TorqueDynamics
-from exo_envs.sim.torque_compiled import STATE_SIZE, WORKSPACE, rk4_into, solve_into, velocity_jump_into
+from exo_envs.sim.torque_compiled import AUX_SIZE, STATE_SIZE, WORKSPACE, rk4_into, solve_into, velocity_jump_into
 
 MODEL = build_model("passive", payload_mass=40.0)
 DYN = TorqueDynamics(PlanarChain.from_model(MODEL))
@@ -33,13 +33,22 @@ def energy(s):
 @pytest.mark.parametrize("held", BRAKES)
 def test_compiled_dynamics_equal_the_plain_twin(held):
     rng = np.random.default_rng(sum(held) + 2 * held[0])
-    ws, xdd, aux = np.zeros(WORKSPACE), np.zeros(7), np.zeros(4)
+    ws, xdd, aux = np.zeros(WORKSPACE), np.zeros(7), np.zeros(AUX_SIZE)
     for _ in range(10):
         s, gamma = random_state(rng), rng.normal(0, 50, 5)
-        xdd_ref, r1, lam = DYN.solve(s, gamma, held)
+        xdd_ref, r1, lam, ankle = DYN.solve(s, gamma, held)
         assert solve_into(s, gamma, held[0], held[1], P, ws, xdd, aux)
         np.testing.assert_allclose(xdd, xdd_ref, rtol=1e-10, atol=1e-9)
-        np.testing.assert_allclose(aux, np.r_[r1, lam], rtol=1e-10, atol=1e-8)
+        np.testing.assert_allclose(aux, np.r_[r1, lam, ankle], rtol=1e-10, atol=1e-8)
+        # the sole transmits the ankle torque with its centre of pressure under it (eq. 17)
+        if r1[1] > 0:
+            cop = (ankle - MODEL.foot.ankle_height * r1[0]) / r1[1]
+            assert -MODEL.foot.heel - 1e-12 <= cop <= MODEL.foot.toe + 1e-12
+            assert (
+                ankle == pytest.approx(gamma[4])
+                or cop == pytest.approx(-MODEL.foot.heel)
+                or cop == pytest.approx(MODEL.foot.toe)
+            )
         # a held knee does not accelerate, and the stance ankle stays at rest (eqs. 12, 14)
         theta = [xdd_ref[1] - xdd_ref[0], xdd_ref[2] - xdd_ref[3]]
         for k in range(2):
@@ -85,15 +94,17 @@ def test_free_motion_conserves_energy_and_torques_do_their_work(held):
     """Zero torques: the energy is conserved (a held brake does no work); with torques, the
     energy gained is their work, sum Gamma_i dtheta_i/dt integrated (eq. 5)."""
     ws, k, tmp = np.zeros(WORKSPACE), np.zeros((4, STATE_SIZE)), np.zeros(STATE_SIZE)
-    xdd, aux, out = np.zeros(7), np.zeros(4), np.zeros(STATE_SIZE)
+    xdd, aux, out = np.zeros(7), np.zeros(AUX_SIZE), np.zeros(STATE_SIZE)
     s = np.r_[GAIT.x[0, :5], GAIT.xdot[0, :5], 0.0]
+    theta = lambda dq: np.array([dq[1] - dq[0], dq[4] - dq[1], dq[4] - dq[2], dq[2] - dq[3], dq[0]])  # noqa: E731
     for gamma in (np.zeros(5), np.array([0.0, 20.0, -10.0, 5.0, 30.0])):
         state, work, dt = s.copy(), 0.0, 1e-3
         for _ in range(100):
+            applied = [DYN.solve(state[:10], gamma, held)[3]]  # the ankle torque the sole transmits
             assert rk4_into(state, dt, gamma, np.zeros(2), held[0], held[1], P, ws, k, tmp, xdd, aux, out)
-            dq0, dq1 = state[5:10], out[5:10]
-            theta = lambda dq: np.array([dq[1] - dq[0], dq[4] - dq[1], dq[4] - dq[2], dq[2] - dq[3], dq[0]])  # noqa: E731
-            work += 0.5 * dt * gamma @ (theta(dq0) + theta(dq1))
+            applied.append(DYN.solve(out[:10], gamma, held)[3])
+            torques = [np.r_[gamma[:4], a] for a in applied]
+            work += 0.5 * dt * (torques[0] @ theta(state[5:10]) + torques[1] @ theta(out[5:10]))
             state = out.copy()
         gained = energy(state[:10]) - energy(s[:10])
         assert gained == pytest.approx(work, abs=1e-3 * (1 + abs(work)))

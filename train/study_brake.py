@@ -1,0 +1,237 @@
+"""BrakeWalk-v0's study: PPO runs under the three brake set-ups (``brakes`` = none, rule,
+learned) against the expert and the impulsive optimum W of the same (L, T), with IQM and
+95 % stratified-bootstrap intervals over seeds (:mod:`train.aggregate`).
+
+    python -m train.study_brake --runs RUN [RUN ...] --episodes 5 --out DIR
+
+Each run is evaluated (deterministic policy, unseen seeds) on the nominal start and under reset
+noise 0.01: the time walked of the episode's ``max_gait_steps`` x T, the gait steps walked, the
+human's J per walked gait step (its first excluded: it starts from the ballistic gait's state)
+and the speed held. Learned brakes are recorded over the gait cycle: when each knee's brake is
+commanded locked. Writes ``brake_study.csv``, ``brake_study.md``, ``brake_learning_curves.png``
+and ``brake_locks.png`` into ``--out``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+
+from exo_envs import BRAKE_WALK
+
+from .aggregate import iqm_interval
+from .manifest import read_manifest
+from .policies import RunPolicy, make_policy
+
+CONDITIONS = {"nominal": {}, "reset noise 0.01": {"reset_noise_scale": 0.01}}
+"""The evaluation conditions: kwargs over each run's own (its training randomisation stripped)."""
+SETUPS = ("none", "rule", "learned")
+"""The brake set-ups, in the order of the tables."""
+PHASE_BINS = 20
+
+
+def episode(policy, env, seed: int) -> dict:
+    """One deterministic episode: its walk and, with learned brakes, the commands by phase."""
+    obs, _ = env.reset(seed=seed)
+    u = env.unwrapped
+    c = u.config
+    energies, start_x, t = [], u.configuration[5], 0
+    locks = np.zeros((PHASE_BINS, 2))
+    counts = np.zeros(PHASE_BINS)
+    while True:
+        action = policy.predict(obs, deterministic=True)[0]
+        phase = min(u.state[1] / c.step_period, 0.999)
+        obs, _, term, trunc, info = env.step(action)
+        t += 1
+        if c.brakes == "learned":
+            b = int(phase * PHASE_BINS)
+            locks[b] += np.asarray(action)[5:7] > 0
+            counts[b] += 1
+        if info["touchdown"]:
+            energies.append(info["step_energy"])
+        if term or trunc:
+            break
+    duration = t / c.control_hz
+    return {
+        "walked_s": duration,
+        "of_s": c.max_steps / c.control_hz,
+        "steps": len(energies),
+        "J_per_step": float(np.mean(energies[1:])) if len(energies) > 1 else np.nan,
+        "speed": float((u.configuration[5] - start_x) / duration),
+        "fell": bool(term),
+        "locks": locks,
+        "counts": counts,
+    }
+
+
+def evaluate(policy_of, kwargs: dict, episodes: int) -> dict[str, list[dict]]:
+    """Per condition, the episodes of the policy made by ``policy_of(env)``."""
+    out = {}
+    for name, extra in CONDITIONS.items():
+        env = gym.make(BRAKE_WALK, **{**kwargs, **extra})
+        policy = policy_of(env)
+        out[name] = [episode(policy, env, 10_000 + i) for i in range(episodes)]
+    return out
+
+
+def run_means(episodes: list[dict]) -> dict:
+    """A run's means over its episodes."""
+    keys = ("walked_s", "steps", "J_per_step", "speed")
+    return {k: float(np.nanmean([e[k] for e in episodes])) for k in keys} | {
+        "fell": float(np.mean([e["fell"] for e in episodes]))
+    }
+
+
+def impulsive_optimum(kwargs: dict) -> float:
+    """W = W_ss + W_ds of the ballistic gait at the env's (L, T) [AF17, eq. 42], J."""
+    from baselines.ballistic.solver import solve_gait
+
+    c = gym.make(BRAKE_WALK, **kwargs).unwrapped.config
+    return float(solve_gait(c.step_length, c.step_period, device=c.device, payload_mass=c.payload_mass).W)
+
+
+def _cell(values: list[float], digits: int) -> str:
+    v = np.asarray(values, float)
+    v = v[np.isfinite(v)]
+    if not len(v):
+        return "-"
+    if len(v) == 1:
+        return f"{v[0]:.{digits}f}"
+    m, lo, hi = iqm_interval(v[:, None])
+    return f"{m:.{digits}f} [{lo:.{digits}f}, {hi:.{digits}f}]"
+
+
+def report(groups: dict[str, list[dict]], experts: dict[str, dict], W: float, out: Path) -> list[str]:
+    """The Markdown table (IQM [95 % CI] over seeds; the experts' means over episodes) and the CSV."""
+    lines = [
+        f"Impulsive optimum W of the same (L, T) [AF17, eq. 42]: {W:.1f} J per step.",
+        "",
+        "| brakes | policy | condition | seeds | time walked (s) | steps walked | J per walked step | speed (m/s) |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    rows = []
+    for setup in SETUPS:
+        for cond in CONDITIONS:
+            if setup in experts:
+                e = run_means(experts[setup][cond])
+                lines.append(
+                    f"| {setup} | expert | {cond} | - | {e['walked_s']:.2f} | {e['steps']:.1f} | "
+                    f"{e['J_per_step']:.1f} | {e['speed']:.3f} |"
+                )
+                rows.append({"brakes": setup, "policy": "expert", "condition": cond, "seed": "", **e})
+            runs = groups.get(setup, [])
+            if not runs:
+                continue
+            per = [run_means(r["episodes"][cond]) for r in runs]
+            cells = [
+                _cell([p[k] for p in per], d)
+                for k, d in (("walked_s", 2), ("steps", 1), ("J_per_step", 1), ("speed", 3))
+            ]
+            lines.append(f"| {setup} | PPO | {cond} | {len(runs)} | " + " | ".join(cells) + " |")
+            rows += [
+                {"brakes": setup, "policy": "PPO", "condition": cond, "seed": r["seed"], **p} for r, p in zip(runs, per)
+            ]
+    with open(out / "brake_study.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    (out / "brake_study.md").write_text("\n".join(lines) + "\n")
+    return lines
+
+
+def learning_curves_figure(groups: dict[str, list[dict]], path: Path) -> Path:
+    """Time walked (of the episode) against training steps, per set-up: each seed, and their mean."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    for color, setup in zip(("tab:gray", "tab:blue", "tab:orange"), SETUPS):
+        curves = []
+        for r in groups.get(setup, []):
+            data = np.genfromtxt(r["run"] / "learning_curve.csv", delimiter=",", names=True)
+            curves.append(data)
+            ax.plot(data["timesteps"] / 1e6, data["steps_survived"] / r["control_hz"], color=color, alpha=0.3, lw=1)
+        if curves:
+            n = min(len(c) for c in curves)
+            mean = np.mean([c["steps_survived"][:n] for c in curves], axis=0) / groups[setup][0]["control_hz"]
+            ax.plot(curves[0]["timesteps"][:n] / 1e6, mean, color=color, lw=2, label=f"brakes {setup}")
+    ax.set_xlabel("training steps (millions)")
+    ax.set_ylabel("time walked per episode (s)")
+    ax.set_title("BrakeWalk-v0, PPO from scratch: evaluation during training")
+    ax.legend()
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def locks_figure(runs: list[dict], path: Path) -> Path | None:
+    """The share of control steps each knee's brake is commanded locked, over the gait cycle
+    (phase = time since touchdown / T), per learned run; the paper's rule for reference."""
+    if not runs:
+        return None
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    centers = (np.arange(PHASE_BINS) + 0.5) / PHASE_BINS
+    fig, axes = plt.subplots(1, 2, figsize=(8, 3.2), sharey=True)
+    for ax, k, name in zip(axes, (0, 1), ("stance knee", "swing knee")):
+        ax.step(centers, np.full(PHASE_BINS, 1.0 - k), where="mid", color="k", ls="--", label="the paper's rule")
+        for r in runs:
+            eps = r["episodes"]["nominal"]
+            locks, counts = sum(e["locks"] for e in eps), sum(e["counts"] for e in eps)
+            share = np.where(counts > 0, locks[:, k] / np.maximum(counts, 1), np.nan)
+            ax.plot(centers, share, marker="o", ms=3, label=f"PPO seed {r['seed']}")
+        ax.set_title(f"{name}'s brake")
+        ax.set_xlabel("phase of the step (t / T)")
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("share of control steps locked")
+    axes[1].legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--runs", type=Path, nargs="+", required=True, help="train.ppo run folders of BrakeWalk-v0")
+    ap.add_argument("--episodes", type=int, default=5)
+    ap.add_argument("--out", type=Path, required=True)
+    args = ap.parse_args(argv)
+    args.out.mkdir(parents=True, exist_ok=True)
+    groups: dict[str, list[dict]] = {}
+    for run in args.runs:
+        m = read_manifest(run)
+        if m.env_id != BRAKE_WALK:
+            raise ValueError(f"{run} trained {m.env_id}, not {BRAKE_WALK}")
+        policy = RunPolicy(run)
+        kwargs = policy.task_kwargs
+        setup = gym.make(BRAKE_WALK, **kwargs).unwrapped.config
+        print(f"{run.name}: brakes {setup.brakes}, seed {m.seed}", flush=True)
+        groups.setdefault(setup.brakes, []).append(
+            {"run": run, "seed": m.seed, "control_hz": setup.control_hz,
+             "episodes": evaluate(lambda env, p=policy: p, kwargs, args.episodes)}
+        )  # fmt: skip
+    experts = {
+        s: evaluate(lambda env: make_policy("expert", env), {"brakes": s}, args.episodes) for s in ("none", "rule")
+    }
+    W = impulsive_optimum({})
+    for line in report(groups, experts, W, args.out):
+        print(line)
+    learning_curves_figure(groups, args.out / "brake_learning_curves.png")
+    locks_figure(groups.get("learned", []), args.out / "brake_locks.png")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

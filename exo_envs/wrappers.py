@@ -7,7 +7,7 @@ import json
 import gymnasium as gym
 import numpy as np
 
-from exo_envs.logs.schemas import CHANNELS
+from exo_envs.logs.schemas import BRAKE_CHANNELS, CHANNELS
 from exo_envs.model.coordinates import joint_variables
 from exo_envs.model.geometry import joint_positions
 from exo_envs.optional import require
@@ -15,25 +15,18 @@ from exo_envs.optional import require
 _LEG_COLORS = {1: (0.12, 0.47, 0.71), 2: (1.0, 0.5, 0.05)}
 
 
-class McapRecorder(gym.Wrapper):
-    """Record every episode of an ImpulsiveWalk env to one MCAP file, written by the Foxglove
-    SDK (``foxglove-sdk``).
+class _McapWriter(gym.Wrapper):
+    """An MCAP file written by the Foxglove SDK (``foxglove-sdk``) beside an env: our JSON
+    channels ``channels`` (topic -> JSON schema, :mod:`exo_envs.logs.schemas`) and
+    ``/exo/scene``, the stick figure as Foxglove's typed ``foxglove.SceneUpdate`` (protobuf) for
+    the 3-D panel. Log times are simulation time in nanoseconds since the first reset."""
 
-    Channels: ``/exo/joint_states`` (single support every ``state_stride`` recorded samples: 20 ms on the exact engine),
-    ``/exo/impulses`` and ``/exo/energy`` (one per gait step), JSON with our JSON schemas
-    (:mod:`exo_envs.logs.schemas`); ``/exo/scene``, the stick figure as Foxglove's typed
-    ``foxglove.SceneUpdate`` (protobuf) for the 3-D panel. Log times are simulation time in
-    nanoseconds since the first reset. The writer is flushed after every gait step, so a crash
-    loses at most the step in flight; ``close()`` finalises the file.
-    ``benchmarks/mcap_scene.py`` compares this with a hand-written JSON SceneUpdate.
-    """
-
-    def __init__(self, env: gym.Env, path: str, state_stride: int = 2):
+    def __init__(self, env: gym.Env, path: str, channels: dict):
         foxglove = require("foxglove")  # the 'logs' extra
         SceneUpdateChannel = require("foxglove.channels").SceneUpdateChannel
 
         super().__init__(env)
-        self.path, self.stride = str(path), int(state_stride)
+        self.path = str(path)
         self.context = foxglove.Context()  # this file's channels only
         try:
             self.writer = foxglove.open_mcap(self.path, allow_overwrite=True, context=self.context)
@@ -46,7 +39,7 @@ class McapRecorder(gym.Wrapper):
                 message_encoding="json",
                 context=self.context,
             )
-            for topic, schema in CHANNELS.items()
+            for topic, schema in channels.items()
         }
         self.scene = SceneUpdateChannel("/exo/scene", context=self.context)
         self.episode, self.step_index, self.time_ns = -1, 0, 0
@@ -61,6 +54,37 @@ class McapRecorder(gym.Wrapper):
             self.writer.flush()
         except Exception as exc:
             raise OSError(f"cannot write the MCAP log {self.path}: {exc}") from exc
+
+    def _model(self):
+        """The biped's model (its link lengths draw the scene)."""
+        return self.env.unwrapped.model
+
+    def _write_scene(self, t_ns: int, x, stance_leg: int):
+        self.scene.log(scene_update(self._model(), x, stance_leg, t_ns), log_time=t_ns)
+
+    def close(self):
+        if self.writer is not None:
+            self.writer.close()
+            self.writer = None
+        super().close()
+
+
+class McapRecorder(_McapWriter):
+    """Record every episode of an ImpulsiveWalk env to one MCAP file.
+
+    Channels: ``/exo/joint_states`` (single support every ``state_stride`` recorded samples: 20
+    ms on the exact engine), ``/exo/impulses`` and ``/exo/energy`` (one per gait step), and
+    ``/exo/scene`` (:class:`_McapWriter`). The writer is flushed after every gait step, so a crash
+    loses at most the step in flight; ``close()`` finalises the file.
+    ``benchmarks/mcap_scene.py`` compares this with a hand-written JSON SceneUpdate.
+    """
+
+    def __init__(self, env: gym.Env, path: str, state_stride: int = 2):
+        super().__init__(env, path, CHANNELS)
+        self.stride = int(state_stride)
+
+    def _model(self):
+        return self.env.unwrapped.gait_step.model  # model randomisation swaps it per episode
 
     def reset(self, **kwargs):
         obs, info = self.env.reset(**kwargs)
@@ -129,14 +153,66 @@ class McapRecorder(gym.Wrapper):
         self.step_index += 1
         return obs, reward, terminated, truncated, info
 
-    def _write_scene(self, t_ns: int, x, stance_leg: int):
-        self.scene.log(scene_update(self.env.unwrapped.gait_step.model, x, stance_leg, t_ns), log_time=t_ns)
 
-    def close(self):
-        if self.writer is not None:
-            self.writer.close()
-            self.writer = None
-        super().close()
+class BrakeMcapRecorder(_McapWriter):
+    """Record every episode of a BrakeWalk env to one MCAP file: ``/exo/control`` (every
+    ``stride``-th control step: the state, the torques asked and the one the sole transmits,
+    the brakes, the energy and the reward's terms), ``/exo/gait_steps`` (one per touchdown) and
+    ``/exo/scene``. Flushed after every gait step and at the episode's end."""
+
+    def __init__(self, env: gym.Env, path: str, stride: int = 2):
+        super().__init__(env, path, BRAKE_CHANNELS)
+        self.stride = int(stride)
+
+    def reset(self, **kwargs):
+        obs, info = self.env.reset(**kwargs)
+        self.episode += 1
+        self.step_index = 0
+        env = self.env.unwrapped
+        self._write_scene(self.time_ns, env.configuration, env.stance_leg)
+        self._flush()
+        return obs, info
+
+    def step(self, action):
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        env = self.env.unwrapped
+        self.time_ns += int(round(1e9 / env.config.control_hz))
+        base = {"episode": self.episode, "step": self.step_index}
+        x = env.configuration
+        s, t = env.state
+        if self.step_index % self.stride == 0:
+            self._write(
+                "/exo/control",
+                self.time_ns,
+                {
+                    **base,
+                    "t": t,
+                    "q": s[:5],
+                    "dq": s[5:10],
+                    "theta": joint_variables(x),
+                    "hip": x[5:7],
+                    "torques": np.asarray(action, float)[:5] * np.asarray(env.config.torque_limits),
+                    "brake_modes": env.brake_modes,
+                    "brake_torque": info["brake_torque"],
+                    "energy": info["energy"],
+                    "reward": reward,
+                    **{k: v for k, v in info.items() if k.startswith("reward_")},
+                    "penalties": info["penalties"],
+                    "stance_leg": env.stance_leg,
+                },
+            )
+            self._write_scene(self.time_ns, x, env.stance_leg)
+        if info["touchdown"] or terminated or truncated:
+            if info["touchdown"]:
+                self._write(
+                    "/exo/gait_steps",
+                    self.time_ns,
+                    {**base, "W": info["step_energy"], "step_length": info["step_length"],
+                     "step_duration": info["step_duration"], "event": info["event"]},
+                )  # fmt: skip
+            self._flush()
+        self.step_index += 1
+        return obs, reward, terminated, truncated, info
 
 
 def scene_update(model, x, stance_leg: int, t_ns: int):

@@ -152,6 +152,11 @@ class BrakeWalkEnv(gym.Env):
         return self.batch.S[0, :10].copy(), float(self.batch.ENV[0, 1])
 
     @property
+    def stance_leg(self) -> int:
+        """The physical leg (1 or 2) on the ground."""
+        return 1 + int(self.batch.ENV[0, 2])
+
+    @property
     def brake_modes(self) -> np.ndarray:
         """The brakes of the stance and the swing knee: 0 free, 1 holding, 2 slipping."""
         return self.batch.MODE[0].copy()

@@ -59,3 +59,30 @@ CHANNELS = {
     "/exo/energy": ENERGY,
 }
 """Our JSON channels; ``/exo/scene`` is Foxglove's typed SceneUpdate (``foxglove-sdk``)."""
+
+CONTROL_STEP = _per_step(
+    "exo_gym.ControlStep",
+    "One control step of BrakeWalk-v0 (SI units, paper coordinates, leg 1 = stance)",
+    t=_NUM,
+    q=_VEC,
+    dq=_VEC,
+    theta=_VEC,
+    hip=_VEC,
+    torques=_VEC,
+    brake_modes=_VEC,
+    brake_torque=_VEC,
+    energy=_NUM,
+    reward=_NUM,
+    penalties={"type": "object"},
+    stance_leg=_INT,
+)
+GAIT_STEP = _per_step(
+    "exo_gym.GaitStep",
+    "One walked gait step of BrakeWalk-v0: the human's energy (J), its length (m) and duration (s)",
+    W=_NUM,
+    step_length=_NUM,
+    step_duration=_NUM,
+    event={"type": "string"},
+)
+BRAKE_CHANNELS = {"/exo/control": CONTROL_STEP, "/exo/gait_steps": GAIT_STEP}
+"""BrakeWalk-v0's JSON channels (:class:`exo_envs.wrappers.BrakeMcapRecorder`)."""

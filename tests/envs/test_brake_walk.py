@@ -142,3 +142,25 @@ def test_render_shows_the_biped():
     env.reset(seed=0)
     frame = env.render()
     assert frame.shape[2] == 3 and frame.std() > 0
+
+
+def test_the_mcap_log_of_a_walk_reads_back(tmp_path):
+    pytest.importorskip("foxglove")
+    from exo_envs.logs.summary import read_log
+    from exo_envs.wrappers import BrakeMcapRecorder
+
+    path = tmp_path / "walk.mcap"
+    env = BrakeMcapRecorder(gym.make(BRAKE_WALK, max_gait_steps=2), path)
+    expert = BrakeExpert(env)
+    obs, _ = env.reset(seed=0)
+    while True:
+        obs, _, term, trunc, _ = env.step(expert.predict(obs)[0])
+        if term or trunc:
+            break
+    env.close()
+    log = read_log(str(path))
+    topics = [m[0] for m in log["messages"]]
+    assert not log["truncated"]
+    assert topics.count("/exo/control") == 100 and topics.count("/exo/gait_steps") >= 1 and "/exo/scene" in topics
+    steps = [m[2] for m in log["messages"] if m[0] == "/exo/gait_steps"]
+    assert steps[0]["step_length"] == pytest.approx(0.5, abs=0.01) and steps[0]["W"] > 0

@@ -1,7 +1,10 @@
-"""A video of a walk: a policy steps ImpulsiveWalk-v0, each single support drawn at ``fps``.
+"""A video of a walk: a policy steps an env (ImpulsiveWalk-v0 by default), drawn at ``fps``.
 
     python -m train.video --policy expert --steps 8 --out walk.gif [--env-kwargs device=none]
     python -m train.video --run runs/<id> --steps 20 --out ppo.gif
+    python -m train.video --env exo_envs/BrakeWalk-v0 --policy expert --steps 600 --out brake.gif
+
+``--steps`` counts env steps: gait steps for the impulsive envs, control steps for BrakeWalk-v0.
 
 Writes an animated GIF (Pillow); ``--out walk.mp4`` needs ``imageio`` with ffmpeg
 (``pip install -e '.[bench]'`` brings imageio).
@@ -26,6 +29,7 @@ def main(argv=None) -> int:
     who = ap.add_mutually_exclusive_group(required=True)
     who.add_argument("--run", type=Path)
     who.add_argument("--policy", choices=POLICIES)
+    ap.add_argument("--env", default=ENV_ID, help="the env of --policy (a run names its own)")
     ap.add_argument("--env-kwargs", nargs="*", default=[], metavar="K=V")
     ap.add_argument("--steps", type=number(">= 1", whole=True), default=8)
     ap.add_argument("--fps", type=number("(0, 1000]"), default=30.0)
@@ -38,7 +42,7 @@ def main(argv=None) -> int:
             gym.make(policy.config["env_id"], **{**policy.config["env_kwargs"], **parse_kv(args.env_kwargs)})
         )
     else:
-        env = gym.make(ENV_ID, **parse_kv(args.env_kwargs))
+        env = gym.make(args.env, **parse_kv(args.env_kwargs))
         policy = make_policy(args.policy, env)
     frames = frames_of_walk(env, policy, args.steps, args.seed, args.fps)
     print(write_video(frames, args.out, args.fps), f"({len(frames)} frames)")

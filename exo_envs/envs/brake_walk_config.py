@@ -40,6 +40,9 @@ class BrakeWalkConfig(EnvConfig):
     friction_coefficient: float | None = arg(0.8, "", "the stance foot's cone; None: no check", **OPTIONAL_POSITIVE)
     clearance_tolerance: float = arg(2e-3, "m", "how far the swing sole may dip", within="[0, 0.1)")
     reset_noise_scale: float = arg(0.0, "", "relative noise on the start rates", within="[0, 1]", randomises="reset")
+    reset_phase_max: float = arg(
+        0.0, "", "start at the gait's state U(0, this) x T into the step", within="[0, 1]", randomises="reset"
+    )
     progress_weight: float = arg(5000.0, "J/m", "per metre of the hip's advance (0 to L / T)", **WEIGHT)
     penalty_weight: float = arg(1000.0, "J", "per unit of graded violation held for 1 s", **WEIGHT)
     alive_bonus: float = arg(25.0, "J", "per control step walked", **WEIGHT)

@@ -40,8 +40,9 @@ Reward
     ``["reward_penalty"]``, ``["reward_target"]`` (0), ``["reward_cap"]``, ``["reward_fall"]``.
 
 Starting state
-    The periodic ballistic gait's start (after its double support), its rates times
-    ``1 + reset_noise_scale N(0, 1)``, a locked stance knee brought to rest.
+    The periodic ballistic gait's start (after its double support), or its state at a time
+    drawn up to ``reset_phase_max`` T into the step, its rates times ``1 + reset_noise_scale
+    N(0, 1)``, a locked stance knee brought to rest.
 
 Episode end
     Terminated by a fall or a blow-up (``info["event"]``); truncated after ``max_gait_steps``
@@ -113,8 +114,8 @@ class BrakeWalkEnv(gym.Env):
         """:meth:`reset` without the observation (the vector env's call): the start state into
         row 0 of :attr:`batch`."""
         super().reset(seed=seed)
-        s = start_state(self, self.np_random)
-        load_start(self.batch, 0, s, brake_commands(self.config, None)[0])
+        s, t0 = start_state(self, self.np_random)
+        load_start(self.batch, 0, s, t0, brake_commands(self.config, None)[0])
         self.k = 0
         return {}
 
@@ -135,6 +136,14 @@ class BrakeWalkEnv(gym.Env):
         if self.render_mode != "rgb_array":
             return None
         return self.frames.draw(self.configuration, f"t = {self.k / self.config.control_hz:.2f} s")
+
+    def step_frames(self, fps: float = 30.0) -> list[np.ndarray]:
+        """The frame of the last control step if it crossed one of ``fps``' frame times, else
+        none (``train.video`` draws a walk from these; the camera on the hip)."""
+        hz = self.config.control_hz
+        if self.k == 0 or int(self.k * fps / hz) == int((self.k - 1) * fps / hz):
+            return []
+        return [self.frames.draw(self.configuration, f"t = {self.k / hz:.2f} s")]
 
     def close(self):
         self.lifecycle.close()
@@ -162,25 +171,29 @@ class BrakeWalkEnv(gym.Env):
         return self.batch.MODE[0].copy()
 
 
-def start_state(env: BrakeWalkEnv, rng: np.random.Generator) -> np.ndarray:
-    """The start s = (q, dq) of an episode: the periodic gait's, rates with relative reset noise,
-    a locked stance knee at rest."""
+def start_state(env: BrakeWalkEnv, rng: np.random.Generator) -> tuple[np.ndarray, float]:
+    """The start s = (q, dq) of an episode and its time in the step: the periodic gait's at a time
+    drawn in [0, ``reset_phase_max`` T] (reference state initialisation: Peng et al., DeepMimic,
+    ACM TOG 37(4), 2018), rates with relative reset noise, a locked stance knee at rest."""
     c, gait = env.config, env.gait
-    q, dq = gait.x[0, :5].copy(), gait.xdot[0, :5].copy()
+    t0 = float(rng.uniform(0.0, c.reset_phase_max * c.step_period)) if c.reset_phase_max > 0 else 0.0
+    i = int(np.searchsorted(gait.t, t0))
+    q, dq = gait.x[i, :5].copy(), gait.xdot[i, :5].copy()
     if c.reset_noise_scale > 0:
         dq = dq * (1 + c.reset_noise_scale * rng.standard_normal(5))
     s = np.r_[q, dq]
     if c.brakes != "none":
         x, xd = env.dynamics.full_state(s)
         s[5:10] = env.dynamics.velocity_jump(x, xd, 1, (True, False))[0][:5]
-    return s
+    return s, float(gait.t[i])
 
 
-def load_start(batch: BrakeBatch, row: int, s: np.ndarray, commands: np.ndarray) -> None:
+def load_start(batch: BrakeBatch, row: int, s: np.ndarray, t0: float, commands: np.ndarray) -> None:
     """An episode's start into ``row`` of the batch: the stance ankle at x = 0, the step's clock
-    at 0, physical leg 0 on the ground, the locked brakes holding."""
+    at t0, physical leg 0 on the ground, the locked brakes holding."""
     batch.S[row, :10], batch.S[row, 10] = s, 0.0
     batch.ENV[row] = 0.0
+    batch.ENV[row, 1] = t0
     batch.CMD[row] = commands
     batch.MODE[row] = commands  # a commanded brake holds a knee at rest
     batch.SIGMA[row] = 0.0

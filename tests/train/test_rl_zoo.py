@@ -1,5 +1,5 @@
 """The envs under RL Zoo (rl_zoo3): its train and enjoy scripts run on our hyper-parameter file,
-which stays equal to train.ppo's `scratch` preset."""
+whose entries stay equal to train.ppo's presets (`scratch`, and BrakeWalk-v0's own)."""
 
 from __future__ import annotations
 
@@ -8,8 +8,10 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
 import yaml
 
+from exo_envs import BRAKE_WALK
 from train.common import ENV_ID
 
 CONFIGS = Path(__file__).parents[2] / "train" / "configs"
@@ -21,9 +23,10 @@ def _python_dict(text: str) -> dict:
     return {kw.arg: ast.literal_eval(kw.value) for kw in call.keywords}
 
 
-def test_zoo_file_equals_the_scratch_preset():
-    zoo = yaml.safe_load((CONFIGS / "rl_zoo.yml").read_text())[ENV_ID]
-    preset = yaml.safe_load((CONFIGS / "ppo.yaml").read_text())["scratch"]
+@pytest.mark.parametrize("env_id, preset", [(ENV_ID, "scratch"), (BRAKE_WALK, BRAKE_WALK)])
+def test_zoo_file_equals_the_preset(env_id, preset):
+    zoo = yaml.safe_load((CONFIGS / "rl_zoo.yml").read_text())[env_id]
+    preset = yaml.safe_load((CONFIGS / "ppo.yaml").read_text())[preset]
     assert _python_dict(zoo.pop("policy_kwargs")) == preset["policy_kwargs"]
     norm = dict(preset["normalize"])
     assert norm.pop("gamma") == zoo["gamma"]  # RL Zoo copies gamma into the normalisation

@@ -184,9 +184,9 @@ robust-scratch:
 
 # BrakeWalk-v0 (issue 42): joint torques at 200 Hz, the paper's brake rule, from scratch. The
 # episode is 2000 control steps (10 s); gamma 0.99 looks 100 steps (0.5 s, one gait step) ahead.
-# On the native vector env (32 envs, the compiled control step). log_std_init -2: the exploration's
-# torques, white at 200 Hz, have sd 0.14 of the limits (20 N m); at -1 (55 N m) a 1M-step pilot
-# fell within 0.8-1.7 s of the 10 s episode.
+# On the native vector env (32 envs, the compiled control step). Episodes start anywhere in the
+# gait's step (reset_phase_max 1: reference state initialisation). Pilots from the step's start,
+# seed 0: log_std_init -1 walked 0.8-2.1 s of the 10 s at 1-2M steps, -2 stayed at 1.0 s.
 exo_envs/BrakeWalk-v0:
   policy: MlpPolicy
   n_envs: 32
@@ -200,6 +200,6 @@ exo_envs/BrakeWalk-v0:
   clip_range: 0.2
   ent_coef: 0.0
   shaping: null
-  policy_kwargs: {net_arch: [256, 256], log_std_init: -2.0}
+  policy_kwargs: {net_arch: [256, 256], log_std_init: -1.0}
   normalize: {norm_obs: true, norm_reward: true, clip_reward: 10.0, gamma: 0.99}
-  env_kwargs: {}
+  env_kwargs: {reset_phase_max: 1.0}

@@ -29,6 +29,7 @@ nav:
       - ImpulsiveWalk-v0: envs/impulsive_walk.md
       - AssistWalk-v0: envs/assist_walk.md
       - ExoWalk3D-v0: envs/exo_walk_3d.md
+      - BrakeWalk-v0: envs/brake_walk.md
   - Engines, admissibility, experts: engines.md
   - Results and reproductions: results.md
   - Your reproduction: reproduced.md

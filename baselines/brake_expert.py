@@ -10,14 +10,14 @@ function of the phase p, the hip's advance over the stance ankle scaled to [0, 1
 
     y = H q - h_d(p),   ydd = -kp y - kd yd,
 
-solved for the hip and knee torques (eq. 2 is affine in the torques:
-:meth:`exo_envs.sim.torque.TorqueDynamics.solve`); a locked knee is the brake's. The ankle
-gives the gait's own torque at that phase (eq. 17's COP law) plus a feedback on the phase rate
-that keeps it within the sole. On the reference itself this is the ballistic gait's torques:
-Gamma_5 of eq. (17), the others zero. The passive impact (eqs. 25-26) leaves the rates off the
-reference's start, and the feedback brings the shape back.
+solved for the hip and knee torques (eq. 2 is affine in the torques); a locked knee is the
+brake's. The ankle gives the gait's own torque at that phase (eq. 17's COP law) plus a feedback
+on the phase rate, kept within the sole. On the reference itself this is the ballistic gait's
+torques: Gamma_5 of eq. (17), the others zero. The passive impact (eqs. 25-26) leaves the
+shape off the gait; that offset is blended out over the first ``blend`` of the next step.
 
-It reads the env through ``env.unwrapped.state``, ``.gait``, ``.model`` and ``.dynamics``.
+One expert serves a single env (:meth:`predict`) or a batch of envs (:meth:`actions`, for the
+native vector env and residual RL): it reads their states, ``env.unwrapped.batch``.
 """
 
 from __future__ import annotations
@@ -26,26 +26,27 @@ import numpy as np
 from scipy.interpolate import CubicHermiteSpline, interp1d
 
 from exo_envs.sim.torque import HUMAN_TORQUES
+from exo_envs.sim.torque_compiled import solve_batch
 
 
 class BrakeExpert:
     """SB3-style policy: ``predict(obs, deterministic=True) -> (action, None)``."""
 
     def __init__(self, env, bandwidth: float = 10.0, phase_gain: float = 300.0, blend: float = 0.5):
-        """``bandwidth``: the shape feedback's natural frequency (rad/s), critically damped;
-        ``phase_gain``: N m of ankle torque per unit of phase rate (1/s) off the gait's;
-        ``blend``: the phase by which the shape's offset after an impact has been blended out."""
+        """``env``: BrakeWalk-v0, single or its native vector env. ``bandwidth``: the shape
+        feedback's natural frequency (rad/s), critically damped; ``phase_gain``: N m of ankle
+        torque per unit of phase rate (1/s) off the gait's; ``blend``: the phase by which the
+        shape's offset after an impact has been blended out."""
         if not (bandwidth > 0 and phase_gain >= 0 and 0 < blend <= 1):
             raise ValueError(
                 f"need bandwidth > 0, phase_gain >= 0, blend in (0, 1]; got {bandwidth}, {phase_gain}, {blend}"
             )
         self.env = env.unwrapped
+        first = self.env.envs[0] if hasattr(self.env, "envs") else self.env
+        self.config, m, gait = first.config, first.model, first.gait
         self.kp, self.kd, self.kv, self.blend = bandwidth**2, 2.0 * bandwidth, phase_gain, blend
-        self.correction = None  # the blend of the current step: a polynomial in p per shape angle
-        self.last_time = np.inf
-        m, gait = self.env.model, self.env.gait
-        self.ls, self.lt = m.shin.length, m.thigh.length
-        self.braked = self.env.config.brakes != "none"
+        self.ls, self.lt, self.foot = m.shin.length, m.thigh.length, m.foot
+        self.braked = self.config.brakes != "none"
         # the shape: every angle but the stance leg's (q2 too when the knee is locked: q2 = q1)
         self.shape = [2, 3, 4] if self.braked else [1, 2, 3, 4]
         self.acting = [1, 2, 3] if self.braked else [0, 1, 2, 3]  # Gamma_2..4 (and Gamma_1 if the knee is free)
@@ -57,14 +58,13 @@ class BrakeExpert:
             raise ValueError("the gait's hip does not advance monotonically over the step: no phase")
         self.h_d = CubicHermiteSpline(p, q, dq / p_rate[:, None], axis=0)
         self.dh_d, self.ddh_d = self.h_d.derivative(1), self.h_d.derivative(2)
-        self.ankle = interp1d(
-            p, gait.ankle_torque, bounds_error=False, fill_value=(gait.ankle_torque[0], gait.ankle_torque[-1])
-        )
-        self.p_rate = interp1d(p, p_rate, bounds_error=False, fill_value=(p_rate[0], p_rate[-1]))
-        self.reaction = interp1d(
-            p, gait.reaction, axis=0, bounds_error=False, fill_value=(gait.reaction[0], gait.reaction[-1])
-        )
-        self.foot = m.foot
+        ends = dict(bounds_error=False, axis=0)
+        self.ankle = interp1d(p, gait.ankle_torque, fill_value=(gait.ankle_torque[0], gait.ankle_torque[-1]), **ends)
+        self.p_rate = interp1d(p, p_rate, fill_value=(p_rate[0], p_rate[-1]), **ends)
+        self.reaction = interp1d(p, gait.reaction, fill_value=(gait.reaction[0], gait.reaction[-1]), **ends)
+        self.P = first.batch.P
+        self.offset = self.slope = self.last_time = None  # per env: the shape's blend since its touchdown
+        self.last_stance_x = None
 
     def _hip(self, q, dq):
         """The hip's abscissa over the stance ankle and its rate."""
@@ -72,59 +72,79 @@ class BrakeExpert:
         hx = -ls * np.sin(q[..., 0]) - lt * np.sin(q[..., 1])
         return hx, -ls * np.cos(q[..., 0]) * dq[..., 0] - lt * np.cos(q[..., 1]) * dq[..., 1]
 
-    def _desired(self, p: float):
-        """h_d and its first two derivatives in p (past the step's ends, on its end's slope)."""
-        if 0.0 <= p <= 1.0:
-            return self.h_d(p), self.dh_d(p), self.ddh_d(p)
-        end = 0.0 if p < 0 else 1.0
-        slope = self.dh_d(end)
-        return self.h_d(end) + (p - end) * slope, slope, np.zeros(5)
+    def _desired(self, p: np.ndarray):
+        """h_d and its first two derivatives in p (N, 5 each; past the step's ends, on its end's slope)."""
+        pc = np.clip(p, 0.0, 1.0)
+        h, dh, ddh = self.h_d(pc), self.dh_d(pc), self.ddh_d(pc)
+        outside = (p != pc)[:, None]
+        return h + (p - pc)[:, None] * dh, dh, np.where(outside, 0.0, ddh)
 
-    def torques(self, s: np.ndarray) -> np.ndarray:
-        """Gamma_1..Gamma_5 (N m) at state s = (q, dq)."""
-        dyn, stuck = self.env.dynamics, (self.braked, False)
-        q, dq = s[:5], s[5:10]
-        ls, lt = self.ls, self.lt
+    def _blended(self, p, h, dh, ddh):
+        """h_d + c(p) with c = (e + k p) (1 - p / b)^3, k = e' + 3 e / b: c(0) = e, c'(0) = e', and c,
+        c' zero from p = b on (e, e' the shape's offset and slope at the step's start)."""
+        b, e = self.blend, self.offset
+        k = self.slope + 3 * e / b
+        w = np.clip(1 - p / b, 0.0, None)[:, None]
+        A = e + k * p[:, None]
+        sh = self.shape
+        h[:, sh] += A * w**3
+        dh[:, sh] += k * w**3 - 3 * A * w**2 / b
+        ddh[:, sh] += -6 * k * w**2 / b + 6 * A * w / b**2
+
+    def torques(self, S: np.ndarray, t: np.ndarray, new: np.ndarray | None = None) -> np.ndarray:
+        """Gamma_1..Gamma_5 (N, 5), N m, at the states S (N, 10) = (q, dq), times t (N,) in their
+        steps; ``new`` (N,) marks the rows whose step began since the last call (None: those whose
+        time went back)."""
+        S, t = np.atleast_2d(S), np.atleast_1d(t)
+        n, sh = len(S), self.shape
+        q, dq = S[:, :5], S[:, 5:10]
         hx, hx_rate = self._hip(q, dq)
         p, p_rate = (hx - self.hx0) / self.span, hx_rate / self.span
-        grad = np.array([-ls * np.cos(q[0]), -lt * np.cos(q[1]), 0, 0, 0]) / self.span  # dp/dq
-        curvature = (ls * np.sin(q[0]) * dq[0] ** 2 + lt * np.sin(q[1]) * dq[1] ** 2) / self.span  # dq^T (d2p/dq2) dq
+        grad = np.zeros((n, 5))  # dp/dq
+        grad[:, 0], grad[:, 1] = -self.ls * np.cos(q[:, 0]) / self.span, -self.lt * np.cos(q[:, 1]) / self.span
+        curvature = (self.ls * np.sin(q[:, 0]) * dq[:, 0] ** 2 + self.lt * np.sin(q[:, 1]) * dq[:, 1] ** 2) / self.span
         h, dh, ddh = self._desired(p)
-        sh = self.shape
-        if self.correction is None:  # a new step: blend the shape's offset and its slope out
-            self.correction = self._blend(q[sh] - h[sh], (dq[sh] - dh[sh] * p_rate) / p_rate)
-        if p < self.blend:
-            h, dh, ddh = h.copy(), dh.copy(), ddh.copy()
-            for j, c in zip(sh, self.correction):
-                h[j] += c(p)
-                dh[j] += c.deriv(1)(p)
-                ddh[j] += c.deriv(2)(p)
-        y, y_rate = q[sh] - h[sh], dq[sh] - dh[sh] * p_rate
+        if self.last_time is None or len(self.last_time) != n:
+            self.offset, self.slope, self.last_time = np.zeros((n, len(sh))), np.zeros((n, len(sh))), np.full(n, np.inf)
+        new = t < self.last_time if new is None else new | (t < self.last_time)
+        self.offset[new] = (q[:, sh] - h[:, sh])[new]
+        self.slope[new] = ((dq[:, sh] - dh[:, sh] * p_rate[:, None]) / p_rate[:, None])[new]
+        self.last_time = t.copy()
+        self._blended(p, h, dh, ddh)
+        y, y_rate = q[:, sh] - h[:, sh], dq[:, sh] - dh[:, sh] * p_rate[:, None]
         # ydd = C qdd - dh curvature - ddh p_rate^2, C = H - dh (dp/dq)
-        C = np.eye(5)[sh] - np.outer(dh[sh], grad)
-        target = -self.kp * y - self.kd * y_rate + dh[sh] * curvature + ddh[sh] * p_rate**2
-        gamma = np.zeros(HUMAN_TORQUES)
-        rx, ry = self.reaction(p)
+        C = np.eye(5)[sh][None] - dh[:, sh, None] * grad[:, None, :]
+        target = -self.kp * y - self.kd * y_rate + dh[:, sh] * curvature[:, None] + ddh[:, sh] * p_rate[:, None] ** 2
+        gamma = np.zeros((n, HUMAN_TORQUES))
+        rx, ry = self.reaction(p).T
         f = self.foot  # the centre of pressure inside the sole at the gait's reaction (eq. 17)
-        gamma[4] = np.clip(self.ankle(p) + self.kv * (p_rate - self.p_rate(p)), -f.heel * ry + f.ankle_height * rx,
-                           f.toe * ry + f.ankle_height * rx)  # fmt: skip
-        free = dyn.solve(s, gamma, stuck)[0][:5]
-        B = np.column_stack([dyn.solve(s, gamma + np.eye(HUMAN_TORQUES)[i], stuck)[0][:5] - free for i in self.acting])
-        gamma[self.acting] = np.linalg.lstsq(C @ B, target - C @ free, rcond=None)[0]
+        low, high = -f.heel * ry + f.ankle_height * rx, f.toe * ry + f.ankle_height * rx
+        gamma[:, 4] = np.clip(self.ankle(p) + self.kv * (p_rate - self.p_rate(p)), low, high)
+        # eq. (2) is affine in the torques: the free accelerations and one column per acting torque
+        trials = np.repeat(gamma[:, None], 1 + len(self.acting), axis=1)
+        for j, i in enumerate(self.acting):
+            trials[:, 1 + j, i] += 1.0
+        acc = solve_batch(np.repeat(S[:, :10], trials.shape[1], axis=0), trials.reshape(-1, 5), int(self.braked), 0,
+                          self.P).reshape(n, trials.shape[1], 7)[:, :, :5]  # fmt: skip
+        free, B = acc[:, 0], np.swapaxes(acc[:, 1:] - acc[:, :1], 1, 2)
+        gamma[:, self.acting] = np.linalg.solve(C @ B, (target - np.einsum("nij,nj->ni", C, free))[..., None])[..., 0]
         return gamma
 
-    def _blend(self, offset: np.ndarray, slope: np.ndarray) -> list[np.poly1d]:
-        """c(p) = (e + (e' + 3 e / b) p) (1 - p / b)^3 per angle: c(0) = e, c'(0) = e', and c,
-        c' zero at p = b (the blend's end)."""
-        w = np.poly1d([-1.0 / self.blend, 1.0]) ** 3
-        return [np.poly1d([d + 3 * e / self.blend, e]) * w for e, d in zip(offset, slope)]
+    def actions(self, rows=slice(None)) -> np.ndarray:
+        """The actions (N, action size) of the batch's ``rows``: torques over their limits, and
+        with learned brakes the paper's rule (stance knee locked, swing knee free)."""
+        batch = self.env.batch
+        stance_x = batch.ENV[rows, 0]  # moves at each touchdown, back to 0 at each reset
+        new = (
+            None
+            if self.last_stance_x is None or len(self.last_stance_x) != len(stance_x)
+            else stance_x != self.last_stance_x
+        )
+        self.last_stance_x = stance_x.copy()
+        a = self.torques(batch.S[rows, :10], batch.ENV[rows, 1], new) / np.asarray(self.config.torque_limits)
+        if self.config.brakes == "learned":
+            a = np.column_stack([a, np.ones(len(a)), -np.ones(len(a))])
+        return np.clip(a, -1.0, 1.0)
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
-        s, t = self.env.state
-        if t < self.last_time:  # a touchdown (or a new episode) since the last call
-            self.correction = None
-        self.last_time = t
-        action = self.torques(s) / np.asarray(self.env.config.torque_limits)
-        if self.env.config.brakes == "learned":
-            action = np.r_[action, 1.0, -1.0]  # the paper's rule
-        return np.clip(action, -1.0, 1.0), None
+        return self.actions()[0].astype(np.float32), None

@@ -163,7 +163,7 @@ def _training_envs(env_id: str, kwargs: dict, config: dict, seed: int, run: Path
         raise ValueError(f"unknown vec_env {vec_kind!r}; valid: {', '.join(VEC_ENVS)}")
     residual, base = config.get("residual_scale"), config.get("residual_base", "nominal")
     shaping = {"gamma": config.get("gamma", 0.99), **config["shaping"]} if config.get("shaping") else None
-    if vec_kind == "native" and (shaping or (residual is not None and base != "nominal")):
+    if vec_kind == "native" and (shaping or (residual is not None and base == "linear_expert")):
         raise ValueError(
             "vec_env 'native' batches the env itself: shaping and the linear_expert residual base (gym wrappers) "
             "need vec_env 'dummy' or 'subproc'"
@@ -178,7 +178,7 @@ def _training_envs(env_id: str, kwargs: dict, config: dict, seed: int, run: Path
     )
     run.mkdir(parents=True, exist_ok=False)
     if vec_kind == "native":  # one process, the single supports of all envs in one compiled batch
-        inner = VecMonitor(make_vector(env_id, n_envs, kwargs, residual), info_keywords=MONITOR_KEYWORDS)
+        inner = VecMonitor(make_vector(env_id, n_envs, kwargs, residual, base), info_keywords=MONITOR_KEYWORDS)
         inner.seed(seed)
         return VecNormalize(inner, **norm), eval_env
     inner = make_vec(env_id, kwargs, n_envs, seed, vec_kind == "subproc", residual, shaping, base)

@@ -25,7 +25,9 @@ import exo_envs  # noqa: F401  (registers the ids)
 from .common import MONITOR_KEYWORDS
 
 
-def make_vector(env_id: str, num_envs: int, env_kwargs: dict, residual_scale: float | None = None) -> "SB3VecEnv":
+def make_vector(
+    env_id: str, num_envs: int, env_kwargs: dict, residual_scale: float | None = None, residual_base: str = "nominal"
+) -> "SB3VecEnv":
     """``num_envs`` envs of ``env_id`` in one native vector env, as an SB3 ``VecEnv``."""
     vec = gym.make_vec(
         env_id,
@@ -34,25 +36,33 @@ def make_vector(env_id: str, num_envs: int, env_kwargs: dict, residual_scale: fl
         autoreset_mode=AutoresetMode.SAME_STEP,
         **env_kwargs,
     )
-    return SB3VecEnv(vec, residual_scale)
+    return SB3VecEnv(vec, residual_scale, residual_base)
 
 
 class SB3VecEnv(VecEnv):
     """See the module docstring."""
 
-    def __init__(self, vec, residual_scale: float | None = None):
+    def __init__(self, vec, residual_scale: float | None = None, residual_base: str = "nominal"):
         if vec.metadata.get("autoreset_mode") != AutoresetMode.SAME_STEP:
             raise ValueError("SB3VecEnv needs a vector env with autoreset_mode=SAME_STEP")
         self.vec = vec.unwrapped
         super().__init__(self.vec.num_envs, self.vec.single_observation_space, self.vec.single_action_space)
         self._seeds: list[int | None] = [None] * self.num_envs
         self._actions = None
-        self.residual = None  # (base action, gain) of residual actions
-        if residual_scale is not None:
+        self.residual = None  # (base actions of the envs now, gain) of residual actions
+        if residual_scale is not None and residual_base == "expert":  # BrakeWalk-v0's, of every env at once
+            from baselines.brake_expert import BrakeExpert
+
+            from .residual import residual_gain
+
+            expert = BrakeExpert(self.vec)
+            self.residual = (expert.actions, residual_gain(self.vec.envs[0], residual_scale))
+        elif residual_scale is not None:
             from .residual import ResidualAction
 
-            first = ResidualAction(self.vec.envs[0], residual_scale, "nominal")
-            self.residual = (first.base(), first.gain)
+            first = ResidualAction(self.vec.envs[0], residual_scale, residual_base)
+            base = first.base()
+            self.residual = (lambda: base, first.gain)
 
     def reset(self):
         seeds = None if self._seeds[0] is None else [int(s) for s in self._seeds]
@@ -64,7 +74,7 @@ class SB3VecEnv(VecEnv):
         self._actions = np.asarray(actions)
         if self.residual is not None:
             base, gain = self.residual
-            self._actions = base + gain * np.clip(self._actions.astype(np.float64), -1.0, 1.0)
+            self._actions = np.clip(base() + gain * np.clip(self._actions.astype(np.float64), -1.0, 1.0), -1.0, 1.0)
 
     def step_wait(self):
         obs, rewards, terminated, truncated, infos = self.vec.step(self._actions)

@@ -223,3 +223,15 @@ def velocity_jump_into(s, foot, lock0, lock1, P, ws, xd_after, impulses):
     impulses[2] = r[9] if lock0 else 0.0
     impulses[3] = (r[10] if lock0 else r[9]) if lock1 else 0.0
     return True
+
+
+@nb.njit(cache=True, parallel=True)
+def solve_batch(S, G, held0, held1, P):
+    """:func:`solve_into`'s xddot (N, 7) for every row of the states S (N, >= 10) and torques G
+    (N, 5), in parallel; NaN rows where the dynamics are singular."""
+    out = np.empty((S.shape[0], 7))
+    for e in nb.prange(S.shape[0]):
+        ws, aux = np.empty(WORKSPACE), np.empty(AUX_SIZE)
+        if not solve_into(S[e], G[e], held0, held1, P, ws, out[e], aux):
+            out[e] = np.nan
+    return out

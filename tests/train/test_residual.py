@@ -61,3 +61,34 @@ def test_assist_walk_s_nominal_base_is_the_open_loop_expert():
     e.reset(seed=0)
     info = e.step(np.zeros(e.action_space.shape))[4]
     assert info["admissible"] and info["W"] == pytest.approx(AssistExpert(e, replan=False).solution.W, rel=1e-7)
+
+
+@pytest.mark.parametrize("brakes", ["rule", "learned"])
+def test_brake_walk_residuals_around_its_expert_in_the_wrapper_and_the_native_vector_env(brakes):
+    """The zero residual is the expert's action, in the gym wrapper and in SB3's native vector
+    env alike (the expert batched over the envs), and one unit moves a torque by residual_scale."""
+    from baselines.brake_expert import BrakeExpert
+    from exo_envs import BRAKE_WALK
+    from train.vec_env import make_vector
+
+    kwargs = {"brakes": brakes, "max_gait_steps": 2}
+    env = ResidualAction(gym.make(BRAKE_WALK, **kwargs), 30.0, "expert")
+    reference = gym.make(BRAKE_WALK, **kwargs)
+    expert = BrakeExpert(reference)
+    env.reset(seed=3)
+    obs, _ = reference.reset(seed=3)
+    vec = make_vector(BRAKE_WALK, 2, kwargs, 30.0, "expert")
+    vec.seed(3)
+    vec.reset()
+    zero = np.zeros((2, env.action_space.shape[0]), np.float32)
+    for _ in range(150):  # across the first touchdown
+        a = expert.predict(obs)[0]
+        np.testing.assert_allclose(env.action(zero[0]), a, atol=1e-6)  # the expert's action is float32
+        obs, r, *_ = reference.step(a)
+        _, r_wrapped, *_ = env.step(zero[0])
+        vec_rewards = vec.step(zero)[1]
+        assert r_wrapped == pytest.approx(r, rel=1e-6) and vec_rewards[0] == pytest.approx(r, rel=1e-6)
+    base, limits = env.action(zero[0]), np.asarray(env.unwrapped.config.torque_limits)
+    step = env.action(np.r_[np.ones(5), np.zeros(env.action_space.shape[0] - 5)]) - base
+    inside = np.abs(base[:5]) < 0.5  # the torques not clipped at their limits
+    np.testing.assert_allclose(step[:5][inside], (30.0 / limits)[inside], rtol=1e-9)

@@ -203,3 +203,26 @@ exo_envs/BrakeWalk-v0:
   policy_kwargs: {net_arch: [256, 256], log_std_init: -1.0}
   normalize: {norm_obs: true, norm_reward: true, clip_reward: 10.0, gamma: 0.99}
   env_kwargs: {reset_phase_max: 1.0}
+
+# BrakeWalk-v0, residual RL: PPO's action is a residual of at most residual_scale N m on each
+# torque around the expert's (baselines.brake_expert, which walks the episode on its own); with
+# learned brakes it moves each brake's command by 2 per unit around the expert's rule (+-1).
+brake-residual:
+  env_id: exo_envs/BrakeWalk-v0
+  policy: MlpPolicy
+  n_envs: 32
+  vec_env: native
+  n_steps: 128
+  batch_size: 1024
+  n_epochs: 5
+  gamma: 0.99
+  gae_lambda: 0.95
+  learning_rate: 3.0e-4
+  clip_range: 0.2
+  ent_coef: 0.0
+  residual_scale: 30.0
+  residual_base: expert
+  shaping: null
+  policy_kwargs: {net_arch: [256, 256], log_std_init: -1.0}
+  normalize: {norm_obs: true, norm_reward: true, clip_reward: 10.0, gamma: 0.99}
+  env_kwargs: {reset_phase_max: 1.0}

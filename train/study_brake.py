@@ -9,7 +9,8 @@ noise 0.01: the time walked of the episode's ``max_gait_steps`` x T, the gait st
 human's J per walked gait step (its first excluded: it starts from the ballistic gait's state)
 and the speed held. Learned brakes are recorded over the gait cycle: when each knee's brake is
 commanded locked. Writes ``brake_study.csv``, ``brake_study.md``, ``brake_learning_curves.png``
-and ``brake_locks.png`` into ``--out``.
+and ``brake_locks.png`` into ``--out``; with ``--log RUN``, that run's nominal episode as an MCAP
+file for Foxglove (``RUN``'s name ``.mcap``, :class:`exo_envs.wrappers.BrakeMcapRecorder`).
 """
 
 from __future__ import annotations
@@ -47,9 +48,9 @@ def episode(policy, env, seed: int) -> dict:
         phase = min(u.state[1] / c.step_period, 0.999)
         obs, _, term, trunc, info = env.step(action)
         t += 1
-        if c.brakes == "learned":
+        if c.brakes == "learned":  # a brake commanded locked is holding or slipping (mode != 0)
             b = int(phase * PHASE_BINS)
-            locks[b] += np.asarray(action)[5:7] > 0
+            locks[b] += u.brake_modes != 0
             counts[b] += 1
         if info["touchdown"]:
             energies.append(info["step_energy"])
@@ -68,11 +69,12 @@ def episode(policy, env, seed: int) -> dict:
     }
 
 
-def evaluate(policy_of, kwargs: dict, episodes: int) -> dict[str, list[dict]]:
-    """Per condition, the episodes of the policy made by ``policy_of(env)``."""
+def evaluate(policy_of, kwargs: dict, episodes: int, wrap=lambda env: env) -> dict[str, list[dict]]:
+    """Per condition, the episodes of the policy made by ``policy_of(env)`` on ``wrap(env)`` (a
+    residual run's action wrapper)."""
     out = {}
     for name, extra in CONDITIONS.items():
-        env = gym.make(BRAKE_WALK, **{**kwargs, **extra})
+        env = wrap(gym.make(BRAKE_WALK, **{**kwargs, **extra}))
         policy = policy_of(env)
         out[name] = [episode(policy, env, 10_000 + i) for i in range(episodes)]
     return out
@@ -105,8 +107,13 @@ def _cell(values: list[float], digits: int) -> str:
     return f"{m:.{digits}f} [{lo:.{digits}f}, {hi:.{digits}f}]"
 
 
-def report(groups: dict[str, list[dict]], experts: dict[str, dict], W: float, out: Path) -> list[str]:
-    """The Markdown table (IQM [95 % CI] over seeds; the experts' means over episodes) and the CSV."""
+RECIPES = ("scratch", "residual")
+"""PPO's recipes: from scratch, or residual on the expert (``train.ppo --preset brake-residual``)."""
+
+
+def report(groups: dict[tuple, list[dict]], experts: dict[str, dict], W: float, out: Path) -> list[str]:
+    """The Markdown table (PPO: IQM [95 % CI] over seeds; the experts: means over episodes) and
+    the CSV. ``groups``: (recipe, brakes) -> runs."""
     lines = [
         f"Impulsive optimum W of the same (L, T) [AF17, eq. 42]: {W:.1f} J per step.",
         "",
@@ -114,27 +121,24 @@ def report(groups: dict[str, list[dict]], experts: dict[str, dict], W: float, ou
         "| --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     rows = []
+    keys = (("walked_s", 2), ("steps", 1), ("J_per_step", 1), ("speed", 3))
     for setup in SETUPS:
         for cond in CONDITIONS:
             if setup in experts:
                 e = run_means(experts[setup][cond])
                 lines.append(
-                    f"| {setup} | expert | {cond} | - | {e['walked_s']:.2f} | {e['steps']:.1f} | "
-                    f"{e['J_per_step']:.1f} | {e['speed']:.3f} |"
+                    f"| {setup} | expert | {cond} | - | " + " | ".join(f"{e[k]:.{d}f}" for k, d in keys) + " |"
                 )
                 rows.append({"brakes": setup, "policy": "expert", "condition": cond, "seed": "", **e})
-            runs = groups.get(setup, [])
-            if not runs:
-                continue
-            per = [run_means(r["episodes"][cond]) for r in runs]
-            cells = [
-                _cell([p[k] for p in per], d)
-                for k, d in (("walked_s", 2), ("steps", 1), ("J_per_step", 1), ("speed", 3))
-            ]
-            lines.append(f"| {setup} | PPO | {cond} | {len(runs)} | " + " | ".join(cells) + " |")
-            rows += [
-                {"brakes": setup, "policy": "PPO", "condition": cond, "seed": r["seed"], **p} for r, p in zip(runs, per)
-            ]
+            for recipe in RECIPES:
+                runs = groups.get((recipe, setup), [])
+                if not runs:
+                    continue
+                per = [run_means(r["episodes"][cond]) for r in runs]
+                cells = [_cell([p[k] for p in per], d) for k, d in keys]
+                lines.append(f"| {setup} | PPO {recipe} | {cond} | {len(runs)} | " + " | ".join(cells) + " |")
+                rows += [{"brakes": setup, "policy": f"PPO {recipe}", "condition": cond, "seed": r["seed"], **p}
+                         for r, p in zip(runs, per)]  # fmt: skip
     with open(out / "brake_study.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0]))
         w.writeheader()
@@ -143,29 +147,32 @@ def report(groups: dict[str, list[dict]], experts: dict[str, dict], W: float, ou
     return lines
 
 
-def learning_curves_figure(groups: dict[str, list[dict]], path: Path) -> Path:
-    """Time walked (of the episode) against training steps, per set-up: each seed, and their mean."""
+def learning_curves_figure(groups: dict[tuple, list[dict]], path: Path) -> Path:
+    """Time walked per evaluation episode (its start drawn over the gait's step, as in training)
+    against training steps, per recipe and set-up: each seed, and their mean."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(6.4, 3.6))
-    for color, setup in zip(("tab:gray", "tab:blue", "tab:orange"), SETUPS):
-        curves = []
-        for r in groups.get(setup, []):
-            data = np.genfromtxt(r["run"] / "learning_curve.csv", delimiter=",", names=True)
-            curves.append(data)
-            ax.plot(data["timesteps"] / 1e6, data["steps_survived"] / r["control_hz"], color=color, alpha=0.3, lw=1)
-        if curves:
-            n = min(len(c) for c in curves)
-            mean = np.mean([c["steps_survived"][:n] for c in curves], axis=0) / groups[setup][0]["control_hz"]
-            ax.plot(curves[0]["timesteps"][:n] / 1e6, mean, color=color, lw=2, label=f"brakes {setup}")
-    ax.set_xlabel("training steps (millions)")
-    ax.set_ylabel("time walked per episode (s)")
-    ax.set_title("BrakeWalk-v0, PPO from scratch: evaluation during training")
-    ax.legend()
-    ax.grid(alpha=0.3)
+    fig, axes = plt.subplots(1, len(RECIPES), figsize=(10, 3.6), sharey=True)
+    for ax, recipe in zip(axes, RECIPES):
+        for color, setup in zip(("tab:gray", "tab:blue", "tab:orange"), SETUPS):
+            runs, curves = groups.get((recipe, setup), []), []
+            for r in runs:
+                data = np.genfromtxt(r["run"] / "learning_curve.csv", delimiter=",", names=True)
+                curves.append(data)
+                ax.plot(data["timesteps"] / 1e6, data["steps_survived"] / r["control_hz"], color=color, alpha=0.3)
+            if curves:
+                n = min(len(c) for c in curves)
+                mean = np.mean([c["steps_survived"][:n] for c in curves], axis=0) / runs[0]["control_hz"]
+                ax.plot(curves[0]["timesteps"][:n] / 1e6, mean, color=color, lw=2, label=f"brakes {setup}")
+        ax.set_xlabel("training steps (millions)")
+        ax.set_title(f"PPO {recipe}")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    axes[0].set_ylabel("time walked per episode (s, of 10)")
+    fig.suptitle("BrakeWalk-v0: evaluation during training (each seed, and their mean)")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -190,7 +197,7 @@ def locks_figure(runs: list[dict], path: Path) -> Path | None:
             eps = r["episodes"]["nominal"]
             locks, counts = sum(e["locks"] for e in eps), sum(e["counts"] for e in eps)
             share = np.where(counts > 0, locks[:, k] / np.maximum(counts, 1), np.nan)
-            ax.plot(centers, share, marker="o", ms=3, label=f"PPO seed {r['seed']}")
+            ax.plot(centers, share, marker="o", ms=3, label=f"PPO {r['recipe']}, seed {r['seed']}")
         ax.set_title(f"{name}'s brake")
         ax.set_xlabel("phase of the step (t / T)")
         ax.grid(alpha=0.3)
@@ -207,9 +214,10 @@ def main(argv=None) -> int:
     ap.add_argument("--runs", type=Path, nargs="+", required=True, help="train.ppo run folders of BrakeWalk-v0")
     ap.add_argument("--episodes", type=int, default=5)
     ap.add_argument("--out", type=Path, required=True)
+    ap.add_argument("--log", type=Path, default=None, help="a run whose nominal episode to record (MCAP)")
     args = ap.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
-    groups: dict[str, list[dict]] = {}
+    groups: dict[tuple, list[dict]] = {}
     for run in args.runs:
         m = read_manifest(run)
         if m.env_id != BRAKE_WALK:
@@ -217,10 +225,11 @@ def main(argv=None) -> int:
         policy = RunPolicy(run)
         kwargs = policy.task_kwargs
         setup = gym.make(BRAKE_WALK, **kwargs).unwrapped.config
-        print(f"{run.name}: brakes {setup.brakes}, seed {m.seed}", flush=True)
-        groups.setdefault(setup.brakes, []).append(
-            {"run": run, "seed": m.seed, "control_hz": setup.control_hz,
-             "episodes": evaluate(lambda env, p=policy: p, kwargs, args.episodes)}
+        recipe = "scratch" if policy.config["hyperparams"].get("residual_scale") is None else "residual"
+        print(f"{run.name}: PPO {recipe}, brakes {setup.brakes}, seed {m.seed}", flush=True)
+        groups.setdefault((recipe, setup.brakes), []).append(
+            {"run": run, "seed": m.seed, "control_hz": setup.control_hz, "recipe": recipe,
+             "episodes": evaluate(lambda env, p=policy: p, kwargs, args.episodes, policy.wrap)}
         )  # fmt: skip
     experts = {
         s: evaluate(lambda env: make_policy("expert", env), {"brakes": s}, args.episodes) for s in ("none", "rule")
@@ -229,8 +238,22 @@ def main(argv=None) -> int:
     for line in report(groups, experts, W, args.out):
         print(line)
     learning_curves_figure(groups, args.out / "brake_learning_curves.png")
-    locks_figure(groups.get("learned", []), args.out / "brake_locks.png")
+    locks_figure(groups.get(("residual", "learned"), []) + groups.get(("scratch", "learned"), []),
+                 args.out / "brake_locks.png")  # fmt: skip
+    if args.log is not None:
+        print(record(args.log, args.out / f"{args.log.name}.mcap"))
     return 0
+
+
+def record(run: Path, path: Path) -> Path:
+    """The run's nominal episode (seed 10 000) as an MCAP log."""
+    from exo_envs.wrappers import BrakeMcapRecorder
+
+    policy = RunPolicy(run)
+    env = BrakeMcapRecorder(policy.wrap(gym.make(BRAKE_WALK, **policy.task_kwargs)), path)
+    episode(policy, env, 10_000)
+    env.close()
+    return path
 
 
 if __name__ == "__main__":

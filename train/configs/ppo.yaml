@@ -207,6 +207,9 @@ exo_envs/BrakeWalk-v0:
 # BrakeWalk-v0, residual RL: PPO's action is a residual of at most residual_scale N m on each
 # torque around the expert's (baselines.brake_expert, which walks the episode on its own); with
 # learned brakes it moves each brake's command by 2 per unit around the expert's rule (+-1).
+# gamma 0.998 (a horizon of 500 control steps, 2.5 s), learning rate 1e-4 and target_kl 0.02: with
+# the scratch entry's 0.99 and 3e-4, seed 0 fell from the expert's 10 s to 2.6 s in 1M steps
+# (a fall more than 0.5 s ahead hardly counts at 0.99); with these it walked 10 s at 300k and 600k.
 brake-residual:
   env_id: exo_envs/BrakeWalk-v0
   policy: MlpPolicy
@@ -215,9 +218,10 @@ brake-residual:
   n_steps: 128
   batch_size: 1024
   n_epochs: 5
-  gamma: 0.99
+  gamma: 0.998
   gae_lambda: 0.95
-  learning_rate: 3.0e-4
+  learning_rate: 1.0e-4
+  target_kl: 0.02
   clip_range: 0.2
   ent_coef: 0.0
   residual_scale: 30.0

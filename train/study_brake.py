@@ -6,10 +6,12 @@ learned) against the expert and the impulsive optimum W of the same (L, T), with
 
 Each run is evaluated (deterministic policy, unseen seeds) on the nominal start and under reset
 noise 0.01: the time walked of the episode's ``max_gait_steps`` x T, the gait steps walked, the
-human's J per walked gait step (its first excluded: it starts from the ballistic gait's state)
-and the speed held. Learned brakes are recorded over the gait cycle: when each knee's brake is
-commanded locked. Writes ``brake_study.csv``, ``brake_study.md``, ``brake_learning_curves.png``
-and ``brake_locks.png`` into ``--out``; with ``--log RUN``, that run's nominal episode as an MCAP
+human's J per walked gait step (its first excluded: it starts from the ballistic gait's state),
+its J per metre over the whole walk, the mean step length and the speed held. Learned brakes
+are recorded over the gait cycle: when each knee's brake is commanded locked.
+
+Writes ``brake_study.csv``, ``brake_study.md``, ``brake_learning_curves.png`` and
+``brake_locks.png`` into ``--out``; with ``--log RUN``, that run's nominal episode as an MCAP
 file for Foxglove (``RUN``'s name ``.mcap``, :class:`exo_envs.wrappers.BrakeMcapRecorder`).
 """
 
@@ -36,33 +38,41 @@ PHASE_BINS = 20
 
 
 def episode(policy, env, seed: int) -> dict:
-    """One deterministic episode: its walk and, with learned brakes, the commands by phase."""
+    """One deterministic episode: its walk and, with learned brakes, the brakes' commands over
+    the gait cycle (each walked step's control steps binned by their time over its duration)."""
     obs, _ = env.reset(seed=seed)
     u = env.unwrapped
     c = u.config
-    energies, start_x, t = [], u.configuration[5], 0
+    energies, start_x, t, total = [], u.configuration[5], 0, 0.0
     locks = np.zeros((PHASE_BINS, 2))
     counts = np.zeros(PHASE_BINS)
+    this_step = []  # (time in the step, brakes commanded locked) of the step under way
     while True:
         action = policy.predict(obs, deterministic=True)[0]
-        phase = min(u.state[1] / c.step_period, 0.999)
+        time_in_step = u.state[1]
         obs, _, term, trunc, info = env.step(action)
         t += 1
-        if c.brakes == "learned":  # a brake commanded locked is holding or slipping (mode != 0)
-            b = int(phase * PHASE_BINS)
-            locks[b] += u.brake_modes != 0
-            counts[b] += 1
+        total += info["energy"]
         if info["touchdown"]:
             energies.append(info["step_energy"])
+            for tau, locked in this_step if len(energies) > 1 else ():  # the first step starts mid-gait
+                b = min(int(tau / info["step_duration"] * PHASE_BINS), PHASE_BINS - 1)
+                locks[b] += locked
+                counts[b] += 1
+            this_step = []
+        elif c.brakes == "learned":  # a brake commanded locked is holding or slipping (mode != 0)
+            this_step.append((time_in_step, u.brake_modes != 0))
         if term or trunc:
             break
-    duration = t / c.control_hz
+    duration, distance = t / c.control_hz, u.configuration[5] - start_x
     return {
         "walked_s": duration,
         "of_s": c.max_steps / c.control_hz,
         "steps": len(energies),
         "J_per_step": float(np.mean(energies[1:])) if len(energies) > 1 else np.nan,
-        "speed": float((u.configuration[5] - start_x) / duration),
+        "speed": float(distance / duration),
+        "J_per_m": float(total / distance) if distance > 0.1 else np.nan,
+        "step_length": float(distance / len(energies)) if energies else np.nan,
         "fell": bool(term),
         "locks": locks,
         "counts": counts,
@@ -81,9 +91,10 @@ def evaluate(policy_of, kwargs: dict, episodes: int, wrap=lambda env: env) -> di
 
 
 def run_means(episodes: list[dict]) -> dict:
-    """A run's means over its episodes."""
-    keys = ("walked_s", "steps", "J_per_step", "speed")
-    return {k: float(np.nanmean([e[k] for e in episodes])) for k in keys} | {
+    """A run's means over its episodes (NaN where none has the entry)."""
+    keys = ("walked_s", "steps", "step_length", "J_per_step", "J_per_m", "speed")
+    values = {k: np.array([e[k] for e in episodes], float) for k in keys}
+    return {k: float(np.nanmean(v)) if np.isfinite(v).any() else np.nan for k, v in values.items()} | {
         "fell": float(np.mean([e["fell"] for e in episodes]))
     }
 
@@ -111,17 +122,18 @@ RECIPES = ("scratch", "residual")
 """PPO's recipes: from scratch, or residual on the expert (``train.ppo --preset brake-residual``)."""
 
 
-def report(groups: dict[tuple, list[dict]], experts: dict[str, dict], W: float, out: Path) -> list[str]:
+def report(groups: dict[tuple, list[dict]], experts: dict[str, dict], W: float, L: float, out: Path) -> list[str]:
     """The Markdown table (PPO: IQM [95 % CI] over seeds; the experts: means over episodes) and
     the CSV. ``groups``: (recipe, brakes) -> runs."""
     lines = [
-        f"Impulsive optimum W of the same (L, T) [AF17, eq. 42]: {W:.1f} J per step.",
+        f"Impulsive optimum W of the same (L, T) [AF17, eq. 42]: {W:.1f} J per step of {L} m, {W / L:.0f} J/m.",
         "",
-        "| brakes | policy | condition | seeds | time walked (s) | steps walked | J per walked step | speed (m/s) |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- |",
+        "| brakes | policy | condition | seeds | time walked (s) | steps walked | step length (m) "
+        "| J per walked step | J per metre | speed (m/s) |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     rows = []
-    keys = (("walked_s", 2), ("steps", 1), ("J_per_step", 1), ("speed", 3))
+    keys = (("walked_s", 2), ("steps", 1), ("step_length", 3), ("J_per_step", 1), ("J_per_m", 0), ("speed", 3))
     for setup in SETUPS:
         for cond in CONDITIONS:
             if setup in experts:
@@ -181,7 +193,8 @@ def learning_curves_figure(groups: dict[tuple, list[dict]], path: Path) -> Path:
 
 def locks_figure(runs: list[dict], path: Path) -> Path | None:
     """The share of control steps each knee's brake is commanded locked, over the gait cycle
-    (phase = time since touchdown / T), per learned run; the paper's rule for reference."""
+    (phase = time since touchdown over the step's duration), per learned run; the paper's rule
+    for reference."""
     if not runs:
         return None
     import matplotlib
@@ -190,7 +203,7 @@ def locks_figure(runs: list[dict], path: Path) -> Path | None:
     import matplotlib.pyplot as plt
 
     centers = (np.arange(PHASE_BINS) + 0.5) / PHASE_BINS
-    fig, axes = plt.subplots(1, 2, figsize=(8, 3.2), sharey=True)
+    fig, axes = plt.subplots(1, 2, figsize=(8, 3.8), sharey=True)
     for ax, k, name in zip(axes, (0, 1), ("stance knee", "swing knee")):
         ax.step(centers, np.full(PHASE_BINS, 1.0 - k), where="mid", color="k", ls="--", label="the paper's rule")
         for r in runs:
@@ -199,11 +212,11 @@ def locks_figure(runs: list[dict], path: Path) -> Path | None:
             share = np.where(counts > 0, locks[:, k] / np.maximum(counts, 1), np.nan)
             ax.plot(centers, share, marker="o", ms=3, label=f"PPO {r['recipe']}, seed {r['seed']}")
         ax.set_title(f"{name}'s brake")
-        ax.set_xlabel("phase of the step (t / T)")
+        ax.set_xlabel("phase of the walked step (t / its duration)")
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("share of control steps locked")
-    axes[1].legend(fontsize=8)
-    fig.tight_layout()
+    fig.legend(*axes[0].get_legend_handles_labels(), loc="lower center", ncol=4, fontsize=8)
+    fig.subplots_adjust(bottom=0.32)
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
@@ -235,7 +248,7 @@ def main(argv=None) -> int:
         s: evaluate(lambda env: make_policy("expert", env), {"brakes": s}, args.episodes) for s in ("none", "rule")
     }
     W = impulsive_optimum({})
-    for line in report(groups, experts, W, args.out):
+    for line in report(groups, experts, W, gym.make(BRAKE_WALK).unwrapped.config.step_length, args.out):
         print(line)
     learning_curves_figure(groups, args.out / "brake_learning_curves.png")
     locks_figure(groups.get(("residual", "learned"), []) + groups.get(("scratch", "learned"), []),

@@ -43,7 +43,7 @@ def episode(policy, env, seed: int) -> dict:
     obs, _ = env.reset(seed=seed)
     u = env.unwrapped
     c = u.config
-    energies, start_x, t, total = [], u.configuration[5], 0, 0.0
+    energies, lengths, start_x, t, total = [], [], u.configuration[5], 0, 0.0
     locks = np.zeros((PHASE_BINS, 2))
     counts = np.zeros(PHASE_BINS)
     this_step = []  # (time in the step, brakes commanded locked) of the step under way
@@ -55,6 +55,7 @@ def episode(policy, env, seed: int) -> dict:
         total += info["energy"]
         if info["touchdown"]:
             energies.append(info["step_energy"])
+            lengths.append(info["step_length"])
             for tau, locked in this_step if len(energies) > 1 else ():  # the first step starts mid-gait
                 b = min(int(tau / info["step_duration"] * PHASE_BINS), PHASE_BINS - 1)
                 locks[b] += locked
@@ -72,7 +73,7 @@ def episode(policy, env, seed: int) -> dict:
         "J_per_step": float(np.mean(energies[1:])) if len(energies) > 1 else np.nan,
         "speed": float(distance / duration),
         "J_per_m": float(total / distance) if distance > 0.1 else np.nan,
-        "step_length": float(distance / len(energies)) if energies else np.nan,
+        "step_length": float(np.mean(lengths)) if lengths else np.nan,
         "fell": bool(term),
         "locks": locks,
         "counts": counts,

@@ -83,3 +83,41 @@ def test_a_blow_up_is_the_whole_episode_s_fall_and_the_terms_still_sum_to_it():
     np.testing.assert_array_equal(total, reward)
     assert terms["reward_fall"][0] == reward[0] and terms["reward_energy"][0] == 0.0
     assert terms["reward_energy"][1] == -300.0
+
+
+BRAKE_ENVS = {}
+
+
+@settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    brakes=st.sampled_from(["rule", "learned", "none"]),
+    cap=st.floats(1.0, 40.0),
+    margin=st.floats(0.1, 20.0),
+    seed=st.integers(0, 10_000),
+    scale=st.floats(0.0, 1.0),
+)
+def test_every_control_step_walked_on_brake_walk_pays(brakes, cap, margin, seed, scale):
+    """BrakeWalk-v0 (the torque-level env): random torques and brake commands from random
+    phases of the gait; every control step that does not fall has a positive reward (the alive
+    bonus above the capped cost, progress >= 0), so from any state walking on returns more than
+    falling under any discount; the terms sum to the reward."""
+    from exo_envs import BRAKE_WALK
+
+    cap, bonus = round(cap, 3), round(cap + margin, 3)
+    key = (brakes, cap, bonus)
+    if key not in BRAKE_ENVS:
+        BRAKE_ENVS[key] = gym.make(
+            BRAKE_WALK, brakes=brakes, step_cost_cap=cap, alive_bonus=bonus, reset_phase_max=1.0, max_gait_steps=1
+        )
+    env = BRAKE_ENVS[key]
+    rng = np.random.default_rng(seed)
+    env.reset(seed=seed)
+    for _ in range(60):
+        _, reward, terminated, truncated, info = env.step(rng.uniform(-scale, scale, env.action_space.shape))
+        assert sum(info[t] for t in (*TERMS, "reward_progress", "reward_alive")) == pytest.approx(reward, abs=1e-9)
+        if terminated:
+            assert info["reward_alive"] == 0.0
+            break
+        assert reward >= bonus - cap - 1e-9 > 0
+        if truncated:
+            break

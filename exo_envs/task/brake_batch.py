@@ -4,13 +4,9 @@ torques held, the brake-lock knees, the swing foot's touchdown as the paper's pa
 (eqs. 25-26), the relabelling of the legs, the human's energy and the graded violations; then
 the reward (:func:`exo_envs.task.reward.compose_rewards`) as arrays over the envs.
 
-A brake (one per knee of the exoskeleton) that is commanded on holds its knee, its torque
-lambda from eq. (14), while |lambda| <= ``brake_torque``; beyond, it slips, its torque
-``brake_torque`` against the knee's motion, until the knee stops, and it holds again. Engaged
-on a moving knee it slips likewise, and it stops a knee slower than ``STICK_RATE`` at once
-(:func:`~exo_envs.sim.torque_compiled.velocity_jump_into`). So it does no work while it holds
-and only dissipates while it slips: it never adds energy (``tests/task/test_brake_batch.py``).
-At the impact a locked knee holds by an impulsive torque, as in the paper.
+The brakes (:mod:`exo_envs.sim.brakes`) hold up to ``brake_torque`` and slip beyond; they never
+add energy (``tests/envs/test_brake_walk.py``). At the impact a locked knee holds by an
+impulsive torque, as in the paper.
 
 The dynamics' plain twin is :class:`exo_envs.sim.torque.TorqueDynamics`.
 """
@@ -24,13 +20,13 @@ import numpy as np
 
 from exo_envs.gait.compiled import Param, parameters
 from exo_envs.model.parameters import BipedModel
+from exo_envs.sim.brakes import WORKSPACE, engage, hold_or_slip, hold_stopped
 from exo_envs.sim.exact import stance_geometry
 from exo_envs.sim.result import BLOWUP_RATE, FALL_HIP_HEIGHT, FALL_TRUNK_ANGLE, TOUCHDOWN_AFTER
-from exo_envs.sim.torque_compiled import AUX_SIZE, STATE_SIZE, WORKSPACE, rk4_into, solve_into, velocity_jump_into
+from exo_envs.sim.torque_compiled import AUX_SIZE, STATE_SIZE, rk4_into, velocity_jump_into
+from exo_envs.sim.torque_compiled import WORKSPACE as DYNAMICS_WORKSPACE
 
 _DEG = 180.0 / np.pi
-STICK_RATE = 1e-3
-"""rad/s: a brake engaged on a knee slower than this stops it at once."""
 PENALTY_TERMS = (
     "foot_takeoff",
     "foot_slip",
@@ -100,21 +96,6 @@ def task_parameters(model: BipedModel, step_length: float, step_period: float, c
 
 
 @nb.njit(cache=True)
-def knee_rate(s, k):
-    """d theta_1/dt (k = 0) or d theta_4/dt (k = 1) of s (eq. 4)."""
-    return s[6] - s[5] if k == 0 else s[7] - s[8]
-
-
-@nb.njit(cache=True)
-def _stop_knees(s, P, held0, held1, ws, xd):
-    """Bring the held knees to rest by the inelastic jump on the stance foot (dissipative)."""
-    imp = ws[242:246]
-    if velocity_jump_into(s, 1, held0, held1, P, ws, xd, imp):
-        for i in range(5):
-            s[5 + i] = xd[i]
-
-
-@nb.njit(cache=True)
 def _landing(s, sole, clearance):
     """<= 0 when the swing foot lands: its sole deeper than ``clearance``, or within
     ``clearance`` of the ground with the swing knee fully extended (theta_4 <= 0, the end of the
@@ -127,42 +108,6 @@ def _landing_after(s, tau, gamma, slide, h0, h1, P, ws, k, tmp, xdd, aux, out, c
     """:func:`_landing` after an RK4 step of size tau from s (the state into ``out``)."""
     rk4_into(s, tau, gamma, slide, h0, h1, P, ws, k, tmp, xdd, aux, out)
     return _landing(out, stance_geometry(out, P)[2], clearance)
-
-
-@nb.njit(cache=True)
-def _engage(s, mode, sigma, cmd, P, ws, xdd):
-    """The brakes' modes at the start of a physics step: released if not commanded; a newly
-    engaged brake holds a knee slower than :data:`STICK_RATE` (stopping it), else slips."""
-    for kk in range(2):
-        if cmd[kk] == 0:
-            mode[kk] = 0
-        elif mode[kk] == 0:
-            rate = knee_rate(s, kk)
-            if abs(rate) < STICK_RATE:
-                mode[kk] = 1
-                _stop_knees(s, P, mode[0] == 1, mode[1] == 1, ws, xdd)
-            else:
-                mode[kk], sigma[kk] = 2, -np.sign(rate)
-
-
-@nb.njit(cache=True)
-def _hold_or_slip(s, mode, sigma, gamma, slide, brake, P, ws, xdd, aux):
-    """Eq. (2) at s with the holding brakes (aux: r1, their torques); a holding brake past
-    ``brake`` slips, its torque ``brake`` in the sense it held. ``slide`` gets the slipping
-    brakes' torques. Returns False if the dynamics are singular."""
-    for _ in range(3):
-        for kk in range(2):
-            slide[kk] = sigma[kk] * brake if mode[kk] == 2 else 0.0
-        if not solve_into(s, gamma_with(gamma, slide, ws), int(mode[0] == 1), int(mode[1] == 1), P, ws, xdd, aux):
-            return False
-        worst, which = brake, -1
-        for kk in range(2):
-            if mode[kk] == 1 and abs(aux[2 + kk]) > worst:
-                worst, which = abs(aux[2 + kk]), kk
-        if which < 0:
-            return True
-        mode[which], sigma[which] = 2, np.sign(aux[2 + which])
-    return True
 
 
 @nb.njit(cache=True)
@@ -200,17 +145,6 @@ def _touchdown_time(s, s1, sole, gamma, slide, h0, h1, P, ws, k, tmp, xdd, aux, 
 
 
 @nb.njit(cache=True)
-def _hold_stopped(s, mode, sigma, P, ws, xdd, pen):
-    """A slipping brake whose knee has stopped (its rate past zero) holds again."""
-    for kk in range(2):
-        if mode[kk] == 2:
-            pen[4] = max(pen[4], abs(knee_rate(s, kk)))
-            if sigma[kk] * knee_rate(s, kk) >= 0:
-                mode[kk] = 1
-                _stop_knees(s, P, mode[0] == 1, mode[1] == 1, ws, xdd)
-
-
-@nb.njit(cache=True)
 def _finite(s, rate_max):
     """Every entry of s finite and every rate within the blow-up limit."""
     for m in range(STATE_SIZE):
@@ -233,10 +167,10 @@ def control_step(s, env, mode, sigma, cmd, gamma, P, ws, k, tmp, xdd, aux, s1, o
         out[m] = 0.0
     pen = out[Out.PENALTIES :]
     hip0 = env[0] - ls * np.sin(s[0]) - lt * np.sin(s[1])
-    slide = ws[246:248]
+    slide = ws[DYNAMICS_WORKSPACE + 4 : DYNAMICS_WORKSPACE + 6]
     for _ in range(int(P[T0 + Q.SUBSTEPS])):
-        _engage(s, mode, sigma, cmd, P, ws, xdd)
-        if not _hold_or_slip(s, mode, sigma, gamma, slide, brake, P, ws, xdd, aux):
+        engage(s, mode, sigma, cmd, P, ws, xdd)
+        if not hold_or_slip(s, mode, sigma, gamma, slide, brake, P, ws, xdd, aux):
             out[Out.EVENT] = 2
             return
         for kk in range(2):
@@ -273,7 +207,7 @@ def control_step(s, env, mode, sigma, cmd, gamma, P, ws, k, tmp, xdd, aux, s1, o
                 pen[5] = max(pen[5], 1000.0 * (-sole - clearance))
         out[Out.ENERGY] += s1[10]
         env[3] += s1[10]
-        _hold_stopped(s1, mode, sigma, P, ws, xdd, pen)
+        pen[4] = max(pen[4], hold_stopped(s1, mode, sigma, P, ws, xdd))
         for m in range(STATE_SIZE):
             s[m] = s1[m]
         pen[3] = max(pen[3], -(s[1] - s[0]) * _DEG, -(s[2] - s[3]) * _DEG)
@@ -284,22 +218,11 @@ def control_step(s, env, mode, sigma, cmd, gamma, P, ws, k, tmp, xdd, aux, s1, o
 
 
 @nb.njit(cache=True)
-def gamma_with(gamma, slide, ws):
-    """The human's torques with the slipping brakes' added on the knees (a view into ws)."""
-    g = ws[248:253]
-    for i in range(5):
-        g[i] = gamma[i]
-    g[0] += slide[0]
-    g[3] += slide[1]
-    return g
-
-
-@nb.njit(cache=True)
 def _impact(s, env, mode, sigma, cmd, P, ws, xd, out, pen):
     """The passive impact at the swing foot's touchdown (eqs. 25-26, the locked knees held),
     then the legs relabelled (q1 <-> q4, q2 <-> q3) onto the new stance foot."""
     ls, lt = P[Param.LS], P[Param.LT]
-    imp = ws[242:246]
+    imp = ws[DYNAMICS_WORKSPACE : DYNAMICS_WORKSPACE + 4]
     lock0, lock1 = int(cmd[0] != 0), int(cmd[1] != 0)
     if not velocity_jump_into(s, 2, lock0, lock1, P, ws, xd, imp):
         out[Out.EVENT] = 2
@@ -344,7 +267,7 @@ class BrakeBatch:
         self.MODE = np.zeros((n, 2), np.int64)
         self.SIGMA = np.zeros((n, 2))
         self.CMD = np.zeros((n, 2), np.int64)
-        self._ws = np.zeros((n, WORKSPACE + 11))
+        self._ws = np.zeros((n, WORKSPACE))
         self._k = np.zeros((n, 4, STATE_SIZE))
         self._tmp, self._s1 = np.zeros((n, STATE_SIZE)), np.zeros((n, STATE_SIZE))
         self._xdd, self._aux = np.zeros((n, 7)), np.zeros((n, AUX_SIZE))

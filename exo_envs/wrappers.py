@@ -156,8 +156,8 @@ class McapRecorder(_McapWriter):
 
 class BrakeMcapRecorder(_McapWriter):
     """Record every episode of a BrakeWalk env to one MCAP file: ``/exo/control`` (every
-    ``stride``-th control step: the state, the torques asked and the one the sole transmits,
-    the brakes, the energy and the reward's terms), ``/exo/gait_steps`` (one per touchdown) and
+    ``stride``-th control step: the state, the torques the env applied (after any residual
+    wrapper), the brakes, the energy and the reward's terms), ``/exo/gait_steps`` (one per touchdown) and
     ``/exo/scene``. Flushed after every gait step and at the episode's end."""
 
     def __init__(self, env: gym.Env, path: str, stride: int = 2):
@@ -191,7 +191,7 @@ class BrakeMcapRecorder(_McapWriter):
                     "dq": s[5:10],
                     "theta": joint_variables(x),
                     "hip": x[5:7],
-                    "torques": np.asarray(action, float)[:5] * np.asarray(env.config.torque_limits),
+                    "torques": info["torques"],
                     "brake_modes": env.brake_modes,
                     "brake_torque": info["brake_torque"],
                     "energy": info["energy"],

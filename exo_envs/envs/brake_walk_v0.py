@@ -65,6 +65,7 @@ import numpy as np
 from exo_envs.gait import periodic_gait
 from exo_envs.gait.compiled import Param
 from exo_envs.model.chain import PlanarChain
+from exo_envs.model.coordinates import joint_variables
 from exo_envs.model.geometry import stance_state
 from exo_envs.model.parameters import build_model
 from exo_envs.sim.torque import TorqueDynamics
@@ -230,6 +231,7 @@ def run_rows(batch: BrakeBatch, rows, actions: np.ndarray, steps: np.ndarray, en
     walked = out[:, Out.TOUCHDOWNS] > 0
     info = {
         **terms,
+        "torques": gamma,
         "energy": out[:, Out.ENERGY],
         "advance": out[:, Out.PROGRESS],
         "penalties": dict(zip(PENALTY_TERMS, penalties.T)),
@@ -251,14 +253,11 @@ def observations(batch: BrakeBatch, sel) -> tuple[np.ndarray, np.ndarray]:
     S, env, mode = batch.S[sel], batch.ENV[sel], batch.MODE[sel]
     q, dq = S[:, :5], S[:, 5:10]
 
-    def joints(v):
-        return np.column_stack(
-            [v[:, 1] - v[:, 0], v[:, 4] - v[:, 1], v[:, 4] - v[:, 2], v[:, 2] - v[:, 3], v[:, 0], v[:, 4]]
-        )
-
     leg = env[:, 2]
     period = batch.P[Param.T]
-    obs = np.column_stack([joints(q), joints(dq), leg == 0, leg == 1, BRAKE_STATE[mode], env[:, 1] / period])
+    pad = ((0, 0), (0, 2))  # the hip's coordinates: no joint variable involves them (eq. 4)
+    theta, rates = joint_variables(np.pad(q, pad))[:, :5], joint_variables(np.pad(dq, pad))[:, :5]
+    obs = np.column_stack([theta, q[:, 4], rates, dq[:, 4], leg == 0, leg == 1, BRAKE_STATE[mode], env[:, 1] / period])
     obs = np.nan_to_num(obs.astype(np.float32), nan=0.0)
     inside = np.clip(obs, OBS_LOW, OBS_HIGH)
     return inside, np.any(inside != obs, axis=1)

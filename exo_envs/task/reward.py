@@ -67,10 +67,10 @@ class RewardWeights:
 
     @classmethod
     def of(cls, config) -> "RewardWeights":
-        """The weights of an env config's fields of the same names."""
+        """The weights of an env config's fields of the same names (``alive_bonus`` 0 where it has none)."""
         cap = config.step_cost_cap
         return cls(float(config.penalty_weight), float(config.fall_penalty), int(config.max_steps),
-                   None if cap is None else float(cap))  # fmt: skip
+                   None if cap is None else float(cap), float(getattr(config, "alive_bonus", 0.0)))  # fmt: skip
 
     def __post_init__(self):
         bound = self.fall_penalty + self.alive_bonus

@@ -1,4 +1,4 @@
-"""Which passive exoskeleton is worth wearing (seed 000): the economy 1 - W_exo / W_alone over
+"""Which passive exoskeleton is worth wearing (Aoustin & Formalskii 2017): the economy 1 - W_exo / W_alone over
 the payload mass, the exoskeleton's segment masses (a scale of Table 1's 14 kg), the step
 length and the period, for each ankle reading; contour maps and the Pareto set of device
 mass against economy, with the paper's point marked.
@@ -44,7 +44,7 @@ QUICK_GRID = {
     "step_period": (0.45, 0.5),
 }
 PAPER_POINT = {"payload_mass": 40.0, "exoskeleton_mass_scale": 1.0, "step_length": 0.5, "step_period": 0.5}
-"""Seed 000's design: 40 kg payload, Table 1's exoskeleton, L = 0.5 m, T = 0.5 s."""
+"""Aoustin & Formalskii 2017's design: 40 kg payload, Table 1's exoskeleton, L = 0.5 m, T = 0.5 s."""
 LABELS = {
     "payload_mass": "payload (kg)",
     "exoskeleton_mass_scale": "exoskeleton mass scale",
@@ -188,7 +188,7 @@ def write_outputs(rows: list[dict], grid: dict, readings: tuple[str, ...], out: 
         w.writeheader()
         w.writerows(rows)
     lines = [
-        "# Passive exoskeleton design map (seed 000)",
+        "# Passive exoskeleton design map (Aoustin & Formalskii 2017)",
         "",
         f"{len(rows)} exoskeleton points per reading over payload {grid['payload_mass']} kg, "
         f"mass scale {grid['exoskeleton_mass_scale']} (x {EXOSKELETON_MASS:g} kg), L {grid['step_length']} m, "

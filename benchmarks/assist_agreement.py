@@ -1,4 +1,4 @@
-"""Seed 001's periodic single support on the exact engine and on PyBullet at several time
+"""Aoustin 2015's periodic single support on the exact engine and on PyBullet at several time
 steps: joint angles at T against x(T), the loops' closure, the energy's drift (Gamma = 0
 conserves it) and the wall time, as a ratio to the exact engine's measured in the same run;
 then AssistWalk-v0's gait steps per second on each engine (the solver's action, resets on

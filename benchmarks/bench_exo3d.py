@@ -1,4 +1,4 @@
-"""Seed 002's timings: the ZMP generator + prioritised IK per control tick, and ExoWalk3D-v0's
+"""Soliman et al.'s timings: the ZMP generator + prioritised IK per control tick, and ExoWalk3D-v0's
 env steps per second beside MuJoCo's Walker2d-v5 and Humanoid-v5 (``pip install -e
 '.[bench]'``), measured in the same run.
 

@@ -5,10 +5,10 @@ OpenBLAS's kernels of older CPUs), each compared bit for bit with the first defa
 
     python benchmarks/reproducibility.py [--timesteps 4096]
 
-The computations: the replanning expert's 20 steps under reset noise 0.03 (seed 000), random
+The computations: the replanning expert's 20 steps under reset noise 0.03 (Aoustin & Formalskii 2017), random
 velocity actions through ImpulsiveWalk-v0, a short PPO training from scratch (the `scratch`
 preset; its policy weights and its greedy walk), a shipped agent's walks under reset noise
-0.03, and seed 001's knees-only optimum. Prints
+0.03, and Aoustin 2015's knees-only optimum. Prints
 one row per setting: for each computation "same" (every bit) or its largest difference.
 The generic-CPU numba setting compiles into a cache of its own (a minute or two, once).
 """
@@ -85,7 +85,7 @@ def child(timesteps: int) -> dict:
     s = summary(run_episodes(env, shipped, 3, seed=0, label="shipped", verbose=False))
     out["shipped agent, noise 0.03: W (J)"] = [s["W"], s["survived"]]
     knees = solve_assist("knees", "total")
-    out["seed 001 knees (19): W^b, W^ad (J)"] = [knees.W_b, knees.W_ad]
+    out["Aoustin 2015 knees (19): W^b, W^ad (J)"] = [knees.W_b, knees.W_ad]
     return out
 
 

@@ -1,4 +1,4 @@
-"""The seed-000 sweep (its four continuation chains, then the ankle re-reads of its 28 points)
+"""The Aoustin & Formalskii 2017 sweep (its four continuation chains, then the ankle re-reads of its 28 points)
 serially, on a local Ray, and on a simulated cluster of 1 and 2 one-core nodes
 (``ray.cluster_utils.Cluster`` on this machine); then the speed-up on paper for 4-64 cores,
 from the unit times the serial run measured.
@@ -89,7 +89,7 @@ def figure(rows: list[dict], model: dict[int, float], path: Path) -> Path:
     ax.set_yticks(P, [str(p) for p in P])
     ax.set_xlabel("workers (cores)")
     ax.set_ylabel("speed-up over serial")
-    ax.set_title("Seed 000's sweep (4 chains, 28 ankle re-reads) on Ray")
+    ax.set_title("Aoustin & Formalskii 2017's sweep (4 chains, 28 ankle re-reads) on Ray")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8, loc="upper left")
     fig.tight_layout()

@@ -3,11 +3,11 @@
 Docstrings cite the papers by these tags, e.g. ``[AF17, eq. 21]``:
 
 - [AF17] Aoustin & Formalskii, Walking of biped with passive exoskeleton: evaluation of
-  energy consumption, Multibody System Dynamics, 2017 (the planar biped, seed 000);
+  energy consumption, Multibody System Dynamics, 2017 (the planar biped, Aoustin & Formalskii 2017);
 - [A15] Aoustin, Walking gait of a biped with a wearable walking assist device, Int. J.
-  Humanoid Robotics, 2015 (the actuated device, seed 001);
+  Humanoid Robotics, 2015 (the actuated device, Aoustin 2015);
 - [SSU] Soliman, Sendur & Ugurlu, 3-D dynamic walking trajectory generation for a bipedal
-  exoskeleton with underactuated legs (the 3-D ZMP walk, seed 002).
+  exoskeleton with underactuated legs (the 3-D ZMP walk, Soliman et al.).
 
 ``import exo_envs`` registers the environments: ``gymnasium.make("exo_envs/ImpulsiveWalk-v0")``, and
 its batched twin ``gymnasium.make_vec("exo_envs/ImpulsiveWalk-v0", num_envs=64,
@@ -25,7 +25,7 @@ if installed("torch"):
     import torch  # noqa: F401
 
 IMPULSIVE_WALK = "exo_envs/ImpulsiveWalk-v0"
-"""The id of the impulsive-walk env (seed 000)."""
+"""The id of the impulsive-walk env (Aoustin & Formalskii 2017)."""
 
 gymnasium.register(
     id=IMPULSIVE_WALK,
@@ -35,7 +35,7 @@ gymnasium.register(
 )
 
 ASSIST_WALK = "exo_envs/AssistWalk-v0"
-"""The id of the assist-device env (seed 001)."""
+"""The id of the assist-device env (Aoustin 2015)."""
 
 gymnasium.register(
     id=ASSIST_WALK,
@@ -45,12 +45,12 @@ gymnasium.register(
 )
 
 EXO_WALK_3D = "exo_envs/ExoWalk3D-v0"
-"""The id of the 3-D exoskeleton env (seed 002)."""
+"""The id of the 3-D exoskeleton env (Soliman et al.)."""
 
 gymnasium.register(id=EXO_WALK_3D, entry_point="exo_envs.envs.exo_walk_3d_v0:ExoWalk3DEnv", max_episode_steps=None)
 
 BRAKE_WALK = "exo_envs/BrakeWalk-v0"
-"""The id of the torque-level env with brake-lock knees (seed 000's biped)."""
+"""The id of the torque-level env with brake-lock knees (Aoustin & Formalskii 2017's biped)."""
 
 gymnasium.register(
     id=BRAKE_WALK,

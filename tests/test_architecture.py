@@ -3,6 +3,7 @@
 no module imports another's private names, and no import cycle exists."""
 
 import ast
+import re
 from pathlib import Path
 
 import pytest
@@ -99,3 +100,20 @@ def test_no_import_cycle():
     for name in sorted(graph):
         if name not in state:
             visit(name, [])
+
+
+def test_papers_are_named_by_their_authors_and_seed_means_an_rng_seed():
+    """The three papers are Aoustin & Formalskii 2017, Aoustin 2015 and Soliman et al., never
+    by the numbers of their seed files, which would collide with RNG seeds."""
+    pattern = re.compile(r"\bseeds?[ -]*\s*00[012]\b", re.IGNORECASE)
+    texts = [
+        p for top in ("exo_envs", "baselines", "train", "benchmarks", "tests", "docs") for p in (ROOT / top).rglob("*")
+    ]
+    texts += [ROOT / "README.md", ROOT / "CHANGELOG.md", ROOT / "Makefile", ROOT / "pyproject.toml"]
+    found = [
+        f"{p.relative_to(ROOT)}: {m.group()!r}"
+        for p in texts
+        if p.suffix in {".py", ".md", ".yaml", ".yml", ".toml", ""} and p.is_file()
+        for m in pattern.finditer(p.read_text(errors="ignore"))
+    ]
+    assert not found, found

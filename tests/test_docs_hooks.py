@@ -14,9 +14,9 @@ def test_the_reproduction_page_shows_the_reports_with_their_figures_named(tmp_pa
     assert "run `make reproduce`" in hooks.reproduced_markdown("results", tmp_path)
     report = tmp_path / "results" / "assist" / "histogram.md"
     report.parent.mkdir(parents=True)
-    report.write_text("# Seed 001\n\n| a |\n| --- |\n\n![h](histogram.png)\n")
+    report.write_text("# Aoustin 2015\n\n| a |\n| --- |\n\n![h](histogram.png)\n")
     text = hooks.reproduced_markdown("results", tmp_path)
-    assert "## `results/assist/histogram.md`" in text and "\n## Seed 001" in text  # one level down
+    assert "## `results/assist/histogram.md`" in text and "\n## Aoustin 2015" in text  # one level down
     assert "*(figure: `results/assist/histogram.png`)*" in text and "![" not in text
 
 

@@ -1,4 +1,4 @@
-"""PPO on AssistWalk-v0 (seed 001) against the replanning expert and the solver's optimum, for
+"""PPO on AssistWalk-v0 (Aoustin 2015) against the replanning expert and the solver's optimum, for
 each assistance and criterion its runs were trained on: W^b and W^ad per walked step, steps
 survived, admissible.
 

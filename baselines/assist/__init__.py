@@ -1,4 +1,4 @@
-"""Reference solver of seed 001 (the biped in a wearable walking-assist device): the
+"""Reference solver of Aoustin 2015 (the biped in a wearable walking-assist device): the
 ballistic BVP and the optimal impulse distributions of Figs. 11-12.
 ``python -m baselines.assist --help``."""
 

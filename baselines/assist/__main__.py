@@ -1,4 +1,4 @@
-"""Command line of seed 001's solver.
+"""Command line of Aoustin 2015's solver.
 
     python -m baselines.assist solve --assist knees --criterion total [--json] [--branch straight|flexed]
     python -m baselines.assist histogram --out results/assist [--branch ...]
@@ -27,7 +27,7 @@ from exo_envs.model.joint_ranges import assist_anatomical_angles, range_checks
 from .solver import CRITERIA, double_support_problem, optimal_impulses, solve_assist, solve_histogram
 
 PAPER_KNEES_TOTAL = (25.1012, 3.6554)
-"""Seed 001, section 5.2: knees only, minimising (19): W^b and W^ad (J)."""
+"""Aoustin 2015, section 5.2: knees only, minimising (19): W^b and W^ad (J)."""
 SENSITIVITY = {  # below about 13 deg the inclined legs of x(0) put the seat joint out of the device's reach
     "as read (device knee 15 deg, trunk -3 deg)": {},
     "device knee 20 deg": {"device_knee_flexion": float(np.deg2rad(20.0))},
@@ -138,7 +138,7 @@ def _histogram(args) -> int:
     ]
     knees = results["knees", "total"]
     lines = [
-        f"# Seed 001: optimal impulse distributions (L = 0.45 m, T = 0.5 s, {args.branch} branch)",
+        f"# Aoustin 2015: optimal impulse distributions (L = 0.45 m, T = 0.5 s, {args.branch} branch)",
         "",
         _table(results),
         "",
@@ -188,7 +188,9 @@ def _sensitivity(args) -> int:
         )
         print(rows[-1], flush=True)
     (args.out / "sensitivity.md").write_text(
-        f"# Seed 001: what the readings move (L = 0.45 m, T = 0.5 s, {args.branch} branch)\n\n" + "\n".join(rows) + "\n"
+        f"# Aoustin 2015: what the readings move (L = 0.45 m, T = 0.5 s, {args.branch} branch)\n\n"
+        + "\n".join(rows)
+        + "\n"
     )
     return 0
 
@@ -264,7 +266,7 @@ def _branches(args) -> int:
         rows.append(f"| {name} | " + " | ".join(cells[b][k] for b in BRANCHES) + f" | {paper[k]} |")
     figure = branch_figure(motions, tree, args.out / "branches.png")
     text = (
-        f"# Seed 001: the BVP's branches (L = 0.45 m, T = 0.5 s; default {DEFAULT_BRANCH})\n\n"
+        f"# Aoustin 2015: the BVP's branches (L = 0.45 m, T = 0.5 s; default {DEFAULT_BRANCH})\n\n"
         + "\n".join(rows)
         + f"\n\n![branches]({figure.name})\n\n"
         + "\n".join(_roots(args, params, tree))

@@ -2,7 +2,7 @@
 next ballistic step (section 3.1's BVP from the actual configuration, legs relabelled, to the
 nominal x(T)'s angles in the period T, on the env's branch) and returns the impulses that
 take the actual pre-impact rates to that step's initial rates at least cost ((17) or (19)
-under the sign constraints of section 4), as seed 000's :class:`baselines.expert.BallisticExpert`
+under the sign constraints of section 4), as Aoustin & Formalskii 2017's :class:`baselines.expert.BallisticExpert`
 does. ``replan=False`` gives the open-loop expert: the periodic step's optimal impulses at
 every step (it walks until the unstable step has amplified round-off)."""
 

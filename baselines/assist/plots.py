@@ -1,4 +1,4 @@
-"""Figures of seed 001's solver: Figs. 5-8 (joint angles), 9 (ZMP), 10 (loop wrenches) and
+"""Figures of Aoustin 2015's solver: Figs. 5-8 (joint angles), 9 (ZMP), 10 (loop wrenches) and
 11-12 (the histograms of W^b and W^ad per distribution), on matplotlib's object API (no
 global backend switch)."""
 

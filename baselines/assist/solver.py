@@ -1,4 +1,4 @@
-"""Seed 001's reference solver: the ballistic BVP of the biped in its assist device and the
+"""Aoustin 2015's reference solver: the ballistic BVP of the biped in its assist device and the
 optimal impulses of its instantaneous double support for a distribution of the device's
 impulsive torques, minimising (17) W^b or (19) W^b + W^ad (section 5.2)."""
 

@@ -1,4 +1,4 @@
-"""Reference solver of seed 000: the ballistic single-support BVP and the optimal impulses
+"""Reference solver of Aoustin & Formalskii 2017: the ballistic single-support BVP and the optimal impulses
 of the instantaneous double support. ``python -m baselines.ballistic --help``."""
 
 from exo_envs.gait.bvp import BallisticBVP, BallisticMotion

@@ -1,4 +1,4 @@
-"""Where seed 000's joules come from: the same ballistic steps with the ankle impulses of
+"""Where Aoustin & Formalskii 2017's joules come from: the same ballistic steps with the ankle impulses of
 the double support read three ways (``exo_envs.model.impulses.ANKLE_IMPULSES``): the
 paper's centre-of-pressure rule (22)/(29), the centre of pressure anywhere under the sole,
 and free. The BVP is solved once per point; only the impulse optimum changes."""

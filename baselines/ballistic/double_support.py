@@ -1,4 +1,4 @@
-"""The instantaneous double support (seed 000, section 3.4) and its optimal impulses (sec. 4).
+"""The instantaneous double support (Aoustin & Formalskii 2017, section 3.4) and its optimal impulses (sec. 4).
 
 Three sub-phases at the configuration x(T), with leg 1 the hind (old stance) leg and leg 2
 the front (landing) leg:
@@ -35,7 +35,7 @@ scan points per dimension before the polish: the criterion has several local min
 
 BLAS = ThreadpoolController()
 """numpy's and scipy's BLAS libraries. SLSQP's iterates depend on BLAS's summation order,
-which depends on its thread count, and its local minima are far apart (seed 001's knees
+which depends on its thread count, and its local minima are far apart (Aoustin 2015's knees
 under (19): 17.755 J on 2 threads, 17.633 J on 1): the optimiser runs on one BLAS thread, so
 that its optimum is the same on any number of cores, serially or in a Ray worker."""
 
@@ -136,7 +136,7 @@ def minimise_on_affine_set(
     least infeasible). ``local_only``: SLSQP from ``extra_starts`` alone (a replanning
     expert's, whose previous optimum is near), the full search if none ends feasible.
     ``gradient``: d cost / du at one u, for SLSQP (default: its finite differences).
-    ``constraints`` must be affine in u (:func:`affine_constraints`). Shared by both seeds'
+    ``constraints`` must be affine in u (:func:`affine_constraints`). Shared by both papers'
     double supports."""
     k = N.shape[1]
 

@@ -1,5 +1,5 @@
 """Figures of the reference solver: Figs. 10-12 (energy against T and L) and Figs. 7-8
-(stick figures of the gait) of seed 000."""
+(stick figures of the gait) of Aoustin & Formalskii 2017."""
 
 from __future__ import annotations
 
@@ -38,7 +38,7 @@ def energy_figure(points: list[SweepPoint], path: Path, title: str = "") -> Path
             if row == 2:
                 ax.set_xlabel(xlabel)
     axes[0, 0].legend()
-    fig.suptitle(title or "Energy per step (seed 000, Figs. 10-12)")
+    fig.suptitle(title or "Energy per step (Aoustin & Formalskii 2017, Figs. 10-12)")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     return path

@@ -1,4 +1,4 @@
-"""Which reading of seed 000 moves the headline economy (28 % at L = 0.5 m, T = 0.5 s)?
+"""Which reading of Aoustin & Formalskii 2017 moves the headline economy (28 % at L = 0.5 m, T = 0.5 s)?
 
 Each variant changes one reading of the text and solves both devices at the headline
 point: inertia moments (Table 1: about the joint or central, link by link), payload

@@ -1,4 +1,4 @@
-"""Command line of seed 002's walk.
+"""Command line of Soliman et al.'s walk.
 
     python -m baselines.zmp walk --out results/zmp [--speed 0.042] [--single-support 1] [--duration 10]
                                  [--hip-width 0.0702] [--controller open_loop]
@@ -60,7 +60,9 @@ def main(argv=None) -> int:
         help="t_s (s) of each speed; by default Table I's 1 s, and 0.7 / 0.6 s at 0.3 / 0.4 m/s",
     )
     sp.add_argument("--controllers", choices=list(CONTROLLERS), nargs="+", default=["open_loop", "balanced"])
-    pl = sub.add_parser("planar", help="seed 002's sagittal ZMP gait on seed 000's biped against the ballistic W")
+    pl = sub.add_parser(
+        "planar", help="Soliman et al.'s sagittal ZMP gait on Aoustin & Formalskii 2017's biped against the ballistic W"
+    )
     pl.add_argument("--step-length", type=number("> 0"), default=0.5)
     pl.add_argument("--step-period", type=number("> 0"), default=0.5)
     rb = sub.add_parser("robustness", help="white noise and pushes survived (baselines/zmp/robustness.py)")
@@ -106,7 +108,7 @@ def main(argv=None) -> int:
         return ", ".join(fmt.format(v) for v in np.atleast_1d(fn(values, axis=0))) if len(values) else "n/a"
 
     lines = [
-        f"# Seed 002: ZMP gait + task-prioritised IK, tracked in PyBullet ({args.duration:g} s)",
+        f"# Soliman et al.: ZMP gait + task-prioritised IK, tracked in PyBullet ({args.duration:g} s)",
         "",
         f"Gait: v_m = {gait.v_m} m/s, t_s = {gait.t_s} s, t_d = {gait.t_d} s, z_b = {gait.z_b} m, y_so = "
         f"{1e3 * gait.y_so:.2f} mm (ZMPs {2e3 * gait.p_y:.0f} mm apart), step {1e3 * gait.step_length:.1f} mm.",
@@ -195,7 +197,7 @@ def _speeds(out: Path, speeds: list[float], single_support: list[float], control
         return 2
     out.mkdir(parents=True, exist_ok=True)
     lines = [
-        "# Seed 002: the 4-DoF-per-leg gait against speed (Table I otherwise, 10 s in PyBullet)",
+        "# Soliman et al.: the 4-DoF-per-leg gait against speed (Table I otherwise, 10 s in PyBullet)",
         "",
         "| v_m (m/s) | t_s (s) | step (mm) | IK COM error x, y, z max (mm) | IK roll (deg) | controller | PyBullet | "
         "roll (deg) | ZMP on an edge | energy (J/m) |",
@@ -255,7 +257,7 @@ def _robustness(args) -> int:
         args.out / "push_response.png",
     )
     lines = [
-        "# Seed 002: disturbances the walk survives (PyBullet, Table I's gait)",
+        "# Soliman et al.: disturbances the walk survives (PyBullet, Table I's gait)",
         "",
         "| controller | white noise %g mrad: walks survived | push lateral (N s) | push forward (N s) | "
         "ZMP on an edge | energy (J/m) |" % (1e3 * NOISE),

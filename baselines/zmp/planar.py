@@ -1,7 +1,8 @@
-"""Planar cross-check of seeds 000 and 002: seed 002's sagittal ZMP gait (eqs. 13 and 15, the x
-equations) drives seed 000's planar biped, fully actuated with continuous torques, at seed
-000's (L, T); its energy per step by eq. (31)'s integrand, sum |Gamma_i thetadot_i| dt, beside
-the ballistic gait's W (alone and with the exoskeleton).
+"""Planar cross-check of Aoustin & Formalskii 2017 and Soliman et al.: Soliman et al.'s sagittal
+ZMP gait (eqs. 13 and 15, the x equations) drives Aoustin & Formalskii 2017's planar biped,
+fully actuated with continuous torques, at that paper's (L, T); its energy per step by eq.
+(31)'s integrand, sum |Gamma_i thetadot_i| dt, beside the ballistic gait's W (alone and with the
+exoskeleton).
 
 The step: single support t_s = T - t_d, then a double support of t_d (both ankles fixed), so a
 step lasts T as the ballistic one does; v_m is solved so that the generator's step k_x t_d is

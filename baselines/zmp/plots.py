@@ -1,4 +1,4 @@
-"""Seed 002's figures: Figs. 4-5 (COM x and y: position, velocity, acceleration, with the
+"""Soliman et al.'s figures: Figs. 4-5 (COM x and y: position, velocity, acceleration, with the
 footprints), Fig. 6 (desired against actual COM), Fig. 7 (ZMP against the support
 polygon), Fig. 8 (torso roll); matplotlib's object API."""
 
@@ -108,7 +108,7 @@ def push_figure(pushes: dict, path: Path) -> Path:
     handles, labels = fig.axes[0].get_legend_handles_labels()
     rows = (len(labels) + 1) // 2
     fig.legend(handles, labels, loc="lower center", ncol=2, fontsize=8, frameon=False, bbox_to_anchor=(0.5, 0.0))
-    fig.suptitle("Seed 002: 0.1 s pelvis pushes in the second step (PyBullet)")
+    fig.suptitle("Soliman et al.: 0.1 s pelvis pushes in the second step (PyBullet)")
     return _save(fig, path, rect=(0, 0.05 + 0.04 * rows, 1, 1))
 
 

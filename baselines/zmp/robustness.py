@@ -1,4 +1,4 @@
-"""How much disturbance seed 002's walk survives in PyBullet, for each controller of
+"""How much disturbance Soliman et al.'s walk survives in PyBullet, for each controller of
 :data:`exo_envs.task.zmp_walk.CONTROLLERS`: white noise on the joint targets, and the largest
 pelvis push at several phases of the gait.
 

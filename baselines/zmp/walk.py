@@ -1,4 +1,4 @@
-"""Seed 002's walk in PyBullet: the planned joint trajectories (:mod:`exo_envs.gait.zmp_plan`)
+"""Soliman et al.'s walk in PyBullet: the planned joint trajectories (:mod:`exo_envs.gait.zmp_plan`)
 tracked by the servo of :class:`exo_envs.sim.exo3d_world.Exo3DWorld` at its physics rate, on
 the gait clock of one of :data:`exo_envs.task.zmp_walk.CONTROLLERS` (the paper's open-loop
 tracking, or the balanced walk); the ZMP is measured from the contact forces.

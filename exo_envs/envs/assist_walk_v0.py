@@ -1,4 +1,4 @@
-"""AssistWalk-v0: the biped in a wearable walking-assist device (seed 001) walks by
+"""AssistWalk-v0: the biped in a wearable walking-assist device (Aoustin 2015) walks by
 impulsive torques of its own joints and of the device's assisted joints at each
 instantaneous double support; the single supports are ballistic (eqs. 7-8, Gamma = 0).
 

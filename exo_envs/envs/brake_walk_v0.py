@@ -1,4 +1,4 @@
-"""BrakeWalk-v0: seed 000's biped, alone or in the passive exoskeleton with its 40 kg payload,
+"""BrakeWalk-v0: Aoustin & Formalskii 2017's biped, alone or in the passive exoskeleton with its 40 kg payload,
 walks by joint torques at ``control_hz``, and decides (``brakes="learned"``) when each knee's
 brake locks. The ballistic optimum of the same (L, T) is its energy reference.
 

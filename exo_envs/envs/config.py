@@ -48,9 +48,9 @@ NOISE_MAX = dict(
 STEP_PERIOD = dict(within="[0.3, 1]", why="the periodic BVP converges there at L = 0.5 m, human-like for 0.4-0.7 s")
 """The range of the step period T, s."""
 STEP_LENGTH = dict(within="[0.3, 0.7]", why="the periodic BVP converges there, human-like, at T = 0.5 s")
-"""The range of seed 000's step length L, m."""
+"""The range of Aoustin & Formalskii 2017's step length L, m."""
 PAYLOAD_MASS = dict(within="[0, 200]", why="the periodic BVP converges to 200 kg at L = T = 0.5 (1e7 kg: no gait)")
-"""The range of seed 000's payload, kg."""
+"""The range of Aoustin & Formalskii 2017's payload, kg."""
 MAX_STEPS = dict(within="[1, 1e6]", whole=True, why="the progress k / max_steps is observed in float32")
 """The range of an episode's length in steps."""
 WEIGHT = dict(within="[0, 1e9]", why="above, a step's energy (1e2 J) drowns in the reward's round-off")

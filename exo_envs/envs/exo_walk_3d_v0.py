@@ -1,4 +1,4 @@
-"""ExoWalk3D-v0: seed 002's lumped human + exoskeleton (123 kg, 4 joints per leg) walking in
+"""ExoWalk3D-v0: Soliman et al.'s lumped human + exoskeleton (123 kg, 4 joints per leg) walking in
 PyBullet at 100 Hz around the ZMP gait + task-prioritised IK plan, balanced by default.
 
 Each env step is one control period of 10 ms (the IK's sampling period T of Table I): the
@@ -35,7 +35,7 @@ Observation space
 Rewards
     Per step: ``exp(-(dx / 0.05 m)^2)`` for the COM's forward position dx off the plan's
     (``info["reward_progress"]``), minus ``energy_weight`` x the actuators' energy of the step,
-    sum |tau qdot| dt, J (non-regenerative, as in seeds 000-001; ``info["energy"]``), minus
+    sum |tau qdot| dt, J (non-regenerative, as in Aoustin & Formalskii 2017 and Aoustin 2015; ``info["energy"]``), minus
     ``zmp_weight`` x the ZMP's distance outside the support polygon (m), minus ``roll_weight``
     x the torso roll beyond ``roll_tolerance`` (deg), minus ``fall_penalty`` on a fall. Each
     term is in ``info`` (``reward_energy``, ``reward_zmp``, ``reward_roll``, ``reward_fall``).

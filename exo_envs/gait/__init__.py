@@ -1,5 +1,5 @@
-"""The periodic ballistic gaits: seed 000's single-support dynamics (eqs. 11-18), the
-fixed-step integrator and the boundary value problem that defines the gait, and seed 001's
+"""The periodic ballistic gaits: Aoustin & Formalskii 2017's single-support dynamics (eqs. 11-18), the
+fixed-step integrator and the boundary value problem that defines the gait, and Aoustin 2015's
 (:mod:`exo_envs.gait.assist`, eqs. 7-8). It sits below the envs: their start state and the
 exact engine's physics come from here."""
 

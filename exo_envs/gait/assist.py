@@ -1,4 +1,4 @@
-"""The ballistic single support of the biped in its assist device (seed 001, section 3.1):
+"""The ballistic single support of the biped in its assist device (Aoustin 2015, section 3.1):
 eqs. (7)-(8) with Gamma = 0, the stance foot flat and fixed, both loops closed, and the
 boundary value problem that makes it a periodic step.
 
@@ -7,11 +7,11 @@ xdot]`` with C = [J_r1; J_1; J_2] (9 x 15), lambda = (r_1, m_1z, f_c1, f_c2). Si
 freedom: the BVP shoots on the six rates u with xdot(0) = N u, N a basis of the null space
 of C at x(0), and meets the six independent angles (q1, q2, q3, q4, q5, q7) of x(T); the
 device angles follow from the closed loops. Same fixed-step DOP853 grid and complex-step
-Newton as seed 000's :mod:`exo_envs.gait.bvp`.
+Newton as Aoustin & Formalskii 2017's :mod:`exo_envs.gait.bvp`.
 
 Boundary configuration (the paper gives none numerically, "similar to human
 configurations"): both human legs straight, both soles flat on the ground L apart, the
-front leg the stance leg at t = 0, the trunk at seed 000's -3 deg, each device leg closed
+front leg the stance leg at t = 0, the trunk at Aoustin & Formalskii 2017's -3 deg, each device leg closed
 with its knee ahead (:func:`boundary_configuration`).
 """
 

@@ -1,4 +1,4 @@
-"""Seed 001's single support (eqs. 7-8 with Gamma = 0) and its fixed-step Dormand-Prince 8
+"""Aoustin 2015's single support (eqs. 7-8 with Gamma = 0) and its fixed-step Dormand-Prince 8
 step, compiled with numba: the fast twin of :meth:`exo_envs.gait.assist.AssistSingleSupport.rate`
 on the same tree coefficients (``tests/model/test_assist.py`` checks the rate to 1e-12 and a
 whole step's flow against the plain twin). The dynamics are analytic, so a complex state

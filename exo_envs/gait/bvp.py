@@ -1,4 +1,4 @@
-"""The boundary value problem of the ballistic step (seed 000, section 3.3).
+"""The boundary value problem of the ballistic step (Aoustin & Formalskii 2017, section 3.3).
 
 Find the initial joint velocities such that the ballistic motion (11)-(18) started from
 x(0) reaches x(T) at time T: five unknowns for the biped alone, four with the braked knee

@@ -1,4 +1,4 @@
-"""The single-support dynamics (seed 000, eqs. 11-18, 31) and the BVP's fixed-step
+"""The single-support dynamics (Aoustin & Formalskii 2017, eqs. 11-18, 31) and the BVP's fixed-step
 Dormand-Prince 8 integrator, compiled with numba: the fast twin of
 :class:`exo_envs.gait.SingleSupport` and :func:`exo_envs.gait.integrate.integrate`.
 

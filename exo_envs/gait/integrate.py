@@ -107,7 +107,7 @@ TABLEAU = (_A, _B, _C)
 MAX_STEP = 0.005
 """Default largest step (s)."""
 BRAKED_STEP = 0.02
-"""Largest step (s) of seed 000's BVP and exact engine with the stance knee braked (one grid,
+"""Largest step (s) of Aoustin & Formalskii 2017's BVP and exact engine with the stance knee braked (one grid,
 so the env's flow is the solver's). The nominal passive step on it against a 1.25 ms grid
 (``python -m benchmarks.integration_grid``): the end state within 4.6e-9 rad (1.4e-11 at 10
 ms, 5.7e-14 at 5 ms), the touchdown instant within 5e-11 s, W_ss within 1.2e-3 J of 302 J
@@ -117,7 +117,7 @@ step already ends 4.3e-7 rad off an adaptive DOP853's, so it keeps :data:`MAX_ST
 
 
 def ballistic_step(knee_locked: bool) -> float:
-    """The largest integration step of seed 000's single support (BVP and exact engine)."""
+    """The largest integration step of Aoustin & Formalskii 2017's single support (BVP and exact engine)."""
     return BRAKED_STEP if knee_locked else MAX_STEP
 
 

@@ -1,4 +1,4 @@
-"""Task-prioritised inverse kinematics of seed 002 (section II-B, eqs. 4-11) on Pinocchio.
+"""Task-prioritised inverse kinematics of Soliman et al. (section II-B, eqs. 4-11) on Pinocchio.
 
 The support foot is fixed in the world (the paper writes the kinematics in the support
 foot's frame): its 6-D Jacobian's null space N (14 x 8) leaves exactly the 8 actuated

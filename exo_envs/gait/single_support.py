@@ -1,4 +1,4 @@
-"""Ballistic single support (seed 000, eqs. 11-18) and its boundary value problem (sec. 3.3).
+"""Ballistic single support (Aoustin & Formalskii 2017, eqs. 11-18) and its boundary value problem (sec. 3.3).
 
 State ``s = (q1..q5, dq1..dq5)``: the five absolute angles and their rates; the hip follows
 from the stance leg (its ankle is fixed at ``(0, l_y)``), so the stance-foot constraint

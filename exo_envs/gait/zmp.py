@@ -1,10 +1,10 @@
-"""The analytic ZMP gait generator of seed 002 (section II-C/D, eqs. 12-25): the COM of a
+"""The analytic ZMP gait generator of Soliman et al. (section II-C/D, eqs. 12-25): the COM of a
 linear inverted pendulum at constant height z_b over a ZMP that stays at the support foot
 in single support (eqs. 13-14) and shifts linearly to the next foot in double support
 (eqs. 15-16), with the boundary conditions (17)-(25) that make the COM acceleration
 continuous at every switch; the swing foot on polynomials.
 
-Errata, settled by derivation (DESIGN.md, seed 002; ``tests/baselines/test_zmp.py`` checks
+Errata, settled by derivation (DESIGN.md, Soliman et al.; ``tests/baselines/test_zmp.py`` checks
 each): omega = sqrt(g / z_b); (15)-(16) in local double-support time; (18) is
 p_x = (x_so + x_ts) / 2 (the printed x_ts twice jumps the COM at the SSP->DSP switch);
 (25) is p_y = y_do (w coth(w t_md) + w tanh(w t_ms)) / (w coth(w t_md) + w tanh(w t_ms) -

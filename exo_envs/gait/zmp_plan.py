@@ -1,4 +1,4 @@
-"""Seed 002's planned walk: the ZMP gait (:mod:`.zmp`, eqs. 12-25) turned into joint
+"""Soliman et al.'s planned walk: the ZMP gait (:mod:`.zmp`, eqs. 12-25) turned into joint
 trajectories by the task-prioritised IK (:mod:`.prioritised_ik`, eqs. 4-11) at the paper's
 100 Hz, and the joint torques that move the lumped model so (its inverse dynamics). The 3-D
 env's nominal motion and the baseline's (``baselines.zmp``) references.
@@ -76,7 +76,7 @@ class Plan:
         """The joints' position and rate references at time ``t`` (s): linear between the
         100 Hz samples, the sample period's rate as the rate (``k = int(t / T)``: at a sample
         time float rounding picks the period that ends or the one that starts there; the
-        PyBullet walk's survival depends on it, docs/results.md, seed 002)."""
+        PyBullet walk's survival depends on it, docs/results.md, Soliman et al.)."""
         T = self.t[1] - self.t[0]
         k = min(int(t / T), len(self.t) - 2)
         a = (t - self.t[k]) / T

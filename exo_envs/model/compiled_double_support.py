@@ -1,4 +1,4 @@
-"""The instantaneous double support of seed 000 (eqs. 21-29, 33, 41, 43, 44), compiled with
+"""The instantaneous double support of Aoustin & Formalskii 2017 (eqs. 21-29, 33, 41, 43, 44), compiled with
 numba for one env at a time, so that a batch of envs runs it inside one parallel kernel
 (:mod:`exo_envs.task.batch`). The plain twins, which ``tests/model`` compare these with:
 

@@ -1,4 +1,4 @@
-"""The paper's coordinates and the maps to and from Pinocchio's (seed 000, section 2.2).
+"""The paper's coordinates and the maps to and from Pinocchio's (Aoustin & Formalskii 2017, section 2.2).
 
 Paper (eq. 1): ``x = [q1, q2, q3, q4, q5, x_hip, y_hip]`` with absolute link angles
 measured from the upward vertical, counter-clockwise positive (the biped walks towards +x,

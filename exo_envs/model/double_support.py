@@ -1,4 +1,4 @@
-"""The solution set of the instantaneous double support (seed 000, eqs. 21-29) for a given
+"""The solution set of the instantaneous double support (Aoustin & Formalskii 2017, eqs. 21-29) for a given
 pre-impact velocity xdot^b and next-step start xdot^a: the unknowns (velocities after each
 sub-phase, joint, brake, ankle and reaction impulses) form an affine set, of dimension 2
 with the exoskeleton and 3 alone (the paper's 31 - 29 and 30 - 27) under the paper's

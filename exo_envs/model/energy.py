@@ -1,4 +1,4 @@
-"""Energy criterion (seed 000, section 4 and appendix)."""
+"""Energy criterion (Aoustin & Formalskii 2017, section 4 and appendix)."""
 
 from __future__ import annotations
 
@@ -19,7 +19,7 @@ def impulse_work(impulse, before, after):
 def weighted_impulse_work(u, D, theta_before, theta_after, layout, weights) -> tuple[float, np.ndarray]:
     """sum_i w1_i W_i^- + w3_i W_i^+ of one unknown vector u of a double support and its
     gradient d/du, compiled: W_i^- of the impulse on joint i in sub-phase 1, its rate going
-    from ``theta_before`` to those of xdot^- (eqs. 34-38 of seed 000; 15-18 of seed 001), W_i^+
+    from ``theta_before`` to those of xdot^- (eqs. 34-38 of Aoustin & Formalskii 2017; 15-18 of Aoustin 2015), W_i^+
     from those of xdot^+ to ``theta_after``. ``layout``: (joint i's impulse index in u
     in sub-phase 1, or -1; where xdot^- starts; the same for sub-phase 3 and xdot^+);
     ``weights``: (w1, w3), e.g. :func:`human_joint_masks`. The twin of

@@ -1,4 +1,4 @@
-"""Gait geometry (seed 000, sections 3.1 and 3.2): boundary configurations and COP law."""
+"""Gait geometry (Aoustin & Formalskii 2017, sections 3.1 and 3.2): boundary configurations and COP law."""
 
 from __future__ import annotations
 

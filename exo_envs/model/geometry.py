@@ -50,7 +50,7 @@ STICK_FIGURE_STYLES = (dict(ls="-", color="tab:blue"), dict(ls="--", color="tab:
 
 
 def stick_figure_lines(model: BipedModel, x: np.ndarray) -> list[np.ndarray]:
-    """The stick figure of configuration ``x`` (as in Figs. 3, 7, 8 of seed 000) as three
+    """The stick figure of configuration ``x`` (as in Figs. 3, 7, 8 of Aoustin & Formalskii 2017) as three
     polylines (n, 2): the stance leg from toe to hip, the swing leg likewise (each foot a sole
     at ankle height below the ankle), the trunk."""
     p = joint_positions(model, x)

@@ -1,4 +1,4 @@
-"""Forward impulsive jumps of the instantaneous double support (seed 000, eqs. 21-29).
+"""Forward impulsive jumps of the instantaneous double support (Aoustin & Formalskii 2017, eqs. 21-29).
 
 Every sub-phase has the form ``A (xdot+ - xdot-) = g + U lam`` with ``C xdot+ = 0``: ``g``
 the generalised impulse of the given joint impulses, ``U`` the columns of the unknown
@@ -155,7 +155,7 @@ ANKLE_IMPULSES = ("cop", "sole", "free")
 """Readings of the ankle impulses I5^-, I6^+: ``"cop"`` fixes each by the centre of pressure
 at one point, eqs. (22) (toe, hind foot) and (29) (heel, front foot), the paper's; ``"sole"``
 lets each reaction's centre of pressure lie anywhere under the sole; ``"free"``: no
-foot-moment condition (a flat foot with a free reaction moment, as in seed 001)."""
+foot-moment condition (a flat foot with a free reaction moment, as in Aoustin 2015)."""
 COP_MARGIN_NAMES = ("COP of I_r1^- >= -l_f", "COP of I_r1^- <= L_f", "COP of I_r2^+ >= -l_f", "COP of I_r2^+ <= L_f")
 """The conditions of ``"sole"``, in the order of :func:`cop_margins`."""
 

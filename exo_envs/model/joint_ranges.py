@@ -15,7 +15,7 @@ ankle   50 (plantarflexion) 20 (dorsiflexion)
 ======  =================  ==================
 
 The knee's 5 deg of hyperextension are the "few degrees" a straight knee may pass; beyond
-that the knee bends backwards. The device joints of seed 001 are held to the same ranges,
+that the knee bends backwards. The device joints of Aoustin 2015 are held to the same ranges,
 worn in parallel with the human joints (a reading: the paper gives no device ranges).
 """
 
@@ -61,7 +61,7 @@ def range_checks(angles: dict[str, np.ndarray], ranges: dict = ANATOMICAL_RANGES
 
 
 def biped_anatomical_angles(x: np.ndarray) -> dict[str, np.ndarray]:
-    """Seed 000's joints as flexion angles (rad) from paper coordinates (..., 7) (absolute
+    """Aoustin & Formalskii 2017's joints as flexion angles (rad) from paper coordinates (..., 7) (absolute
     angles from the upward vertical, counter-clockwise positive, the biped walking to +x):
     a knee flexes when the knee moves ahead of its thigh-shin line, a hip when its thigh
     swings ahead of the trunk; the stance ankle dorsiflexes when the shin tilts forward over
@@ -77,8 +77,8 @@ def biped_anatomical_angles(x: np.ndarray) -> dict[str, np.ndarray]:
 
 
 def assist_anatomical_angles(x: np.ndarray) -> dict[str, np.ndarray]:
-    """Seed 001's twelve joints as flexion angles (rad) from its coordinates (..., 15), read
-    as :func:`biped_anatomical_angles` reads seed 000's (the feet's angles q6, q7 from the
+    """Aoustin 2015's twelve joints as flexion angles (rad) from its coordinates (..., 15), read
+    as :func:`biped_anatomical_angles` reads Aoustin & Formalskii 2017's (the feet's angles q6, q7 from the
     horizontal, counter-clockwise: toes up), the device's on its own links (each device
     knee ahead when it flexes)."""
     from .assist.parameters import Q1, Q2, Q3, Q4, Q5, Q6, Q7, Q8, Q11, Q91, Q92, Q101, Q102

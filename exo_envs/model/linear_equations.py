@@ -1,5 +1,6 @@
 """Linear equations in a block-structured unknown vector, and their affine solution set: the
-double supports of both seeds (seed 000's eqs. 21-29, seed 001's eqs. 9-14) are written with it."""
+double supports of both papers (Aoustin & Formalskii 2017's eqs. 21-29, Aoustin 2015's eqs.
+9-14) are written with it."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Physical parameters of the biped, the exoskeleton and the payload (seed 000, Table 1).
+"""Physical parameters of the biped, the exoskeleton and the payload (Aoustin & Formalskii 2017, Table 1).
 
 Everything is a frozen dataclass. :func:`build_model` combines the human links with the
 exoskeleton links they are strapped to (summed mass, combined centre of mass, combined

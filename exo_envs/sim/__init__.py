@@ -1,6 +1,6 @@
 """Engines of the single support, all behind one protocol
-(:class:`~exo_envs.sim.engine.SingleSupportEngine`): seed 000's ``ExactEngine`` (the BVP's
-dynamics, compiled) and ``BipedWorld`` (the same URDF in PyBullet); seed 001's
+(:class:`~exo_envs.sim.engine.SingleSupportEngine`): Aoustin & Formalskii 2017's ``ExactEngine`` (the BVP's
+dynamics, compiled) and ``BipedWorld`` (the same URDF in PyBullet); Aoustin 2015's
 ``AssistEngine`` and ``AssistWorld`` (:mod:`exo_envs.sim.assist`,
 :mod:`exo_envs.sim.assist_world`). Each returns a :class:`SingleSupportResult`."""
 

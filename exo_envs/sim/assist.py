@@ -1,4 +1,4 @@
-"""The exact engine of seed 001's single support: eqs. (7)-(8) with Gamma = 0 integrated on
+"""The exact engine of Aoustin 2015's single support: eqs. (7)-(8) with Gamma = 0 integrated on
 the BVP's own fixed DOP853 grid by the compiled twin of the dynamics
 (:mod:`exo_envs.gait.assist_compiled`; the BVP's is the numpy one), so the periodic step is
 reproduced to round-off.

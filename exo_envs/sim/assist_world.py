@@ -1,4 +1,4 @@
-"""Seed 001's single support in PyBullet: the generated tree URDF
+"""Aoustin 2015's single support in PyBullet: the generated tree URDF
 (:mod:`exo_envs.model.assist.urdf`) with a fixed planar base, the stance foot welded to
 the ground and each cut welded shut by ``createConstraint`` (``JOINT_FIXED``), every joint
 free (no motors, no damping, no collision shapes). PyBullet integrates with its own

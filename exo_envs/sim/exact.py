@@ -1,4 +1,4 @@
-"""The exact engine: the ballistic single support (seed 000, eqs. 11-18) integrated with the
+"""The exact engine: the ballistic single support (Aoustin & Formalskii 2017, eqs. 11-18) integrated with the
 BVP's own dynamics and integrator (:mod:`exo_envs.gait.compiled`, the compiled twin of
 :class:`exo_envs.gait.SingleSupport` on the same fixed-step Dormand-Prince 8 grid, step
 ``T / n_steps(T)``), so its flow is the solver's to round-off. W_ss (eq. 31) is integrated

@@ -1,4 +1,4 @@
-"""Seed 002's lumped human + exoskeleton in PyBullet (in place of the paper's MSC.ADAMS): a
+"""Soliman et al.'s lumped human + exoskeleton in PyBullet (in place of the paper's MSC.ADAMS): a
 floating pelvis, 8 motors with the URDF's torque limits, box feet in real contact with a
 plane. Physics at ``rate`` Hz; each :meth:`Exo3DWorld.step` is one physics step towards joint
 targets; :meth:`Exo3DWorld.measure` reads what a robot's sensors would (the ZMP as a force
@@ -38,7 +38,7 @@ FRICTION = 1.0
 SOLE_STIFFNESS, SOLE_DAMPING = 1.0e7, 1.5e5
 """N/m, N s/m: the soles' contact, a stiff, lossy rubber (0.12 mm under the 123 kg; damping
 ratio 2 for the whole mass). PyBullet's default rigid contact lets a foot rock from edge
-to edge: the walk then falls from 4 of 5 start times (docs/results.md, seed 002); ``None``: that."""
+to edge: the walk then falls from 4 of 5 start times (docs/results.md, Soliman et al.); ``None``: that."""
 ZMP_WINDOW = 0.01
 """s over which the contact forces' centre of pressure is averaged (PyBullet's 4 box corners
 trade the load from edge to edge between physics steps)."""

@@ -1,4 +1,4 @@
-"""Single support of seed 000's biped driven by joint torques, with brake-lock knees: the
+"""Single support of Aoustin & Formalskii 2017's biped driven by joint torques, with brake-lock knees: the
 dynamics of BrakeWalk-v0, plain and readable (the compiled twin, which ``tests/sim`` compare
 with it, is :mod:`exo_envs.sim.torque_compiled`).
 

@@ -1,4 +1,4 @@
-"""Single support of the biped in PyBullet (seed 000, eqs. 11-17 simulated).
+"""Single support of the biped in PyBullet (Aoustin & Formalskii 2017, eqs. 11-17 simulated).
 
 The generated URDF (planar base) is loaded with a fixed base; the stance ankle is held by a
 point-to-point constraint, the ankle torque follows the COP law (eq. 17) from the measured

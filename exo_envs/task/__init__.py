@@ -1,5 +1,5 @@
-"""One gait step as a domain object, under the envs: seed 000's :class:`BallisticStep` and
-seed 001's :class:`AssistStep` (action codec, double support, checks, energy, target
+"""One gait step as a domain object, under the envs: Aoustin & Formalskii 2017's :class:`BallisticStep` and
+Aoustin 2015's :class:`AssistStep` (action codec, double support, checks, energy, target
 terms), and the one reward composition they share (:mod:`exo_envs.task.reward`)."""
 
 from .assist_step import AssistOutcome, AssistStep

@@ -1,4 +1,4 @@
-"""One gait step of seed 001 (AssistWalk-v0) as a domain object: the biped in the walking
+"""One gait step of Aoustin 2015 (AssistWalk-v0) as a domain object: the biped in the walking
 assist device and its periodic step, the action codec over the actuated joints, the
 instantaneous double support [A15, eqs. 9-14], the checks [A15, sec. 4], the energies W^b
 and W^ad [A15, eqs. 17, 19] and the task's target terms.

@@ -1,4 +1,4 @@
-"""One gait step of seed 000 (ImpulsiveWalk-v0) as a domain object: the model and its
+"""One gait step of Aoustin & Formalskii 2017 (ImpulsiveWalk-v0) as a domain object: the model and its
 periodic gait, the action codec, the instantaneous double support [AF17, eqs. 21-29], the
 a-posteriori checks [AF17, sec. 3.3-3.4, eqs. 43-44], the energy split [AF17, eqs. 31-41]
 and the task's target terms.

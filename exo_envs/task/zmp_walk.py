@@ -1,4 +1,4 @@
-"""Seed 002's walk as one object under ``ExoWalk3D-v0`` and ``baselines.zmp``: the plan's joint
+"""Soliman et al.'s walk as one object under ``ExoWalk3D-v0`` and ``baselines.zmp``: the plan's joint
 references and feedforward torques read on a gait clock, the balance feedback that sets the
 clock's rate, and the disturbances a walk is measured under.
 
@@ -28,7 +28,7 @@ from exo_envs.gait.zmp_plan import ZMP_PASSES, Plan, cached_plan
 
 STEP_TIMING_GAIN = 30.0
 """1/m: the clock's rate change per m of DCM error towards the next foot, in single support
-(at 60 the unperturbed walk falls; docs/results.md, seed 002)."""
+(at 60 the unperturbed walk falls; docs/results.md, Soliman et al.)."""
 STEP_TIMING_DEAD_BAND = 0.01
 """m: the DCM error the step timing ignores."""
 RATE_RANGE = (0.0, 2.0)
@@ -80,7 +80,7 @@ class ZMPWalker:
     control period :meth:`update` from the measurement, and per physics step :meth:`references`
     and :meth:`advance`. The clock is the time of the last rate change plus the physics steps
     since, times the rate: at a constant rate 1, start + i / physics_rate, the bits of the
-    references the walk's survival is sensitive to (docs/results.md, seed 002)."""
+    references the walk's survival is sensitive to (docs/results.md, Soliman et al.)."""
 
     def __init__(
         self,

@@ -1,4 +1,4 @@
-"""Seed 001's double support and its optimal distributions: the affine set of (9)-(14),
+"""Aoustin 2015's double support and its optimal distributions: the affine set of (9)-(14),
 momentum and Carnot's energy loss across the impact, the paper's numbers and claims."""
 
 import numpy as np

@@ -1,4 +1,4 @@
-"""The qualitative results of seed 000, section 5.2, at the points the paper discusses."""
+"""The qualitative results of Aoustin & Formalskii 2017, section 5.2, at the points the paper discusses."""
 
 import pytest
 

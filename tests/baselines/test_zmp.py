@@ -1,4 +1,4 @@
-"""Seed 002's ZMP gait generator (eqs. 12-25), its errata settled by derivation, the
+"""Soliman et al.'s ZMP gait generator (eqs. 12-25), its errata settled by derivation, the
 underactuated legs' kinematics and the walk's command line."""
 
 import numpy as np
@@ -79,7 +79,7 @@ def test_bad_input():
 def test_four_dof_legs_lock_the_lateral_com_in_double_support():
     """Both soles flat leave 2 of the 14 rates; along them the COM cannot move sideways (its
     y Jacobian is under 5 % of its x one): the lateral ZMP transfer of (16) cannot be
-    tracked with flat feet (docs/results.md, seed 002)."""
+    tracked with flat feet (docs/results.md, Soliman et al.)."""
     ik = PrioritisedIK()
     g = ZMPGait.for_foot_separation(ik.params.hip_width)
     off = ik.sole_centre_offset()
@@ -217,8 +217,8 @@ def test_pybullet_walk_with_table_i_geometry_keeps_the_zmp_in_the_polygon(start)
 
 
 @pytest.mark.parametrize("device", ["none", "passive"])
-def test_planar_zmp_gait_on_seed_000s_biped_balances_energy(device):
-    """Seed 002's sagittal gait on seed 000's biped: the step is L, the stance foot pushes, and
+def test_planar_zmp_gait_on_the_passive_paper_s_biped_balances_energy(device):
+    """Soliman et al.'s sagittal gait on Aoustin & Formalskii 2017's biped: the step is L, the stance foot pushes, and
     the inverse dynamics' joint power is the rate of the biped's total energy (eq. 2)."""
     from baselines.zmp.planar import SAMPLE, planar_zmp_step
     from exo_envs.model.chain import PlanarChain

@@ -1,4 +1,4 @@
-"""Seed 002's balanced walk: the plan's inverse dynamics against PyBullet, the state read back
+"""Soliman et al.'s balanced walk: the plan's inverse dynamics against PyBullet, the state read back
 in Pinocchio's terms, the step timing's signs, and the walk under noise that topples the open
 loop."""
 
@@ -93,7 +93,7 @@ def test_step_timing_lands_sooner_when_the_body_falls_towards_the_swing_side(sta
 def test_the_balanced_walk_survives_the_noise_that_topples_the_open_loop():
     """5 mrad of white noise on every joint target (fresh every 10 ms): the open loop falls (at
     2.7 s here; 2.4-8.6 s over 5 seeds), the balanced walk walks 10 s with the ZMP inside the
-    polygon (docs/results.md, seed 002). The walks are chaotic: a fall's time moves with the
+    polygon (docs/results.md, Soliman et al.). The walks are chaotic: a fall's time moves with the
     last bits, so only the outcome is tested."""
     from baselines.zmp.walk import simulate
 

@@ -1,4 +1,4 @@
-"""AssistWalk-v0 (seed 001): the Gymnasium contract, bad input, the solver's expert
+"""AssistWalk-v0 (Aoustin 2015): the Gymnasium contract, bad input, the solver's expert
 against the solver."""
 
 import gymnasium as gym

@@ -32,4 +32,4 @@ def test_envs_print_no_banner():
 
 def test_the_3d_walk_cli_prints_no_banner(tmp_path):
     out = _output(["-m", "baselines.zmp", "walk", "--out", str(tmp_path), "--duration", "0.2"])
-    assert "Seed 002" in out and not any(b in out for b in BANNERS), out
+    assert "Soliman et al." in out and not any(b in out for b in BANNERS), out

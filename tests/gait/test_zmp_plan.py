@@ -1,4 +1,4 @@
-"""Seed 002's plan corrected for the multibody ZMP: the ZMP of the planned motion by two routes,
+"""Soliman et al.'s plan corrected for the multibody ZMP: the ZMP of the planned motion by two routes,
 the cart-table offset against its own equation, and the correction's effect on the plan."""
 
 import numpy as np

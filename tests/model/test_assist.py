@@ -1,4 +1,4 @@
-"""Seed 001's model and ballistic step, tested by physics: Pinocchio against our closed
+"""Aoustin 2015's model and ballistic step, tested by physics: Pinocchio against our closed
 forms, Jacobians and drifts against finite differences, the loops closed and the energy
 conserved along the ballistic step, D by virtual work."""
 

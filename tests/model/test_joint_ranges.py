@@ -1,5 +1,5 @@
 """Anatomical joint ranges (exo_envs.model.joint_ranges): the flexion angles' signs against the
-geometry they name, the periodic gaits of seed 000 inside the ranges, and seed 001's branches
+geometry they name, the periodic gaits of Aoustin & Formalskii 2017 inside the ranges, and Aoustin 2015's branches
 checked over the whole step."""
 
 import numpy as np
@@ -24,7 +24,7 @@ def _cross(a, b):
     return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
 
 
-def test_seed_000_s_flexion_signs_are_the_geometry_s():
+def test_passive_paper_s_flexion_signs_are_the_geometry_s():
     """A knee flexes when it lies ahead of its hip-ankle line (walking to +x), a hip when the
     thigh swings ahead of the trunk's downward line, on random configurations."""
     model = build_model("passive")
@@ -38,8 +38,8 @@ def test_seed_000_s_flexion_signs_are_the_geometry_s():
         np.testing.assert_array_equal(a[f"{side} hip"] > 0, forward)
 
 
-def test_seed_001_s_flexion_signs_are_the_geometry_s():
-    """Seed 001's knees and hips as seed 000's; an ankle dorsiflexes when the shin and the
+def test_assist_paper_s_flexion_signs_are_the_geometry_s():
+    """Aoustin 2015's knees and hips as Aoustin & Formalskii 2017's; an ankle dorsiflexes when the shin and the
     foot's heel-to-toe line make less than a right angle."""
     tree = AssistTree.from_parameters(AssistParameters())
     x = np.zeros((200, 15))
@@ -55,7 +55,7 @@ def test_seed_001_s_flexion_signs_are_the_geometry_s():
 
 
 @pytest.mark.parametrize("device", ["passive", "none"])
-def test_seed_000_s_periodic_gait_is_inside_the_anatomical_ranges(device):
+def test_passive_paper_s_periodic_gait_is_inside_the_anatomical_ranges(device):
     motion = periodic_gait(build_model(device), 0.5, 0.5)
     checks = range_checks(biped_anatomical_angles(motion.x))
     assert all(c.ok for c in checks.values()), [c for c in checks.values() if not c.ok]
@@ -64,7 +64,7 @@ def test_seed_000_s_periodic_gait_is_inside_the_anatomical_ranges(device):
     assert checks["stance knee"].least >= ANATOMICAL_RANGES["knee"][0]
 
 
-def test_seed_001_s_straight_branch_knees_stay_in_range_but_its_swing_ankle_does_not():
+def test_assist_paper_s_straight_branch_knees_stay_in_range_but_its_swing_ankle_does_not():
     """The knees flex only forwards; the swing ankle dorsiflexes 24.8 deg, beyond AAOS's 20:
     reported, not hidden."""
     motion = periodic_assist_step(branch="straight")

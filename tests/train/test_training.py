@@ -379,7 +379,7 @@ def test_evaluate_writes_a_video_per_policy_into_the_report(tmp_path):
 
 
 def test_train_ppo_and_evaluate_work_unchanged_on_exo_walk_3d(tmp_path):
-    """train.ppo and train.evaluate on seed 002's env, with its ppo.yaml entry and its expert."""
+    """train.ppo and train.evaluate on Soliman et al.'s env, with its ppo.yaml entry and its expert."""
     from exo_envs import EXO_WALK_3D
     from train.evaluate import main as evaluate_main
     from train.ppo import main as ppo_main

@@ -85,10 +85,10 @@ robust:
   env_kwargs: {device: passive, action_mode: velocity, velocity_scale: 0.05, obs_mode: relative, fall_penalty: 5000.0,
                reset_noise_max: 0.03, step_noise_scale: 0.005}
 
-# Seed 002's 3-D exoskeleton (exo_envs/ExoWalk3D-v0): residual joint targets of at most
+# Soliman et al.'s 3-D exoskeleton (exo_envs/ExoWalk3D-v0): residual joint targets of at most
 # action_scale = 0.1 rad around the balanced walker (the plan's inverse dynamics through the
 # torque servo, step timing by the capture point), which walks 10 s under 5 mrad of target
-# noise (docs/results.md, seed 002). Exploration exp(-2.5) x 0.1 rad = 8 mrad; the policy's
+# noise (docs/results.md, Soliman et al.). Exploration exp(-2.5) x 0.1 rad = 8 mrad; the policy's
 # initial mean is ~0 (SB3's small-gain action head), so training starts from the expert.
 exo_envs/ExoWalk3D-v0: &exo3d
   policy: MlpPolicy
@@ -124,7 +124,7 @@ exo3d-scratch:
   policy_kwargs: {net_arch: [128, 128], log_std_init: -1.0}
   env_kwargs: {action_mode: absolute}
 
-# AssistWalk-v0 (seed 001): residuals of at most residual_scale N m s around the periodic
+# AssistWalk-v0 (Aoustin 2015): residuals of at most residual_scale N m s around the periodic
 # step's optimal impulses (the open-loop expert, which walks 4 steps and falls at step 5), so
 # PPO must learn the feedback the replanning expert gets by re-solving. The step is a knife
 # edge: 0.012 N m s off the optimal impulses (along one random direction) puts the swing sole

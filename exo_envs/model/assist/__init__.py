@@ -1,4 +1,4 @@
-"""Seed 001: the planar biped with feet in a wearable walking-assist device (a seat, device
+"""Aoustin 2015: the planar biped with feet in a wearable walking-assist device (a seat, device
 upper and lower legs closing two kinematic loops through the human legs, shoes)."""
 
 from .parameters import (

@@ -1,4 +1,4 @@
-"""Seed 001's tree compiled with numba, for one state at a time (so that a batch of envs runs
+"""Aoustin 2015's tree compiled with numba, for one state at a time (so that a batch of envs runs
 it inside one parallel kernel): the rows of eqs. (7)-(8)'s KKT matrix (the inertia A, -h and
 the constraints C = [J_r1; J_1; J_2]) and the instantaneous double support, eqs. (9)-(14),
 with its works (17)-(18) and the sign constraints of section 4.

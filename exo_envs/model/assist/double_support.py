@@ -1,4 +1,4 @@
-"""The instantaneous double support of the biped in its assist device (seed 001, section
+"""The instantaneous double support of the biped in its assist device (Aoustin 2015, section
 3.2): eqs. (9)-(14) as an affine solution set, the works (15)-(18) and the sign constraints
 of section 4.
 
@@ -9,7 +9,7 @@ device's assisted ones) the set has dimension 2 n_a - 6 (the paper's "6 + n_a" c
 loop impulses as unknowns but not their equations; DESIGN.md).
 
 Sign constraints (section 4; the printed I_r1x^-, I_r2x, I_r2x^+ read as the vertical
-components, as seed 000's (43)): I_r1y^- >= 0, I_r2y >= 0, I_r2y^+ >= 0, the landing sole
+components, as Aoustin & Formalskii 2017's (43)): I_r1y^- >= 0, I_r2y >= 0, I_r2y^+ >= 0, the landing sole
 moving down before the impact (V_2y^- <= 0) and the rear sole up after it (V_1y^+ >= 0).
 """
 

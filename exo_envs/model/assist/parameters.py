@@ -1,11 +1,11 @@
-"""Physical parameters of the biped with the wearable walking-assist device (seed 001,
+"""Physical parameters of the biped with the wearable walking-assist device (Aoustin 2015,
 section 2.1 and Table 1), its coordinates (section 2.2) and joint variables (section 4).
 
 Readings of [A15]'s text (the project's design notes list them):
 
 - Table 1's seat row names its inertia ``I^T = 0.3``: read as the seat's own central moment.
   Every moment of Table 1 is read as central (the paper does not say "about the joint" as
-  seed 000 does).
+  Aoustin & Formalskii 2017 does).
 - The foot's centre of mass (s_px, s_py) is read as s_px ahead of the ankle and s_py above
   the sole; the ankle is l_p = 0.072 m ahead of the heel and H_p = 0.064 m above the sole;
   the toe is L_p - l_p ahead of the ankle.
@@ -122,7 +122,7 @@ class Foot:
 
 @dataclass(frozen=True)
 class AssistParameters:
-    """Table 1 of seed 001 and the device-leg reading (module docstring)."""
+    """Table 1 of Aoustin 2015 and the device-leg reading (module docstring)."""
 
     foot: Foot = Foot()
     shin: Segment = Segment(4.6, 0.497, 0.0521, 0.324)  # s_s from the knee

@@ -1,9 +1,9 @@
-"""The equivalent tree of the biped with its assist device (seed 001, section 2.2): eq. (3)'s
+"""The equivalent tree of the biped with its assist device (Aoustin 2015, section 2.2): eq. (3)'s
 A(x), h(x, xdot), the stance-foot constraints J_r (with their drifts) and the loop
 closures J_1, J_2 cut at the middle of each device upper leg (appendix, eqs. 20-25).
 
 Every point of the tree is ``hip + sum_j U_j e(q_j) + V_j f(q_j)`` with e(q) = (-sin q,
-cos q) along a link (distal to proximal, as in seed 000) and f(q) = (cos q, sin q) across
+cos q) along a link (distal to proximal, as in Aoustin & Formalskii 2017) and f(q) = (cos q, sin q) across
 it, so its Jacobian is exact and cheap: d e/dq = -f, d f/dq = e, and the drift
 Jdot xdot = -sum_j qdot_j^2 (U_j e_j + V_j f_j). With absolute angles the equations of
 motion of the tree are ``A xdot' + h = sum of J^T forces``, A = sum m J_c^T J_c + I s s^T

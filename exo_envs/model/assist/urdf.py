@@ -1,4 +1,4 @@
-"""URDF of the assist device's equivalent tree (seed 001, section 2.2), generated from
+"""URDF of the assist device's equivalent tree (Aoustin 2015, section 2.2), generated from
 :class:`AssistParameters`, for Pinocchio and PyBullet.
 
 Tree: planar base (prismatic ``base_x``, ``base_z``: the hip) -> ``trunk_pitch`` about -y

@@ -1,4 +1,4 @@
-"""Seed 002: the lumped human + exoskeleton of Soliman, Sendur & Ugurlu in 3-D: a floating
+"""Soliman et al.: the lumped human + exoskeleton of Soliman, Sendur & Ugurlu in 3-D: a floating
 pelvis-and-upper-body, 4 actuated joints per leg (hip F/E and A/A, knee F/E, ankle D/PF),
 box feet."""
 

@@ -1,4 +1,4 @@
-"""Inertial parameters of seed 002's lumped human + exoskeleton (123 kg in all; the paper
+"""Inertial parameters of Soliman et al.'s lumped human + exoskeleton (123 kg in all; the paper
 gives the total only: the robot's from CAD, the human's from De Leva 1996, its ref. [14]).
 
 Human: a 75 kg, 1.75 m male by De Leva (1996, Table 4, males): mass fractions head 6.94 %,

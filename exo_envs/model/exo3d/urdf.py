@@ -1,4 +1,4 @@
-"""URDF of seed 002's lumped human + exoskeleton (x forward, y left, z up): a floating
+"""URDF of Soliman et al.'s lumped human + exoskeleton (x forward, y left, z up): a floating
 ``pelvis`` (the upper body) and per leg ``<side>_hip_fe`` (about y) -> ``<side>_hip_aa``
 (about x) -> ``<side>_knee_fe`` (y) -> ``<side>_ankle_dpf`` (y) -> a box foot with a
 ``<side>_sole`` frame under the ankle. Flexion of hip and knee, dorsiflexion of the ankle

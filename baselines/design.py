@@ -24,8 +24,8 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from baselines.cli import OneLineParser, exit_on_error
 from baselines.units import BACKENDS, run_units, timed
-from exo_envs.cli import OneLineParser, exit_on_error
 from exo_envs.model.parameters import build_model
 
 from .ballistic.solver import ANKLE_IMPULSES, solve_gait

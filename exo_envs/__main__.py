@@ -7,13 +7,14 @@ from importlib.metadata import PackageNotFoundError, version
 
 import gymnasium as gym
 
-from exo_envs import ASSIST_WALK, EXO_WALK_3D, IMPULSIVE_WALK
+from exo_envs import ASSIST_WALK, BRAKE_WALK, EXO_WALK_3D, IMPULSIVE_WALK
 from exo_envs.optional import EXTRAS, installed
 
 ABOUT = {
     IMPULSIVE_WALK: "planar 7-link biped, alone or in a passive exoskeleton; impulsive double support [AF17]",
     ASSIST_WALK: "the biped in the actuated walking-assist device, two closed kinematic loops [A15]",
     EXO_WALK_3D: "3-D 4-DoF-per-leg exoskeleton on the ZMP gait + prioritised IK, PyBullet [SSU]",
+    BRAKE_WALK: "the planar biped driven by joint torques at control_hz, knee brakes by rule or learned [AF17]",
 }
 
 

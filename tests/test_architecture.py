@@ -117,3 +117,14 @@ def test_papers_are_named_by_their_authors_and_seed_means_an_rng_seed():
         for m in pattern.finditer(p.read_text(errors="ignore"))
     ]
     assert not found, found
+
+
+ENV_LIBRARY_REFUSES = ("ray", "argparse", "baselines", "train")
+"""What the env library holds none of: the unit runner (Ray) and the command-line tools live in
+the layers that use them (``baselines.units``, ``baselines.cli``)."""
+
+
+@pytest.mark.parametrize("name", sorted(n for n in MODULES if n == "exo_envs" or n.startswith("exo_envs.")))
+def test_the_env_library_holds_envs_and_their_physics(name):
+    imported = {module.split(".")[0] for module, _ in _imports(name, MODULES[name])}
+    assert not imported & set(ENV_LIBRARY_REFUSES), f"{name} imports {sorted(imported & set(ENV_LIBRARY_REFUSES))}"

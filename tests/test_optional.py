@@ -75,6 +75,8 @@ def test_a_core_install_runs_the_exact_envs_and_the_solver_and_names_missing_ext
 def test_python_m_exo_envs_lists_the_envs_and_the_extras():
     done = subprocess.run([sys.executable, "-m", "exo_envs"], capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
-    for env_id in ("ImpulsiveWalk-v0", "AssistWalk-v0", "ExoWalk3D-v0"):
+    from exo_envs import ENV_IDS
+
+    for env_id in ENV_IDS:
         assert env_id in done.stdout
     assert "pybullet installed" in done.stdout and "train installed" in done.stdout

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from exo_envs.cli import OneLineParser, exit_on_error, number
+from baselines.cli import OneLineParser, exit_on_error, number
 
 from .common import ENV_ID, parse_kv
 from .media import frames_of_walk, write_video

@@ -30,7 +30,7 @@ import yaml
 from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecNormalize
 
-from exo_envs.cli import OneLineParser, exit_on_error, number
+from baselines.cli import OneLineParser, exit_on_error, number
 
 from .common import ENV_ID, make_vec, parse_kv
 from .manifest import RunManifest, model_digest, write_manifest

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import yaml
 
-from exo_envs.cli import OneLineParser
+from baselines.cli import OneLineParser
 
 KINDS = ("ppo", "imitation", "dagger", "finetune")
 """``ppo``: PPO from scratch (train.ppo); ``imitation``: one fit to the expert's labels

@@ -17,8 +17,8 @@ from pathlib import Path
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from baselines.cli import OneLineParser, number
 from baselines.units import BACKENDS
-from exo_envs.cli import OneLineParser, number
 
 from .common import EPISODE_STEPS, publish
 from .study import baseline_units_of, by_condition, by_policy, run_rollouts, run_units_of

@@ -25,7 +25,7 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback, EvalCallback
 from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
-from exo_envs.cli import OneLineParser, exit_on_error, number
+from baselines.cli import OneLineParser, exit_on_error, number
 
 from .common import ENV_ID, MONITOR_KEYWORDS, build_env, make_vec, parse_kv
 from .manifest import RunManifest, model_digest, write_manifest

@@ -20,7 +20,7 @@ import numpy as np
 from matplotlib.figure import Figure
 from scipy.stats import trim_mean
 
-from exo_envs.cli import OneLineParser
+from baselines.cli import OneLineParser
 
 from .aggregate import BOOTSTRAP_RESAMPLES, iqm_interval
 from .common import EPISODE_STEPS

@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from exo_envs.cli import OneLineParser, exit_on_error, number
+from baselines.cli import OneLineParser, exit_on_error, number
 
 from .manifest import model_digest, read_manifest, write_manifest
 from .metrics import run_episodes, summary

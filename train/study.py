@@ -27,8 +27,8 @@ import numpy as np
 import yaml
 from matplotlib.figure import Figure
 
+from baselines.cli import OneLineParser
 from baselines.units import BACKENDS, run_units, unit_key
-from exo_envs.cli import OneLineParser
 from exo_envs.envs.impulsive_walk_config import MODEL_SPREADS
 
 from .aggregate import iqm_interval, mean_sd, probability_of_improvement

@@ -20,9 +20,9 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 
+from baselines.cli import OneLineParser
 from baselines.units import BACKENDS, run_units
 from exo_envs import EXO_WALK_3D, config_class
-from exo_envs.cli import OneLineParser
 from exo_envs.envs.exo_walk_3d_v0 import CONTROL_PERIOD
 from exo_envs.rollout import rollout
 

@@ -17,9 +17,9 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from baselines.cli import OneLineParser
 from baselines.units import BACKENDS, unit_key
 from exo_envs import ASSIST_WALK
-from exo_envs.cli import OneLineParser
 
 from .aggregate import mean_sd
 from .common import EPISODE_STEPS, publish

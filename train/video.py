@@ -16,7 +16,7 @@ from pathlib import Path
 
 import gymnasium as gym
 
-from exo_envs.cli import OneLineParser, exit_on_error, number
+from baselines.cli import OneLineParser, exit_on_error, number
 
 from .common import ENV_ID, parse_kv
 from .media import frames_of_walk, write_video

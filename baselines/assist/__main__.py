@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from exo_envs.cli import OneLineParser, number
+from baselines.cli import OneLineParser, number
 from exo_envs.gait.assist import BRANCHES, DEFAULT_BRANCH, AssistBVP, assist_checks
 from exo_envs.model.assist import AssistParameters, AssistTree
 from exo_envs.model.assist.double_support import DISTRIBUTIONS

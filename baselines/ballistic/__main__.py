@@ -23,8 +23,8 @@ import sys
 import time
 from pathlib import Path
 
+from baselines.cli import OneLineParser, exit_on_error, number
 from baselines.units import BACKENDS, session
-from exo_envs.cli import OneLineParser, exit_on_error, number
 from exo_envs.model.impulses import ANKLE_IMPULSES
 from exo_envs.model.parameters import INERTIA_READINGS
 

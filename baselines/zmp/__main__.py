@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from exo_envs.cli import OneLineParser, exit_on_error, number
+from baselines.cli import OneLineParser, exit_on_error, number
 
 SPEEDS = {0.042: 1.0, 0.1: 1.0, 0.2: 1.0, 0.3: 0.7, 0.4: 0.6}
 """The speeds command's default speeds (m/s) and their single supports (s): Table I's 1 s up to

@@ -13,7 +13,6 @@ import json
 import sys
 from collections import Counter, defaultdict
 
-from exo_envs.cli import exit_on_error
 from exo_envs.optional import require
 
 NonSeekingReader = require("mcap.reader").NonSeekingReader  # the 'logs' extra
@@ -64,13 +63,17 @@ def summarize(path: str) -> str:
     return "\n".join(lines)
 
 
-@exit_on_error("python -m exo_envs.logs.summary")
 def main(argv=None) -> int:
+    """A missing or non-MCAP file is one line on stderr and exit status 2."""
     argv = sys.argv[1:] if argv is None else argv
     if len(argv) != 1:
         print("usage: python -m exo_envs.logs.summary FILE.mcap", file=sys.stderr)
         return 2
-    print(summarize(argv[0]))
+    try:
+        print(summarize(argv[0]))
+    except (ValueError, OSError) as exc:
+        print(f"python -m exo_envs.logs.summary: error: {exc}", file=sys.stderr)
+        return 2
     return 0
 
 

@@ -100,9 +100,8 @@ def simulate(
                     walker.update(m)
                 if perturbation.target_noise:
                     noise = perturbation.target_noise * rng.standard_normal(len(noise))
-            q_ref, v_ref, tau_ff = walker.references()
-            energy += world.step(np.clip(q_ref + noise, ik.lo, ik.hi), v_ref, perturbation.force(i / rate), tau_ff)
-            walker.advance()
+            step_energy, q_ref = walker.physics_step(world, ik.lo, ik.hi, noise, perturbation.force(i / rate))
+            energy += step_energy
             m = world.measure()
             for key, value in (
                 ("t", t),

@@ -65,6 +65,7 @@ Version history
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import gymnasium as gym
@@ -72,7 +73,14 @@ import numpy as np
 
 from exo_envs.gait.zmp_plan import START, TABLE_I_HIP_WIDTH, ZMP_PASSES, cached_plan
 from exo_envs.sim.exo3d_world import FALL_ROLL, SERVOS, Exo3DWorld
-from exo_envs.task.zmp_walk import CLOCK_MARGIN, PUSH_DURATION, STEP_TIMING_DEAD_BAND, STEP_TIMING_GAIN, ZMPWalker
+from exo_envs.task.zmp_walk import (
+    CLOCK_MARGIN,
+    PUSH_DURATION,
+    STEP_TIMING_DEAD_BAND,
+    STEP_TIMING_GAIN,
+    ZMPWalker,
+    push_force,
+)
 
 from .action_checks import checked_action
 from .config import EnvConfig, arg
@@ -178,7 +186,7 @@ class ExoWalk3DEnv(gym.Env):
         self.k0 = int(round(START / CONTROL_PERIOD))
         self.tick = 0
         self.last = None
-        self.next_push, self.push, self.push_steps = np.inf, np.zeros(2), 0
+        self.next_push, self.push, self.push_at = np.inf, np.zeros(2), 0.0
 
     # --- the action layout ------------------------------------------------------------------
     @property
@@ -218,7 +226,7 @@ class ExoWalk3DEnv(gym.Env):
             q[7:] = np.clip(q[7:] + self.config.reset_noise_scale * self.np_random.standard_normal(8), self.lo, self.hi)
         self.world.reset(q, v, self.plan.t[self.k0])
         self.walker.reset(self.plan.t[self.k0])
-        self.tick, self.push_steps = 0, 0
+        self.tick, self.push, self.push_at = 0, np.zeros(2), 0.0
         self.next_push = self._push_wait() if self.config.push_max > 0 else np.inf
         self.last = self.world.measure()
         obs = self._observation(self.last)
@@ -237,16 +245,12 @@ class ExoWalk3DEnv(gym.Env):
         if self.tick * CONTROL_PERIOD >= self.next_push - 1e-9:  # a push begins on this step
             angle = self.np_random.uniform(0.0, 2 * np.pi)
             pushed = self.np_random.uniform(c.push_min, c.push_max) * np.array([np.cos(angle), np.sin(angle)])
-            self.push, self.push_steps = pushed, int(round(PUSH_DURATION * c.physics_rate))
+            self.push, self.push_at = pushed, self.tick * self.substeps / c.physics_rate
             self.next_push += PUSH_DURATION + self._push_wait()
-        for _ in range(self.substeps):  # the loop of baselines.zmp.walk.simulate, to the last bit
-            q_ref, v_ref, tau_ff = self.walker.references()
-            q_ref, v_ref = self.targets_from_action(action, q_ref, v_ref)
-            force = None
-            if self.push_steps > 0:
-                force, self.push_steps = np.r_[self.push, 0.0] / PUSH_DURATION, self.push_steps - 1
-            energy += self.world.step(np.clip(q_ref + noise, self.lo, self.hi), v_ref, force, tau_ff)
-            self.walker.advance()
+        targets = functools.partial(self.targets_from_action, action)
+        for j in range(self.substeps):  # the physics steps of baselines.zmp.walk.simulate, to the last bit
+            force = push_force(self.push, self.push_at, (self.tick * self.substeps + j) / c.physics_rate)
+            energy += self.walker.physics_step(self.world, self.lo, self.hi, noise, force, targets)[0]
         self.tick += 1
         m = self.last = self.world.measure()
         self.walker.update(m)

@@ -69,10 +69,17 @@ class Perturbation:
     seed: int = 0
 
     def force(self, elapsed: float) -> np.ndarray | None:
-        """The push's force (N) at ``elapsed`` s into the walk, None outside it."""
-        if not any(self.push) or not self.push_at <= elapsed < self.push_at + self.push_duration - 1e-12:
-            return None
-        return np.r_[self.push, 0.0] / self.push_duration
+        """The push's force (N) at ``elapsed`` s into the walk, None outside it (:func:`push_force`)."""
+        return push_force(self.push, self.push_at, elapsed, self.push_duration)
+
+
+def push_force(push, push_at: float, elapsed: float, push_duration: float = PUSH_DURATION) -> np.ndarray | None:
+    """The one push model of the 3-D walk (the env's training pushes and the robustness study's):
+    ``push`` N s (world x, y) on the pelvis as a constant force over ``push_duration`` s from
+    ``push_at`` s; the force (N) at ``elapsed`` s into the walk, None outside it."""
+    if not any(push) or not push_at <= elapsed < push_at + push_duration - 1e-12:
+        return None
+    return np.r_[push, 0.0] / push_duration
 
 
 class ZMPWalker:
@@ -112,6 +119,19 @@ class ZMPWalker:
     def advance(self) -> None:
         """One physics step on."""
         self.steps += 1
+
+    def physics_step(self, world, lo, hi, noise=0.0, force=None, targets=None) -> tuple[float, np.ndarray]:
+        """The one physics step of the 3-D walk (``ExoWalk3D-v0`` and ``baselines.zmp``): the
+        references now, through ``targets(q_ref, v_ref) -> (q, v)`` if given (a policy's action),
+        plus the target ``noise``, clipped to the joints' ranges [lo, hi], tracked by ``world``
+        (:class:`exo_envs.sim.exo3d_world.Exo3DWorld`) under the pelvis ``force`` (N or None); the
+        clock one step on. Returns the step's actuator energy (J) and the position references."""
+        q_ref, v_ref, tau_ff = self.references()
+        if targets is not None:
+            q_ref, v_ref = targets(q_ref, v_ref)
+        energy = world.step(np.clip(q_ref + noise, lo, hi), v_ref, force, tau_ff)
+        self.advance()
+        return energy, q_ref
 
     def dcm_error(self, m: dict) -> float:
         """m: the lateral DCM xi = c_y + cdot_y / omega relative to the stance sole, measured (``m``

@@ -13,7 +13,6 @@ computes only the points missing from ``points.jsonl`` (:mod:`baselines.units`).
 
 from __future__ import annotations
 
-import csv
 import itertools
 import math
 import sys
@@ -25,6 +24,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from baselines.cli import OneLineParser, exit_on_error
+from baselines.tables import write_csv
 from baselines.units import BACKENDS, run_units, timed
 from exo_envs.model.parameters import build_model
 
@@ -183,10 +183,7 @@ def write_outputs(rows: list[dict], grid: dict, readings: tuple[str, ...], out: 
     """``design.csv``, ``design.md`` (the paper's point and the Pareto set per reading) and one
     figure per reading."""
     fields = list(rows[0])
-    with (out / "design.csv").open("w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=fields)
-        w.writeheader()
-        w.writerows(rows)
+    write_csv(rows, out / "design.csv", fields)
     lines = [
         "# Passive exoskeleton design map (Aoustin & Formalskii 2017)",
         "",

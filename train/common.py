@@ -1,4 +1,4 @@
-"""Shared helpers of the training layer: env construction, ``k=v`` parsing, a study's Markdown out."""
+"""Shared helpers of the training layer: env construction and ``k=v`` parsing."""
 
 from __future__ import annotations
 
@@ -26,14 +26,6 @@ def parse_kv(pairs: list[str] | None) -> dict:
                 pass
         out[key] = parsed
     return out
-
-
-def publish(text: str, out, name: str) -> None:
-    """Print a study's Markdown and, if ``out`` (a folder) is given, write it there as ``name``."""
-    print(text)
-    if out:
-        out.mkdir(parents=True, exist_ok=True)
-        (out / name).write_text(text)
 
 
 MONITOR_KEYWORDS = ("W", "admissible")

@@ -18,7 +18,7 @@ from baselines.cli import OneLineParser, exit_on_error, number
 from .common import ENV_ID, parse_kv
 from .media import frames_of_walk, write_video
 from .metrics import run_episodes
-from .policies import POLICIES, RunPolicy, make_policy
+from .policies import POLICIES, RunPolicy, add_policy_arguments, make_policy
 from .report import write_report
 
 _INTERFACE_KWARGS = ("action_mode", "velocity_scale", "obs_mode", "relative_obs_scale")
@@ -85,9 +85,7 @@ def _task(env) -> str:
 @exit_on_error("python -m train.evaluate")
 def main(argv=None) -> int:
     ap = OneLineParser(prog="python -m train.evaluate", description=__doc__.split("\n\n")[0])
-    who = ap.add_mutually_exclusive_group(required=True)
-    who.add_argument("--run", type=Path)
-    who.add_argument("--policy", choices=POLICIES)
+    add_policy_arguments(ap)
     ap.add_argument("--episodes", type=number(">= 1", whole=True), default=20)
     ap.add_argument(
         "--expert-episodes", type=number(">= 0", whole=True), default=3, help="episodes of each compared policy"
@@ -101,9 +99,6 @@ def main(argv=None) -> int:
     )
     ap.add_argument("--out", type=Path, required=True)
     ap.add_argument("--record", action="store_true", help="write MCAP logs into --out")
-    ap.add_argument("--env-kwargs", nargs="*", default=[], metavar="K=V")
-    ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--env", default=ENV_ID, help="env id of --policy (a --run knows its own)")
     ap.add_argument(
         "--video",
         type=number(">= 0", whole=True),

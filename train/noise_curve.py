@@ -18,9 +18,10 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from baselines.cli import OneLineParser, number
+from baselines.tables import publish
 from baselines.units import BACKENDS
 
-from .common import EPISODE_STEPS, publish
+from .common import EPISODE_STEPS
 from .study import baseline_units_of, by_condition, by_policy, run_rollouts, run_units_of
 
 LEVELS = (0.0, 0.01, 0.02, 0.03, 0.05)

@@ -69,6 +69,17 @@ class RunPolicy:
 POLICIES = ("expert", "adaptive_expert", "linear_expert", "zero", "random")
 
 
+def add_policy_arguments(parser) -> None:
+    """A command line's choice of what walks: ``--run`` (a run folder, which names its env) or
+    ``--policy`` (one of :data:`POLICIES`) on ``--env``, with ``--env-kwargs`` and ``--seed``."""
+    who = parser.add_mutually_exclusive_group(required=True)
+    who.add_argument("--run", type=Path)
+    who.add_argument("--policy", choices=POLICIES)
+    parser.add_argument("--env", default=ENV_ID, help="the env of --policy (a run names its own)")
+    parser.add_argument("--env-kwargs", nargs="*", default=[], metavar="K=V")
+    parser.add_argument("--seed", type=int, default=0)
+
+
 class ConstantPolicy:
     def __init__(self, env, kind: str, seed: int = 0):
         self.env, self.kind, self.rng = env, kind, np.random.default_rng(seed)

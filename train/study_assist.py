@@ -18,11 +18,12 @@ import sys
 from pathlib import Path
 
 from baselines.cli import OneLineParser
+from baselines.tables import publish
 from baselines.units import BACKENDS, unit_key
 from exo_envs import ASSIST_WALK
 
 from .aggregate import mean_sd
-from .common import EPISODE_STEPS, publish
+from .common import EPISODE_STEPS
 from .manifest import read_manifest
 from .study import run_rollouts, run_units_of
 

@@ -18,12 +18,12 @@ file for Foxglove (``RUN``'s name ``.mcap``, :class:`exo_envs.wrappers.BrakeMcap
 from __future__ import annotations
 
 import argparse
-import csv
 from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
 
+from baselines.tables import write_csv
 from exo_envs import BRAKE_WALK
 
 from .aggregate import iqm_interval
@@ -152,10 +152,7 @@ def report(groups: dict[tuple, list[dict]], experts: dict[str, dict], W: float, 
                 lines.append(f"| {setup} | PPO {recipe} | {cond} | {len(runs)} | " + " | ".join(cells) + " |")
                 rows += [{"brakes": setup, "policy": f"PPO {recipe}", "condition": cond, "seed": r["seed"], **p}
                          for r, p in zip(runs, per)]  # fmt: skip
-    with open(out / "brake_study.csv", "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
+    write_csv(rows, out / "brake_study.csv")
     (out / "brake_study.md").write_text("\n".join(lines) + "\n")
     return lines
 

@@ -18,22 +18,17 @@ import gymnasium as gym
 
 from baselines.cli import OneLineParser, exit_on_error, number
 
-from .common import ENV_ID, parse_kv
+from .common import parse_kv
 from .media import frames_of_walk, write_video
-from .policies import POLICIES, RunPolicy, make_policy
+from .policies import RunPolicy, add_policy_arguments, make_policy
 
 
 @exit_on_error("python -m train.video")
 def main(argv=None) -> int:
     ap = OneLineParser(prog="python -m train.video", description=__doc__.split("\n\n")[0])
-    who = ap.add_mutually_exclusive_group(required=True)
-    who.add_argument("--run", type=Path)
-    who.add_argument("--policy", choices=POLICIES)
-    ap.add_argument("--env", default=ENV_ID, help="the env of --policy (a run names its own)")
-    ap.add_argument("--env-kwargs", nargs="*", default=[], metavar="K=V")
+    add_policy_arguments(ap)
     ap.add_argument("--steps", type=number(">= 1", whole=True), default=8)
     ap.add_argument("--fps", type=number("(0, 1000]"), default=30.0)
-    ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--out", type=Path, default=Path("walk.gif"))
     args = ap.parse_args(argv)
     if args.run:

@@ -5,7 +5,6 @@ and free. The BVP is solved once per point; only the impulse optimum changes."""
 
 from __future__ import annotations
 
-import csv
 import functools
 import tempfile
 from pathlib import Path
@@ -13,6 +12,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
+from baselines.tables import write_csv
 from baselines.units import run_units
 from exo_envs.model.impulses import ANKLE_IMPULSES
 
@@ -137,11 +137,7 @@ def write(by_reading: dict[str, list[SweepPoint]], out: Path) -> list[Path]:
     """``ankle_impulses.md`` (the headline table and both sweeps), ``ankle_impulses.csv``
     (every point) and ``ankle_impulses.png``."""
     head, rows = headline_rows(by_reading), sweep_rows(by_reading)
-    csv_path = out / "ankle_impulses.csv"
-    with csv_path.open("w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
+    csv_path = write_csv(rows, out / "ankle_impulses.csv")
     L, T = ECONOMY_POINT
     lines = [
         f"# Ankle impulses of the double support: three readings (L = {L} m, T = {T} s)",

@@ -3,13 +3,13 @@ passive exoskeleton, continued from point to point with warm starts."""
 
 from __future__ import annotations
 
-import csv
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from baselines.tables import write_csv
 from baselines.units import run_units
 from exo_envs.model.parameters import build_model
 
@@ -119,10 +119,7 @@ def table_rows(points: list[SweepPoint]) -> list[dict]:
 def write_tables(points: list[SweepPoint], out: Path) -> tuple[Path, Path]:
     rows = table_rows(points)
     csv_path, md_path = out / "sweep.csv", out / "sweep.md"
-    with csv_path.open("w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=COLUMNS)
-        w.writeheader()
-        w.writerows(rows)
+    write_csv(rows, csv_path, COLUMNS)
     lines = [
         "| series | device | L (m) | T (s) | W_ss (J) | W_ds (J) | W (J) | converged | admissible | failed checks |",
         "|---|---|---|---|---|---|---|---|---|---|",

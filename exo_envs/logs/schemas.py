@@ -6,6 +6,10 @@ _NUM = {"type": "number"}
 _VEC = {"type": "array", "items": _NUM}
 
 _INT = {"type": "integer"}
+_STATE = {"t": _NUM, "q": _VEC, "dq": _VEC, "theta": _VEC}
+"""The walker's state in every state message: time (s), joint angles and rates, absolute angles."""
+_REWARD = {"reward": _NUM, "penalties": {"type": "object"}}
+"""The reward and its admissibility penalties by check, in every message that carries them."""
 
 
 def _per_step(title: str, description: str, **properties) -> dict:
@@ -21,10 +25,7 @@ def _per_step(title: str, description: str, **properties) -> dict:
 JOINT_STATE = _per_step(
     "exo_gym.JointState",
     "Single-support state at a fixed rate (SI units, paper coordinates, leg 1 = stance)",
-    t=_NUM,
-    q=_VEC,
-    dq=_VEC,
-    theta=_VEC,
+    **_STATE,
     dtheta=_VEC,
     hip=_VEC,
     ankle_torque=_NUM,
@@ -46,10 +47,9 @@ ENERGY = _per_step(
     W_ds=_NUM,
     W=_NUM,
     W_device=_NUM,
-    reward=_NUM,
+    **_REWARD,
     reward_energy=_NUM,
     reward_penalty=_NUM,
-    penalties={"type": "object"},
     admissible={"type": "boolean"},
     event={"type": "string"},
 )
@@ -63,17 +63,13 @@ CHANNELS = {
 CONTROL_STEP = _per_step(
     "exo_gym.ControlStep",
     "One control step of BrakeWalk-v0 (SI units, paper coordinates, leg 1 = stance)",
-    t=_NUM,
-    q=_VEC,
-    dq=_VEC,
-    theta=_VEC,
+    **_STATE,
     hip=_VEC,
     torques=_VEC,
     brake_modes=_VEC,
     brake_torque=_VEC,
     energy=_NUM,
-    reward=_NUM,
-    penalties={"type": "object"},
+    **_REWARD,
     stance_leg=_INT,
 )
 GAIT_STEP = _per_step(

@@ -22,7 +22,7 @@ from baselines.tables import publish
 from baselines.units import BACKENDS
 
 from .common import EPISODE_STEPS
-from .study import baseline_units_of, by_condition, by_policy, run_rollouts, run_units_of
+from .study_units import baseline_units_of, by_condition, by_policy, run_rollouts, run_units_of
 
 LEVELS = (0.0, 0.01, 0.02, 0.03, 0.05)
 """The reset noise levels (relative noise on the start rates)."""

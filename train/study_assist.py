@@ -25,7 +25,7 @@ from exo_envs import ASSIST_WALK
 from .aggregate import mean_sd
 from .common import EPISODE_STEPS
 from .manifest import read_manifest
-from .study import run_rollouts, run_units_of
+from .study_units import run_rollouts, run_units_of
 
 COLUMNS = (("W_b", "W^b (J)", 1, 2), ("W_ad", "W^ad (J)", 1, 2), ("W", "W (J)", 1, 2))
 COLUMNS += (("survived", f"steps survived (of {EPISODE_STEPS})", 1, 1), ("admissible", "admissible (%)", 100, 0))

@@ -292,7 +292,7 @@ def test_a_study_unit_names_its_model_so_a_replaced_model_is_not_reused(run, tmp
     import shutil
 
     from baselines.units import unit_key
-    from train.study import run_units_of
+    from train.study_units import run_units_of
 
     folder = tmp_path / run.name
     shutil.copytree(run, folder)

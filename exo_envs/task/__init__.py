@@ -3,7 +3,7 @@ Aoustin 2015's :class:`AssistStep` (action codec, double support, checks, energy
 terms), and the one reward composition they share (:mod:`exo_envs.task.reward`)."""
 
 from .assist_step import AssistOutcome, AssistStep
-from .ballistic_step import NO_PROJECTION, BallisticStep, Impulses, NominalGait, Projection, StepOutcome, shared_step
+from .ballistic_step import BallisticStep, Impulses, NominalGait, shared_step
 from .reward import (
     TERMS,
     RewardWeights,
@@ -13,6 +13,7 @@ from .reward import (
     graded_violation,
     violations,
 )
+from .step_outcome import NO_PROJECTION, Projection, StepOutcome
 
 __all__ = [
     "NO_PROJECTION",

@@ -21,9 +21,9 @@ from exo_envs.model.coordinates import relabel_legs
 from exo_envs.model.impulses import MARGIN_TOLERANCE, friction_required
 from exo_envs.sim.exact import EVENTS, REASONS, ExactEngine
 
-from .ballistic_step import TARGET_TERMS
 from .batch_kernel import Flag, Out, gait_step_batch, gait_step_kernel
 from .reward import compose_rewards, dead_band, graded_violation
+from .step_outcome import TARGET_TERMS
 
 __all__ = ["BatchOutcome", "GaitStepBatch", "Out"]
 

@@ -54,7 +54,7 @@ def main():
     print(f"PyBullet at {1e3 * args.time_step:g} ms against the exact engine, per single support ({len(dq)} steps):")
     print(f"  q1..q5 {np.array2string(1e3 * dq.mean(0), precision=2)} mrad (sd {1e3 * dq.std(0).max():.2g})")
     print(f"  rates  {np.array2string(dv.mean(0), precision=4)} rad/s (sd {dv.std(0).max():.2g})")
-    drift = (dq.mean(0), dv.mean(0))
+    drift = np.r_[dq.mean(0), dv.mean(0)]  # the per-step drift row: angles, then rates
     engines = {"exact + drift": ({}, drift), "PyBullet": ({"engine": "pybullet", "time_step": args.time_step}, None)}
     for name, run in (("expert", None), (args.run.name, RunPolicy(args.run))):
         row = []

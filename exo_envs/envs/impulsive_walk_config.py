@@ -1,6 +1,6 @@
 """The kwargs of ImpulsiveWalk-v0 (:mod:`exo_envs.envs.impulsive_walk_v0`): its frozen,
-validated config, the engine registry, the observation's bounds and model randomisation's
-spreads."""
+validated config, the engine registry, the observation (its bounds, :func:`observations`) and
+model randomisation's spreads."""
 
 from __future__ import annotations
 
@@ -173,3 +173,45 @@ MODEL_SPREADS = {
 
 MODEL_LOW, MODEL_HIGH = -1.0, 4.0
 """Bounds of ``observe_model``'s entries, value / default - 1 (payload 0-200 kg: -1 to 4)."""
+
+
+def compiled_path(config: ImpulsiveWalkConfig) -> bool:
+    """Whether a config steps through the compiled gait step (:mod:`exo_envs.task.batch`): the
+    exact engine without ``project_impulses`` (its QP is the reference path's)."""
+    return config.engine == "exact" and not config.project_impulses
+
+
+def observation_bounds(c: ImpulsiveWalkConfig) -> tuple[np.ndarray, np.ndarray]:
+    """The observation space's bounds (float32) for the config's ``obs_mode`` and ``observe_model``."""
+    low, high = (OBS_LOW, OBS_HIGH) if c.obs_mode == "absolute" else (np.full(13, -1e3), np.full(13, 1e3))
+    n_model = len(MODEL_SPREADS) if c.observe_model else 0
+    return (
+        np.r_[low, np.full(n_model, MODEL_LOW)].astype(np.float32),
+        np.r_[high, np.full(n_model, MODEL_HIGH)].astype(np.float32),
+    )
+
+
+def model_observation(c: ImpulsiveWalkConfig) -> np.ndarray:
+    """``observe_model``'s entries: each of the model's parameters (:data:`MODEL_SPREADS`) over
+    its default, minus 1."""
+    defaults = ImpulsiveWalkConfig.__dataclass_fields__
+    return np.array([float(getattr(c, name)) / defaults[name].default - 1.0 for name in MODEL_SPREADS])
+
+
+def observations(c, X, XD, K, last_duration, reference, model_observation, low, high):
+    """The observations of N envs (:mod:`exo_envs.envs.impulsive_walk_v0`'s docstring) as float32 (n, size), clipped to
+    [low, high], and whether each had to be (or was not finite)."""
+    state = np.concatenate([X[:, :5], XD[:, :5], XD[:, 5:7]], axis=1)
+    period = c.step_period
+    if c.obs_mode == "absolute":
+        obs = np.concatenate([state, (K / c.max_steps)[:, None], (last_duration / period)[:, None]], axis=1)
+    else:
+        obs = np.concatenate(
+            [float(c.relative_obs_scale) * (state - reference), (last_duration / period - 1.0)[:, None]], 1
+        )
+    if c.observe_model:
+        obs = np.concatenate([obs, model_observation], axis=1)
+    obs = obs.astype(np.float32)
+    clipped = np.any(obs < low, axis=1) | np.any(obs > high, axis=1) | ~np.all(np.isfinite(obs), axis=1)
+    obs = np.clip(np.nan_to_num(obs, nan=0.0, posinf=high.max(), neginf=low.min()), low, high)
+    return obs, clipped

@@ -46,28 +46,19 @@ Admissibility
 
 Reward
     ``-(W_ds + W_ss)``, the human's energy of the step in J (eqs. 31, 33, 41; the device's:
-    ``info["W_device"]``), minus ``penalty_weight`` times the graded violations of
-    the checks above (``info["penalties"]``: N s, kN, m/s, rad/s, 0.1 mm) and the friction
-    cone's excess if set, minus ``penalty_weight`` times the task's terms: step length (cm) and
-    period (10 ms) beyond their dead bands, the swing sole's height at touchdown (0.1 mm; walk
-    at (L, T) to the paper's x(T), both soles down), minus ``fall_penalty`` J per step a fall
-    leaves unwalked. Terms: ``info["reward_*"]`` (:mod:`exo_envs.task.reward`). With
-    ``step_cost_cap`` c (< ``fall_penalty`` f) a step's cost counts at most c J, so walking on
-    returns more than falling from any state (off by default: a step's penalties are uncapped).
+    ``info["W_device"]``), minus ``penalty_weight`` times the graded violations of the checks
+    (``info["penalties"]``: N s, kN, m/s, rad/s, 0.1 mm; the friction cone's excess if set) and
+    of the task's terms: step length (cm) and period (10 ms) beyond their dead bands, the swing
+    sole's height at touchdown (0.1 mm), minus ``fall_penalty`` J per step a fall leaves
+    unwalked. Terms: ``info["reward_*"]``. ``step_cost_cap`` c (< ``fall_penalty``; off by
+    default) bounds a step's cost, so walking on pays more than falling (:mod:`exo_envs.task.reward`).
 
 Starting state
     The periodic gait's pre-impact state from the reference BVP, its joint rates times ``1 + s
-    N(0, 1)``, s = ``reset_noise_scale`` or per episode U(``reset_noise_scale``,
-    ``reset_noise_max``); ``step_noise_scale`` does so after every single support too (an
-    engine's noise). ``step_bias_angle``, ``step_bias_rate``: each episode draws offsets of the
-    five link angles and rates, N(0, sd), added after every single support (an engine's
-    systematic drift, as PyBullet's); ``step_offset`` adds a given drift (an identified
-    engine's), times U(1 - ``step_offset_spread``, 1 + it) per episode. ``payload_spread``,
-    ``link_mass_spread``, ``step_length_spread``: each episode draws its model, each parameter its value times
-    ``1 + spread u``, u uniform on ``model_grid`` points of [-1, 1]; the episode is then the
-    plain env of that model (its periodic gait re-solved, once per model and process; the
-    observation relative to it; ``info["model"]`` of ``reset``). Domain randomisation, off by
-    default.
+    N(0, 1)``, s = ``reset_noise_scale``. Domain randomisation (the kwargs marked so in the
+    table below; off by default): the reset noise's level, an engine's noise and drift after
+    every single support, each episode's model (``info["model"]`` of ``reset``):
+    :mod:`exo_envs.envs.impulsive_walk_randomize`.
 
 Episode end
     Terminated on a fall, a blow-up (``info["reason"]``) or no touchdown within
@@ -90,19 +81,20 @@ import numpy as np
 
 from exo_envs.model.coordinates import relabel_legs
 from exo_envs.model.geometry import joint_positions, stance_state
-from exo_envs.task import NO_PROJECTION, BallisticStep, RewardWeights, compose_reward, shared_step
+from exo_envs.task import NO_PROJECTION, RewardWeights, compose_reward, shared_step
 from exo_envs.task.batch import GaitStepBatch, Out
 
 from .action_checks import checked_action
 from .impulsive_walk_config import (
     ENGINES,
-    MODEL_HIGH,
-    MODEL_LOW,
     MODEL_SPREADS,
-    OBS_HIGH,
-    OBS_LOW,
     ImpulsiveWalkConfig,
+    compiled_path,
+    model_observation,
+    observation_bounds,
+    observations,
 )
+from .impulsive_walk_randomize import episode_drift, reset_noise_level, step_normals
 from .lifecycle import Lifecycle
 from .rendering import StickFigureFrames
 
@@ -122,12 +114,9 @@ class ImpulsiveWalkEnv(gym.Env):
         self.max_steps = int(c.max_steps)
         self.reward_weights = RewardWeights.of(c)
         self.action_space = gym.spaces.Box(-1.0, 1.0, (step.action_size,), np.float32)
-        low, high = (OBS_LOW, OBS_HIGH) if c.obs_mode == "absolute" else (np.full(13, -1e3), np.full(13, 1e3))
-        n_model = len(MODEL_SPREADS) if c.observe_model else 0
-        self.obs_low = np.r_[low, np.full(n_model, MODEL_LOW)].astype(np.float32)
-        self.obs_high = np.r_[high, np.full(n_model, MODEL_HIGH)].astype(np.float32)
+        self.obs_low, self.obs_high = observation_bounds(c)
         self.observation_space = gym.spaces.Box(self.obs_low, self.obs_high, dtype=np.float32)
-        self.engine = self._engine(step)
+        self.engine = ENGINES[c.engine](step, c)
         # the compiled gait step (exact engine), a batch of one; None: the reference path
         self.batch = GaitStepBatch(step, self.engine, c, 1) if compiled_path(c) else None
         self.randomised_model = any(getattr(c, f) for f in MODEL_SPREADS.values())
@@ -137,16 +126,13 @@ class ImpulsiveWalkEnv(gym.Env):
         self.stance_leg, self.k, self.last_duration = 1, 0, step.step_period
         self._trace, self._trace_start, self.last_projection = None, None, NO_PROJECTION
 
-    def _engine(self, step: BallisticStep):
-        return ENGINES[self.config.engine](step, self.config)
-
     def _draw_model(self) -> dict:
         """Model randomisation: this episode's gait step and engine; its model's parameters."""
         draw = self.config.model_draw(self.np_random)
         if draw not in self.model_variants:  # each drawn model's config, gait step and engine, built once
             variant = self.config.model_variant(draw)
             step = shared_step(variant)
-            self.model_variants[draw] = (variant, step, self._engine(step))
+            self.model_variants[draw] = (variant, step, ENGINES[self.config.engine](step, self.config))
         variant, self.gait_step, self.engine = self.model_variants[draw]
         if self.batch is not None:
             self.batch.set_model(0, self.gait_step, self.engine)
@@ -154,11 +140,10 @@ class ImpulsiveWalkEnv(gym.Env):
         return dict(self.model_parameters)
 
     def _set_model(self, config) -> None:
-        """This episode's model parameters, and ``observe_model``'s entries of them (value /
-        default - 1), computed once per model rather than per step."""
-        defaults = ImpulsiveWalkConfig.__dataclass_fields__
+        """This episode's model parameters and ``observe_model``'s entries of them, computed
+        once per model rather than per step."""
         self.model_parameters = {name: float(getattr(config, name)) for name in MODEL_SPREADS}
-        self.model_observation = np.array([v / defaults[k].default - 1.0 for k, v in self.model_parameters.items()])
+        self.model_observation = model_observation(config)
 
     # --- gymnasium API ----------------------------------------------------------------------
     def reset(self, *, seed=None, options=None):
@@ -174,22 +159,11 @@ class ImpulsiveWalkEnv(gym.Env):
         super().reset(seed=seed)
         info = {"model": self._draw_model()} if self.randomised_model else {}
         c, nominal = self.config, self.gait_step.nominal
-        noise = float(c.reset_noise_scale)
-        if c.reset_noise_max is not None:  # domain randomisation: each episode its own noise level
-            noise = float(self.np_random.uniform(noise, c.reset_noise_max))
         self.x = nominal.x.copy()
-        self.xdot = self.gait_step.perturbed(self.x, nominal.xdot_b, noise, self.np_random)
-        self.drift = None
-        if c.step_bias_angle > 0 or c.step_bias_rate > 0:  # this episode's systematic drift
-            self.drift = (
-                c.step_bias_angle * self.np_random.standard_normal(5),
-                c.step_bias_rate * self.np_random.standard_normal(5),
-            )
-        if c.step_offset is not None:  # an identified engine's drift, scaled per episode
-            u = self.np_random.uniform(1 - c.step_offset_spread, 1 + c.step_offset_spread)
-            own = self.drift or (np.zeros(5), np.zeros(5))
-            offset = u * np.asarray(c.step_offset)
-            self.drift = (own[0] + offset[:5], own[1] + offset[5:])
+        self.xdot = self.gait_step.perturbed(
+            self.x, nominal.xdot_b, reset_noise_level(c, self.np_random), self.np_random
+        )
+        self.drift = episode_drift(c, self.np_random)
         self.stance_leg, self.k, self.last_duration = 1, 0, self.gait_step.step_period
         return info
 
@@ -200,7 +174,13 @@ class ImpulsiveWalkEnv(gym.Env):
         self.lifecycle.step()
         a, clipped = checked_action(action, self.action_space)
         out = self.batch.run(
-            self.x[None], self.xdot[None], a[None], self.step_noise(), self.drift_row(), self.k + 1, self.reward_weights
+            self.x[None],
+            self.xdot[None],
+            a[None],
+            step_normals(self.config, [self.np_random]),
+            None if self.drift is None else self.drift[None],
+            self.k + 1,
+            self.reward_weights,
         )
         self._trace, self._trace_start = None, self.x
         self.stance_leg = 3 - self.stance_leg
@@ -213,17 +193,6 @@ class ImpulsiveWalkEnv(gym.Env):
         obs, obs_clipped = self._observation()
         info = {**out.info(0), "action_clipped": clipped, "obs_clipped": obs_clipped, "stance_leg": self.stance_leg}
         return obs, float(out.reward[0]), terminated, truncated, info
-
-    def step_noise(self) -> np.ndarray:
-        """This step's draw of the engine's noise, N(0, 1) (1, 5) from the env's generator (zeros
-        and no draw without ``step_noise_scale``)."""
-        if self.config.step_noise_scale > 0:
-            return self.np_random.standard_normal((1, 5))
-        return np.zeros((1, 5))
-
-    def drift_row(self) -> np.ndarray | None:
-        """This episode's drift per step as a (1, 10) row (angles, rates), or None."""
-        return None if self.drift is None else np.concatenate(self.drift)[None]
 
     @property
     def last_trace(self) -> dict | None:
@@ -253,7 +222,7 @@ class ImpulsiveWalkEnv(gym.Env):
         if self.config.step_noise_scale > 0:  # an engine's noise, as domain randomisation
             self.xdot = self.gait_step.perturbed(ss.x, ss.xdot, self.config.step_noise_scale, self.np_random)
         if self.drift is not None:
-            self.x, self.xdot = self.gait_step.drifted(self.x, self.xdot, *self.drift)
+            self.x, self.xdot = self.gait_step.drifted(self.x, self.xdot, self.drift[:5], self.drift[5:])
         self.k += 1
         reward, terms, terminated = compose_reward(
             out.W, out.penalties, out.target, self.reward_weights, not out.touchdown, self.k
@@ -318,43 +287,12 @@ class ImpulsiveWalkEnv(gym.Env):
             self.xdot[None],
             np.array([self.k]),
             np.array([self.last_duration]),
-            self.reference_state[None],
+            self.gait_step.nominal.observed[None],
             self.model_observation[None],
             self.obs_low,
             self.obs_high,
         )
         return obs[0], bool(clipped[0])
-
-    @property
-    def reference_state(self) -> np.ndarray:
-        """The periodic gait's pre-impact (q, dq, hip rates) that relative observations subtract."""
-        nominal = self.gait_step.nominal
-        return np.concatenate([nominal.x[:5], nominal.xdot_b[:5], nominal.xdot_b[5:7]])
-
-
-def compiled_path(config: ImpulsiveWalkConfig) -> bool:
-    """Whether a config steps through the compiled gait step (:mod:`exo_envs.task.batch`): the
-    exact engine without ``project_impulses`` (its QP is the reference path's)."""
-    return config.engine == "exact" and not config.project_impulses
-
-
-def observations(c, X, XD, K, last_duration, reference, model_observation, low, high):
-    """The observations of N envs (the module docstring) as float32 (n, size), clipped to
-    [low, high], and whether each had to be (or was not finite)."""
-    state = np.concatenate([X[:, :5], XD[:, :5], XD[:, 5:7]], axis=1)
-    period = c.step_period
-    if c.obs_mode == "absolute":
-        obs = np.concatenate([state, (K / c.max_steps)[:, None], (last_duration / period)[:, None]], axis=1)
-    else:
-        obs = np.concatenate(
-            [float(c.relative_obs_scale) * (state - reference), (last_duration / period - 1.0)[:, None]], 1
-        )
-    if c.observe_model:
-        obs = np.concatenate([obs, model_observation], axis=1)
-    obs = obs.astype(np.float32)
-    clipped = np.any(obs < low, axis=1) | np.any(obs > high, axis=1) | ~np.all(np.isfinite(obs), axis=1)
-    obs = np.clip(np.nan_to_num(obs, nan=0.0, posinf=high.max(), neginf=low.min()), low, high)
-    return obs, clipped
 
 
 __doc__ = ImpulsiveWalkConfig.document(__doc__, "None, 'rgb_array', 'rgb_array_list'")

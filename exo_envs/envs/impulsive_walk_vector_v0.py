@@ -17,7 +17,9 @@ from gymnasium.vector import AutoresetMode
 from exo_envs.task.batch import GaitStepBatch, Out
 
 from .batched_vector import BatchedVectorEnv
-from .impulsive_walk_v0 import ImpulsiveWalkEnv, observations
+from .impulsive_walk_config import observations
+from .impulsive_walk_randomize import drifts, step_normals
+from .impulsive_walk_v0 import ImpulsiveWalkEnv
 
 
 class ImpulsiveWalkVectorEnv(BatchedVectorEnv):
@@ -32,21 +34,17 @@ class ImpulsiveWalkVectorEnv(BatchedVectorEnv):
         # the state of the N envs (each row as ImpulsiveWalkEnv's attributes of the same name)
         self.x, self.xdot = np.zeros((n, 7)), np.zeros((n, 7))
         self.last_duration, self.stance_leg = np.zeros(n), np.ones(n, int)
-        self.drift = np.zeros((n, 10)) if self._drifts() else None
+        self.drift = np.zeros((n, 10)) if drifts(self.config) else None
         self.reference = np.zeros((n, 12))
         self.model_observation = np.zeros((n, len(first.model_observation) if first.config.observe_model else 0))
-
-    def _drifts(self) -> bool:
-        c = self.config
-        return c.step_bias_angle > 0 or c.step_bias_rate > 0 or c.step_offset is not None
 
     def _load(self, i: int) -> None:
         env = self.envs[i]
         self.x[i], self.xdot[i], self.stance_leg[i] = env.x, env.xdot, 1
         self.last_duration[i] = env.last_duration
         if self.drift is not None:
-            self.drift[i] = env.drift_row()[0]
-        self.reference[i] = env.reference_state
+            self.drift[i] = env.drift
+        self.reference[i] = env.gait_step.nominal.observed
         if self.model_observation.shape[1]:
             self.model_observation[i] = env.model_observation
         if env.randomised_model:
@@ -55,10 +53,7 @@ class ImpulsiveWalkVectorEnv(BatchedVectorEnv):
     def _run(self, rows, actions):
         everyone = len(rows) == self.num_envs
         sel = slice(None) if everyone else rows
-        Z = np.zeros((len(rows), 5))
-        if self.config.step_noise_scale > 0:  # each env's draw from its own generator, as one env's
-            for j, i in enumerate(rows):
-                Z[j] = self.envs[i].np_random.standard_normal(5)
+        Z = step_normals(self.config, [self.envs[i].np_random for i in rows])  # each env's own, as one env's
         drift = None if self.drift is None else self.drift[sel]
         out = self.batch.run(
             self.x[sel], self.xdot[sel], actions, Z, drift, self.k[sel] + 1, self.envs[0].reward_weights,

@@ -54,6 +54,11 @@ class NominalGait:
     xdot_a: np.ndarray  # the single support's start velocity
     start_rates: np.ndarray  # xdot_a's coordinates in the start-rate basis
 
+    @property
+    def observed(self) -> np.ndarray:
+        """The pre-impact (q1..q5, dq1..dq5, hip rates) that relative observations subtract."""
+        return np.concatenate([self.x[:5], self.xdot_b[:5], self.xdot_b[5:7]])
+
 
 class BallisticStep(StepChecks):
     """One gait step of a :class:`~exo_envs.envs.impulsive_walk_config.ImpulsiveWalkConfig`: built

@@ -456,19 +456,19 @@ def test_an_identified_drift_is_added_scaled_per_episode_and_checked():
     offset = np.array([3e-3, 3e-3, 3e-3, 3e-3, -7e-3, 0.02, 0.02, 0.02, 0.02, -0.05])
     exact = gym.make(ID, step_offset=offset.tolist(), max_steps=3)
     exact.reset(seed=0)
-    np.testing.assert_array_equal(np.concatenate(exact.unwrapped.drift), offset)
+    np.testing.assert_array_equal(exact.unwrapped.drift, offset)
     spread = gym.make(ID, step_offset=offset.tolist(), step_offset_spread=0.5, max_steps=3)
     scales = []
     for seed in (1, 1, 2):
         spread.reset(seed=seed)
-        u = np.concatenate(spread.unwrapped.drift) / offset
+        u = spread.unwrapped.drift / offset
         np.testing.assert_allclose(u, u[0], rtol=1e-12)  # one scale for every entry
         scales.append(u[0])
     assert scales[0] == scales[1] != scales[2] and all(0.5 <= s <= 1.5 for s in scales)
     both = gym.make(ID, step_offset=offset.tolist(), step_bias_angle=0.005)
     biased = gym.make(ID, step_bias_angle=0.005)
     both.reset(seed=3), biased.reset(seed=3)
-    np.testing.assert_allclose(both.unwrapped.drift[0] - biased.unwrapped.drift[0], offset[:5], atol=1e-15)
+    np.testing.assert_allclose(both.unwrapped.drift[:5] - biased.unwrapped.drift[:5], offset[:5], atol=1e-15)
     for bad, match in (([0.0] * 9, "list of 10"), ([np.nan] * 10, "finite"), ([1.0] * 10, r"\[-0.5, 0.5\]")):
         with pytest.raises(ValueError, match=match):
             gym.make(ID, step_offset=bad)
@@ -491,7 +491,7 @@ def test_systematic_drift_moves_the_links_and_keeps_the_stance_ankle_in_place_an
     drifts = []
     for seed in (1, 1, 2):
         e.reset(seed=seed)
-        drifts.append(np.concatenate(e.unwrapped.drift))
+        drifts.append(e.unwrapped.drift.copy())
     np.testing.assert_array_equal(drifts[0], drifts[1])
     assert not np.array_equal(drifts[0], drifts[2])
     assert np.all(np.abs(drifts[0][:5]) < 0.05) and np.any(drifts[0] != 0)

@@ -24,7 +24,7 @@ from baselines.cli import OneLineParser
 from baselines.tables import publish
 from baselines.units import BACKENDS, run_units
 from exo_envs import EXO_WALK_3D, config_class
-from exo_envs.envs.exo_walk_3d_v0 import CONTROL_PERIOD
+from exo_envs.envs.exo_walk_3d_config import CONTROL_PERIOD
 from exo_envs.rollout import rollout
 
 from .manifest import model_digest, read_manifest

@@ -1,5 +1,5 @@
-"""One reward composition for the impulsive envs (ImpulsiveWalk-v0, its vector twin,
-AssistWalk-v0): a table of terms, each a small function, and their weights.
+"""One reward composition for every env (ImpulsiveWalk-v0 and its vector twin, AssistWalk-v0,
+BrakeWalk-v0, ExoWalk3D-v0): a table of terms, each a small function, and their weights.
 
     reward = -energy - penalty_weight * sum(violations) - penalty_weight * sum(target offsets)
              - fall_penalty * steps left unwalked (a fall only)
@@ -10,6 +10,8 @@ the remaining n steps walked cost at most c n, and a fall now at least f n > c n
 state, walking on returns more than falling (``tests/task/test_reward_bound.py``). The
 torque-level envs (BrakeWalk-v0) pay an ``alive_bonus`` b for each step walked instead, b above c
 and their bounded gains, so that every step walked has a positive reward.
+ExoWalk3D-v0, whose step is a 10 ms control period, charges a fall once
+(``fall_charges_steps_left=False``) and gives its progress, ZMP and roll terms as gains.
 
 ``violations`` are the graded violations of the paper's a-posteriori checks
 (:func:`graded_violation`), ``target offsets`` how far the step lands from the task's
@@ -64,6 +66,7 @@ class RewardWeights:
     max_steps: int  # steps of an episode
     step_cost_cap: float | None = None  # J: a step's cost counts at most this (None: uncapped)
     alive_bonus: float = 0.0  # J per step walked (the torque-level envs'; term reward_alive if > 0)
+    fall_charges_steps_left: bool = True  # False: a fall costs fall_penalty once (ExoWalk3D-v0's)
 
     @classmethod
     def of(cls, config) -> "RewardWeights":
@@ -95,13 +98,14 @@ def compose_rewards(
     episode ends by it. A fall at step ``steps_walked`` is charged the steps it leaves
     unwalked, itself included, so that falling early never pays; a reward that is not finite
     (a blow-up) is replaced by the fall of the whole episode, all of it in ``reward_fall`` (the
-    terms still sum to the reward). ``gains``: name -> (n,) J, each a term ``reward_<name>`` (the
-    torque-level envs' progress; not capped, so the caller bounds them); with
+    terms still sum to the reward). ``gains``: name -> (n,) J, each a term ``reward_<name>`` added
+    as it is (the torque-level envs' progress, ExoWalk3D-v0's terms; not capped, so the caller
+    bounds them); with
     ``weights.alive_bonus`` > 0, the term ``reward_alive``: that much for each step walked."""
     energy, fell = np.asarray(energy, float), np.asarray(fell, bool)
     reward_penalty = -weights.penalty_weight * np.sum(penalties, axis=1)
     reward_target = -weights.penalty_weight * np.sum(target, axis=1)
-    steps_left = weights.max_steps - np.asarray(steps_walked) + 1
+    steps_left = weights.max_steps - np.asarray(steps_walked) + 1 if weights.fall_charges_steps_left else 1
     reward_fall = np.where(fell, -weights.fall_penalty * steps_left, 0.0)
     cost = energy - reward_penalty - reward_target
     reward_cap = np.zeros_like(cost)
@@ -117,7 +121,8 @@ def compose_rewards(
         reward = reward + g
         terms[name] = g
     blown = ~np.isfinite(reward)
-    reward = np.where(blown, -weights.fall_penalty * (weights.max_steps + 1), reward)
+    whole = weights.max_steps + 1 if weights.fall_charges_steps_left else 1
+    reward = np.where(blown, -weights.fall_penalty * whole, reward)
     terms = {k: np.where(blown, reward if k == "reward_fall" else 0.0, v) for k, v in terms.items()}
     return reward, terms, fell | blown
 
@@ -129,6 +134,7 @@ def compose_reward(
     weights: RewardWeights,
     fell: bool,
     steps_walked: int,
+    gains: dict[str, float] | None = None,
 ) -> tuple[float, dict[str, float], bool]:
     """:func:`compose_rewards` of one env, its terms as floats."""
     reward, terms, ended = compose_rewards(
@@ -138,5 +144,6 @@ def compose_reward(
         weights,
         np.array([fell]),
         steps_walked,
+        {name: np.array([g], float) for name, g in (gains or {}).items()},
     )
     return float(reward[0]), {k: float(v[0]) for k, v in terms.items()}, bool(ended[0])

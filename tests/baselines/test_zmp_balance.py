@@ -108,7 +108,7 @@ def test_the_balanced_walk_survives_the_noise_that_topples_the_open_loop():
 
 def test_controllers_are_the_envs_kwargs():
     """Each controller is a pair of ExoWalk3D-v0 kwargs, the balanced one its default."""
-    from exo_envs.envs.exo_walk_3d_v0 import ExoWalk3DConfig
+    from exo_envs.envs.exo_walk_3d_config import ExoWalk3DConfig
 
     default = ExoWalk3DConfig()
     assert {k: getattr(default, k) for k in CONTROLLERS["balanced"]} == CONTROLLERS["balanced"]

@@ -10,6 +10,7 @@ import pytest
 from baselines.zmp.expert import ZMPTracker
 from exo_envs import EXO_WALK_3D as ID
 from exo_envs.rollout import rollout
+from exo_envs.task.reward import TERMS
 from exo_envs.task.zmp_walk import CONTROLLERS
 
 
@@ -48,14 +49,11 @@ def test_expert_is_the_baselines_walk(controller):
     info = episode.infos[-1]
     assert info["energy"] > 0 and np.isfinite(info["zmp_margin"]) and abs(info["torso_roll"]) < 14.1
     assert not any(i["obs_clipped"] for i in episode.infos)  # the walk is far within the bounds
-    assert set(k for k in info if k.startswith("reward_")) == {
-        "reward_progress",
-        "reward_energy",
-        "reward_zmp",
-        "reward_roll",
-        "reward_fall",
-    }
-    assert np.isclose(sum(info[k] for k in info if k.startswith("reward_")), episode.rewards[-1])
+    own = {"reward_progress", "reward_zmp", "reward_roll"}  # the env's gains beside the composition's TERMS
+    assert set(k for k in info if k.startswith("reward_")) == set(TERMS) | own
+    assert all(info[k] == 0.0 for k in ("reward_penalty", "reward_target", "reward_cap"))
+    for i, r in zip(episode.infos, episode.rewards):  # one composition: the terms sum to the reward
+        assert sum(i[k] for k in i if k.startswith("reward_")) == pytest.approx(r, abs=1e-12)
 
 
 def test_the_expert_survives_training_pushes_and_they_are_seeded():

@@ -31,7 +31,7 @@ import numpy as np
 from baselines.expert import BallisticExpert, nominal_action
 from exo_envs import IMPULSIVE_WALK as ID
 from exo_envs.gait.compiled import STAGES, STATE_SIZE, rate_into
-from exo_envs.sim.exact import S_ROWS, single_support_batch
+from exo_envs.sim.exact_kernel import S_ROWS, single_support_batch
 from train.ppo import DEFAULT_CONFIG, load_config
 
 ROBUST = {

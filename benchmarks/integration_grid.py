@@ -17,7 +17,7 @@ import numpy as np
 
 from exo_envs.gait import periodic_gait
 from exo_envs.model.parameters import build_model
-from exo_envs.sim.exact import S_ROWS, S_SCUFF, kernel_parameters, single_support_kernel
+from exo_envs.sim.exact_kernel import S_ROWS, S_SCUFF, kernel_parameters, single_support_kernel
 
 
 def main():

@@ -1,7 +1,7 @@
 """The whole gait step of ImpulsiveWalk-v0 for N envs in one compiled, parallel kernel:
 the double support (eqs. 21-29; velocity actions solved for their impulses), the energy
 (33, 41), the margins of the checks (43, 44), the single support on the exact engine
-(:func:`exo_envs.sim.exact.single_support_kernel`), its end state, and an engine's noise and
+(:func:`exo_envs.sim.exact_kernel.single_support_kernel`), its end state, and an engine's noise and
 drift after it; then the graded violations, the task's terms and the reward, as arrays over
 the envs (:func:`exo_envs.task.reward.compose_rewards`).
 
@@ -19,7 +19,8 @@ import numpy as np
 from exo_envs.model.compiled_double_support import ANKLE_CODES, DS
 from exo_envs.model.coordinates import relabel_legs
 from exo_envs.model.impulses import MARGIN_TOLERANCE, friction_required
-from exo_envs.sim.exact import EVENTS, REASONS, ExactEngine
+from exo_envs.sim.exact import ExactEngine
+from exo_envs.sim.exact_kernel import EVENTS, REASONS
 
 from .batch_kernel import Flag, Out, gait_step_batch, gait_step_kernel
 from .reward import compose_rewards, dead_band, graded_violation

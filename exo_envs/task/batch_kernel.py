@@ -2,7 +2,7 @@
 ImpulsiveWalk-v0 for one env (:func:`gait_step_kernel`) and for N in parallel
 (:func:`gait_step_batch`): the double support (eqs. 21-29; velocity actions solved for their
 impulses), the energy (33, 41), the margins of the checks (43, 44), the single support on the
-exact engine (:func:`exo_envs.sim.exact.single_support_kernel`), its end state, and an engine's
+exact engine (:func:`exo_envs.sim.exact_kernel.single_support_kernel`), its end state, and an engine's
 noise and drift after it, into one row of :class:`Out` per env.
 """
 
@@ -29,7 +29,7 @@ from exo_envs.model.impulses import (
     KNEE_MARGIN_NAMES,
     MARGIN_NAMES,
 )
-from exo_envs.sim.exact import (
+from exo_envs.sim.exact_kernel import (
     S_EVENT,
     S_FRICTION,
     S_HYPER,

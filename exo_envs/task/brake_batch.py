@@ -21,7 +21,7 @@ import numpy as np
 from exo_envs.gait.compiled import Param, parameters
 from exo_envs.model.parameters import BipedModel
 from exo_envs.sim.brakes import WORKSPACE, engage, hold_or_slip, hold_stopped
-from exo_envs.sim.exact import stance_geometry
+from exo_envs.sim.exact_kernel import stance_geometry
 from exo_envs.sim.result import BLOWUP_RATE, FALL_HIP_HEIGHT, FALL_TRUNK_ANGLE, TOUCHDOWN_AFTER
 from exo_envs.sim.torque_compiled import AUX_SIZE, STATE_SIZE, rk4_into, velocity_jump_into
 from exo_envs.sim.torque_compiled import WORKSPACE as DYNAMICS_WORKSPACE

@@ -19,7 +19,8 @@ from pathlib import Path
 import numpy as np
 
 from baselines.cli import OneLineParser, number
-from exo_envs.gait.assist import BRANCHES, DEFAULT_BRANCH, AssistBVP, assist_checks
+from exo_envs.gait.assist import BRANCHES, DEFAULT_BRANCH, AssistBVP
+from exo_envs.gait.checks import assist_checks
 from exo_envs.model.assist import AssistParameters, AssistTree
 from exo_envs.model.assist.double_support import DISTRIBUTIONS
 from exo_envs.model.joint_ranges import assist_anatomical_angles, range_checks

@@ -26,10 +26,11 @@ from scipy.linalg import null_space
 from exo_envs.model.assist import AssistParameters, AssistTree, close_device_leg, joint_variables, relabel_legs
 from exo_envs.model.assist.parameters import Q1, Q2, Q3, Q4, Q5, Q7, X_HIP, Y_HIP
 from exo_envs.model.gait import TRUNK_ANGLE
-from exo_envs.model.joint_ranges import assist_anatomical_angles, range_checks
 
 from .assist_compiled import CompiledAssist
-from .bvp import CONVERGED_FACTOR, SHOOTING, Check, damped_newton, joint_range_check
+from .assist_single_support import AssistSingleSupport
+from .bvp import CONVERGED_FACTOR, SHOOTING, damped_newton
+from .checks import assist_checks
 from .integrate import MAX_STEP, integrate, n_steps
 
 _COMPLEX_STEP = 1e-30
@@ -81,39 +82,6 @@ def final_configuration(x0: np.ndarray, step_length: float) -> np.ndarray:
     xT = relabel_legs(x0).copy()
     xT[X_HIP] += step_length
     return xT
-
-
-class AssistSingleSupport:
-    """Eqs. (7)-(8) with Gamma = 0 on stance foot 1."""
-
-    def __init__(self, tree: AssistTree):
-        self.tree = tree
-
-    def constraints(self, x, xdot):
-        """C = [J_r1; J_1; J_2] and C-dot xdot."""
-        Jr, dr = self.tree.foot_constraint(x, xdot, 1)
-        Jl, dl = self.tree.loop_constraints(x, xdot)
-        return np.concatenate([Jr, Jl], -2), np.concatenate([dr, dl], -1)
-
-    def solve(self, x, xdot):
-        """xddot and lambda = (r_1x, r_1y, m_1z, f_c1, f_c2) of the KKT system."""
-        A, h = self.tree.terms(x, xdot)
-        C, drift = self.constraints(x, xdot)
-        n = C.shape[-2]
-        K = np.zeros(x.shape[:-1] + (15 + n, 15 + n), dtype=np.result_type(A, C))
-        K[..., :15, :15], K[..., :15, 15:], K[..., 15:, :15] = A, -np.swapaxes(C, -1, -2), C
-        sol = np.linalg.solve(K, np.concatenate([-h, -drift], -1)[..., None])[..., 0]
-        return sol[..., :15], sol[..., 15:]
-
-    def rate(self, t, s):
-        x, xdot = s[..., :15], s[..., 15:]
-        return np.concatenate([xdot, self.solve(x, xdot)[0]], -1)
-
-    @staticmethod
-    def zmp(lam):
-        """The stance foot's zero moment point ahead of the sole point under the ankle:
-        m_1z / r_1y (the couple of the ground wrench about that point over its normal force)."""
-        return lam[..., 2] / lam[..., 1]
 
 
 @dataclass
@@ -296,61 +264,6 @@ class AssistBVP:
         return AssistMotion(
             converged, float(residual), iterations, self.x0, self.xT, t, x, xdot, lam, self.dynamics.zmp(lam)
         )
-
-
-def assist_checks(tree: AssistTree, motion: AssistMotion) -> dict[str, Check]:
-    """The a-posteriori checks of section 3.1 and the claims of section 5.1: positive
-    vertical reaction; the swing sole (heel, under the ankle, toe) over the ground for
-    0 < t < T; the ZMP inside the stance sole (Fig. 9); the stance knee theta_2 within 0.5
-    deg; the loops closed along the step; and, not the paper's, every human and device joint
-    within its anatomical range over the step (:mod:`exo_envs.model.joint_ranges`)."""
-    inner = slice(1, -1)
-    sole = tree.point(motion.x[inner], "swing_sole")[:, 1]
-    edges = np.stack([tree.point(motion.x[inner], f"swing_{k}")[:, 1] for k in ("heel", "toe")])
-    foot = tree.params.foot
-    knee = np.rad2deg(np.abs(motion.joint_angles()[:, 1]).max())
-    zmp_margin = min(motion.zmp.min() + foot.heel, foot.toe - motion.zmp.max())
-    loops = float(np.abs(tree.loop_residuals(motion.x)).max())
-    checks = [
-        Check(
-            "vertical_reaction_positive",
-            bool(motion.reaction[:, 1].min() > 0),
-            float(motion.reaction[:, 1].min()),
-            "N",
-            "min r_1y over the step",
-        ),
-        Check(
-            "swing_sole_over_ground",
-            bool(sole.min() >= -1e-6),
-            float(sole.min()),
-            "m",
-            "lowest swing sole point under the ankle (the paper's leg tip) for 0 < t < T",
-        ),
-        Check(
-            "swing_foot_edges_over_ground",
-            bool(edges.min() >= -1e-6),
-            float(edges.min()),
-            "m",
-            "lowest heel or toe of the swing foot for 0 < t < T (not the paper's check)",
-        ),
-        Check(
-            "zmp_inside_sole",
-            bool(zmp_margin > 0),
-            float(zmp_margin),
-            "m",
-            "ZMP's least distance inside the stance sole (Fig. 9)",
-        ),
-        Check(
-            "stance_knee_within_half_degree",
-            bool(knee < 0.5),
-            float(knee),
-            "deg",
-            "largest |theta_2| of the stance knee (section 5.1)",
-        ),
-        Check("loops_closed", bool(loops < 1e-9), loops, "m or rad", "largest loop residual (20)-(21) along the step"),
-        joint_range_check(range_checks(assist_anatomical_angles(motion.x))),
-    ]
-    return {c.name: c for c in checks}
 
 
 @functools.lru_cache(maxsize=16)

@@ -1,5 +1,5 @@
 """Aoustin 2015's single support (eqs. 7-8 with Gamma = 0) and its fixed-step Dormand-Prince 8
-step, compiled with numba: the fast twin of :meth:`exo_envs.gait.assist.AssistSingleSupport.rate`
+step, compiled with numba: the fast twin of :meth:`exo_envs.gait.assist_single_support.AssistSingleSupport.rate`
 on the same tree coefficients (``tests/model/test_assist.py`` checks the rate to 1e-12 and a
 whole step's flow against the plain twin). The dynamics are analytic, so a complex state
 gives complex-step derivatives: :func:`flow_batch` is the BVP's compiled shooting.

@@ -6,7 +6,7 @@ x(0) reaches x(T) at time T: five unknowns for the biped alone, four with the br
 (complex step through the fixed-step integrator); a collocation solution of the same BVP
 (``scipy.integrate.solve_bvp``) from a human-like guess (swing knee bent forward) seeds it
 when no warm start is given, which selects the human-like branch. The branch is then
-checked a posteriori (:func:`gait_checks`).
+checked a posteriori (:func:`exo_envs.gait.checks.gait_checks`).
 """
 
 from __future__ import annotations
@@ -19,13 +19,11 @@ from scipy.integrate import solve_bvp
 from scipy.interpolate import CubicHermiteSpline
 
 from exo_envs.model.chain import PlanarChain
-from exo_envs.model.coordinates import joint_variables
 from exo_envs.model.energy import single_support_work
 from exo_envs.model.gait import TRUNK_ANGLE, boundary_configurations
-from exo_envs.model.geometry import joint_positions
-from exo_envs.model.joint_ranges import biped_anatomical_angles, range_checks
 from exo_envs.model.parameters import BipedModel
 
+from .checks import Check, gait_checks
 from .compiled import flow_batch, flow_record, parameters
 from .compiled import rate as compiled_rate
 from .integrate import ballistic_step, integrate, n_steps
@@ -72,40 +70,6 @@ def damped_newton(residual, u0: np.ndarray, tol: float = 1e-10, max_iter: int = 
             break
         u, F, J, norm = u_try, F_try, J_try, np.abs(F_try).max()
     return u, norm, it
-
-
-@dataclass(frozen=True)
-class Check:
-    """One a-posteriori check of the gait: its name, whether it holds, the measured value."""
-
-    name: str
-    ok: bool
-    value: float
-    unit: str
-    description: str
-
-    def as_dict(self) -> dict:
-        return {"ok": bool(self.ok), "value": float(self.value), "unit": self.unit, "description": self.description}
-
-
-def joint_range_check(checks: dict) -> Check:
-    r"""One :class:`Check` of the joints' :class:`~exo_envs.model.joint_ranges.RangeCheck`\ s:
-    every joint within its anatomical range over the step (the worst margin, deg)."""
-    worst = min(checks.values(), key=lambda c: c.margin)
-    outside = [
-        f"{c.joint} {c.least:.1f} to {c.largest:.1f} (range {c.low:g} to {c.high:g})"
-        for c in checks.values()
-        if not c.ok
-    ]
-    return Check(
-        "joints_within_anatomical_ranges",
-        not outside,
-        worst.margin,
-        "deg",
-        "every joint within its anatomical range over the step (worst margin shown"
-        + (f"; outside: {', '.join(outside)}" if outside else "")
-        + ")",
-    )
 
 
 @dataclass
@@ -312,62 +276,6 @@ class BallisticBVP:
         if converged:
             motion.checks = gait_checks(self.model, motion)
         return motion
-
-
-def gait_checks(model: BipedModel, motion: BallisticMotion) -> dict[str, Check]:
-    """The a-posteriori checks of section 3.3 / 5.1 on a solved motion, and (not the paper's)
-    every joint within its anatomical range (:mod:`exo_envs.model.joint_ranges`)."""
-    theta = joint_variables(motion.x)
-    interior = slice(1, -1)
-    swing_ankle = joint_positions(model, motion.x)["ankle_2"]
-    sole = swing_ankle[interior, 1] - model.foot.ankle_height
-    trunk = np.rad2deg(motion.x[:, 4] - motion.x[0, 4])
-    trunk_rate = motion.xdot[:, 4]
-    reversals = int(np.sum(np.diff(np.sign(trunk_rate[np.abs(trunk_rate) > 1e-9])) != 0))
-    stance_knee = np.rad2deg(theta[:, 0])
-    swing_knee = np.rad2deg(theta[:, 3])
-    # an off-nominal start (the expert's replanning) may begin a knee slightly hyperextended
-    swing_floor = min(0.0, swing_knee[0], swing_knee[-1]) - 1e-6
-    stance_floor = min(0.0, stance_knee[0]) - 1e-6
-    checks = [
-        Check(
-            "reaction_upward",
-            motion.reaction[:, 1].min() > 0,
-            motion.reaction[:, 1].min(),
-            "N",
-            "vertical ground reaction r1y > 0 over the step (min shown)",
-        ),
-        Check(
-            "swing_sole_above_ground",
-            sole.min() >= -1e-9,
-            sole.min(),
-            "m",
-            "swing sole (ankle height - l_y) >= 0 for 0 < t < T (min shown)",
-        ),
-        Check(
-            "swing_knee_bends_forward",
-            swing_knee.min() >= swing_floor and swing_knee.max() > 5,
-            swing_knee.max(),
-            "deg",
-            "swing knee flexion theta4 >= 0 and peaks above 5 deg (peak shown)",
-        ),
-        Check(
-            "stance_leg_nearly_straight",
-            stance_knee.min() >= stance_floor and stance_knee.max() < 15,
-            stance_knee.max(),
-            "deg",
-            "stance knee flexion theta1 in [0, 15] deg, no hyperextension (max shown)",
-        ),
-        Check(
-            "trunk_one_small_oscillation",
-            np.abs(trunk).max() < 10 and reversals <= 2,
-            np.abs(trunk).max(),
-            "deg",
-            "trunk within 10 deg of its start with at most two reversals (amplitude shown)",
-        ),
-        joint_range_check(range_checks(biped_anatomical_angles(motion.x))),
-    ]
-    return {c.name: c for c in checks}
 
 
 @functools.lru_cache(maxsize=32)

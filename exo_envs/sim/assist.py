@@ -19,8 +19,8 @@ from enum import IntEnum
 import numba as nb
 import numpy as np
 
-from exo_envs.gait.assist import AssistSingleSupport
 from exo_envs.gait.assist_compiled import TABLEAU_A, TABLEAU_B, CompiledAssist, rate_into, step_into
+from exo_envs.gait.assist_single_support import AssistSingleSupport
 from exo_envs.gait.integrate import MAX_STEP, n_steps
 from exo_envs.model.assist import AssistTree
 from exo_envs.model.assist.compiled import directions, height
@@ -61,7 +61,7 @@ def single_support_kernel(s0, h, steps, hip_min, heel, toe, Uw, Vw, args, states
     to a fall or a blow-up: the nodes into ``states`` (steps + 1, 30), their multipliers
     (r_1, m_1z, f_c1, f_c2) into ``lams`` (steps + 1, 9) and the checks into ``stats``
     (:class:`S`). ``args``: the rate's tree arrays. The twin of the plain loop with
-    :meth:`exo_envs.gait.assist.AssistSingleSupport.solve` at each node."""
+    :meth:`exo_envs.gait.assist_single_support.AssistSingleSupport.solve` at each node."""
     Uc, Vc, m, rot, Us, Vs, Ul, Vl, g = args
     states[0] = s0
     event, rows = 0, steps + 1

@@ -14,7 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from exo_envs.gait.assist import AssistSingleSupport, periodic_assist_step
+from exo_envs.gait.assist import periodic_assist_step
+from exo_envs.gait.assist_single_support import AssistSingleSupport
 from exo_envs.model.assist import JOINT_NAMES, AssistParameters, AssistTree
 from exo_envs.model.assist.double_support import (
     CONSTRAINT_NAMES,

@@ -1,7 +1,7 @@
 """The assist tree in Pinocchio: A, h of eq. (3) and the constrained dynamics of eqs.
 (7)-(8) by Pinocchio's own ``constraintDynamics`` (the stance sole welded to the ground,
 each cut welded shut, 6-D constraints in the sagittal plane), the oracle of
-:class:`exo_envs.gait.assist.AssistSingleSupport`'s KKT solve (``tests/model``).
+:class:`exo_envs.gait.assist_single_support.AssistSingleSupport`'s KKT solve (``tests/model``).
 
 Coordinates: q_pin = P x with P from :data:`exo_envs.model.assist.urdf.JOINT_ANGLES`.
 """

@@ -5,14 +5,9 @@ conserved along the ballistic step, D by virtual work."""
 import numpy as np
 import pytest
 
-from exo_envs.gait.assist import (
-    BRANCHES,
-    AssistBVP,
-    AssistSingleSupport,
-    assist_checks,
-    boundary_configuration,
-    periodic_assist_step,
-)
+from exo_envs.gait.assist import BRANCHES, AssistBVP, boundary_configuration, periodic_assist_step
+from exo_envs.gait.assist_single_support import AssistSingleSupport
+from exo_envs.gait.checks import assist_checks
 from exo_envs.model.assist import AssistParameters, AssistTree, D, close_device_leg, joint_variables, relabel_legs
 from tests.model.pinocchio_assist import PinocchioAssist
 

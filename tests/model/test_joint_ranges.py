@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from exo_envs.gait import periodic_gait
-from exo_envs.gait.assist import assist_checks, periodic_assist_step
+from exo_envs.gait.assist import periodic_assist_step
+from exo_envs.gait.checks import assist_checks
 from exo_envs.model.assist import AssistParameters, AssistTree
 from exo_envs.model.geometry import joint_positions
 from exo_envs.model.joint_ranges import (

@@ -6,6 +6,7 @@ import pytest
 
 from baselines.assist.__main__ import main
 from baselines.assist.solver import solve_assist
+from exo_envs.gait.assist import BRANCHES
 from exo_envs.model.assist import D
 from exo_envs.model.assist.double_support import DISTRIBUTIONS, FC, FM, IM, IP, R2, RM, XM, XP
 
@@ -105,6 +106,19 @@ def test_cli_solve_json_and_bad_input(capsys):
         main(["solve", "--assist", "elbows"])
     assert exc.value.code == 2
     assert main(["solve", "--step-length", "5"]) == 2
+
+
+def test_cli_branches_writes_the_branches_and_every_root(tmp_path):
+    """``branches`` (no random starts: the two branches' own guesses) writes its table, the
+    stick figures and one CSV row per root with both criteria's works."""
+    assert main(["branches", "--out", str(tmp_path), "--starts", "0"]) == 0
+    text = (tmp_path / "branches.md").read_text()
+    assert "## Every root found" in text and (tmp_path / "branches.png").stat().st_size > 0
+    header, *roots = (tmp_path / "roots.csv").read_text().splitlines()
+    assert header.startswith("theta5_min_deg") and roots
+    for row in roots:
+        cells = row.split(",")
+        assert cells[2] in (*BRANCHES, "hyperextended") and all(np.isfinite(float(w)) for w in cells[-4:])
 
 
 def test_the_optimum_is_the_same_on_any_number_of_blas_threads():

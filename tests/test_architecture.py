@@ -128,3 +128,19 @@ the layers that use them (``baselines.units``, ``baselines.cli``)."""
 def test_the_env_library_holds_envs_and_their_physics(name):
     imported = {module.split(".")[0] for module, _ in _imports(name, MODULES[name])}
     assert not imported & set(ENV_LIBRARY_REFUSES), f"{name} imports {sorted(imported & set(ENV_LIBRARY_REFUSES))}"
+
+
+MAX_MODULE_LINES = 300
+MAX_README_LINES = 200
+
+
+@pytest.mark.parametrize("name", sorted(MODULES))
+def test_no_module_is_over_300_lines(name):
+    """A module a newcomer can read whole: split one that grows past this (by idea, not by count)."""
+    lines = len(MODULES[name].read_text().splitlines())
+    assert lines <= MAX_MODULE_LINES, f"{MODULES[name].relative_to(ROOT)} has {lines} lines"
+
+
+def test_the_readme_is_a_front_door():
+    lines = len((ROOT / "README.md").read_text().splitlines())
+    assert lines <= MAX_README_LINES, f"README.md has {lines} lines (results and how-tos belong in docs/)"

@@ -33,12 +33,12 @@ from exo_envs.model.impulses import MARGIN_TOLERANCE
 from exo_envs.sim.assist import EVENTS, REASONS, AssistEngine, S, single_support_kernel
 
 from .assist_step import TARGET_TERMS, AssistStep
-from .reward import compose_rewards, dead_band, graded_violation
+from .reward import UNIT_SCALES, compose_rewards, dead_band, graded_violation
 
 CHECKS = (*CONSTRAINT_NAMES, "r1y > 0 (single support)", "swing sole over the ground", "ZMP inside the stance sole")
 """The checks of :meth:`exo_envs.task.AssistStep.checks` on the exact engine, in order."""
-CHECK_SCALES = np.r_[np.ones(len(CONSTRAINT_NAMES)), 1e-3, 1e4, 100.0]
-"""Their graded violations' units: N s or m/s, kN, 0.1 mm, cm."""
+CHECK_SCALES = np.r_[np.ones(len(CONSTRAINT_NAMES)), [UNIT_SCALES[name] for name in CHECKS[len(CONSTRAINT_NAMES) :]]]
+"""Their graded violations' units: N s or m/s (the double support's), then :data:`UNIT_SCALES`'."""
 _STATS = int(S.SIZE)
 
 
@@ -201,9 +201,11 @@ class AssistStepBatch:
         )
         penalties = dict(zip(CHECKS, graded_violation(margins, CHECK_SCALES).T))
         offsets = (  # AssistStep.target's terms
-            1e4 * np.abs(out[:, Out.SOLE_HEIGHT]),
-            np.rad2deg(np.abs(out[:, Out.X + Q7])),
-            dead_band(out[:, Out.STEP_LENGTH], step.step_length, step.step_length_tolerance, 100.0),
+            UNIT_SCALES["touchdown_height_off"] * np.abs(out[:, Out.SOLE_HEIGHT]),
+            UNIT_SCALES["foot_angle_off"] * np.abs(out[:, Out.X + Q7]),
+            dead_band(
+                out[:, Out.STEP_LENGTH], step.step_length, step.step_length_tolerance, UNIT_SCALES["step_length_off"]
+            ),
         )
         target = {name: np.where(touchdown, v, 0.0) for name, v in zip(TARGET_TERMS, offsets)}
         cost = out[:, Out.W_B] + (out[:, Out.W_AD] if step.criterion == "total" else 0.0)

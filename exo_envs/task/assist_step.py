@@ -37,7 +37,7 @@ from exo_envs.model.assist.double_support import (
 from exo_envs.model.assist.parameters import Q7, D
 from exo_envs.sim import SingleSupportResult
 
-from .reward import dead_band, violations
+from .reward import UNIT_SCALES, dead_band, violations
 
 
 @dataclass(frozen=True)
@@ -132,10 +132,10 @@ class AssistStep:
     def checks(self, problem: AssistDoubleSupport, u: np.ndarray, ss: SingleSupportResult) -> dict:
         """Margins (>= 0 holds) and the scale of their graded violation."""
         out = {name: (float(v), 1.0) for name, v in zip(CONSTRAINT_NAMES, problem.constraints(u))}
-        out["r1y > 0 (single support)"] = (ss.min_vertical_reaction, 1e-3)  # kN
-        out["swing sole over the ground"] = (-ss.scuff_depth, 1e4)  # 0.1 mm
+        margins = {"r1y > 0 (single support)": ss.min_vertical_reaction, "swing sole over the ground": -ss.scuff_depth}
         if "zmp_margin" in ss.trace:  # the exact engine's (PyBullet's foot wrench is not read)
-            out["ZMP inside the stance sole"] = (ss.trace["zmp_margin"], 100.0)  # cm
+            margins["ZMP inside the stance sole"] = ss.trace["zmp_margin"]
+        out |= {name: (margin, UNIT_SCALES[name]) for name, margin in margins.items()}
         return out
 
     def target(self, ss: SingleSupportResult) -> dict[str, float]:
@@ -143,9 +143,11 @@ class AssistStep:
         if ss.event != "touchdown":
             return dict.fromkeys(TARGET_TERMS, 0.0)
         return {
-            "touchdown_height_off": 1e4 * abs(self.tree.point(ss.x, "swing_sole")[1]),
-            "foot_angle_off": float(np.rad2deg(abs(ss.x[Q7]))),
-            "step_length_off": dead_band(ss.step_length, self.step_length, self.step_length_tolerance, 100.0),
+            "touchdown_height_off": UNIT_SCALES["touchdown_height_off"] * abs(self.tree.point(ss.x, "swing_sole")[1]),
+            "foot_angle_off": UNIT_SCALES["foot_angle_off"] * abs(float(ss.x[Q7])),
+            "step_length_off": dead_band(
+                ss.step_length, self.step_length, self.step_length_tolerance, UNIT_SCALES["step_length_off"]
+            ),
         }
 
     def outcome(self, problem: AssistDoubleSupport, u: np.ndarray, ss: SingleSupportResult) -> AssistOutcome:

@@ -23,7 +23,7 @@ from exo_envs.sim.exact import ExactEngine
 from exo_envs.sim.exact_kernel import EVENTS, REASONS
 
 from .batch_kernel import Flag, Out, gait_step_batch, gait_step_kernel
-from .reward import compose_rewards, dead_band, graded_violation
+from .reward import UNIT_SCALES, compose_rewards, dead_band, graded_violation
 from .step_outcome import TARGET_TERMS
 
 __all__ = ["BatchOutcome", "GaitStepBatch", "Out"]
@@ -205,7 +205,7 @@ class GaitStepBatch:
             ],
             axis=1,
         )
-        scales = np.r_[np.ones(m), 1e-3, 1e4]
+        scales = np.r_[np.ones(m), [UNIT_SCALES[name] for name in self.check_names[m:]]]
         graded = graded_violation(margins, scales)
         penalties = dict(zip(self.check_names, graded.T))
         ds = Out.DOUBLE_SUPPORT
@@ -219,9 +219,9 @@ class GaitStepBatch:
             penalties["friction_cone"] = cone + np.maximum(0.0, single)
         L_tol, T_tol = self.tolerances
         offsets = (  # BallisticStep.target's terms
-            dead_band(out[:, Out.STEP_LENGTH], step_length, L_tol, 100.0),
-            dead_band(out[:, Out.DURATION], self.step_period, T_tol, 100.0),
-            1e4 * np.abs(out[:, Out.TOUCHDOWN_HEIGHT]),
+            dead_band(out[:, Out.STEP_LENGTH], step_length, L_tol, UNIT_SCALES["step_length_off"]),
+            dead_band(out[:, Out.DURATION], self.step_period, T_tol, UNIT_SCALES["step_period_off"]),
+            UNIT_SCALES["touchdown_height_off"] * np.abs(out[:, Out.TOUCHDOWN_HEIGHT]),
         )
         target = {name: np.where(touchdown, v, 0.0) for name, v in zip(TARGET_TERMS, offsets)}
         admissible = touchdown & np.all(margins >= -MARGIN_TOLERANCE, axis=1)

@@ -26,6 +26,19 @@ import numpy as np
 
 from exo_envs.model.impulses import MARGIN_TOLERANCE
 
+UNIT_SCALES = {
+    "r1y > 0 (single support)": 1e-3,  # per kN of the least vertical reaction below 0
+    "swing sole over the ground": 1e4,  # per 0.1 mm of the swing sole under the ground
+    "ZMP inside the stance sole": 100.0,  # per cm of the ZMP outside the sole (Aoustin 2015)
+    "step_length_off": 100.0,  # per cm beyond the step length's dead band
+    "step_period_off": 100.0,  # per 10 ms beyond the period's
+    "touchdown_height_off": 1e4,  # per 0.1 mm of the swing sole's height at touchdown
+    "foot_angle_off": float(np.rad2deg(1.0)),  # per deg of the swing sole off the ground's slope (Aoustin 2015)
+}
+"""The unit of each graded check and target term of the single support, one table for the
+reference steps and the compiled batches: a term counts ``scale x`` its shortfall (SI). The
+double support's margins (43), (44) are graded in their own units (N s, m/s, rad/s; scale 1)."""
+
 TERMS = ("reward_energy", "reward_penalty", "reward_target", "reward_cap", "reward_fall")
 """The ``info`` keys of the reward's terms; they sum to the reward."""
 

@@ -23,7 +23,7 @@ from exo_envs.model.impulses import (
 )
 from exo_envs.sim import SingleSupportResult
 
-from .reward import admissible, dead_band, violations
+from .reward import UNIT_SCALES, admissible, dead_band, violations
 
 
 class Projection(NamedTuple):
@@ -105,8 +105,11 @@ class StepChecks:
         """The paper's a-posteriori checks of one gait step as (margin, unit scale)."""
         # N s, m/s, rad/s, and N m s for the centres of pressure under the soles
         out = {name: (float(v), 1.0) for name, v in zip(self.margin_names, self.double_support_margins(ds))}
-        out["r1y > 0 (single support)"] = (float(ss.min_vertical_reaction), 1e-3)  # kN
-        out["swing sole over the ground"] = (self.clearance_tolerance - ss.scuff_depth, 1e4)  # 0.1 mm
+        for name, margin in (
+            ("r1y > 0 (single support)", float(ss.min_vertical_reaction)),
+            ("swing sole over the ground", self.clearance_tolerance - ss.scuff_depth),
+        ):
+            out[name] = (margin, UNIT_SCALES[name])
         return out
 
     def touchdown_height(self, x) -> float:
@@ -119,9 +122,13 @@ class StepChecks:
         if ss.event != "touchdown":
             return dict.fromkeys(TARGET_TERMS, 0.0)
         return {
-            "step_length_off": dead_band(ss.step_length, self.step_length, self.step_length_tolerance, 100.0),
-            "step_period_off": dead_band(ss.duration, self.step_period, self.step_period_tolerance, 100.0),
-            "touchdown_height_off": 1e4 * abs(self.touchdown_height(ss.x)),
+            "step_length_off": dead_band(
+                ss.step_length, self.step_length, self.step_length_tolerance, UNIT_SCALES["step_length_off"]
+            ),
+            "step_period_off": dead_band(
+                ss.duration, self.step_period, self.step_period_tolerance, UNIT_SCALES["step_period_off"]
+            ),
+            "touchdown_height_off": UNIT_SCALES["touchdown_height_off"] * abs(self.touchdown_height(ss.x)),
         }
 
     @staticmethod

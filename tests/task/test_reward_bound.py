@@ -121,3 +121,18 @@ def test_every_control_step_walked_on_brake_walk_pays(brakes, cap, margin, seed,
         assert reward >= bonus - cap - 1e-9 > 0
         if truncated:
             break
+
+
+def test_every_graded_term_of_the_single_support_has_its_unit_in_one_table():
+    """The reference steps and the compiled batches read their units from UNIT_SCALES: every
+    single-support check and every target term of both papers' steps is in it."""
+    from exo_envs.model.assist.double_support import CONSTRAINT_NAMES
+    from exo_envs.task.assist_batch import CHECKS
+    from exo_envs.task.assist_step import TARGET_TERMS as ASSIST_TARGETS
+    from exo_envs.task.reward import UNIT_SCALES
+    from exo_envs.task.step_outcome import TARGET_TERMS
+
+    single_support = {"r1y > 0 (single support)", "swing sole over the ground"}
+    named = single_support | set(CHECKS[len(CONSTRAINT_NAMES) :]) | set(TARGET_TERMS) | set(ASSIST_TARGETS)
+    assert named == set(UNIT_SCALES)
+    assert all(scale > 0 for scale in UNIT_SCALES.values())

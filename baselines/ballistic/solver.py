@@ -6,7 +6,6 @@ import dataclasses
 from dataclasses import dataclass
 
 from exo_envs.gait.bvp import BallisticBVP, BallisticMotion
-from exo_envs.model.coordinates import relabel_legs
 from exo_envs.model.double_support import DoubleSupportProblem
 from exo_envs.model.energy import human_joint_masks
 from exo_envs.model.gait import TRUNK_ANGLE, check_step
@@ -111,19 +110,8 @@ def double_support_problem(
     other leg (periodic gait); A, J_r1, J_r2 from Pinocchio. ``options``: the problem's
     ``knee_constraints``, ``friction_coefficient``, ``ankle_impulses``."""
     pin_model = pin_model or PinocchioBiped(model)
-    xT = motion.x[-1]
-    J1, J2 = pin_model.ankle_jacobians(xT)
-    return DoubleSupportProblem(
-        A=pin_model.mass_matrix(xT),
-        J1=J1,
-        J2=J2,
-        xdot_before=motion.final_velocity,
-        xdot_after=relabel_legs(motion.initial_velocity),
-        knee_locked=model.has_exoskeleton,
-        foot_heel=model.foot.heel,
-        foot_toe=model.foot.toe,
-        ankle_height=model.foot.ankle_height,
-        **options,
+    return DoubleSupportProblem.at(
+        model, pin_model, motion.x[-1], motion.final_velocity, motion.initial_velocity, **options
     )
 
 

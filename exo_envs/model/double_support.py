@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .coordinates import D
+from .coordinates import D, relabel_legs
 from .energy import impulse_work, weighted_impulse_work
 from .impulses import ANKLE_IMPULSES, COP_MARGIN_NAMES, KNEE_MARGIN_NAMES, MARGIN_NAMES, cop_margins, impulse_margins
 from .linear_equations import LinearEquations, affine_solutions
@@ -53,6 +53,20 @@ class DoubleSupportProblem:
     knee_constraints: bool | None = None  # (44); None: as the paper, for the biped alone only
     friction_coefficient: float | None = None  # |I_x| <= mu I_y for every impulsive reaction; None: unlimited
     ankle_impulses: str = "cop"  # (22)/(29) as equations, "sole" as inequalities, "free" (ANKLE_IMPULSES)
+
+    @classmethod
+    def at(cls, model, pin, x, xdot_before, xdot_next, **options) -> "DoubleSupportProblem":
+        """The problem of ``model`` (a :class:`~exo_envs.model.parameters.BipedModel`) at the
+        pre-impact configuration x, between xdot^b and the next single support's start
+        ``xdot_next`` (the next step's labels: relabelled here), with the inertia and the ankles'
+        Jacobians of ``pin`` (:class:`~exo_envs.model.pinocchio_model.PinocchioBiped`) there;
+        ``options``: ``knee_constraints``, ``friction_coefficient``, ``ankle_impulses``."""
+        J1, J2 = pin.ankle_jacobians(x)
+        f = model.foot
+        return cls(
+            pin.mass_matrix(x), J1, J2, np.asarray(xdot_before), relabel_legs(np.asarray(xdot_next)),
+            model.has_exoskeleton, f.heel, f.toe, f.ankle_height, **options,
+        )  # fmt: skip
 
     def __post_init__(self):
         if self.ankle_impulses not in ANKLE_IMPULSES:

@@ -225,20 +225,8 @@ class BallisticStep(StepChecks):
         """Eqs. (21)-(29) from the pre-impact state (x, xdot) to the next single support's
         start ``xdot_a`` (next step's labels), in this step's ankle reading; ``options``: more
         fields of the problem (e.g. ``friction_coefficient``)."""
-        J1, J2 = self.pin.ankle_jacobians(x)
-        f = self.model.foot
-        return DoubleSupportProblem(
-            self.pin.mass_matrix(x),
-            J1,
-            J2,
-            xdot,
-            relabel_legs(xdot_a),
-            self.braked,
-            f.heel,
-            f.toe,
-            f.ankle_height,
-            ankle_impulses=self.ankle_impulses,
-            **options,
+        return DoubleSupportProblem.at(
+            self.model, self.pin, x, xdot, xdot_a, **({"ankle_impulses": self.ankle_impulses} | options)
         )
 
     def double_support_margins(self, ds: DoubleSupport) -> np.ndarray:

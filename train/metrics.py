@@ -9,6 +9,7 @@ import numpy as np
 
 from exo_envs.model.coordinates import joint_variables
 from exo_envs.rollout import rollout
+from exo_envs.task.reward import OFF_TASK_TERMS
 
 
 def run_episodes(env, policy, episodes: int, seed: int, label: str, verbose: bool = True) -> dict:
@@ -58,7 +59,7 @@ def _step_record(episode: int, index: int, reward: float, info: dict) -> dict:
         "reward": reward,
         "walked": info["event"] in ("touchdown", "step"),
         # the reward's graded violations and task terms in J (0 on the paper's task exactly)
-        "off_task": -(info.get("reward_penalty", 0.0) + info.get("reward_target", 0.0)),
+        "off_task": -sum(info.get(term, 0.0) for term in OFF_TASK_TERMS),
         **{key: info.get(key, np.nan) for key in ENERGY_SPLIT},
     }
     if "impulses_minus" in info:

@@ -41,6 +41,9 @@ double support's margins (43), (44) are graded in their own units (N s, m/s, rad
 
 TERMS = ("reward_energy", "reward_penalty", "reward_target", "reward_cap", "reward_fall")
 """The ``info`` keys of the reward's terms; they sum to the reward."""
+OFF_TASK_TERMS = ("reward_penalty", "reward_target")
+"""The terms by which a step is off the paper's task (graded violations and target offsets, J):
+what a report counts as ``off_task``."""
 
 
 def graded_violation(margin, scale):

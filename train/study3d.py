@@ -27,6 +27,7 @@ from exo_envs import EXO_WALK_3D, config_class
 from exo_envs.envs.exo_walk_3d_config import CONTROL_PERIOD
 from exo_envs.rollout import rollout
 
+from .aggregate import mean_sd
 from .manifest import model_digest, read_manifest
 from .policies import RunPolicy, make_policy
 
@@ -117,21 +118,15 @@ def main(argv=None) -> int:
         results.setdefault((kind, condition), []).append(metrics)
     steps = int(round(config_class(EXO_WALK_3D)().duration / CONTROL_PERIOD))
     lines = [
-        f"| policy | condition | runs | steps walked (of {steps}) | falls | pushes withstood | max roll (deg) | "
-        "ZMP on an edge | energy (J/m) | mean reward |",
+        f"| policy | condition | runs | steps walked (of {steps}) | falls (%) | pushes withstood | max roll (deg) | "
+        "ZMP on an edge (%) | energy (J/m) | mean reward |",
         "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
     ]
+    columns = (("steps", 1, 0), ("fell", 100, 0), ("pushes", 1, 1), ("roll", 1, 1), ("edge", 100, 0))
+    columns += (("J_per_m", 1, 0), ("reward", 1, 3))  # (key, scale, decimals): falls and edge in %
     for (name, condition), runs in results.items():
-
-        def cell(key, fmt):
-            v = np.array([r[key] for r in runs])
-            return fmt.format(v.mean()) + (f" +- {fmt.format(v.std())}" if len(v) > 1 else "")
-
-        lines.append(
-            f"| {name} | {condition} | {len(runs)} | {cell('steps', '{:.0f}')} | {cell('fell', '{:.0%}')} | "
-            f"{cell('pushes', '{:.1f}')} | {cell('roll', '{:.1f}')} | {cell('edge', '{:.0%}')} | "
-            f"{cell('J_per_m', '{:.0f}')} | {cell('reward', '{:.3f}')} |"
-        )
+        cells = " | ".join(mean_sd(runs, key, scale, digits) for key, scale, digits in columns)
+        lines.append(f"| {name} | {condition} | {len(runs)} | {cells} |")
     publish("\n".join(lines) + "\n", args.out, "study3d.md")
     return 0
 

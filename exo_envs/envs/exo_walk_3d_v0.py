@@ -80,6 +80,8 @@ from exo_envs.task.zmp_walk import (
     PUSH_DURATION,
     ZMPWalker,
     push_force,
+    push_wait,
+    random_push,
 )
 
 from .action_checks import checked_action
@@ -160,14 +162,10 @@ class ExoWalk3DEnv(gym.Env):
         self.world.reset(q, v, self.plan.t[self.k0])
         self.walker.reset(self.plan.t[self.k0])
         self.tick, self.push, self.push_at = 0, np.zeros(2), 0.0
-        self.next_push = self._push_wait() if self.config.push_max > 0 else np.inf
+        self.next_push = push_wait(self.np_random, self.config.push_interval) if self.config.push_max > 0 else np.inf
         self.last = self.world.measure()
         obs = self._observation(self.last)
         return obs, {"obs_clipped": self.obs_clipped}
-
-    def _push_wait(self) -> float:
-        """s until the next training push."""
-        return float(self.np_random.uniform(0.5, 1.5) * self.config.push_interval)
 
     def step(self, action):
         self.lifecycle.step()
@@ -176,10 +174,9 @@ class ExoWalk3DEnv(gym.Env):
         energy, pushed = 0.0, np.zeros(2)
         noise = c.target_noise * self.np_random.standard_normal(8) if c.target_noise else 0.0
         if self.tick * CONTROL_PERIOD >= self.next_push - 1e-9:  # a push begins on this step
-            angle = self.np_random.uniform(0.0, 2 * np.pi)
-            pushed = self.np_random.uniform(c.push_min, c.push_max) * np.array([np.cos(angle), np.sin(angle)])
+            pushed = random_push(self.np_random, c.push_min, c.push_max)
             self.push, self.push_at = pushed, self.tick * self.substeps / c.physics_rate
-            self.next_push += PUSH_DURATION + self._push_wait()
+            self.next_push += PUSH_DURATION + push_wait(self.np_random, c.push_interval)
         targets = functools.partial(self.targets_from_action, action)
         for j in range(self.substeps):  # the physics steps of baselines.zmp.walk.simulate, to the last bit
             force = push_force(self.push, self.push_at, (self.tick * self.substeps + j) / c.physics_rate)

@@ -82,6 +82,18 @@ def push_force(push, push_at: float, elapsed: float, push_duration: float = PUSH
     return np.r_[push, 0.0] / push_duration
 
 
+def random_push(rng: np.random.Generator, push_min: float, push_max: float) -> np.ndarray:
+    """A training push (N s, world x and y): its size uniform in [push_min, push_max], its
+    direction uniform in the horizontal plane."""
+    angle = rng.uniform(0.0, 2 * np.pi)
+    return rng.uniform(push_min, push_max) * np.array([np.cos(angle), np.sin(angle)])
+
+
+def push_wait(rng: np.random.Generator, push_interval: float) -> float:
+    """s from one training push's end to the next's start: U(0.5, 1.5) x ``push_interval``."""
+    return float(rng.uniform(0.5, 1.5) * push_interval)
+
+
 class ZMPWalker:
     """The controller of one walk at ``physics_rate`` Hz: :meth:`reset` at a plan time, then per
     control period :meth:`update` from the measurement, and per physics step :meth:`references`

@@ -98,7 +98,7 @@ def test_train_ppo_and_evaluate_work_unchanged_on_exo_walk_3d(tmp_path):
     conditions = ["--conditions", "nominal", "pushes 2-10 N s"]
     assert study3d_main(["--runs", str(run), "--episodes", "1", *conditions, "--out", str(tmp_path / "study3d")]) == 0
     table = (tmp_path / "study3d" / "study3d.md").read_text()
-    assert "| expert (balanced) | nominal | 1 | 1000 | 0% | 0.0 |" in table
+    assert "| expert (balanced) | nominal | 1 | 1000 | 0 | 0.0 |" in table
     assert "| PPO residual | pushes 2-10 N s | 1 |" in table
     stored = (tmp_path / "study3d" / "points.jsonl").read_text()
     assert len(stored.splitlines()) == 4  # (expert, run) x 2 conditions, units a rerun reads back

@@ -28,7 +28,8 @@ Reward
     the ground at T as in x(T): the swing sole's height (0.1 mm), its foot's angle (deg),
     the step length beyond ``step_length_tolerance`` (cm); the step lasts T by
     construction, so there is no period term. A fall pays ``fall_penalty`` J per step it
-    leaves unwalked. The composition is ImpulsiveWalk-v0's (:mod:`exo_envs.task.reward`).
+    leaves unwalked; ``penalty_weights`` multiplies one term's weight by its name. The
+    composition is ImpulsiveWalk-v0's (:mod:`exo_envs.task.reward`).
     Terms: ``info["reward_energy"]``, ``["reward_penalty"]``, ``["reward_target"]``,
     ``["reward_cap"]``, ``["reward_fall"]``. With ``step_cost_cap`` c (< ``fall_penalty``) a
     step's cost counts at most c J, so walking on returns more than falling from any state.
@@ -81,6 +82,7 @@ from .config import (
     OPTIONAL_POSITIVE,
     PYBULLET_TIME_STEP,
     STEP_PERIOD,
+    TERM_WEIGHTS,
     WEIGHT,
     EnvConfig,
     arg,
@@ -119,6 +121,9 @@ class AssistWalkConfig(EnvConfig):
         60.0, "N m s", "impulse per action unit ((17)'s optimum needs 50-54 on the straight branch)", **IMPULSE_SCALE
     )
     penalty_weight: float = arg(100.0, "J", "per unit of graded violation", **WEIGHT)
+    penalty_weights: tuple | None = arg(
+        None, "", "None, or {check or target term: multiplier of penalty_weight}", **TERM_WEIGHTS
+    )
     fall_penalty: float = arg(1000.0, "J", "per unwalked step", **WEIGHT)
     step_cost_cap: float | None = arg(
         None, "J", "None: uncapped; else a step's cost counts at most this (< fall_penalty)", **OPTIONAL_POSITIVE
@@ -149,6 +154,7 @@ class AssistWalkEnv(gym.Env):
         self.batch = AssistStepBatch(step, self.engine, 1) if c.engine == "exact" else None
         self.max_steps = int(c.max_steps)
         self.reward_weights = RewardWeights.of(c)
+        self.reward_weights.check_names(step.term_names)
         self.action_space = gym.spaces.Box(-1.0, 1.0, (step.action_size,), np.float64)
         high = np.r_[np.full(13, np.pi), np.full(15, 50.0), 1.0].astype(np.float32)
         self.observation_space = gym.spaces.Box(-high, high, dtype=np.float32)

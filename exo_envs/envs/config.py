@@ -55,6 +55,8 @@ MAX_STEPS = dict(within="[1, 1e6]", whole=True, why="the progress k / max_steps 
 """The range of an episode's length in steps."""
 WEIGHT = dict(within="[0, 1e9]", why="above, a step's energy (1e2 J) drowns in the reward's round-off")
 """The range of a reward weight in J."""
+TERM_WEIGHTS = dict(within="[0, 1e3]", mapping=True, optional=True, valid="None, or names to numbers in [0, 1e3]")
+"""Per-term multipliers of a penalty weight, by the term's name (the env checks the names)."""
 IMPULSE_SCALE = dict(within="(0, 1e4]", why="one unit beyond 1e4 N m s throws every joint past the blow-up rate")
 """The range of the impulse per action unit, N m s."""
 
@@ -96,13 +98,15 @@ def arg(
     valid: str = "",
     optional: bool = False,
     length: int | None = None,
+    mapping: bool = False,
     why: str = "",
     randomises: str | None = None,
 ):
     """One argument: ``choices`` for a name among fixed options; for a number, ``within`` its
     interval (:func:`interval`), ``whole`` if it must be an integer, and ``check(value,
     config)`` for a range that depends on other fields (``valid`` says it in the error).
-    ``length``: a vector of that many such numbers (each checked). ``optional`` numbers may
+    ``length``: a vector of that many such numbers (each checked); ``mapping``: names to such
+    numbers (a dict, kept as a sorted tuple of pairs: the config stays hashable). ``optional`` numbers may
     also be None; ``why`` gives the range's reason in the error. ``randomises``: the kind of
     domain randomisation the argument sets (:data:`RANDOMISATION_KINDS`), declared here once,
     so that evaluation strips it and ``tests/envs/test_randomisation.py`` finds the undeclared."""
@@ -129,6 +133,7 @@ def arg(
             "valid": valid,
             "optional": optional,
             "length": length,
+            "mapping": mapping,
             "why": why,
             "randomises": randomises,
         },
@@ -168,6 +173,9 @@ class EnvConfig:
             elif meta["check"] is not None:
                 if value is None and meta["optional"]:
                     continue
+                if meta["mapping"]:
+                    self._check_mapping(f, value)
+                    continue
                 if meta["length"] is None:
                     self._check_number(f, value, value)
                     continue
@@ -176,6 +184,18 @@ class EnvConfig:
                 for v in value:
                     self._check_number(f, v, value)
                 object.__setattr__(self, f.name, tuple(float(v) for v in value))
+
+    def _check_mapping(self, f, value) -> None:
+        """Names (str) to numbers in ``f``'s range, given as a dict or as (name, number) pairs."""
+        try:
+            pairs = sorted(dict(value).items())
+        except (TypeError, ValueError):
+            raise ValueError(f"{f.name} must be a dict of names to numbers, got {value!r}") from None
+        for name, v in pairs:
+            if not isinstance(name, str):
+                raise ValueError(f"{f.name}'s names must be strings, got {name!r}")
+            self._check_number(f, v, value)
+        object.__setattr__(self, f.name, tuple((name, float(v)) for name, v in pairs))
 
     def _check_number(self, f, v, value) -> None:
         """``v`` (``value`` itself, or one entry of it) finite, real and in ``f``'s range."""

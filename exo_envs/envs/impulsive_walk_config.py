@@ -25,6 +25,7 @@ from .config import (
     PYBULLET_TIME_STEP,
     STEP_LENGTH,
     STEP_PERIOD,
+    TERM_WEIGHTS,
     WEIGHT,
     EnvConfig,
     arg,
@@ -122,6 +123,9 @@ class ImpulsiveWalkConfig(EnvConfig):
     impulse_scale: float = arg(50.0, "N m s", "impulse per action unit", **IMPULSE_SCALE)
     friction_coefficient: float | None = arg(None, "", "None: no slip (paper); else a cone", **OPTIONAL_POSITIVE)
     penalty_weight: float = arg(100.0, "J", "per unit of graded violation", **WEIGHT)
+    penalty_weights: tuple | None = arg(
+        None, "", "None, or {check or target term: multiplier of penalty_weight}", **TERM_WEIGHTS
+    )
     ground_tolerance: float = arg(1e-2, "m", "sole height of a straight swing leg's touchdown", within="(0, 0.1)")
     clearance_tolerance: float = arg(2e-3, "m", "how far the swing sole may dip (nominal 1.5)", within="[0, 0.1)")
     step_length_tolerance: float = arg(0.01, "m", "dead band of the step-length term", within=">= 0")

@@ -50,7 +50,8 @@ Reward
     (``info["penalties"]``: N s, kN, m/s, rad/s, 0.1 mm; the friction cone's excess if set) and
     of the task's terms: step length (cm) and period (10 ms) beyond their dead bands, the swing
     sole's height at touchdown (0.1 mm), minus ``fall_penalty`` J per step a fall leaves
-    unwalked. Terms: ``info["reward_*"]``. ``step_cost_cap`` c (< ``fall_penalty``; off by
+    unwalked; ``penalty_weights`` multiplies one term's weight by its name. Terms:
+    ``info["reward_*"]``. ``step_cost_cap`` c (< ``fall_penalty``; off by
     default) bounds a step's cost, so walking on pays more than falling (:mod:`exo_envs.task.reward`).
 
 Starting state
@@ -113,6 +114,7 @@ class ImpulsiveWalkEnv(gym.Env):
         self.frames = StickFigureFrames(step.model)
         self.max_steps = int(c.max_steps)
         self.reward_weights = RewardWeights.of(c)
+        self.reward_weights.check_names(step.term_names)
         self.action_space = gym.spaces.Box(-1.0, 1.0, (step.action_size,), np.float32)
         self.obs_low, self.obs_high = observation_bounds(c)
         self.observation_space = gym.spaces.Box(self.obs_low, self.obs_high, dtype=np.float32)

@@ -32,11 +32,9 @@ from exo_envs.model.assist.parameters import Q7, Y_HIP
 from exo_envs.model.impulses import MARGIN_TOLERANCE
 from exo_envs.sim.assist import EVENTS, REASONS, AssistEngine, S, single_support_kernel
 
-from .assist_step import TARGET_TERMS, AssistStep
+from .assist_step import CHECKS, TARGET_TERMS, AssistStep
 from .reward import UNIT_SCALES, compose_rewards, dead_band, graded_violation
 
-CHECKS = (*CONSTRAINT_NAMES, "r1y > 0 (single support)", "swing sole over the ground", "ZMP inside the stance sole")
-"""The checks of :meth:`exo_envs.task.AssistStep.checks` on the exact engine, in order."""
 CHECK_SCALES = np.r_[np.ones(len(CONSTRAINT_NAMES)), [UNIT_SCALES[name] for name in CHECKS[len(CONSTRAINT_NAMES) :]]]
 """Their graded violations' units: N s or m/s (the double support's), then :data:`UNIT_SCALES`'."""
 _STATS = int(S.SIZE)
@@ -216,6 +214,7 @@ class AssistStepBatch:
             weights,
             ~touchdown,
             steps_walked,
+            names=(list(penalties), list(target)),
         )
         with np.errstate(invalid="ignore"):
             admissible = touchdown & np.all(margins >= -MARGIN_TOLERANCE, axis=1)

@@ -53,6 +53,8 @@ class AssistOutcome:
     touchdown: bool
 
 
+CHECKS = (*CONSTRAINT_NAMES, "r1y > 0 (single support)", "swing sole over the ground", "ZMP inside the stance sole")
+"""The checks of :meth:`AssistStep.checks` on the exact engine, in order (PyBullet's lack the ZMP's)."""
 TARGET_TERMS = ("touchdown_height_off", "foot_angle_off", "step_length_off")
 """Target terms: the swing sole's height at T (0.1 mm), its foot's angle (deg), the step
 length beyond its dead band (cm). The step lasts T by construction: no period term."""
@@ -129,6 +131,11 @@ class AssistStep:
         return AssistDoubleSupport.at(self.tree, x, xdot, xdot_after, DISTRIBUTIONS[self.assisted_joints])
 
     # --- the checks, the energy and the target of a simulated step ----------------------------
+    @property
+    def term_names(self) -> tuple[str, ...]:
+        """The names of the reward's graded terms: the checks, then the target terms."""
+        return CHECKS + TARGET_TERMS
+
     def checks(self, problem: AssistDoubleSupport, u: np.ndarray, ss: SingleSupportResult) -> dict:
         """Margins (>= 0 holds) and the scale of their graded violation."""
         out = {name: (float(v), 1.0) for name, v in zip(CONSTRAINT_NAMES, problem.constraints(u))}

@@ -143,7 +143,7 @@ class GaitStepBatch:
         self.S = np.ascontiguousarray(step.start_rate_basis, float)
         self.masks = np.array([*step.human_masks, *step.device_masks], float)
         self.n_margins = len(step.margin_names)
-        self.check_names = step.margin_names + ("r1y > 0 (single support)", "swing sole over the ground")
+        self.check_names = step.check_names
         self.clearance_tolerance = step.clearance_tolerance
         self.friction_coefficient = step.friction_coefficient
         self.tolerances = (float(c.step_length_tolerance), float(c.step_period_tolerance))
@@ -233,6 +233,7 @@ class GaitStepBatch:
             weights,
             ~touchdown,
             steps_walked,
+            names=(list(penalties), list(target)),
         )
         return BatchOutcome(
             out, self.check_names, margins, {**penalties, **target}, friction, admissible, touchdown, reward, terms,

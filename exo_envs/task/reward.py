@@ -83,13 +83,27 @@ class RewardWeights:
     step_cost_cap: float | None = None  # J: a step's cost counts at most this (None: uncapped)
     alive_bonus: float = 0.0  # J per step walked (the torque-level envs'; term reward_alive if > 0)
     fall_charges_steps_left: bool = True  # False: a fall costs fall_penalty once (ExoWalk3D-v0's)
+    term_weights: tuple[tuple[str, float], ...] = ()  # (name, multiplier of penalty_weight) of named terms
 
     @classmethod
     def of(cls, config) -> "RewardWeights":
         """The weights of an env config's fields of the same names (``alive_bonus`` 0 where it has none)."""
         cap = config.step_cost_cap
         return cls(float(config.penalty_weight), float(config.fall_penalty), int(config.max_steps),
-                   None if cap is None else float(cap), float(getattr(config, "alive_bonus", 0.0)))  # fmt: skip
+                   None if cap is None else float(cap), float(getattr(config, "alive_bonus", 0.0)),
+                   term_weights=tuple(getattr(config, "penalty_weights", None) or ()))  # fmt: skip
+
+    def check_names(self, names) -> None:
+        """A ``ValueError`` if ``term_weights`` names a term that is not among ``names`` (the
+        env's checks and target terms)."""
+        unknown = sorted({name for name, _ in self.term_weights} - set(names))
+        if unknown:
+            raise ValueError(f"penalty_weights names no term of this env: {unknown}; its terms: {', '.join(names)}")
+
+    def multipliers(self, names) -> np.ndarray:
+        """Each named term's multiplier of ``penalty_weight`` (1 where ``term_weights`` has none)."""
+        given = dict(self.term_weights)
+        return np.array([given.get(name, 1.0) for name in names])
 
     def __post_init__(self):
         bound = self.fall_penalty + self.alive_bonus
@@ -108,6 +122,7 @@ def compose_rewards(
     fell: np.ndarray,
     steps_walked,
     gains: dict[str, np.ndarray] | None = None,
+    names: tuple[list[str], list[str]] | None = None,
 ) -> tuple[np.ndarray, dict[str, np.ndarray], np.ndarray]:
     """The rewards of one gait step of N envs (energy (n,), penalties (n, p), target (n, t), fell
     (n,), steps_walked scalar or (n,)), their terms (:data:`TERMS`, each (n,)) and whether each
@@ -116,9 +131,13 @@ def compose_rewards(
     (a blow-up) is replaced by the fall of the whole episode, all of it in ``reward_fall`` (the
     terms still sum to the reward). ``gains``: name -> (n,) J, each a term ``reward_<name>`` added
     as it is (the torque-level envs' progress, ExoWalk3D-v0's terms; not capped, so the caller
-    bounds them); with
+    bounds them); ``names``: the penalties' and the target's column names, by which
+    ``weights.term_weights`` multiply their columns' weight; with
     ``weights.alive_bonus`` > 0, the term ``reward_alive``: that much for each step walked."""
     energy, fell = np.asarray(energy, float), np.asarray(fell, bool)
+    if weights.term_weights and names is not None:  # per-term weights; without them the plain sums
+        penalties = np.asarray(penalties, float) * weights.multipliers(names[0])
+        target = np.asarray(target, float) * weights.multipliers(names[1])
     reward_penalty = -weights.penalty_weight * np.sum(penalties, axis=1)
     reward_target = -weights.penalty_weight * np.sum(target, axis=1)
     steps_left = weights.max_steps - np.asarray(steps_walked) + 1 if weights.fall_charges_steps_left else 1
@@ -161,5 +180,6 @@ def compose_reward(
         np.array([fell]),
         steps_walked,
         {name: np.array([g], float) for name, g in (gains or {}).items()},
+        (list(penalties), list(target)),
     )
     return float(reward[0]), {k: float(v[0]) for k, v in terms.items()}, bool(ended[0])

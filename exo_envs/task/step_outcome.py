@@ -83,6 +83,10 @@ TARGET_TERMS = ("step_length_off", "step_period_off", "touchdown_height_off")
 0.1 mm of the swing sole's height at touchdown (no dead band)."""
 
 
+SINGLE_SUPPORT_CHECKS = ("r1y > 0 (single support)", "swing sole over the ground")
+"""The single support's checks, after the double support's margins."""
+
+
 class StepChecks:
     """The checks, the energy and the target of a simulated step, for :class:`exo_envs.task.BallisticStep`
     (whose model, masks, tolerances and gait they read)."""
@@ -101,15 +105,23 @@ class StepChecks:
         names = MARGIN_NAMES + (KNEE_MARGIN_NAMES if not self.braked else ())
         return names + (COP_MARGIN_NAMES if self.ankle_impulses == "sole" else ())
 
+    @property
+    def check_names(self) -> tuple[str, ...]:
+        """Every check of a step, in order: the double support's margins, the single support's."""
+        return self.margin_names + SINGLE_SUPPORT_CHECKS
+
+    @property
+    def term_names(self) -> tuple[str, ...]:
+        """The names of the reward's graded terms: the checks (the friction cone's if set), the
+        target terms."""
+        return self.check_names + (("friction_cone",) if self.friction_coefficient is not None else ()) + TARGET_TERMS
+
     def checks(self, ds: DoubleSupport, ss: SingleSupportResult) -> dict[str, tuple[float, float]]:
         """The paper's a-posteriori checks of one gait step as (margin, unit scale)."""
         # N s, m/s, rad/s, and N m s for the centres of pressure under the soles
         out = {name: (float(v), 1.0) for name, v in zip(self.margin_names, self.double_support_margins(ds))}
-        for name, margin in (
-            ("r1y > 0 (single support)", float(ss.min_vertical_reaction)),
-            ("swing sole over the ground", self.clearance_tolerance - ss.scuff_depth),
-        ):
-            out[name] = (margin, UNIT_SCALES[name])
+        margins = (float(ss.min_vertical_reaction), self.clearance_tolerance - ss.scuff_depth)
+        out |= {name: (margin, UNIT_SCALES[name]) for name, margin in zip(SINGLE_SUPPORT_CHECKS, margins)}
         return out
 
     def touchdown_height(self, x) -> float:

@@ -136,3 +136,46 @@ def test_every_graded_term_of_the_single_support_has_its_unit_in_one_table():
     named = single_support | set(CHECKS[len(CONSTRAINT_NAMES) :]) | set(TARGET_TERMS) | set(ASSIST_TARGETS)
     assert named == set(UNIT_SCALES)
     assert all(scale > 0 for scale in UNIT_SCALES.values())
+
+
+def test_penalty_weights_scale_their_named_terms_only():
+    """compose_rewards: a term's multiplier scales its column's weight; unnamed columns keep
+    penalty_weight; without names or multipliers the reward is the plain one."""
+    energy, penalties, target = np.array([10.0]), np.array([[1.0, 2.0]]), np.array([[0.5]])
+    plain = RewardWeights(100.0, 1000.0, 20)
+    weighted = RewardWeights(100.0, 1000.0, 20, term_weights=(("b", 3.0), ("t", 0.0)))
+    names = (["a", "b"], ["t"])
+    r0, terms0, _ = compose_rewards(energy, penalties, target, plain, np.zeros(1, bool), 1, names=names)
+    r1, terms1, _ = compose_rewards(energy, penalties, target, weighted, np.zeros(1, bool), 1, names=names)
+    assert terms0["reward_penalty"][0] == -300.0 and terms0["reward_target"][0] == -50.0
+    assert terms1["reward_penalty"][0] == -700.0 and terms1["reward_target"][0] == 0.0
+    assert r1[0] == pytest.approx(sum(v[0] for v in terms1.values()))
+
+
+@pytest.mark.parametrize(
+    "env_id,kwargs",
+    [(ID, {}), (ID, {"project_impulses": True}), ("exo_envs/AssistWalk-v0", {})],
+    ids=["compiled", "reference", "assist"],
+)
+def test_an_env_s_penalty_weights_move_its_reward_by_the_named_term_alone(env_id, kwargs):
+    """The same violent step with its most violated check weighted 3x: reward_penalty moves by
+    exactly twice that check's weighted violation, nothing else changes; a name the env does
+    not have is refused, naming the env's terms."""
+    action = np.full(gym.make(env_id).action_space.shape, 0.8)
+
+    def step(**weights):
+        env = gym.make(env_id, **kwargs, **weights)
+        env.reset(seed=0)
+        _, reward, *_, info = env.step(action)
+        return env, reward, info
+
+    plain, r0, i0 = step()
+    name = max(plain.unwrapped.gait_step.term_names, key=lambda k: i0["penalties"].get(k, 0.0))
+    violation = plain.unwrapped.config.penalty_weight * i0["penalties"][name]
+    assert violation > 0  # the step violates a check
+    _, r1, i1 = step(penalty_weights={name: 3})
+    term = "reward_target" if name.endswith("_off") else "reward_penalty"
+    assert i1[term] == pytest.approx(i0[term] - 2 * violation, rel=1e-12)
+    assert r1 == pytest.approx(r0 - 2 * violation, rel=1e-12) and i1["W"] == i0["W"]
+    with pytest.raises(ValueError, match="names no term of this env"):
+        gym.make(env_id, penalty_weights={"elbow": 2.0})

@@ -25,7 +25,7 @@ from matplotlib.figure import Figure
 
 from baselines.cli import OneLineParser, exit_on_error
 from baselines.tables import write_csv
-from baselines.units import BACKENDS, run_units, timed
+from baselines.units import add_unit_arguments, run_units, timed
 from exo_envs.model.parameters import build_model
 
 from .ballistic.solver import ANKLE_IMPULSES, solve_gait
@@ -226,8 +226,7 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path, required=True)
     ap.add_argument("--quick", action="store_true", help="a 2 x 2 x 2 x 2 grid (tests, a first look)")
     ap.add_argument("--readings", nargs="+", default=["cop"], choices=list(ANKLE_IMPULSES), help="ankle readings")
-    ap.add_argument("--backend", default="serial", choices=list(BACKENDS))
-    ap.add_argument("--address", default=None, help="join a Ray cluster ('auto' or host:port); default a local Ray")
+    add_unit_arguments(ap, "the design points")
     args = ap.parse_args(argv)
     grid, readings = (QUICK_GRID if args.quick else GRID), tuple(args.readings)
     units = design_units(grid, readings)

@@ -176,6 +176,13 @@ def _run_on_ray(fn, todo: list[dict], address, max_retries: int, record) -> None
                 record(pending.pop(ref), ray.get(ref))
 
 
+def add_unit_arguments(parser, what: str = "the units") -> None:
+    """A study's command-line choice of where its units run: ``--backend`` (serial or Ray) and
+    ``--address`` (a Ray cluster to join), for :func:`run_units`' arguments of the same names."""
+    parser.add_argument("--backend", default="serial", choices=list(BACKENDS), help=f"where {what} run")
+    parser.add_argument("--address", default=None, help="join a Ray cluster ('auto' or host:port); default a local Ray")
+
+
 def timed(fn: Callable[[dict], dict]) -> Callable[[dict], dict]:
     """``fn`` whose result also carries its wall time (``seconds``, not part of any table)."""
 

@@ -19,7 +19,7 @@ from matplotlib.figure import Figure
 
 from baselines.cli import OneLineParser, number
 from baselines.tables import publish
-from baselines.units import BACKENDS
+from baselines.units import add_unit_arguments
 
 from .common import EPISODE_STEPS
 from .study_units import baseline_units_of, by_condition, by_policy, run_rollouts, run_units_of
@@ -53,8 +53,7 @@ def main(argv=None) -> int:
     ap.add_argument("--runs", type=Path, nargs="+", required=True)
     ap.add_argument("--levels", type=number("[0, 1]"), nargs="+", default=list(LEVELS))
     ap.add_argument("--episodes", type=number(">= 1", whole=True), default=10)
-    ap.add_argument("--backend", default="serial", choices=list(BACKENDS), help="where the rollouts run")
-    ap.add_argument("--address", default=None, help="join a Ray cluster ('auto' or host:port)")
+    add_unit_arguments(ap, "the rollouts")
     ap.add_argument("--out", type=Path, required=True, help="the table, the figure and each rollout (resumable)")
     args = ap.parse_args(argv)
     conditions = {f"noise {x:g}": {"reset_noise_scale": x} for x in args.levels}

@@ -25,7 +25,7 @@ from pathlib import Path
 import yaml
 
 from baselines.cli import OneLineParser
-from baselines.units import BACKENDS, run_units, unit_key
+from baselines.units import add_unit_arguments, run_units, unit_key
 from exo_envs.envs.impulsive_walk_config import MODEL_SPREADS
 
 from .common import ENV_ID, parse_kv
@@ -177,10 +177,7 @@ def main(argv=None) -> int:
         help="also evaluate each PPO run's best checkpoint, chosen by train.select on these conditions",
     )
     ap.add_argument("--select-episodes", type=int, default=5, help="episodes per candidate and condition of --select")
-    ap.add_argument(
-        "--backend", default="serial", choices=list(BACKENDS), help="where the trainings and the rollouts run"
-    )
-    ap.add_argument("--address", default=None, help="join a Ray cluster ('auto' or host:port)")
+    add_unit_arguments(ap, "the trainings and the rollouts")
     ap.add_argument("--out", type=Path, required=True)
     args = ap.parse_args(argv)
     start = time.perf_counter()

@@ -22,7 +22,7 @@ import numpy as np
 
 from baselines.cli import OneLineParser
 from baselines.tables import publish
-from baselines.units import BACKENDS, run_units
+from baselines.units import add_unit_arguments, run_units
 from exo_envs import EXO_WALK_3D, config_class
 from exo_envs.envs.exo_walk_3d_config import CONTROL_PERIOD
 from exo_envs.rollout import rollout
@@ -93,8 +93,7 @@ def main(argv=None) -> int:
     ap.add_argument("--runs", type=Path, nargs="*", default=[])
     ap.add_argument("--episodes", type=int, default=3)
     ap.add_argument("--conditions", nargs="+", choices=list(CONDITIONS), default=list(CONDITIONS))
-    ap.add_argument("--backend", default="serial", choices=list(BACKENDS), help="where the walks run")
-    ap.add_argument("--address", default=None, help="join a Ray cluster ('auto' or host:port)")
+    add_unit_arguments(ap, "the walks")
     ap.add_argument("--out", type=Path, required=True, help="the table and each walk (resumable)")
     args = ap.parse_args(argv)
     members = [("expert (balanced)", {"policy": "expert"})]

@@ -19,7 +19,7 @@ from pathlib import Path
 
 from baselines.cli import OneLineParser
 from baselines.tables import publish
-from baselines.units import BACKENDS, unit_key
+from baselines.units import add_unit_arguments, unit_key
 from exo_envs import ASSIST_WALK
 
 from .aggregate import mean_sd
@@ -36,8 +36,7 @@ def main(argv=None) -> int:
     ap = OneLineParser(prog="python -m train.study_assist", description=__doc__.split("\n\n")[0])
     ap.add_argument("--runs", type=Path, nargs="+", required=True)
     ap.add_argument("--episodes", type=int, default=3)
-    ap.add_argument("--backend", default="serial", choices=list(BACKENDS), help="where the rollouts run")
-    ap.add_argument("--address", default=None, help="join a Ray cluster ('auto' or host:port)")
+    add_unit_arguments(ap, "the rollouts")
     ap.add_argument("--out", type=Path, required=True, help="the table and each rollout (resumable)")
     args = ap.parse_args(argv)
     from baselines.assist.solver import solve_assist

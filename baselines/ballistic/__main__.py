@@ -24,7 +24,7 @@ import time
 from pathlib import Path
 
 from baselines.cli import OneLineParser, exit_on_error, number
-from baselines.units import BACKENDS, session
+from baselines.units import add_unit_arguments, session
 from exo_envs.model.impulses import ANKLE_IMPULSES
 from exo_envs.model.parameters import INERTIA_READINGS
 
@@ -59,8 +59,7 @@ def _parser() -> argparse.ArgumentParser:
         choices=ANKLE_IMPULSES,
         help="readings of the ankle impulses to report beside the paper's (ankle_impulses.md)",
     )
-    w.add_argument("--backend", default="serial", choices=list(BACKENDS), help="where the chains and re-reads run")
-    w.add_argument("--address", default=None, help="join a Ray cluster ('auto' or host:port)")
+    add_unit_arguments(w, "the chains and re-reads")
     v = sub.add_parser("sensitivity", help="which reading of the text moves the headline economy")
     v.add_argument("--out", type=Path, required=True)
     return p

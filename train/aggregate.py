@@ -22,11 +22,26 @@ def mean_sd(values, key, scale=1.0, digits=1) -> str:
 BOOTSTRAP_RESAMPLES = 2000
 
 
-def stratified_resamples(scores: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+def stratified_resamples(scores: np.ndarray, rng: np.random.Generator, picks: np.ndarray | None = None) -> np.ndarray:
     """:data:`BOOTSTRAP_RESAMPLES` copies of ``scores`` (runs, conditions), the runs drawn with
-    replacement within each condition."""
-    picks = rng.integers(0, scores.shape[0], (BOOTSTRAP_RESAMPLES, *scores.shape))
+    replacement within each condition (``picks``: given draws of :func:`stratified_picks`, to
+    resample two scores of the same runs alike)."""
+    picks = stratified_picks(scores.shape, rng) if picks is None else picks
     return np.take_along_axis(np.broadcast_to(scores, picks.shape), picks, axis=1)
+
+
+def stratified_picks(shape: tuple[int, int], rng: np.random.Generator) -> np.ndarray:
+    """The run indices of :data:`BOOTSTRAP_RESAMPLES` stratified resamples of (runs, conditions)."""
+    return rng.integers(0, shape[0], (BOOTSTRAP_RESAMPLES, *shape))
+
+
+def iqm_band(data: np.ndarray, rng: np.random.Generator, confidence: float = 0.95):
+    """IQM over the first axis (runs) of ``data`` (runs, points), and its bootstrap band at each
+    point (the runs resampled whole, so a curve stays one run's): (iqm, low, high)."""
+    picks = rng.integers(0, data.shape[0], (BOOTSTRAP_RESAMPLES, data.shape[0]))
+    resampled = trim_mean(data[picks], 0.25, axis=1)  # (resamples, points)
+    tail = 100 * (1 - confidence) / 2
+    return trim_mean(data, 0.25, axis=0), *np.nanpercentile(resampled, [tail, 100 - tail], axis=0)
 
 
 def iqm_interval(scores: np.ndarray, confidence: float = 0.95, seed: int = 0) -> tuple[float, float, float]:

@@ -18,11 +18,10 @@ from pathlib import Path
 
 import numpy as np
 from matplotlib.figure import Figure
-from scipy.stats import trim_mean
 
 from baselines.cli import OneLineParser
 
-from .aggregate import BOOTSTRAP_RESAMPLES, iqm_interval
+from .aggregate import iqm_band, iqm_interval, stratified_picks, stratified_resamples
 from .common import EPISODE_STEPS
 from .manifest import read_manifest
 from .report import save_figure
@@ -83,13 +82,6 @@ def table(study: dict) -> list[str]:
     return lines
 
 
-def _bands(data: np.ndarray, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """IQM over the first axis (runs) of ``data`` (runs, points) and its 95 % bootstrap band."""
-    picks = rng.integers(0, data.shape[0], (BOOTSTRAP_RESAMPLES, data.shape[0]))
-    resampled = trim_mean(data[picks], 0.25, axis=1)  # (resamples, points)
-    return trim_mean(data, 0.25, axis=0), *np.nanpercentile(resampled, [2.5, 97.5], axis=0)
-
-
 def curves_figure(runs: list[Path], expert_W: float, path: Path) -> Path:
     """The deterministic policy's W per walked step and steps survived during training (each
     run's learning_curve.csv): IQM over the runs, 95 % bootstrap band."""
@@ -101,7 +93,7 @@ def curves_figure(runs: list[Path], expert_W: float, path: Path) -> Path:
     rng = np.random.default_rng(0)
     for k, (col, label) in enumerate(((1, "W per walked step (J)"), (2, f"steps survived (of {EPISODE_STEPS})"))):
         ax = fig.add_subplot(1, 2, k + 1)
-        mid, lo, hi = _bands(data[:, :, col], rng)
+        mid, lo, hi = iqm_band(data[:, :, col], rng)
         ax.plot(x, mid, color="tab:blue", label=f"IQM of {len(runs)} seeds")
         ax.fill_between(x, lo, hi, color="tab:blue", alpha=0.25, lw=0, label="95 % bootstrap band")
         if col == 1:
@@ -136,13 +128,13 @@ def profiles_figure(study: dict, path: Path) -> Path:
             [[100 * (p[r]["W"] / study["expert"][c]["W"] - 1) for p, c in zip(per, conditions)] for r in runs]
         )
         over = np.where(np.isfinite(over), over, np.inf)
-        picks = rng.integers(0, len(runs), (BOOTSTRAP_RESAMPLES, *survived.shape))
+        picks = stratified_picks(survived.shape, rng)  # one draw for both scores of the runs
         label = "final model" if kind == "final" else "best-validated checkpoint"
         for ax, scores, taus, above in (
             (axes[0], survived, np.linspace(0, EPISODE_STEPS, 81), True),
             (axes[1], over, np.linspace(0, 50, 101), False),
         ):
-            resampled = np.take_along_axis(np.broadcast_to(scores, picks.shape), picks, axis=1)
+            resampled = stratified_resamples(scores, rng, picks)
 
             def share(s, taus=taus, above=above):  # fraction of (run, condition) meeting each tau
                 hit = s[..., None] >= taus if above else s[..., None] <= taus

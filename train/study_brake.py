@@ -2,7 +2,10 @@
 learned) against the expert and the impulsive optimum W of the same (L, T), with IQM and
 95 % stratified-bootstrap intervals over seeds (:mod:`train.aggregate`).
 
-    python -m train.study_brake --runs RUN [RUN ...] --episodes 5 --out DIR
+    python -m train.study_brake --runs RUN [RUN ...] --episodes 5 --out DIR [--backend ray]
+
+Each run's evaluation and each expert's is a unit of :func:`baselines.units.run_units`, stored
+in ``--out`` as it ends: a rerun into the same ``--out`` evaluates only what is missing.
 
 Each run is evaluated (deterministic policy, unseen seeds) on the nominal start and under reset
 noise 0.01: the time walked of the episode's ``max_gait_steps`` x T, the gait steps walked, the
@@ -17,13 +20,14 @@ file for Foxglove (``RUN``'s name ``.mcap``, :class:`exo_envs.wrappers.BrakeMcap
 
 from __future__ import annotations
 
-import argparse
 from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
 
+from baselines.cli import OneLineParser, exit_on_error, number
 from baselines.tables import write_csv
+from baselines.units import add_unit_arguments, run_units
 from exo_envs import BRAKE_WALK
 
 from .aggregate import iqm_interval
@@ -170,7 +174,7 @@ def learning_curves_figure(groups: dict[tuple, list[dict]], path: Path) -> Path:
         for color, setup in zip(("tab:gray", "tab:blue", "tab:orange"), SETUPS):
             runs, curves = groups.get((recipe, setup), []), []
             for r in runs:
-                data = np.genfromtxt(r["run"] / "learning_curve.csv", delimiter=",", names=True)
+                data = np.atleast_1d(np.genfromtxt(r["run"] / "learning_curve.csv", delimiter=",", names=True))
                 curves.append(data)
                 ax.plot(data["timesteps"] / 1e6, data["steps_survived"] / r["control_hz"], color=color, alpha=0.3)
             if curves:
@@ -180,8 +184,9 @@ def learning_curves_figure(groups: dict[tuple, list[dict]], path: Path) -> Path:
         ax.set_xlabel("training steps (millions)")
         ax.set_title(f"PPO {recipe}")
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
-    axes[0].set_ylabel("time walked per episode (s, of 10)")
+        if ax.get_legend_handles_labels()[0]:  # a recipe without runs has no curves
+            ax.legend(fontsize=8)
+    axes[0].set_ylabel("time walked per episode (s)")
     fig.suptitle("BrakeWalk-v0: evaluation during training (each seed, and their mean)")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -220,31 +225,48 @@ def locks_figure(runs: list[dict], path: Path) -> Path | None:
     return path
 
 
+def evaluation_unit(unit: dict) -> dict:
+    """A unit of :func:`baselines.units.run_units`: :func:`evaluate` of a PPO ``run`` (its own
+    kwargs) or of the ``expert`` under brakes ``setup``, ``episodes`` episodes per condition."""
+    if "run" in unit:
+        policy = RunPolicy(Path(unit["run"]))
+        return evaluate(lambda env: policy, policy.task_kwargs, unit["episodes"], policy.wrap)
+    return evaluate(lambda env: make_policy("expert", env), {"brakes": unit["setup"]}, unit["episodes"])
+
+
+@exit_on_error("python -m train.study_brake")
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap = OneLineParser(prog="python -m train.study_brake", description=__doc__.split("\n\n")[0])
     ap.add_argument("--runs", type=Path, nargs="+", required=True, help="train.ppo run folders of BrakeWalk-v0")
-    ap.add_argument("--episodes", type=int, default=5)
-    ap.add_argument("--out", type=Path, required=True)
+    ap.add_argument("--episodes", type=number(">= 1", whole=True), default=5)
+    ap.add_argument("--out", type=Path, required=True, help="the tables, figures and each evaluation (resumable)")
     ap.add_argument("--log", type=Path, default=None, help="a run whose nominal episode to record (MCAP)")
+    add_unit_arguments(ap, "the evaluations")
     args = ap.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
-    groups: dict[tuple, list[dict]] = {}
+    members = []
     for run in args.runs:
         m = read_manifest(run)
         if m.env_id != BRAKE_WALK:
             raise ValueError(f"{run} trained {m.env_id}, not {BRAKE_WALK}")
         policy = RunPolicy(run)
-        kwargs = policy.task_kwargs
-        setup = gym.make(BRAKE_WALK, **kwargs).unwrapped.config
+        setup = gym.make(BRAKE_WALK, **policy.task_kwargs).unwrapped.config
         recipe = "scratch" if policy.config["hyperparams"].get("residual_scale") is None else "residual"
         print(f"{run.name}: PPO {recipe}, brakes {setup.brakes}, seed {m.seed}", flush=True)
+        members.append((run, m, setup, recipe))
+    units = [{"run": str(run), "model": m.model_digest, "episodes": args.episodes} for run, m, _, _ in members]
+    units += [{"setup": s, "episodes": args.episodes} for s in ("none", "rule")]
+
+    def said(k, n, unit, _):
+        print(f"[{k}/{n}] evaluated {unit.get('run', 'the expert, brakes ' + unit.get('setup', ''))}", flush=True)
+
+    done = run_units(evaluation_unit, units, args.out, args.backend, args.address, said, store="pickle")
+    groups: dict[tuple, list[dict]] = {}
+    for (run, m, setup, recipe), episodes in zip(members, done):
         groups.setdefault((recipe, setup.brakes), []).append(
-            {"run": run, "seed": m.seed, "control_hz": setup.control_hz, "recipe": recipe,
-             "episodes": evaluate(lambda env, p=policy: p, kwargs, args.episodes, policy.wrap)}
-        )  # fmt: skip
-    experts = {
-        s: evaluate(lambda env: make_policy("expert", env), {"brakes": s}, args.episodes) for s in ("none", "rule")
-    }
+            {"run": run, "seed": m.seed, "control_hz": setup.control_hz, "recipe": recipe, "episodes": episodes}
+        )
+    experts = dict(zip(("none", "rule"), done[len(members) :]))
     W = impulsive_optimum({})
     for line in report(groups, experts, W, gym.make(BRAKE_WALK).unwrapped.config.step_length, args.out):
         print(line)

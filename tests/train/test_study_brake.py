@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -25,3 +27,24 @@ def test_the_experts_walk_is_measured_and_reported(tmp_path):
     row = next(line for line in lines if "PPO residual | nominal" in line)
     assert "| 3 |" in row and f"{run_means([e])['J_per_m']:.0f} [" in row  # IQM [interval] of equal seeds
     assert (tmp_path / "brake_study.csv").read_text().count("PPO residual") == 6
+
+
+def test_the_study_evaluates_runs_and_experts_as_units_a_rerun_reads_back(tmp_path, capsys):
+    """main on a tiny residual run: its table row beside the experts', each evaluation a stored
+    unit (the rerun evaluates nothing), and a run of another env refused in one line."""
+    from train.ppo import load_config, train
+    from train.study_brake import main
+
+    config = load_config(Path("train/configs/ppo.yaml"), "brake-residual", {"n_envs": 2, "n_steps": 64, "batch_size": 64})
+    run = train(BRAKE_WALK, {"max_gait_steps": 2}, config, 128, seed=0, out=tmp_path / "runs", eval_freq=128,
+                eval_episodes=1, progress_bar=False, preset="brake-residual")  # fmt: skip
+    out = tmp_path / "study"
+    assert main(["--runs", str(run), "--episodes", "1", "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert printed.count("evaluated") == 3  # the run and the experts with and without brakes
+    assert "PPO residual | nominal" in (out / "brake_study.md").read_text()
+    assert main(["--runs", str(run), "--episodes", "1", "--out", str(out)]) == 0
+    assert "evaluated" not in capsys.readouterr().out  # every unit read back
+    other = Path(__file__).parents[2] / "policies" / "impulsive-walk-passive-nominal"
+    assert main(["--runs", str(other), "--out", str(tmp_path / "x")]) == 2
+    assert "not exo_envs/BrakeWalk-v0" in capsys.readouterr().err

@@ -20,11 +20,10 @@ import time
 from pathlib import Path
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from baselines.cli import OneLineParser, exit_on_error
-from baselines.tables import write_csv
+from baselines.tables import save_figure, write_csv
 from baselines.units import add_unit_arguments, run_units, timed
 from exo_envs.model.parameters import build_model
 
@@ -140,7 +139,6 @@ def design_figure(rows: list[dict], grid: dict, reading: str, path: Path) -> Pat
     the paper's gait, and every point's economy against device mass with the Pareto set."""
     rows = [r for r in rows if r["ankle_impulses"] == reading]
     fig = Figure(figsize=(14, 4.2))
-    FigureCanvasAgg(fig)
     axes = fig.subplots(1, 3)
     near = {k: _nearest(grid[k], v) for k, v in PAPER_POINT.items()}
     for ax, (xk, yk), fixed in (
@@ -174,9 +172,7 @@ def design_figure(rows: list[dict], grid: dict, reading: str, path: Path) -> Pat
     ax.set(xlabel="exoskeleton mass (kg)", ylabel="economy (%)", title="every design point")
     ax.legend(fontsize=8)
     fig.suptitle(f"Passive exoskeleton economy 1 - W_exo / W_alone, ankle reading '{reading}'")
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    return path
+    return save_figure(fig, path, dpi=100)
 
 
 def write_outputs(rows: list[dict], grid: dict, readings: tuple[str, ...], out: Path, wall: float) -> Path:

@@ -1,10 +1,12 @@
-"""A study's outputs as files: its rows as CSV, its Markdown printed and written (every study of
-``baselines`` and ``train`` writes through these)."""
+"""A study's outputs as files: its rows as CSV, its Markdown printed and written, its figures as
+PNG (every study and report of ``baselines`` and ``train`` writes through these)."""
 
 from __future__ import annotations
 
 import csv
 from pathlib import Path
+
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 
 
 def write_csv(rows: list[dict], path: Path, fields: list[str] | None = None) -> Path:
@@ -24,3 +26,14 @@ def publish(text: str, out, name: str) -> None:
         out = Path(out)
         out.mkdir(parents=True, exist_ok=True)
         (out / name).write_text(text)
+
+
+def save_figure(fig, path: Path, dpi: int = 110, rect=None) -> Path:
+    """Lay out ``fig`` (within ``rect``, figure fractions, if given: room for a figure legend)
+    and write it to ``path`` as a PNG at ``dpi``; a bare ``matplotlib.figure.Figure`` gets its Agg
+    canvas here."""
+    if type(fig.canvas).__name__ == "FigureCanvasBase":
+        FigureCanvasAgg(fig)
+    fig.tight_layout(rect=rect)
+    fig.savefig(path, dpi=dpi)
+    return path

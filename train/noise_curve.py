@@ -14,11 +14,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from baselines.cli import OneLineParser, number
-from baselines.tables import publish
+from baselines.tables import publish, save_figure
 from baselines.units import add_unit_arguments
 
 from .common import EPISODE_STEPS
@@ -42,10 +41,7 @@ def noise_figure(levels, curves: dict[str, list[float]], path: Path) -> Path:
     ax.set_title("ImpulsiveWalk-v0, passive device, exact engine")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1.0))
-    FigureCanvasAgg(fig)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    return path
+    return save_figure(fig, path)
 
 
 def main(argv=None) -> int:

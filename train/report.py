@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
+from baselines.tables import save_figure
 from exo_envs.model.coordinates import JOINT_NAMES
 
 from .metrics import ENERGY_SPLIT, summary
@@ -120,10 +121,3 @@ def _plots(out: Path, results: dict, run: Path | None) -> list[Path]:
     ax.legend()
     paths.append(save_figure(fig, out / "impulses.png"))
     return paths
-
-
-def save_figure(fig, path: Path) -> Path:
-    """Lay out ``fig`` and write it to ``path`` (PNG, 110 dpi), for every report and study."""
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    return path

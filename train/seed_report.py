@@ -20,11 +20,11 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from baselines.cli import OneLineParser
+from baselines.tables import save_figure
 
 from .aggregate import iqm_band, iqm_interval, stratified_picks, stratified_resamples
 from .common import EPISODE_STEPS
 from .manifest import read_manifest
-from .report import save_figure
 
 
 def read_study(folder: Path) -> dict:

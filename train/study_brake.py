@@ -26,7 +26,7 @@ import gymnasium as gym
 import numpy as np
 
 from baselines.cli import OneLineParser, exit_on_error, number
-from baselines.tables import write_csv
+from baselines.tables import save_figure, write_csv
 from baselines.units import add_unit_arguments, run_units
 from exo_envs import BRAKE_WALK
 
@@ -180,16 +180,18 @@ def learning_curves_figure(groups: dict[tuple, list[dict]], path: Path) -> Path:
             if curves:
                 n = min(len(c) for c in curves)
                 mean = np.mean([c["steps_survived"][:n] for c in curves], axis=0) / runs[0]["control_hz"]
-                ax.plot(curves[0]["timesteps"][:n] / 1e6, mean, color=color, lw=2, label=f"brakes {setup}")
+                ax.plot(curves[0]["timesteps"][:n] / 1e6, mean, color=color, lw=2, marker="o" if n < 3 else None,
+                        label=f"brakes {setup}")  # fmt: skip
         ax.set_xlabel("training steps (millions)")
         ax.set_title(f"PPO {recipe}")
         ax.grid(alpha=0.3)
-        if ax.get_legend_handles_labels()[0]:  # a recipe without runs has no curves
+        if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=8)
+        else:  # a recipe without runs
+            ax.text(0.5, 0.5, "no runs", ha="center", va="center", transform=ax.transAxes, color="gray")
     axes[0].set_ylabel("time walked per episode (s)")
     fig.suptitle("BrakeWalk-v0: evaluation during training (each seed, and their mean)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path)
     plt.close(fig)
     return path
 

@@ -10,9 +10,10 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
+from baselines.tables import save_figure
+
 from .aggregate import iqm_interval, mean_sd, probability_of_improvement
 from .common import EPISODE_STEPS
-from .report import save_figure
 
 NOTES = [
     "W per walked step: mean over the steps that end in a touchdown; +- is the sd over seeds.",

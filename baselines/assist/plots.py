@@ -7,19 +7,12 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from baselines.tables import save_figure
 from exo_envs.gait.assist import AssistMotion
 from exo_envs.model.assist import JOINT_NAMES, AssistParameters
 from exo_envs.model.assist.double_support import DISTRIBUTIONS
-
-
-def _save(fig: Figure, path: Path) -> Path:
-    FigureCanvasAgg(fig)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    return path
 
 
 def joint_angle_figure(motion: AssistMotion, path: Path) -> Path:
@@ -36,7 +29,7 @@ def joint_angle_figure(motion: AssistMotion, path: Path) -> Path:
         ax.set_ylabel("deg")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def zmp_and_wrench_figure(motion: AssistMotion, params: AssistParameters, path: Path) -> Path:
@@ -58,7 +51,7 @@ def zmp_and_wrench_figure(motion: AssistMotion, params: AssistParameters, path: 
         ax.set(title=f"Fig. 10: loop wrenches ({unit})", xlabel="t (s)", ylabel=unit)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def histogram_figure(results: dict, path: Path) -> Path:
@@ -84,7 +77,7 @@ def histogram_figure(results: dict, path: Path) -> Path:
         ax.set(title=title, ylabel="J per step")
         ax.legend(fontsize=8)
         ax.grid(alpha=0.3, axis="y")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def stick_figure(motion: AssistMotion, tree, path: Path, frames: int = 6) -> Path:
@@ -104,7 +97,7 @@ def stick_figure(motion: AssistMotion, tree, path: Path, frames: int = 6) -> Pat
     ax.axhline(0, color="0.5", lw=1)
     ax.set_aspect("equal")
     ax.set(title="The step: biped (black), device (blue)\nstance solid, swing dashed", xlabel="x (m)", ylabel="y (m)")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 BRANCH_JOINTS = (3, 4, 7, 10)
@@ -130,4 +123,4 @@ def branch_figure(motions: dict[str, AssistMotion], tree, path: Path) -> Path:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
     axes[-1].axhline(0.0, color="k", lw=1)
-    return _save(fig, path)
+    return save_figure(fig, path)

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from baselines.tables import write_csv
+from baselines.tables import save_figure, write_csv
 from baselines.units import run_units
 from exo_envs.model.impulses import ANKLE_IMPULSES
 
@@ -233,6 +233,4 @@ def figure(by_reading: dict[str, list[SweepPoint]], path: Path) -> Path:
         "Where the joules come from: ankle impulses by the COP rule (22)/(29), COP anywhere under the sole, or free",
         fontsize=10,
     )
-    fig.tight_layout(rect=(0, 0.1, 1, 1))
-    fig.savefig(path, dpi=120)
-    return path
+    return save_figure(fig, path, dpi=120, rect=(0, 0.1, 1, 1))

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
+from baselines.tables import save_figure
 from exo_envs.model.geometry import draw_stick_figure
 
 from .solver import GaitSolution
@@ -39,9 +40,7 @@ def energy_figure(points: list[SweepPoint], path: Path, title: str = "") -> Path
                 ax.set_xlabel(xlabel)
     axes[0, 0].legend()
     fig.suptitle(title or "Energy per step (Aoustin & Formalskii 2017, Figs. 10-12)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    return path
+    return save_figure(fig, path, dpi=120)
 
 
 def stick_figure(solutions: list[GaitSolution], path: Path, frames: int = 10) -> Path:
@@ -61,6 +60,4 @@ def stick_figure(solutions: list[GaitSolution], path: Path, frames: int = 10) ->
             f"L = {sol.step_length} m, T = {sol.step_period} s (x in m, frames shifted for clarity)"
         )
         ax.set_yticks([0, 0.5, 1.0, 1.5])
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    return path
+    return save_figure(fig, path, dpi=120)

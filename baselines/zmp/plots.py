@@ -8,18 +8,10 @@ import textwrap
 from pathlib import Path
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from baselines.tables import save_figure
 from exo_envs.gait.zmp import ZMPGait
-
-
-def _save(fig, path: Path, rect=(0, 0, 1, 1)) -> Path:
-    """Lay out within ``rect`` (figure fractions: room for a figure legend) and write a PNG."""
-    FigureCanvasAgg(fig)
-    fig.tight_layout(rect=rect)
-    fig.savefig(path, dpi=110)
-    return path
 
 
 def _shade_dsp(ax, gait: ZMPGait, duration: float):
@@ -48,7 +40,7 @@ def com_figure(gait: ZMPGait, plan, path: Path, duration: float) -> Path:
                 ax.legend(fontsize=7)
             if row == 2:
                 ax.set_xlabel("t (s)")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def tracking_figure(gait: ZMPGait, plan, walk, path: Path) -> Path:
@@ -80,7 +72,7 @@ def tracking_figure(gait: ZMPGait, plan, walk, path: Path) -> Path:
     ax.set(title="Fig. 8: torso roll", xlabel="t (s)", ylabel="deg")
     ax.legend(fontsize=7)
     ax.grid(alpha=0.3)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def gait_half_extent(plan, axis: int):
@@ -109,7 +101,7 @@ def push_figure(pushes: dict, path: Path) -> Path:
     rows = (len(labels) + 1) // 2
     fig.legend(handles, labels, loc="lower center", ncol=2, fontsize=8, frameon=False, bbox_to_anchor=(0.5, 0.0))
     fig.suptitle("Soliman et al.: 0.1 s pelvis pushes in the second step (PyBullet)")
-    return _save(fig, path, rect=(0, 0.05 + 0.04 * rows, 1, 1))
+    return save_figure(fig, path, rect=(0, 0.05 + 0.04 * rows, 1, 1))
 
 
 def push_response_figure(walks: dict, labels: dict, push, at: float, gait: ZMPGait, path: Path) -> Path:
@@ -132,4 +124,4 @@ def push_response_figure(walks: dict, labels: dict, push, at: float, gait: ZMPGa
         ax.set_ylabel("lateral position (mm)" if j == 0 else None)
         ax.grid(alpha=0.3)
     fig.axes[0].legend(fontsize=7, loc="lower left")
-    return _save(fig, path)
+    return save_figure(fig, path)

@@ -35,7 +35,9 @@ def test_the_study_evaluates_runs_and_experts_as_units_a_rerun_reads_back(tmp_pa
     from train.ppo import load_config, train
     from train.study_brake import main
 
-    config = load_config(Path("train/configs/ppo.yaml"), "brake-residual", {"n_envs": 2, "n_steps": 64, "batch_size": 64})
+    config = load_config(
+        Path("train/configs/ppo.yaml"), "brake-residual", {"n_envs": 2, "n_steps": 64, "batch_size": 64}
+    )
     run = train(BRAKE_WALK, {"max_gait_steps": 2}, config, 128, seed=0, out=tmp_path / "runs", eval_freq=128,
                 eval_episodes=1, progress_bar=False, preset="brake-residual")  # fmt: skip
     out = tmp_path / "study"

@@ -31,7 +31,7 @@ import numpy as np
 from baselines.expert import BallisticExpert, nominal_action
 from exo_envs import IMPULSIVE_WALK as ID
 from exo_envs.gait.compiled import STAGES, STATE_SIZE, rate_into
-from exo_envs.sim.exact_kernel import S_ROWS, single_support_batch
+from exo_envs.sim.exact_kernel import Stat, single_support_batch
 from train.ppo import DEFAULT_CONFIG, load_config
 
 ROBUST = {
@@ -71,7 +71,7 @@ def vector_rate(num_envs: int, kwargs: dict, seconds: float) -> dict:
         s = time.perf_counter()
         vec.step(actions[n % 64])
         t_step += time.perf_counter() - s
-        rows = batch.buffers[3][:, S_ROWS].copy()
+        rows = batch.buffers[3][:, Stat.ROWS].copy()
         replay = _replay(batch)
         s = time.perf_counter()
         single_support_batch(*replay)

@@ -17,7 +17,7 @@ import numpy as np
 
 from exo_envs.gait import periodic_gait
 from exo_envs.model.parameters import build_model
-from exo_envs.sim.exact_kernel import S_ROWS, S_SCUFF, kernel_parameters, single_support_kernel
+from exo_envs.sim.exact_kernel import Stat, kernel_parameters, single_support_kernel
 
 
 def main():
@@ -40,8 +40,8 @@ def main():
         for _ in range(args.repeats):
             single_support_kernel(s0, P, h, n_max, *buf)
         seconds = (time.perf_counter() - t0) / args.repeats
-        r = int(buf[3][S_ROWS])
-        rows[n] = (buf[0][r], buf[1][r].copy(), buf[3][S_SCUFF], seconds)
+        r = int(buf[3][Stat.ROWS])
+        rows[n] = (buf[0][r], buf[1][r].copy(), buf[3][Stat.SCUFF], seconds)
     finest = rows[max(rows)]
     at_5ms = rows.get(100, finest)[3]
     print(f"{args.device}: nominal step against T / {max(rows)} ({0.5 / max(rows) * 1e3:.2f} ms)")

@@ -35,12 +35,7 @@ from exo_envs.model.parameters import BipedModel
 from .exact_kernel import (
     EVENTS,
     REASONS,
-    S_EVENT,
-    S_FRICTION,
-    S_HYPER,
-    S_MIN_RY,
-    S_ROWS,
-    S_SCUFF,
+    Stat,
     kernel_parameters,
     single_support_batch,
     single_support_kernel,
@@ -64,7 +59,7 @@ class ExactEngine:
             np.zeros((n, self.n_max + 2)),
             np.zeros((n, self.n_max + 2, STATE_SIZE)),
             np.zeros((n, self.n_max + 2, 4)),
-            np.zeros((n, 6)),
+            np.zeros((n, Stat.SIZE)),
         )
 
     def single_support(
@@ -85,7 +80,7 @@ class ExactEngine:
     def result(self, x0, times, states, auxes, stats, record) -> SingleSupportResult:
         """The single support the kernel recorded in (times, states, auxes, stats) from the
         paper state x0 (stance leg 1), in paper coordinates; its trace if ``record``."""
-        event, rows = int(stats[S_EVENT]), int(stats[S_ROWS])  # blow-up: rows = the last good state
+        event, rows = int(stats[Stat.EVENT]), int(stats[Stat.ROWS])  # blow-up: rows = the last good state
         stance_x = joint_positions(self.model, x0)["ankle_1"][0]
         sl = slice(0, rows + 1)
         x_hist, xd_hist = stance_state(self.model, states[sl, :5], states[sl, 5:10], stance_x)
@@ -108,10 +103,10 @@ class ExactEngine:
             xdot=xd,
             W_ss=float(states[rows, 10]),
             step_length=float(swing_ankle_x - stance_x),
-            scuff_depth=float(stats[S_SCUFF]),
-            min_vertical_reaction=float(stats[S_MIN_RY]),
-            max_friction_ratio=float(stats[S_FRICTION]),
-            knee_hyperextension=float(stats[S_HYPER]),
+            scuff_depth=float(stats[Stat.SCUFF]),
+            min_vertical_reaction=float(stats[Stat.MIN_RY]),
+            max_friction_ratio=float(stats[Stat.FRICTION]),
+            knee_hyperextension=float(stats[Stat.HYPER]),
             reason=REASONS[event],
             trace=trace,
         )

@@ -4,6 +4,8 @@ N in parallel (:func:`single_support_batch`), each from (q1..q5, dq1..dq5) to it
 
 from __future__ import annotations
 
+from enum import IntEnum
+
 import numba as nb
 import numpy as np
 
@@ -21,8 +23,19 @@ REASONS = (
 )
 # the event limits, appended to the dynamics' parameter vector
 _P_TOL, _P_HIPMIN, _P_TRUNK, _P_RATE, _P_AFTER = range(P_SIZE, P_SIZE + 5)
+
+
 # statistics returned by the kernel
-S_EVENT, S_ROWS, S_SCUFF, S_MIN_RY, S_FRICTION, S_HYPER = range(6)
+class Stat(IntEnum):
+    """The entries of a single support's ``stats`` row (what the a-posteriori checks need)."""
+
+    EVENT = 0  # index into EVENTS
+    ROWS = 1  # the recorded rows up to the event's
+    SCUFF = 2  # m: the deepest swing sole under the ground before touchdown
+    MIN_RY = 3  # N: the least vertical reaction
+    FRICTION = 4  # the largest |r_x| / r_y where r_y > 0
+    HYPER = 5  # rad: the largest knee hyperextension
+    SIZE = 6
 
 
 def kernel_parameters(model: BipedModel, step_period: float, ground_tolerance: float) -> np.ndarray:
@@ -118,8 +131,8 @@ def _record_stats(states, auxes, rows, event, scuff, locked, stats):
             hyper = max(hyper, -(states[i, 2] - states[i, 3]))
             if not locked:
                 hyper = max(hyper, -(states[i, 1] - states[i, 0]))
-    stats[S_EVENT], stats[S_ROWS], stats[S_SCUFF] = event, rows, scuff
-    stats[S_MIN_RY], stats[S_FRICTION], stats[S_HYPER] = min_ry, fric, hyper
+    stats[Stat.EVENT], stats[Stat.ROWS], stats[Stat.SCUFF] = event, rows, scuff
+    stats[Stat.MIN_RY], stats[Stat.FRICTION], stats[Stat.HYPER] = min_ry, fric, hyper
 
 
 @nb.njit(cache=True)
@@ -127,7 +140,7 @@ def single_support_kernel(s0, P, h, n_max, times, states, auxes, stats):
     """Integrate one single support from s0 = (q, dq) until an event or ``n_max`` steps.
 
     Fills ``times`` (n_max + 2), ``states`` (n_max + 2, 11) and ``auxes`` (n_max + 2, 4) up
-    to row ``stats[S_ROWS]`` (the event's), and ``stats`` (event code, rows, scuff depth,
+    to row ``stats[Stat.ROWS]`` (the event's), and ``stats`` (event code, rows, scuff depth,
     min r1y, max |r1x| / r1y, knee hyperextension)."""
     K = np.empty((10, 10))
     rhs = np.empty(10)

@@ -33,7 +33,7 @@ from exo_envs.model.impulses import MARGIN_TOLERANCE
 from exo_envs.sim.assist import EVENTS, REASONS, AssistEngine, S, single_support_kernel
 
 from .assist_step import CHECKS, TARGET_TERMS, AssistStep
-from .reward import UNIT_SCALES, compose_rewards, dead_band, graded_violation
+from .reward import UNIT_SCALES, compose_named, dead_band, graded_violation
 
 CHECK_SCALES = np.r_[np.ones(len(CONSTRAINT_NAMES)), [UNIT_SCALES[name] for name in CHECKS[len(CONSTRAINT_NAMES) :]]]
 """Their graded violations' units: N s or m/s (the double support's), then :data:`UNIT_SCALES`'."""
@@ -207,15 +207,7 @@ class AssistStepBatch:
         )
         target = {name: np.where(touchdown, v, 0.0) for name, v in zip(TARGET_TERMS, offsets)}
         cost = out[:, Out.W_B] + (out[:, Out.W_AD] if step.criterion == "total" else 0.0)
-        reward, terms, terminated = compose_rewards(
-            cost,
-            np.stack(list(penalties.values()), 1),
-            np.stack(list(target.values()), 1),
-            weights,
-            ~touchdown,
-            steps_walked,
-            names=(list(penalties), list(target)),
-        )
+        reward, terms, terminated = compose_named(cost, penalties, target, weights, ~touchdown, steps_walked)
         with np.errstate(invalid="ignore"):
             admissible = touchdown & np.all(margins >= -MARGIN_TOLERANCE, axis=1)
         return AssistBatchOutcome(

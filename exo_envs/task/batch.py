@@ -23,7 +23,7 @@ from exo_envs.sim.exact import ExactEngine
 from exo_envs.sim.exact_kernel import EVENTS, REASONS
 
 from .batch_kernel import Flag, Out, gait_step_batch, gait_step_kernel
-from .reward import UNIT_SCALES, compose_rewards, dead_band, graded_violation
+from .reward import UNIT_SCALES, compose_named, dead_band, graded_violation
 from .step_outcome import TARGET_TERMS
 
 __all__ = ["BatchOutcome", "GaitStepBatch", "Out"]
@@ -226,15 +226,7 @@ class GaitStepBatch:
         target = {name: np.where(touchdown, v, 0.0) for name, v in zip(TARGET_TERMS, offsets)}
         admissible = touchdown & np.all(margins >= -MARGIN_TOLERANCE, axis=1)
         W = out[:, Out.W_DS] + out[:, Out.W_SS]
-        reward, terms, terminated = compose_rewards(
-            W,
-            np.stack(list(penalties.values()), 1),
-            np.stack(list(target.values()), 1),
-            weights,
-            ~touchdown,
-            steps_walked,
-            names=(list(penalties), list(target)),
-        )
+        reward, terms, terminated = compose_named(W, penalties, target, weights, ~touchdown, steps_walked)
         return BatchOutcome(
             out, self.check_names, margins, {**penalties, **target}, friction, admissible, touchdown, reward, terms,
             terminated,

@@ -30,12 +30,7 @@ from exo_envs.model.impulses import (
     MARGIN_NAMES,
 )
 from exo_envs.sim.exact_kernel import (
-    S_EVENT,
-    S_FRICTION,
-    S_HYPER,
-    S_MIN_RY,
-    S_ROWS,
-    S_SCUFF,
+    Stat,
     single_support_kernel,
 )
 
@@ -156,7 +151,7 @@ def gait_step_kernel(x, xd, a, P, start, S, joints, unknowns, flags, scales, z, 
     for m in range(5):
         s0[m], s0[5 + m] = x[RELABEL[m]], ds[DS.XA + RELABEL[m]]
     single_support_kernel(s0, P, h, n_max, times, states, auxes, stats)
-    event, rows = int(stats[S_EVENT]), int(stats[S_ROWS])
+    event, rows = int(stats[Stat.EVENT]), int(stats[Stat.ROWS])
     # the stance ankle of the new stance leg (leg 2 before relabelling)
     stance_x = x[5] + lt * np.sin(x[2]) + ls * np.sin(x[3])
     xn, xdn = out[Out.X : Out.X + 7], out[Out.XD : Out.XD + 7]
@@ -166,8 +161,8 @@ def gait_step_kernel(x, xd, a, P, start, S, joints, unknowns, flags, scales, z, 
     out[Out.EVENT], out[Out.DURATION], out[Out.W_SS] = event, times[rows], states[rows, 10]
     out[Out.STEP_LENGTH] = xn[5] + lt * np.sin(xn[2]) + ls * np.sin(xn[3]) - stance_x
     out[Out.TOUCHDOWN_HEIGHT] = xn[6] - lt * np.cos(xn[2]) - ls * np.cos(xn[3]) - ly
-    out[Out.MIN_RY], out[Out.SCUFF] = stats[S_MIN_RY], stats[S_SCUFF]
-    out[Out.FRICTION], out[Out.HYPER] = stats[S_FRICTION], stats[S_HYPER]
+    out[Out.MIN_RY], out[Out.SCUFF] = stats[Stat.MIN_RY], stats[Stat.SCUFF]
+    out[Out.FRICTION], out[Out.HYPER] = stats[Stat.FRICTION], stats[Stat.HYPER]
     # an engine's noise and drift after the single support (domain randomisation)
     if flags[Flag.NOISE] == 1:
         for m in range(5):

@@ -162,6 +162,22 @@ def compose_rewards(
     return reward, terms, fell | blown
 
 
+def compose_named(energy, penalties: dict, target: dict, weights: RewardWeights, fell, steps_walked, gains=None):
+    """:func:`compose_rewards` of terms given by name (each name -> (n,) array): the columns in
+    the dicts' order, their names for ``weights.term_weights``."""
+    n = len(np.atleast_1d(energy))
+    return compose_rewards(
+        energy,
+        np.stack(list(penalties.values()), 1) if penalties else np.zeros((n, 0)),
+        np.stack(list(target.values()), 1) if target else np.zeros((n, 0)),
+        weights,
+        fell,
+        steps_walked,
+        gains,
+        (list(penalties), list(target)),
+    )
+
+
 def compose_reward(
     energy: float,
     penalties: dict[str, float],
@@ -172,14 +188,8 @@ def compose_reward(
     gains: dict[str, float] | None = None,
 ) -> tuple[float, dict[str, float], bool]:
     """:func:`compose_rewards` of one env, its terms as floats."""
-    reward, terms, ended = compose_rewards(
-        np.array([energy]),
-        np.array([list(penalties.values())], float).reshape(1, -1),
-        np.array([list(target.values())], float).reshape(1, -1),
-        weights,
-        np.array([fell]),
-        steps_walked,
-        {name: np.array([g], float) for name, g in (gains or {}).items()},
-        (list(penalties), list(target)),
+    one = lambda terms: {name: np.array([v], float) for name, v in (terms or {}).items()}  # noqa: E731
+    reward, terms, ended = compose_named(
+        np.array([energy], float), one(penalties), one(target), weights, np.array([fell]), steps_walked, one(gains)
     )
     return float(reward[0]), {k: float(v[0]) for k, v in terms.items()}, bool(ended[0])

@@ -8,7 +8,7 @@ mass against economy, with the paper's point marked.
 
 Every point is solved from scratch (no continuation), so a point's result depends on its
 parameters only: serial and Ray give the same table, and a rerun into the same ``--out``
-computes only the points missing from ``points.jsonl`` (:mod:`baselines.units`).
+computes only the points missing from ``points.jsonl`` (:mod:`baselines.studies.units`).
 """
 
 from __future__ import annotations
@@ -23,8 +23,8 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from baselines.cli import OneLineParser, exit_on_error
-from baselines.tables import save_figure, write_csv
-from baselines.units import add_unit_arguments, run_units, timed
+from baselines.studies.tables import save_figure, write_csv
+from baselines.studies.units import add_unit_arguments, run_units, timed
 from exo_envs.model.parameters import build_model
 
 from .ballistic.solver import ANKLE_IMPULSES, solve_gait

@@ -26,7 +26,7 @@ from matplotlib.figure import Figure
 
 from baselines.ballistic import ankle
 from baselines.ballistic.sweep import run_sweep, write_tables
-from baselines.units import session
+from baselines.studies.units import session
 from exo_envs.model.impulses import ANKLE_IMPULSES
 
 TABLES = ("sweep.csv", "ankle_impulses.csv")

@@ -121,7 +121,7 @@ def test_papers_are_named_by_their_authors_and_seed_means_an_rng_seed():
 
 ENV_LIBRARY_REFUSES = ("ray", "argparse", "baselines", "train")
 """What the env library holds none of: the unit runner (Ray) and the command-line tools live in
-the layers that use them (``baselines.units``, ``baselines.cli``)."""
+the layers that use them (``baselines.studies.units``, ``baselines.cli``)."""
 
 
 @pytest.mark.parametrize("name", sorted(n for n in MODULES if n == "exo_envs" or n.startswith("exo_envs.")))

@@ -5,7 +5,7 @@ import json
 
 import pytest
 
-from baselines.units import POINTS_FILE, load_points, run_units, session
+from baselines.studies.units import POINTS_FILE, load_points, run_units, session
 from exo_envs.optional import installed
 
 UNITS = [{"a": a, "b": b} for a in (1, 2, 3) for b in (0.5, 1.5)]

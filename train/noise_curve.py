@@ -17,8 +17,8 @@ from pathlib import Path
 from matplotlib.figure import Figure
 
 from baselines.cli import OneLineParser, number
-from baselines.tables import publish, save_figure
-from baselines.units import add_unit_arguments
+from baselines.studies.tables import publish, save_figure
+from baselines.studies.units import add_unit_arguments
 
 from .common import EPISODE_STEPS
 from .study_units import baseline_units_of, by_condition, by_policy, run_rollouts, run_units_of

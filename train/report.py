@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from baselines.tables import save_figure
+from baselines.studies.tables import save_figure
 from exo_envs.model.coordinates import JOINT_NAMES
 
 from .metrics import ENERGY_SPLIT, summary

@@ -20,9 +20,9 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from baselines.cli import OneLineParser
-from baselines.tables import save_figure
+from baselines.studies.aggregate import iqm_band, iqm_interval, stratified_picks, stratified_resamples
+from baselines.studies.tables import save_figure
 
-from .aggregate import iqm_band, iqm_interval, stratified_picks, stratified_resamples
 from .common import EPISODE_STEPS
 from .manifest import read_manifest
 
@@ -50,7 +50,7 @@ def read_study(folder: Path) -> dict:
 
 def _interval(values: np.ndarray) -> tuple[float, float, float]:
     """IQM and its 95 % bootstrap interval over runs (one condition: the stratified bootstrap
-    of :func:`train.study.iqm_interval` with one stratum)."""
+    of :func:`baselines.studies.aggregate.iqm_interval` with one stratum)."""
     return iqm_interval(np.asarray(values, float)[:, None])
 
 

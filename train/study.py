@@ -7,7 +7,7 @@ under reset noise and on PyBullet (sim-to-sim).
         [--backend ray [--address auto]]
 
 Each (device, seed) training of ``--train``, each checkpoint selection and each rollout (a
-policy under a condition) is a unit of :func:`baselines.units.run_units`: serially or on Ray,
+policy under a condition) is a unit of :func:`baselines.studies.units.run_units`: serially or on Ray,
 recorded in ``--out``'s ``points.jsonl`` as it finishes, so a rerun into the same ``--out``
 computes only what is missing (a unit killed midway starts again).
 
@@ -25,7 +25,7 @@ from pathlib import Path
 import yaml
 
 from baselines.cli import OneLineParser
-from baselines.units import add_unit_arguments, run_units, unit_key
+from baselines.studies.units import add_unit_arguments, run_units, unit_key
 from exo_envs.envs.impulsive_walk_config import MODEL_SPREADS
 
 from .common import ENV_ID, parse_kv
@@ -62,7 +62,7 @@ relative observation is relative to it. ``train.select.VALIDATION`` is apart."""
 
 
 def train_unit(unit: dict, runs_dir: str) -> dict:
-    """One training of ``--train`` (a unit of :func:`baselines.units.run_units`): the preset
+    """One training of ``--train`` (a unit of :func:`baselines.studies.units.run_units`): the preset
     (with its ``hyperparams`` overrides) on one device and seed; the run folder it wrote."""
     from .ppo import load_config, train
 

@@ -21,13 +21,13 @@ import gymnasium as gym
 import numpy as np
 
 from baselines.cli import OneLineParser
-from baselines.tables import publish
-from baselines.units import add_unit_arguments, run_units
+from baselines.studies.aggregate import mean_sd
+from baselines.studies.tables import publish
+from baselines.studies.units import add_unit_arguments, run_units
 from exo_envs import EXO_WALK_3D, config_class
 from exo_envs.envs.exo_walk_3d_config import CONTROL_PERIOD
 from exo_envs.rollout import rollout
 
-from .aggregate import mean_sd
 from .manifest import model_digest, read_manifest
 from .policies import RunPolicy, make_policy
 
@@ -69,7 +69,7 @@ def walk_metrics(env, policy, episodes: int) -> dict:
 
 
 def walk_unit(unit: dict) -> dict:
-    """One policy's walks in one condition (a unit of :func:`baselines.units.run_units`): a PPO
+    """One policy's walks in one condition (a unit of :func:`baselines.studies.units.run_units`): a PPO
     ``run`` in its own env kwargs (its training's randomisation stripped) or the balanced
     expert, with the condition's ``kwargs`` on top; :func:`walk_metrics`."""
     if "run" in unit:

@@ -9,7 +9,7 @@ The runs are grouped by their env kwargs ``assisted_joints`` and ``criterion`` (
 (:func:`baselines.assist.solver.solve_assist`), the expert (the env's, replanning every step),
 and PPO as mean +- sd over the group's runs, each run's deterministic policy over
 ``--episodes`` episodes (seeds 0, 1, ...). Markdown, printed and written to ``--out``; each
-rollout is a unit of :func:`baselines.units.run_units` stored there, so a rerun resumes.
+rollout is a unit of :func:`baselines.studies.units.run_units` stored there, so a rerun resumes.
 """
 
 from __future__ import annotations
@@ -18,11 +18,11 @@ import sys
 from pathlib import Path
 
 from baselines.cli import OneLineParser
-from baselines.tables import publish
-from baselines.units import add_unit_arguments, unit_key
+from baselines.studies.aggregate import mean_sd
+from baselines.studies.tables import publish
+from baselines.studies.units import add_unit_arguments, unit_key
 from exo_envs import ASSIST_WALK
 
-from .aggregate import mean_sd
 from .common import EPISODE_STEPS
 from .manifest import read_manifest
 from .study_units import run_rollouts, run_units_of

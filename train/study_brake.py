@@ -1,10 +1,10 @@
 """BrakeWalk-v0's study: PPO runs under the three brake set-ups (``brakes`` = none, rule,
 learned) against the expert and the impulsive optimum W of the same (L, T), with IQM and
-95 % stratified-bootstrap intervals over seeds (:mod:`train.aggregate`).
+95 % stratified-bootstrap intervals over seeds (:mod:`baselines.studies.aggregate`).
 
     python -m train.study_brake --runs RUN [RUN ...] --episodes 5 --out DIR [--backend ray]
 
-Each run's evaluation and each expert's is a unit of :func:`baselines.units.run_units`, stored
+Each run's evaluation and each expert's is a unit of :func:`baselines.studies.units.run_units`, stored
 in ``--out`` as it ends: a rerun into the same ``--out`` evaluates only what is missing.
 
 Each run is evaluated (deterministic policy, unseen seeds) on the nominal start and under reset
@@ -26,11 +26,11 @@ import gymnasium as gym
 import numpy as np
 
 from baselines.cli import OneLineParser, exit_on_error, number
-from baselines.tables import save_figure, write_csv
-from baselines.units import add_unit_arguments, run_units
+from baselines.studies.aggregate import iqm_interval
+from baselines.studies.tables import save_figure, write_csv
+from baselines.studies.units import add_unit_arguments, run_units
 from exo_envs import BRAKE_WALK
 
-from .aggregate import iqm_interval
 from .manifest import read_manifest
 from .policies import RunPolicy, make_policy
 
@@ -228,7 +228,7 @@ def locks_figure(runs: list[dict], path: Path) -> Path | None:
 
 
 def evaluation_unit(unit: dict) -> dict:
-    """A unit of :func:`baselines.units.run_units`: :func:`evaluate` of a PPO ``run`` (its own
+    """A unit of :func:`baselines.studies.units.run_units`: :func:`evaluate` of a PPO ``run`` (its own
     kwargs) or of the ``expert`` under brakes ``setup``, ``episodes`` episodes per condition."""
     if "run" in unit:
         policy = RunPolicy(Path(unit["run"]))

@@ -10,9 +10,9 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from baselines.tables import save_figure
+from baselines.studies.aggregate import iqm_interval, mean_sd, probability_of_improvement
+from baselines.studies.tables import save_figure
 
-from .aggregate import iqm_interval, mean_sd, probability_of_improvement
 from .common import EPISODE_STEPS
 
 NOTES = [

@@ -1,13 +1,13 @@
 """The rollout units of the training layer's studies (:mod:`train.study`, the noise curve, the
 assist study): a policy under a condition, a run's checkpoint chosen on validation, each a unit
-of :func:`baselines.units.run_units`, serially or on Ray, resumable; and their results grouped
+of :func:`baselines.studies.units.run_units`, serially or on Ray, resumable; and their results grouped
 by condition or policy."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-from baselines.units import run_units
+from baselines.studies.units import run_units
 
 from .common import ENV_ID
 from .manifest import model_digest
@@ -19,7 +19,7 @@ BASELINES = ("expert", "adaptive_expert", "linear_expert", "zero", "random")
 
 
 def rollout_unit(unit: dict) -> dict:
-    """One rollout of a study, a unit of :func:`baselines.units.run_units`: a PPO run (``run``,
+    """One rollout of a study, a unit of :func:`baselines.studies.units.run_units`: a PPO run (``run``,
     at ``checkpoint``; None: its final model; its own env) or a baseline ``policy`` (on
     ``env``, ImpulsiveWalk-v0 if not given), ``episodes`` episodes of the env with the
     condition's ``kwargs``; their :func:`train.metrics.summary`."""
@@ -39,7 +39,7 @@ def rollout_unit(unit: dict) -> dict:
 
 def select_unit(unit: dict) -> dict:
     """The checkpoint of the run ``select`` that :func:`train.select.choose` ranks first on the
-    conditions ``on`` (with its validation scores), a unit of :func:`baselines.units.run_units`."""
+    conditions ``on`` (with its validation scores), a unit of :func:`baselines.studies.units.run_units`."""
     best = choose(Path(unit["select"]), SELECTIONS[unit["on"]], unit["episodes"])[0]
     return {
         "checkpoint": None if best["checkpoint"] is None else str(best["checkpoint"]),

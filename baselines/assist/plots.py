@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from baselines.tables import save_figure
+from baselines.studies.tables import save_figure
 from exo_envs.gait.assist import AssistMotion
 from exo_envs.model.assist import JOINT_NAMES, AssistParameters
 from exo_envs.model.assist.double_support import DISTRIBUTIONS

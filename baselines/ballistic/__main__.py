@@ -7,7 +7,7 @@
     python -m baselines.ballistic sensitivity --out results/sensitivity
 
 The sweep's four continuation chains and its ankle re-reads (each point's double support
-re-optimised, the sweep's cost) are units of :func:`baselines.units.run_units`, stored in
+re-optimised, the sweep's cost) are units of :func:`baselines.studies.units.run_units`, stored in
 ``--out``/chains/ and ``--out``/points/ as they finish (a rerun redoes only the missing ones),
 serially or in one Ray session.
 
@@ -24,7 +24,7 @@ import time
 from pathlib import Path
 
 from baselines.cli import OneLineParser, exit_on_error, number
-from baselines.units import add_unit_arguments, session
+from baselines.studies.units import add_unit_arguments, session
 from exo_envs.model.impulses import ANKLE_IMPULSES
 from exo_envs.model.parameters import INERTIA_READINGS
 

@@ -12,8 +12,8 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from baselines.tables import save_figure, write_csv
-from baselines.units import run_units
+from baselines.studies.tables import save_figure, write_csv
+from baselines.studies.units import run_units
 from exo_envs.model.impulses import ANKLE_IMPULSES
 
 from .solver import with_double_support
@@ -34,7 +34,7 @@ def reread(
     """The sweep's points (solved under "cop") with their double supports re-optimised
     under each reading, each seeded with the stricter readings' optima (so that a relaxed
     reading's optimum is never above a stricter one's). Each point is a unit of
-    :func:`baselines.units.run_units` (serial or Ray); with ``out`` its re-optimisations are
+    :func:`baselines.studies.units.run_units` (serial or Ray); with ``out`` its re-optimisations are
     stored in ``out/points/`` as they finish, and a rerun redoes only the missing points."""
     relaxed = [r for r in readings if r != "cop"]
     units = [

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from baselines.tables import save_figure
+from baselines.studies.tables import save_figure
 from exo_envs.model.geometry import draw_stick_figure
 
 from .solver import GaitSolution

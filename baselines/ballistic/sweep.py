@@ -9,8 +9,8 @@ from pathlib import Path
 
 import numpy as np
 
-from baselines.tables import write_csv
-from baselines.units import run_units
+from baselines.studies.tables import write_csv
+from baselines.studies.units import run_units
 from exo_envs.model.parameters import build_model
 
 from .solver import GaitSolution, solve_gait
@@ -44,9 +44,9 @@ def run_sweep(
 ) -> list[SweepPoint]:
     """Solve every point for both devices. Each (device, series) is one continuation chain,
     each point warm-started from the one before it, and one unit of
-    :func:`baselines.units.run_units`: with ``out`` stored under ``out/chains/points/`` as it
+    :func:`baselines.studies.units.run_units`: with ``out`` stored under ``out/chains/points/`` as it
     finishes, and a rerun solves only the missing chains (serial or on Ray: the four take 15 s
-    serially; on Ray, share a :func:`baselines.units.session` with the ankle re-reads, or its
+    serially; on Ray, share a :func:`baselines.studies.units.session` with the ankle re-reads, or its
     start-up costs more than the chains). ``progress(i, n, text)`` is called after each chain."""
     chains = [
         {"device": device, "series": series, "inertia_reading": inertia_reading, "payload_mass": float(payload_mass)}

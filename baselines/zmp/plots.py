@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from baselines.tables import save_figure
+from baselines.studies.tables import save_figure
 from exo_envs.gait.zmp import ZMPGait
 
 

@@ -81,7 +81,7 @@ def test_bad_run_folder_is_a_clear_error(tmp_path, capsys):
 def test_iqm_and_its_stratified_bootstrap_interval():
     import numpy as np
 
-    from train.aggregate import iqm_interval
+    from baselines.studies.aggregate import iqm_interval
 
     scores = np.arange(1.0, 9.0).reshape(4, 2)  # 4 runs x 2 conditions: the values 1..8
     iqm, lo, hi = iqm_interval(scores)
@@ -95,7 +95,7 @@ def test_probability_of_improvement_counts_ties_as_halves_and_bootstraps_within_
     """P(X > Y) = mean over conditions of the pairs' wins, ties one half (Mann-Whitney)."""
     import numpy as np
 
-    from train.aggregate import probability_of_improvement
+    from baselines.studies.aggregate import probability_of_improvement
 
     assert probability_of_improvement([[1.0], [3.0]], [[2.0]])[0] == 0.5
     x = np.array([[3.0, 1.0], [3.0, 2.0]])  # condition 1: always better; condition 2: tie once, lose once

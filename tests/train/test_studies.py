@@ -53,7 +53,7 @@ def test_a_study_unit_names_its_model_so_a_replaced_model_is_not_reused(run, tmp
     model.zip (a policy re-shipped under its name) is another unit, the same model the same."""
     import shutil
 
-    from baselines.units import unit_key
+    from baselines.studies.units import unit_key
     from train.study_units import run_units_of
 
     folder = tmp_path / run.name

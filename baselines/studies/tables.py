@@ -6,8 +6,6 @@ from __future__ import annotations
 import csv
 from pathlib import Path
 
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-
 
 def write_csv(rows: list[dict], path: Path, fields: list[str] | None = None) -> Path:
     """``rows`` (dicts) as a CSV file at ``path``, its columns ``fields`` (default: the first row's keys)."""
@@ -33,6 +31,8 @@ def save_figure(fig, path: Path, dpi: int = 110, rect=None) -> Path:
     and write it to ``path`` as a PNG at ``dpi``; a bare ``matplotlib.figure.Figure`` gets its Agg
     canvas here."""
     if type(fig.canvas).__name__ == "FigureCanvasBase":
+        from matplotlib.backends.backend_agg import FigureCanvasAgg  # here: a CSV writer needs no matplotlib
+
         FigureCanvasAgg(fig)
     fig.tight_layout(rect=rect)
     fig.savefig(path, dpi=dpi)

@@ -7,8 +7,8 @@ learned) against the expert and the impulsive optimum W of the same (L, T), with
 Each run's evaluation and each expert's is a unit of :func:`baselines.studies.units.run_units`, stored
 in ``--out`` as it ends: a rerun into the same ``--out`` evaluates only what is missing.
 
-Each run is evaluated (deterministic policy, unseen seeds) on the nominal start and under reset
-noise 0.01: the time walked of the episode's ``max_gait_steps`` x T, the gait steps walked, the
+Each run is evaluated (deterministic policy, unseen seeds) in each of :data:`CONDITIONS` (or
+``--conditions``): the time walked of the episode's ``max_gait_steps`` x T, the gait steps walked, the
 human's J per walked gait step (its first excluded: it starts from the ballistic gait's state),
 its J per metre over the whole walk, the mean step length and the speed held. Learned brakes
 are recorded over the gait cycle: when each knee's brake is commanded locked.
@@ -34,7 +34,8 @@ from exo_envs import BRAKE_WALK
 from .manifest import read_manifest
 from .policies import RunPolicy, make_policy
 
-CONDITIONS = {"nominal": {}, "reset noise 0.01": {"reset_noise_scale": 0.01}}
+CONDITIONS = {"nominal": {}, "reset noise 0.01": {"reset_noise_scale": 0.01}, "PyBullet 1 ms": {"engine": "pybullet"},
+              "PyBullet 0.25 ms": {"engine": "pybullet", "substeps": 20}}  # fmt: skip
 """The evaluation conditions: kwargs over each run's own (its training randomisation stripped)."""
 SETUPS = ("none", "rule", "learned")
 """The brake set-ups, in the order of the tables."""
@@ -84,12 +85,12 @@ def episode(policy, env, seed: int) -> dict:
     }
 
 
-def evaluate(policy_of, kwargs: dict, episodes: int, wrap=lambda env: env) -> dict[str, list[dict]]:
-    """Per condition, the episodes of the policy made by ``policy_of(env)`` on ``wrap(env)`` (a
-    residual run's action wrapper)."""
+def evaluate(policy_of, kwargs: dict, episodes: int, wrap=lambda env: env, conditions=tuple(CONDITIONS)) -> dict:
+    """Per condition (names of :data:`CONDITIONS`), the episodes of the policy made by
+    ``policy_of(env)`` on ``wrap(env)`` (a residual run's action wrapper)."""
     out = {}
-    for name, extra in CONDITIONS.items():
-        env = wrap(gym.make(BRAKE_WALK, **{**kwargs, **extra}))
+    for name in conditions:
+        env = wrap(gym.make(BRAKE_WALK, **{**kwargs, **CONDITIONS[name]}))
         policy = policy_of(env)
         out[name] = [episode(policy, env, 10_000 + i) for i in range(episodes)]
     return out
@@ -129,7 +130,7 @@ RECIPES = ("scratch", "residual")
 
 def report(groups: dict[tuple, list[dict]], experts: dict[str, dict], W: float, L: float, out: Path) -> list[str]:
     """The Markdown table (PPO: IQM [95 % CI] over seeds; the experts: means over episodes) and
-    the CSV. ``groups``: (recipe, brakes) -> runs."""
+    the CSV, for the conditions evaluated. ``groups``: (recipe, brakes) -> runs."""
     lines = [
         f"Impulsive optimum W of the same (L, T) [AF17, eq. 42]: {W:.1f} J per step of {L} m, {W / L:.0f} J/m.",
         "",
@@ -141,14 +142,14 @@ def report(groups: dict[tuple, list[dict]], experts: dict[str, dict], W: float, 
     keys = (("walked_s", 2), ("steps", 1), ("step_length", 3), ("J_per_step", 1), ("J_per_m", 0), ("speed", 3))
     for setup in SETUPS:
         for cond in CONDITIONS:
-            if setup in experts:
+            if cond in experts.get(setup, {}):
                 e = run_means(experts[setup][cond])
                 lines.append(
                     f"| {setup} | expert | {cond} | - | " + " | ".join(f"{e[k]:.{d}f}" for k, d in keys) + " |"
                 )
                 rows.append({"brakes": setup, "policy": "expert", "condition": cond, "seed": "", **e})
             for recipe in RECIPES:
-                runs = groups.get((recipe, setup), [])
+                runs = [r for r in groups.get((recipe, setup), []) if cond in r["episodes"]]
                 if not runs:
                     continue
                 per = [run_means(r["episodes"][cond]) for r in runs]
@@ -232,8 +233,9 @@ def evaluation_unit(unit: dict) -> dict:
     kwargs) or of the ``expert`` under brakes ``setup``, ``episodes`` episodes per condition."""
     if "run" in unit:
         policy = RunPolicy(Path(unit["run"]))
-        return evaluate(lambda env: policy, policy.task_kwargs, unit["episodes"], policy.wrap)
-    return evaluate(lambda env: make_policy("expert", env), {"brakes": unit["setup"]}, unit["episodes"])
+        return evaluate(lambda env: policy, policy.task_kwargs, unit["episodes"], policy.wrap, unit["conditions"])
+    return evaluate(lambda env: make_policy("expert", env), {"brakes": unit["setup"]}, unit["episodes"],
+                    conditions=unit["conditions"])  # fmt: skip
 
 
 @exit_on_error("python -m train.study_brake")
@@ -242,6 +244,8 @@ def main(argv=None) -> int:
     ap.add_argument("--runs", type=Path, nargs="+", required=True, help="train.ppo run folders of BrakeWalk-v0")
     ap.add_argument("--episodes", type=number(">= 1", whole=True), default=5)
     ap.add_argument("--out", type=Path, required=True, help="the tables, figures and each evaluation (resumable)")
+    ap.add_argument("--conditions", nargs="+", choices=tuple(CONDITIONS), default=list(CONDITIONS), metavar="NAME",
+                    help=f"of {', '.join(repr(c) for c in CONDITIONS)} (all by default)")  # fmt: skip
     ap.add_argument("--log", type=Path, default=None, help="a run whose nominal episode to record (MCAP)")
     add_unit_arguments(ap, "the evaluations")
     args = ap.parse_args(argv)
@@ -256,8 +260,9 @@ def main(argv=None) -> int:
         recipe = "scratch" if policy.config["hyperparams"].get("residual_scale") is None else "residual"
         print(f"{run.name}: PPO {recipe}, brakes {setup.brakes}, seed {m.seed}", flush=True)
         members.append((run, m, setup, recipe))
-    units = [{"run": str(run), "model": m.model_digest, "episodes": args.episodes} for run, m, _, _ in members]
-    units += [{"setup": s, "episodes": args.episodes} for s in ("none", "rule")]
+    each = {"episodes": args.episodes, "conditions": args.conditions}
+    units = [{"run": str(run), "model": m.model_digest, **each} for run, m, _, _ in members]
+    units += [{"setup": s, **each} for s in ("none", "rule")]
 
     def said(k, n, unit, _):
         print(f"[{k}/{n}] evaluated {unit.get('run', 'the expert, brakes ' + unit.get('setup', ''))}", flush=True)

@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from exo_envs.model.parameters import INERTIA_READINGS
+from exo_envs.task.brake_batch import BrakeBatch
 
 from .config import MAX_STEPS, OPTIONAL_POSITIVE, PAYLOAD_MASS, STEP_LENGTH, STEP_PERIOD, WEIGHT, EnvConfig, arg
 
@@ -16,6 +18,17 @@ TORQUE_LIMITS = (150.0, 150.0, 150.0, 150.0, 150.0)
 values below the peak isometric torques of young adults' knee extension, hip flexion and
 extension, and ankle plantar flexion (Anderson, Madigan & Nussbaum 2007, J. Biomech. 40,
 3105-3113; their weaker directions, knee flexion and ankle dorsiflexion, are lower)."""
+
+
+def _pybullet_batch(model, P, n: int):
+    from exo_envs.task.brake_bullet import BulletBrakeBatch  # PyBullet: the 'pybullet' extra
+
+    return BulletBrakeBatch(model, P, n)
+
+
+ENGINES: dict[str, Callable] = {"exact": lambda model, P, n: BrakeBatch(P, n), "pybullet": _pybullet_batch}
+"""The engine registry: name -> factory(model, task parameters, n) of the control step's batch of
+n envs (:class:`~exo_envs.task.brake_batch.BrakeBatch` or its PyBullet twin)."""
 
 
 @dataclass(frozen=True)
@@ -33,6 +46,7 @@ class BrakeWalkConfig(EnvConfig):
     step_length: float = arg(0.5, "m", "L of the reference gait; the speed L / T is the task's", **STEP_LENGTH)
     step_period: float = arg(0.5, "s", "T of the reference gait", **STEP_PERIOD)
     max_gait_steps: int = arg(20, "", "an episode lasts this many step periods T", **MAX_STEPS)
+    engine: str = arg("exact", "", "'exact' (compiled, batched) or 'pybullet'", choices=tuple(ENGINES))
     control_hz: float = arg(200.0, "Hz", "control steps per second", within="[50, 1000]")
     substeps: int = arg(5, "", "RK4 physics steps per control step", within="[1, 100]", whole=True)
     torque_limits: tuple = arg(TORQUE_LIMITS, "N m", "|Gamma_1|..|Gamma_5| at action 1", within="(0, 1000]", length=5)

@@ -5,7 +5,9 @@ brake locks. The ballistic optimum of the same (L, T) is its energy reference.
 One env step is one control step of 1 / ``control_hz`` s: the torques are held over
 ``substeps`` RK4 physics steps of the stance foot's dynamics (eqs. 2, 12, 14,
 :mod:`exo_envs.sim.torque`); a touchdown of the swing foot is the paper's passive impact
-(eqs. 25-26), after which the legs are relabelled (leg 1 the stance leg). The stance foot is
+(eqs. 25-26), after which the legs are relabelled (leg 1 the stance leg). ``engine="pybullet"``
+simulates the same single support in PyBullet, the brakes as its motors
+(:mod:`exo_envs.task.brake_bullet`; one world per env, no native vector env). The stance foot is
 flat and fixed, so its contact never slips and the checks grade what it would need (friction, a
 reaction that pushes); its ankle transmits a torque only while the centre of pressure stays
 under the sole (eq. 17), a larger one is cut at the sole's edge. The compiled kernel is
@@ -74,7 +76,7 @@ from exo_envs.task.brake_batch import EVENTS, PENALTY_TERMS, BrakeBatch, Out, ta
 from exo_envs.task.reward import compose_rewards
 
 from .action_checks import checked_action
-from .brake_walk_config import BrakeWalkConfig
+from .brake_walk_config import ENGINES, BrakeWalkConfig
 from .lifecycle import Lifecycle
 from .rendering import StickFigureFrames
 
@@ -96,7 +98,7 @@ class BrakeWalkEnv(gym.Env):
         )
         self.gait = periodic_gait(self.model, c.step_length, c.step_period)
         self.dynamics = TorqueDynamics(PlanarChain.from_model(self.model))
-        self.batch = BrakeBatch(task_parameters(self.model, c.step_length, c.step_period, c), 1)
+        self.batch = ENGINES[c.engine](self.model, task_parameters(self.model, c.step_length, c.step_period, c), 1)
         self.reward_weights = RewardWeights(
             c.penalty_weight, c.fall_penalty, c.max_steps, c.step_cost_cap, c.alive_bonus
         )
@@ -148,6 +150,8 @@ class BrakeWalkEnv(gym.Env):
 
     def close(self):
         self.lifecycle.close()
+        if hasattr(self.batch, "close"):  # the PyBullet worlds
+            self.batch.close()
 
     # --- public accessors for experts, recorders and tests ------------------------------------
     @property

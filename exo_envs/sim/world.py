@@ -40,10 +40,11 @@ from .result import BLOWUP_RATE, FALL_HIP_HEIGHT, FALL_TRUNK_ANGLE, TOUCHDOWN_AF
 
 CARRIER_MASS = 1e-4
 """kg on each of the two massless links of the planar base (PyBullet needs mass)."""
-_MOVABLE = [0, 1, 2, 3, 4, 6, 7]  # base_x, base_z, trunk_pitch, hip_1, knee_1, hip_2, knee_2
-_SHIN = {1: 4, 2: 7}  # link index of each physical leg's shin
-_KNEE = {1: 4, 2: 7}  # joint index of each physical leg's knee
-_ANKLE = {1: 5, 2: 8}
+MOVABLE_JOINTS = [0, 1, 2, 3, 4, 6, 7]  # base_x, base_z, trunk_pitch, hip_1, knee_1, hip_2, knee_2
+SHIN_LINK = {1: 4, 2: 7}  # link index of each physical leg's shin
+KNEE_JOINT = {1: 4, 2: 7}  # joint index of each physical leg's knee
+HIP_JOINT = {1: 3, 2: 6}  # joint index of each physical leg's hip
+ANKLE_LINK = {1: 5, 2: 8}  # link index of each physical leg's (massless) ankle
 
 
 class BipedWorld:
@@ -109,25 +110,26 @@ class BipedWorld:
         x = np.array(x, dtype=float)
         x[6] += self.model.foot.ankle_height - joint_positions(self.model, x)["ankle_1"][1]  # sole on y = 0
         phys = (lambda v: v) if stance_leg == 1 else relabel_legs
-        for j, q, v in zip(_MOVABLE, to_pinocchio(phys(x)), to_pinocchio(phys(xdot))):
+        for j, q, v in zip(MOVABLE_JOINTS, to_pinocchio(phys(x)), to_pinocchio(phys(xdot))):
             c.resetJointState(self.body, j, q, v)
         if self.constraint is not None:
             c.removeConstraint(self.constraint)
         ankle = joint_positions(self.model, x)["ankle_1"]
+        pivot = [ankle[0], 0.0, ankle[1]]
         self.constraint = c.createConstraint(
-            self.body, _ANKLE[stance_leg], -1, -1, p.JOINT_POINT2POINT, [0, 0, 0], [0, 0, 0], [ankle[0], 0.0, ankle[1]]
+            self.body, ANKLE_LINK[stance_leg], -1, -1, p.JOINT_POINT2POINT, [0, 0, 0], [0, 0, 0], pivot
         )
         c.changeConstraint(self.constraint, maxForce=1e7)
         for leg in (1, 2):
             braked = self.model.has_exoskeleton and leg == stance_leg
             c.setJointMotorControl2(
-                self.body, _KNEE[leg], p.VELOCITY_CONTROL, targetVelocity=0.0, force=1e6 if braked else 0.0
+                self.body, KNEE_JOINT[leg], p.VELOCITY_CONTROL, targetVelocity=0.0, force=1e6 if braked else 0.0
             )
         self.stance_ankle = ankle
         self.start = (x, np.asarray(xdot, dtype=float))
 
     def state(self) -> tuple[np.ndarray, np.ndarray]:
-        js = self.client.getJointStates(self.body, _MOVABLE)
+        js = self.client.getJointStates(self.body, MOVABLE_JOINTS)
         x = from_pinocchio(np.array([s[0] for s in js]))
         v = from_pinocchio(np.array([s[1] for s in js]))
         if self.stance_leg == 2:
@@ -152,9 +154,9 @@ class BipedWorld:
         step_period, max_duration = self.step_period, self.max_duration
         ly = m.foot.ankle_height
         stance, swing = self.stance_leg, 3 - self.stance_leg
-        shin, swing_ankle = _SHIN[stance], _ANKLE[swing]
-        swing_knee = _MOVABLE.index(_KNEE[swing])
-        stance_knee = _MOVABLE.index(_KNEE[stance])
+        shin, swing_ankle = SHIN_LINK[stance], ANKLE_LINK[swing]
+        swing_knee = MOVABLE_JOINTS.index(KNEE_JOINT[swing])
+        stance_knee = MOVABLE_JOINTS.index(KNEE_JOINT[stance])
         braked = m.has_exoskeleton
         hip_min, trunk_max = FALL_HIP_HEIGHT * m.leg_length + ly, FALL_TRUNK_ANGLE
         ahead_of = self.stance_ankle[0]
@@ -173,7 +175,7 @@ class BipedWorld:
             p.stepSimulation(physicsClientId=cid)
             f = p.getConstraintState(self.constraint, physicsClientId=cid)
             rx, ry = -f[0], -f[2]
-            js = p.getJointStates(body, _MOVABLE, physicsClientId=cid)
+            js = p.getJointStates(body, MOVABLE_JOINTS, physicsClientId=cid)
             q, v = [s[0] for s in js], [s[1] for s in js]
             q_hist[i], v_hist[i], r_hist[i], gamma_hist[i] = q, v, (rx, ry), gamma5
             brake_hist[i] = js[stance_knee][3] if braked else 0.0

@@ -41,11 +41,11 @@ def test_the_study_evaluates_runs_and_experts_as_units_a_rerun_reads_back(tmp_pa
     run = train(BRAKE_WALK, {"max_gait_steps": 2}, config, 128, seed=0, out=tmp_path / "runs", eval_freq=128,
                 eval_episodes=1, progress_bar=False, preset="brake-residual")  # fmt: skip
     out = tmp_path / "study"
-    assert main(["--runs", str(run), "--episodes", "1", "--out", str(out)]) == 0
+    assert main(["--runs", str(run), "--episodes", "1", "--out", str(out), "--conditions", "nominal"]) == 0
     printed = capsys.readouterr().out
     assert printed.count("evaluated") == 3  # the run and the experts with and without brakes
     assert "PPO residual | nominal" in (out / "brake_study.md").read_text()
-    assert main(["--runs", str(run), "--episodes", "1", "--out", str(out)]) == 0
+    assert main(["--runs", str(run), "--episodes", "1", "--out", str(out), "--conditions", "nominal"]) == 0
     assert "evaluated" not in capsys.readouterr().out  # every unit read back
     other = Path(__file__).parents[2] / "policies" / "impulsive-walk-passive-nominal"
     assert main(["--runs", str(other), "--out", str(tmp_path / "x")]) == 2

@@ -108,15 +108,18 @@ def roots_table(out: Path, starts: int, params: AssistParameters, tree: AssistTr
     bvp = AssistBVP(params)
     motions = bvp.roots(starts=starts)
     header = ["swing knee theta_5 (deg)", "branch", "lowest swing sole / heel / toe (mm)", "paper's checks",
-              "joints outside their ranges", "knees (19): W^b, W^ad (J)",
+              "joints outside their ranges", "physically possible (violation, deg + mm)", "knees (19): W^b, W^ad (J)",
               "knees (17) from the (19) optimum: W^b, W^ad (J)"]  # fmt: skip
     rows, csv = [], [["theta5_min_deg", "theta5_max_deg", "branch", "sole_mm", "heel_mm", "toe_mm",
-                      "paper_checks_ok", "joints_outside", "W_b_19", "W_ad_19", "W_b_17", "W_ad_17"]]  # fmt: skip
+                      "paper_checks_ok", "joints_outside", "physically_possible", "violation",
+                      "W_b_19", "W_ad_19", "W_b_17", "W_ad_17"]]  # fmt: skip
+    possible = []
     for m in motions:
         th5 = np.rad2deg(m.joint_angles()[:, 4])
         low = [1e3 * tree.point(m.x[1:-1], p)[:, 1].min() for p in ("swing_sole", "swing_heel", "swing_toe")]
         checks = assist_checks(tree, m)
         paper = all(checks[k].ok for k in ("vertical_reaction_positive", "swing_sole_over_ground", "zmp_inside_sole"))
+        possible.append(checks["physically_possible"])
         outside = [c for c in range_checks(assist_anatomical_angles(m.x)).values() if not c.ok]
         problem = double_support_problem(m, tree, "knees")
         u19, _, _ = optimal_impulses(problem, "total")
@@ -125,12 +128,16 @@ def roots_table(out: Path, starts: int, params: AssistParameters, tree: AssistTr
         beyond = ", ".join(f"{c.joint} {c.least:.1f} to {c.largest:.1f}" for c in outside) or "none"
         rows.append(
             f"| {th5.min():.1f} to {th5.max():.1f} | {m.branch} | {low[0]:.2f} / {low[1]:.2f} / {low[2]:.2f} | "
-            f"{'hold' if paper else 'fail'} | {beyond} | {W19[0]:.3f}, {W19[1]:.3f} | {W17[0]:.3f}, {W17[1]:.3f} |"
+            f"{'hold' if paper else 'fail'} | {beyond} | {'yes' if possible[-1].ok else 'no'} "
+            f"({possible[-1].value:.1f}) | {W19[0]:.3f}, {W19[1]:.3f} | {W17[0]:.3f}, {W17[1]:.3f} |"
         )
         csv.append([f"{th5.min():.3f}", f"{th5.max():.3f}", m.branch, *(f"{v:.4f}" for v in low), str(paper),
-                    "; ".join(c.joint for c in outside), *(f"{float(w):.4f}" for w in (*W19, *W17))])  # fmt: skip
+                    "; ".join(c.joint for c in outside), str(possible[-1].ok), f"{possible[-1].value:.3f}",
+                    *(f"{float(w):.4f}" for w in (*W19, *W17))])  # fmt: skip
     (out / "roots.csv").write_text("\n".join(",".join(r) for r in csv) + "\n")
     return [
+        *verdict(motions, possible),
+        "",
         f"## Every root found ({len(motions)}; {starts} random starts besides the branches' guesses)",
         "",
         "| " + " | ".join(header) + " |",
@@ -139,5 +146,17 @@ def roots_table(out: Path, starts: int, params: AssistParameters, tree: AssistTr
         "",
         "The paper's checks: r_1y > 0, the swing leg tip over the ground, the ZMP inside the sole. "
         "Ranges: `exo_envs.model.joint_ranges` (AAOS 1965), flexion and dorsiflexion positive. "
-        "(17) here is a local search from the (19) optimum; the histogram's multi-start finds lower W^b.",
+        "(17) here is a local search from the (19) optimum; the histogram's multi-start finds lower W^b. "
+        "Physically possible (`exo_envs.gait.checks.physically_possible`): every joint in its range and the swing "
+        "sole at most 0.5 mm under the ground over the step.",
     ]
+
+
+def verdict(motions, possible) -> list[str]:
+    """Which roots are physically possible; if none, the nearest and what it violates."""
+    ok = [m.branch for m, c in zip(motions, possible) if c.ok]
+    if ok:
+        return [f"Physically possible roots: {', '.join(ok)}."]
+    i = int(np.argmin([c.value for c in possible]))
+    return [f"**No root is physically possible.** The nearest, {motions[i].branch} "
+            f"(violation {possible[i].value:.1f} deg + mm): {possible[i].description}."]  # fmt: skip

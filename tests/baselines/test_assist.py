@@ -114,6 +114,7 @@ def test_cli_branches_writes_the_branches_and_every_root(tmp_path):
     assert main(["branches", "--out", str(tmp_path), "--starts", "0"]) == 0
     text = (tmp_path / "branches.md").read_text()
     assert "## Every root found" in text and (tmp_path / "branches.png").stat().st_size > 0
+    assert "No root is physically possible" in text  # each breaks the ankle ranges (tests/model/test_joint_ranges.py)
     header, *roots = (tmp_path / "roots.csv").read_text().splitlines()
     assert header.startswith("theta5_min_deg") and roots
     for row in roots:

@@ -90,3 +90,28 @@ def test_the_multi_start_finds_three_roots_and_only_two_bend_the_knee_forwards()
     for m in roots[1:]:
         knees = range_checks(assist_anatomical_angles(m.x))
         assert knees["swing knee"].ok and knees["stance knee"].ok
+
+
+def test_physically_possible_weighs_the_joints_outside_their_ranges_and_the_sole_under_the_ground():
+    """Neither paper's nominal gait is physically possible over the whole step: Aoustin &
+    Formalskii 2017's swing sole passes 1.34 mm under the ground in the last 17 ms before
+    touchdown (the tolerance is 0.5 mm), every joint in range; Aoustin 2015's roots break the
+    ankle ranges, and the straight branch's heel passes 21 mm under the ground."""
+    from exo_envs.gait.checks import SOLE_TOLERANCE, Check, physically_possible
+
+    passive = periodic_gait(build_model("passive"), 0.5, 0.5).checks["physically_possible"]
+    assert not passive.ok and passive.value == pytest.approx(1.338 - 0.5, abs=2e-3)
+    assert "1.34 mm under" in passive.description and "range" not in passive.description.split("violated")[1]
+    straight = assist_checks(AssistTree.from_parameters(AssistParameters()), periodic_assist_step(branch="straight"))
+    assert not straight["physically_possible"].ok
+    assert (
+        "swing ankle" in straight["physically_possible"].description
+        and "21.22 mm" in straight["physically_possible"].description
+    )
+    inside = range_checks({"stance knee": np.zeros(3)})
+    for lowest, ok in ((-0.9 * SOLE_TOLERANCE, True), (-1.1 * SOLE_TOLERANCE, False)):
+        sole = {"swing_sole_above_ground": Check("swing_sole_above_ground", lowest >= 0, lowest, "m", "")}
+        assert physically_possible(sole, inside).ok is ok
+    bent_back = range_checks({"swing knee": np.deg2rad([0.0, -8.0])})  # 3 deg past the knee's 5
+    check = physically_possible({"swing_sole_above_ground": Check("s", True, 0.01, "m", "")}, bent_back)
+    assert not check.ok and check.value == pytest.approx(3.0)

@@ -16,8 +16,6 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
-
 from baselines.cli import OneLineParser, number
 from exo_envs.gait.assist import BRANCHES, DEFAULT_BRANCH
 from exo_envs.gait.checks import assist_checks
@@ -26,15 +24,6 @@ from exo_envs.model.assist.double_support import DISTRIBUTIONS
 
 from .branches import PAPER_KNEES_TOTAL, write_branches
 from .solver import CRITERIA, solve_assist, solve_histogram
-
-SENSITIVITY = {  # below about 13 deg the inclined legs of x(0) put the seat joint out of the device's reach
-    "as read (device knee 15 deg, trunk -3 deg)": {},
-    "device knee 20 deg": {"device_knee_flexion": float(np.deg2rad(20.0))},
-    "device knee 30 deg": {"device_knee_flexion": float(np.deg2rad(30.0))},
-    "foot mass x 0.5": {"foot": "half"},
-    "trunk 0 deg at the boundary": {"trunk_angle": 0.0},
-    "trunk -6 deg at the boundary": {"trunk_angle": float(np.deg2rad(-6.0))},
-}
 
 
 def _parser():
@@ -63,13 +52,6 @@ def _parser():
     for c in commands:
         c.add_argument("--branch", default=DEFAULT_BRANCH, choices=list(BRANCHES), help="the BVP branch (swing knee)")
     return p
-
-
-def _params(changes: dict) -> AssistParameters:
-    p = AssistParameters()
-    if changes.get("foot") == "half":
-        changes = {**changes, "foot": p.foot.__class__(mass=p.foot.mass / 2, inertia=p.foot.inertia / 2)}
-    return p.replace(**changes)
 
 
 def _table(results: dict) -> str:
@@ -161,36 +143,10 @@ def _histogram(args) -> int:
 
 
 def _sensitivity(args) -> int:
-    args.out.mkdir(parents=True, exist_ok=True)
-    rows = [
-        "| reading | none: W^b (J) | knees (19): W^b (J) | W^ad (J) | hips (19): W (J) | swing knee peak (deg) "
-        "| lowest swing heel or toe (mm) |",
-        "| --- | ---: | ---: | ---: | ---: | ---: | ---: |",
-    ]
-    for name, changes in SENSITIVITY.items():
-        changes = dict(changes)
-        trunk = {"trunk_angle": changes.pop("trunk_angle")} if "trunk_angle" in changes else {}
-        params = _params(changes)
-        try:
-            none = solve_assist("none", "human", params, branch=args.branch, **trunk)
-        except ValueError as exc:  # no boundary configuration or no converged step under this reading
-            rows.append(f"| {name} | {exc} | | | | | |")
-            print(rows[-1], flush=True)
-            continue
-        knees = solve_assist("knees", "total", params, starts=[none.u], branch=args.branch, **trunk)
-        hips = solve_assist("hips", "total", params, starts=[none.u, knees.u], branch=args.branch, **trunk)
-        peak = float(np.rad2deg(np.abs(none.motion.joint_angles()[:, 4]).max()))
-        edges = assist_checks(AssistTree.from_parameters(params), none.motion)["swing_foot_edges_over_ground"].value
-        rows.append(
-            f"| {name} | {none.W_b:.3f} | {knees.W_b:.3f} | {knees.W_ad:.3f} | {hips.W:.3f} | {peak:.1f} "
-            f"| {1e3 * edges:.1f} |"
-        )
-        print(rows[-1], flush=True)
-    (args.out / "sensitivity.md").write_text(
-        f"# Aoustin 2015: what the readings move (L = 0.45 m, T = 0.5 s, {args.branch} branch)\n\n"
-        + "\n".join(rows)
-        + "\n"
-    )
+    from .readings import study
+
+    rows = study(args.branch, args.out, progress=lambda line: print(line, flush=True))
+    print(f"wrote {args.out / 'sensitivity.md'}, readings.csv and readings_tornado.png ({len(rows)} rows)")
     return 0
 
 

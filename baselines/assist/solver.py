@@ -110,13 +110,15 @@ def solve_assist(
     starts=(),
     trunk_angle: float = TRUNK_ANGLE,
     branch: str = DEFAULT_BRANCH,
+    motion: AssistMotion | None = None,
 ) -> AssistSolution:
     """The optimal double support of ``distribution`` under ``criterion`` (:data:`CRITERIA`).
     ``starts``: solutions u of other problems at the same step that lie in this one's set
     (a sub-distribution's, or the other criterion's) as extra starting points. Without
     them, (17) starts from the (19) optimum too: (17) is nearly flat along the device's
     impulses (only the tie-break weighs them), where a scan alone stalls. ``branch``: the
-    ballistic step's (:data:`exo_envs.gait.assist.BRANCHES`)."""
+    ballistic step's (:data:`exo_envs.gait.assist.BRANCHES`). ``motion``: the step to close, if
+    not the periodic step the BVP finds from its guesses (a continuation's root)."""
     if criterion not in CRITERIA:
         raise ValueError(f"unknown criterion {criterion!r}; valid: {', '.join(CRITERIA)}")
     params = params or AssistParameters()
@@ -132,9 +134,11 @@ def solve_assist(
                 seed,
                 trunk_angle=trunk_angle,
                 branch=branch,
+                motion=motion,
             ).u
         ]
-    motion = periodic_assist_step(params, step_length, step_period, trunk_angle, branch)
+    if motion is None:
+        motion = periodic_assist_step(params, step_length, step_period, trunk_angle, branch)
     problem = double_support_problem(motion, AssistTree.from_parameters(params), distribution)
     u, dimension, residual = optimal_impulses(problem, criterion, scan_points, seed, starts)
     W_b, W_ad = problem.works(u)

@@ -120,21 +120,28 @@ def test_a_slipping_brake_only_takes_energy_out():
     assert np.all(np.diff(energy) <= 1e-6)
 
 
+def expert_walk(**kwargs) -> np.ndarray:
+    """The expert's walk of 6 step periods from seed 1: (J, length) of each walked gait step;
+    it must not fall."""
+    env = gym.make(BRAKE_WALK, max_gait_steps=6, **kwargs)
+    expert = BrakeExpert(env)
+    obs, _ = env.reset(seed=1)
+    steps = []
+    while True:
+        obs, _, term, trunc, info = env.step(expert.predict(obs)[0])
+        if info["touchdown"]:
+            steps.append((info["step_energy"], info["step_length"]))
+        if term or trunc:
+            break
+    assert trunc and not term
+    env.close()
+    return np.array(steps)
+
+
 def test_the_expert_walks_the_episode_on_the_nominal_path_and_under_noise():
-    for kwargs in ({"max_gait_steps": 6}, {"max_gait_steps": 6, "reset_noise_scale": 0.01}):
-        env = gym.make(BRAKE_WALK, **kwargs)
-        expert = BrakeExpert(env)
-        obs, _ = env.reset(seed=1)
-        lengths = []
-        while True:
-            obs, _, term, trunc, info = env.step(expert.predict(obs)[0])
-            if info["touchdown"]:
-                lengths.append(info["step_length"])
-                assert info["step_energy"] > 0
-            if term or trunc:
-                break
-        assert trunc and not term
-        assert len(lengths) >= 4 and np.allclose(lengths, 0.5, atol=0.01)
+    for kwargs in ({}, {"reset_noise_scale": 0.01}):
+        steps = expert_walk(**kwargs)
+        assert len(steps) >= 4 and np.allclose(steps[:, 1], 0.5, atol=0.01) and np.all(steps[:, 0] > 0)
 
 
 def test_render_shows_the_biped():

@@ -11,8 +11,9 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import exo_envs  # noqa: F401
-from baselines.brake_expert import BrakeExpert
 from exo_envs import BRAKE_WALK
+
+from .test_brake_walk import expert_walk
 
 pytest.importorskip("pybullet")
 
@@ -76,21 +77,7 @@ def test_pybullet_brakes_hold_up_to_their_torque_then_slip_and_never_add_energy(
 
 
 def test_the_expert_walks_on_pybullet_at_the_exact_engines_energy():
-    walked = {}
-    for engine in ("exact", "pybullet"):
-        env = gym.make(BRAKE_WALK, engine=engine, max_gait_steps=6, reset_noise_scale=0.01)
-        expert = BrakeExpert(env)
-        obs, _ = env.reset(seed=1)
-        steps = []
-        while True:
-            obs, _, term, trunc, info = env.step(expert.predict(obs)[0])
-            if info["touchdown"]:
-                steps.append((info["step_energy"], info["step_length"]))
-            if term or trunc:
-                break
-        assert trunc and not term
-        walked[engine] = np.array(steps)
-    exact, bullet = walked["exact"], walked["pybullet"]
+    exact, bullet = (expert_walk(engine=engine, reset_noise_scale=0.01) for engine in ("exact", "pybullet"))
     assert len(bullet) == len(exact) >= 4
     assert np.allclose(bullet[:, 1], 0.5, atol=0.01)
     assert bullet[1:, 0].mean() == pytest.approx(exact[1:, 0].mean(), rel=0.05)

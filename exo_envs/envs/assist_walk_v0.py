@@ -6,6 +6,12 @@ One env step is one gait step: the double support (sub-phases 1-3, eqs. 9-14) fr
 action's impulses, then the next ballistic single support on the exact engine
 (:class:`exo_envs.sim.assist.AssistEngine`) to the paper's step time T.
 
+The periodic step is the paper's ballistic gait on ``branch``. Neither branch is physically
+possible over the whole step (:func:`exo_envs.gait.checks.physically_possible`): the free swing
+ankle dorsiflexes beyond its anatomical range, and on the straight branch the swing heel passes
+21 mm under the ground. No reading of the paper's text gives a possible one (the readings
+study in the docs' results).
+
 Action space
     ``Box(-1, 1, (2 n_a,), float64)``: the impulses (``impulse_scale`` N m s per unit) of the
     n_a actuated joints, first sub-phase 1 (I^-, before the impact) then sub-phase 3 (I^+,

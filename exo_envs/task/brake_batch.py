@@ -8,7 +8,8 @@ The brakes (:mod:`exo_envs.sim.brakes`) hold up to ``brake_torque`` and slip bey
 add energy (``tests/envs/test_brake_walk.py``). At the impact a locked knee holds by an
 impulsive torque, as in the paper.
 
-The dynamics' plain twin is :class:`exo_envs.sim.torque.TorqueDynamics`.
+The plain twins: of the dynamics, :class:`exo_envs.sim.torque.TorqueDynamics`; of the whole control
+step, :class:`exo_envs.task.brake_reference.ReferenceBrakeBatch` (``tests/task/test_brake_reference.py``).
 """
 
 from __future__ import annotations
@@ -279,7 +280,7 @@ class BrakeBatch:
         (rows, 5) and the brakes' commands (rows, 2); their :class:`Out` rows."""
         sel = rows
         S, ENV, MODE, SIGMA = self.S[sel], self.ENV[sel], self.MODE[sel], self.SIGMA[sel]
-        CMD = np.ascontiguousarray(commands, np.int64)
+        CMD = np.array(commands, np.int64)  # a copy: the kernel swaps it at touchdowns
         OUT = self.OUT[sel]
         work = self._ws[sel], self._k[sel], self._tmp[sel], self._xdd[sel], self._aux[sel], self._s1[sel]
         control_step_batch(S, ENV, MODE, SIGMA, CMD, np.ascontiguousarray(gamma, float), self.P, *work, OUT)

@@ -6,7 +6,9 @@ Printed, as control steps per second:
 
 - the single env (``gymnasium.make``) on one numba thread, under random torques of sd 0.1 (the
   biped falls within about a second, so resets are included), and under the expert
-  (:class:`baselines.brake_expert.BrakeExpert`, whose Python solve dominates);
+  (:class:`baselines.brake_expert.BrakeExpert`, whose Python solve dominates); the same on
+  ``engine="pybullet"`` and on the plain twin of the control step
+  (:class:`exo_envs.task.brake_reference.ReferenceBrakeBatch`), as ratios to the exact engine;
 - the native vector env (``make_vec(..., vectorization_mode="vector_entry_point")``) with 1, 32
   and 128 envs on every core, random torques likewise.
 
@@ -24,12 +26,16 @@ import numpy as np
 
 from baselines.brake_expert import BrakeExpert
 from exo_envs import BRAKE_WALK
+from exo_envs.task.brake_reference import ReferenceBrakeBatch
 
 
-def single_rate(seconds: float, expert: bool) -> float:
-    """The single env's control steps/s on one numba thread."""
+def single_rate(seconds: float, expert: bool, engine: str = "exact", reference: bool = False) -> float:
+    """The single env's control steps/s on one numba thread (``reference``: its batch the plain twin)."""
     numba.set_num_threads(1)
-    env = gym.make(BRAKE_WALK)
+    env = gym.make(BRAKE_WALK, engine=engine)
+    if reference:
+        u = env.unwrapped
+        u.batch = ReferenceBrakeBatch(u.model, u.batch.P, 1)
     policy = BrakeExpert(env) if expert else None
     rng = np.random.default_rng(0)
     obs, _ = env.reset(seed=0)
@@ -64,8 +70,12 @@ def main():
     ap.add_argument("--num-envs", type=int, nargs="*", default=[1, 32, 128])
     args = ap.parse_args()
     print(f"BrakeWalk-v0, control steps/s ({numba.config.NUMBA_NUM_THREADS} numba threads)")
-    print(f"  single env, one thread, random torques: {single_rate(args.seconds, False):8.0f}")
-    print(f"  single env, one thread, the expert:     {single_rate(args.seconds, True):8.0f}")
+    for label, expert in (("random torques", False), ("the expert", True)):
+        exact = single_rate(args.seconds, expert)
+        bullet = single_rate(args.seconds, expert, "pybullet")
+        plain = single_rate(args.seconds, expert, reference=True)
+        print(f"  single env, one thread, {label + ':':16s} {exact:8.0f}   PyBullet {bullet:6.0f} "
+              f"({bullet / exact:.2f}x)   plain twin {plain:6.0f} ({plain / exact:.3f}x)", flush=True)  # fmt: skip
     for n in args.num_envs:
         print(f"  vector env x{n:<4d} random torques:       {vector_rate(n, args.seconds):8.0f}", flush=True)
 

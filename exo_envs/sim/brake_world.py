@@ -33,6 +33,7 @@ class BrakeWorld(BipedWorld):
 
     def __init__(self, model: BipedModel, step_period: float, time_step: float, brake_torque: float):
         super().__init__(model, step_period, max_duration=step_period, time_step=time_step)
+        self._arguments = (model, step_period, time_step, brake_torque)  # a copy is a new world (BipedWorld)
         self.brake_torque = float(brake_torque)
         self.commands = (0, 0)
         self.reaction = np.zeros(2)

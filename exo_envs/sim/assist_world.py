@@ -79,9 +79,14 @@ class AssistWorld:
     def __setstate__(self, arguments):
         self.__init__(*arguments)
 
-    def set_state(self, x: np.ndarray, xdot: np.ndarray):
-        """Place the tree at (x, xdot) (stance leg = URDF leg 1) and weld the stance sole."""
+    def set_state(self, x: np.ndarray, xdot: np.ndarray) -> np.ndarray:
+        """Place the tree at (x, xdot) (stance leg = URDF leg 1), its stance sole on the ground
+        (x shifted vertically by the sole's height, as :class:`~exo_envs.sim.world.BipedWorld`
+        does: PyBullet's steps end a fraction of a millimetre off it, and the offsets would add
+        up from step to step), and weld the stance sole. Returns x as placed."""
         c = self.client
+        x = np.array(x, dtype=float)
+        x[Y_HIP] -= self.tree.point(x, "stance_sole")[1]
         for j, q, v in zip(self.movable, self.M @ x, self.M @ xdot):
             c.resetJointState(self.body, j, q, v)
         if self.foot is not None:
@@ -100,6 +105,7 @@ class AssistWorld:
             childFrameOrientation=orn,
         )
         c.changeConstraint(self.foot, maxForce=1e7)
+        return x
 
     def state(self) -> tuple[np.ndarray, np.ndarray]:
         js = self.client.getJointStates(self.body, self.movable)
@@ -109,7 +115,7 @@ class AssistWorld:
     def single_support(self, x: np.ndarray, xdot: np.ndarray, stance_leg: int = 1) -> SingleSupportResult:
         """From (x, xdot) for T (or to a fall or a blow-up); the trace holds the states. The
         tree's stance leg is always URDF leg 1 (``stance_leg`` changes nothing)."""
-        self.set_state(x, xdot)
+        x = self.set_state(x, xdot)
         c, dt = self.client, self.time_step
         n = int(round(self.T / dt))
         prm = self.tree.params

@@ -143,3 +143,29 @@ def test_the_chord_replanning_finds_the_full_newton_root():
     full = bvp.solve(warm_start=step.motion, branch=step.branch)
     assert chord.converged and full.converged
     np.testing.assert_allclose(chord.initial_velocity, full.initial_velocity, atol=1e-8)
+
+
+def test_pybullet_places_each_step_on_the_ground_so_the_expert_walks_at_0_1_ms():
+    """PyBullet's steps end the swing sole a fraction of a millimetre under the ground (0.19 mm
+    at 0.1 ms); the world places each step's stance sole back on it, so the offsets do not add up
+    from step to step (they did: the replanned BVP failed at step 7 and the walk fell at step 8,
+    benchmarks/assist_engine_gap.py). The angles are the state's own."""
+    from exo_envs.model.assist.parameters import Y_HIP
+
+    e = gym.make(ID, engine="pybullet", time_step=1e-4, assisted_joints="knees", criterion="total", max_steps=10)
+    u = e.unwrapped
+    tree = u.gait_step.tree
+    world = u.engine
+    x = u.gait_step.motion.x[0].copy()
+    x[Y_HIP] -= 1e-3  # the stance sole 1 mm under the ground
+    placed = world.set_state(x, u.gait_step.motion.xdot[0])
+    assert tree.point(placed, "stance_sole")[1] == pytest.approx(0.0, abs=1e-12)
+    np.testing.assert_array_equal(placed[:13], x[:13])
+    expert = AssistExpert(e)
+    obs, _ = e.reset(seed=0)
+    for _ in range(10):
+        obs, _, term, trunc, info = e.step(expert.predict(obs)[0])
+        assert not term and expert.last_replan[0]
+        assert abs(tree.point(u.x, "swing_sole")[1]) < 5e-4  # each step ends near the ground, no drift
+    assert trunc
+    e.close()

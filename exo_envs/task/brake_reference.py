@@ -18,17 +18,12 @@ import numpy as np
 from exo_envs.model.chain import PlanarChain
 from exo_envs.model.coordinates import D
 from exo_envs.model.parameters import BipedModel
-from exo_envs.sim.brakes import STICK_RATE
+from exo_envs.sim.brakes import STICK_RATE, knee_rate
 from exo_envs.sim.torque import TorqueDynamics
 
 from .brake_batch import Out, Q
 
 _SWAP = [3, 2, 1, 0, 4]  # q1 <-> q4, q2 <-> q3 (eq. 4's relabelling after an impact)
-
-
-def knee_rate(s: np.ndarray, k: int) -> float:
-    """d theta_1/dt (k = 0) or d theta_4/dt (k = 1) of s (eq. 4)."""
-    return s[6] - s[5] if k == 0 else s[7] - s[8]
 
 
 class PlainBrakeBatch:
